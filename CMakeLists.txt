@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.16)
+project(radar_slam)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+set(ROS_DEPS
+  roscpp rosbag nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs
+  diagnostic_msgs diagnostic_updater dynamic_reconfigure tf2 tf2_ros tf2_msgs
+  tf2_geometry_msgs message_filters laser_geometry message_generation)
+
+find_package(catkin REQUIRED COMPONENTS ${ROS_DEPS})
+find_package(Eigen3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+# ---------------------------------------------------------------- messages
+add_message_files(DIRECTORY msg FILES RadarDetection.msg RadarDetectionArray.msg)
+generate_messages(DEPENDENCIES std_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES radar_slam_core
+  CATKIN_DEPENDS roscpp nodelet sensor_msgs geometry_msgs nav_msgs std_msgs message_runtime
+)
+
+include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR})
+
+# ------------------------------------------------- ROS-free core library
+# Everything here builds without ROS headers: the CAN layer, the aggregator,
+# configuration. Nodes and nodelets below are thin wrappers over it.
+add_library(radar_slam_core
+  src/can/candump.cpp
+  src/can/dbc.cpp
+  src/can/codec.cpp
+  src/can/candump_source.cpp
+  src/can/socketcan_source.cpp
+  src/can/radar_protocol.cpp
+  src/core/config.cpp
+  src/aggregator/aggregator.cpp
+)
+target_compile_definitions(radar_slam_core PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+target_link_libraries(radar_slam_core yaml-cpp)
+
+# --------------------------------------------------------------- tests
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  set(TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/test/data)
+
+  catkin_add_gtest(test_can test/core/test_candump.cpp test/core/test_dbc.cpp test/core/test_socketcan.cpp)
+  target_link_libraries(test_can radar_slam_core ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_can PRIVATE TEST_DATA_DIR="${TEST_DATA_DIR}"
+    CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+  catkin_add_gtest(test_aggregator test/core/test_config.cpp test/core/test_aggregator.cpp)
+  target_link_libraries(test_aggregator radar_slam_core ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_aggregator PRIVATE TEST_DATA_DIR="${TEST_DATA_DIR}"
+    CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+endif()

@@ -1,0 +1,49 @@
+# radar_slam: the two commands are `make demo` (run the pipeline on the
+# bundled recording and write the report) and `make test` (build and run every
+# test). Everything else is a step of those.
+#
+#   make setup   install Debian packages and the test virtualenv (idempotent)
+#   make build   build the package in the workspace .ws/ (catkin_make)
+#   make test    build, run all tests, print "N passed, N failed"
+#   make bench   run the benchmarks and print their figures
+#   make demo    the pipeline on the bundled lap -> out/demo/report.md
+#   make bags    regenerate all scenarios (5 laps each) into bags/generated/
+
+SHELL := /bin/bash
+export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
+PKG_DIR := $(CURDIR)
+WS ?= $(CURDIR)/.ws
+JOBS ?= $(shell nproc)
+SETUP_STAMP := $(WS)/.setup-done
+ROS_ENV := source $(WS)/devel/setup.bash
+
+.PHONY: setup build test bench demo bags clean help
+
+help:
+	@sed -n '1,12p' Makefile
+
+$(SETUP_STAMP): scripts/setup.sh scripts/requirements-test.txt
+	bash scripts/setup.sh
+	mkdir -p $(WS)/src && touch $(SETUP_STAMP)
+
+setup:
+	bash scripts/setup.sh
+	mkdir -p $(WS)/src && touch $(SETUP_STAMP)
+
+$(WS)/src/radar_slam:
+	mkdir -p $(WS)/src
+	ln -sfn $(PKG_DIR) $(WS)/src/radar_slam
+
+build: $(SETUP_STAMP) $(WS)/src/radar_slam
+	cd $(WS) && catkin_make -DCMAKE_BUILD_TYPE=Release -DRADAR_SLAM_VENV=$(CURDIR)/.venv -j$(JOBS) 2>&1 | \
+	  grep -vE '^(\[ *[0-9]+%\] (Built|Generating|Building|Linking)|make\[[0-9]\]: )' ; test $${PIPESTATUS[0]} -eq 0
+
+test: build
+	bash scripts/run_tests.sh $(WS)
+
+bench: build
+	cd $(WS) && catkin_make -j$(JOBS) radar_slam_benchmarks > /dev/null
+	bash scripts/run_benchmarks.sh $(WS)
+
+clean:
+	rm -rf $(WS)

@@ -1,0 +1,147 @@
+// The CAN-to-PointCloud aggregator core (no ROS): per-unit cycle assembly,
+// measurement times, the transform to base_link and one aggregated cloud per
+// cycle of all units; vehicle twist from the speed and yaw-rate frames.
+//
+// Cycle assembly: a unit's status frame opens a cycle and announces N
+// detections. The cycle closes when N detection frames have arrived, or
+// short when `cycle_timeout` passes or the unit's next status frame comes
+// first; a short cycle is published and counted, never dropped.
+//
+// Aggregation: closed unit cycles gather in a pending cloud, which is
+// published when every configured unit has contributed, when a unit comes
+// round again before the others, or one period plus the cycle timeout after
+// its first cycle (a silent unit then shows in `missing_unit`).
+//
+// Everything is driven by the frames' own timestamps, so a replay gives the
+// same clouds as the live run; `flush(now)` lets a live node close cycles
+// when the bus goes quiet.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "radar_slam/aggregator/types.h"
+#include "radar_slam/can/frame.h"
+#include "radar_slam/can/radar_protocol.h"
+#include "radar_slam/config.h"
+
+namespace radar_slam {
+
+// Why a frame was rejected. Every rejection is counted by reason and unit.
+enum class Reject : uint8_t {
+  kUnknownId,             // not a mapped message (ignored, counted)
+  kWrongDlc,              // known id, wrong payload length
+  kOutOfRange,            // a signal outside its DBC [min|max]
+  kUnitNotConfigured,     // a radar sensor id no configured unit has
+  kWrongInterface,        // the sensor id belongs to a unit on another interface
+  kNoCycle,               // a detection with no open cycle
+  kExtraDetection,        // more detections than the status frame announced
+  kDuplicateDetection,    // the same detection id twice in a cycle
+  kOutOfOrderDetection,   // a detection id lower than the previous one
+  kQualityWithoutDetection,
+  kYawWithoutSpeed,       // a yaw-rate frame with no recent speed frame
+  kTimeBackwards,         // a frame more than `backwards_tolerance` older than the last
+  kCanFrameType,          // RTR, error or FD frame where a classic data frame is mapped
+  kCount
+};
+const char* rejectName(Reject r);
+constexpr size_t kRejectCount = static_cast<size_t>(Reject::kCount);
+
+struct AggregatorOptions {
+  double rate = 20.0;                  // Hz, aggregation period = 1 / rate
+  double cycle_timeout = 0.030;        // s
+  double vehicle_speed_timeout = 0.2;  // s
+  double backwards_tolerance = 0.5;    // s; a larger step back resets assembly
+
+  static AggregatorOptions fromConfig(const VehicleConfig& c);
+};
+
+struct UnitStats {
+  uint64_t cycles = 0;
+  uint64_t short_cycles = 0;
+  uint64_t detections = 0;
+  uint64_t missing_in_cloud = 0;  // clouds published without this unit
+  Time last_cycle = -1.0;
+  std::array<uint64_t, kRejectCount> rejected{};
+};
+
+struct AggregatorStats {
+  uint64_t frames = 0;
+  uint64_t clouds = 0;
+  uint64_t twists = 0;
+  uint64_t resets = 0;  // time jumped backwards
+  std::array<uint64_t, kRejectCount> rejected{};
+  std::vector<UnitStats> units;  // by position in VehicleConfig::units
+};
+
+class Aggregator {
+ public:
+  struct Output {
+    std::vector<UnitCycle> cycles;  // closed unit cycles (radar/detections)
+    std::vector<Cloud> clouds;      // radar/points
+    std::vector<VehicleTwist> twists;
+    void clear() {
+      cycles.clear();
+      clouds.clear();
+      twists.clear();
+    }
+  };
+  // Called on every rejection with the reason and a detail naming the id or signal.
+  using RejectHook = std::function<void(Reject, const can::Received&, const std::string& detail)>;
+
+  Aggregator(const VehicleConfig& config, const can::RadarProtocol& protocol, const AggregatorOptions& options);
+
+  void push(const can::Received& r, Output& out);
+  // Closes what is due at time `now` (live nodes call this when the bus is quiet).
+  void flush(Time now, Output& out);
+  // End of input: closes every open cycle and publishes the pending cloud.
+  void finish(Output& out);
+
+  void setRejectHook(RejectHook hook) { hook_ = std::move(hook); }
+  const AggregatorStats& stats() const { return stats_; }
+  const VehicleConfig& config() const { return config_; }
+  Time lastStamp() const { return last_stamp_; }
+
+ private:
+  struct OpenCycle {
+    bool open = false;
+    UnitCycle cycle;
+    int last_id = -1;
+    std::array<uint64_t, 4> seen{};  // detection ids 0..255
+    bool last_closed_complete = false;
+    Time last_closed_status = -1.0;
+  };
+  struct UnitGeom {
+    double c = 1, s = 0, x = 0, y = 0, z = 0;
+  };
+
+  void reject(Reject why, int unit_pos, const can::Received& r, const std::string& detail);
+  void closeCycle(int unit_pos, bool short_cycle, Output& out);
+  void addToCloud(int unit_pos, const UnitCycle& c, Output& out);
+  void publishPending(Output& out);
+  void expire(Time now, Output& out);
+  void reset();
+  int unitPosition(const can::Received& r, int sensor_id);
+
+  VehicleConfig config_;
+  const can::RadarProtocol& protocol_;
+  AggregatorOptions options_;
+  RejectHook hook_;
+  AggregatorStats stats_;
+  std::vector<OpenCycle> open_;
+  std::vector<UnitGeom> geom_;
+
+  // The pending cloud.
+  Cloud pending_;
+  std::vector<Time> pending_point_time_;  // measurement time per point
+  std::vector<bool> pending_has_unit_;
+  Time pending_first_ = -1.0;  // status stamp of the first cycle in it
+
+  Time last_stamp_ = -1.0;
+  Time last_speed_stamp_ = -1.0;
+  double last_speed_ = 0.0;
+};
+
+}  // namespace radar_slam

@@ -1,0 +1,31 @@
+// Where CAN frames come from: a live SocketCAN socket or a candump log. Both
+// implement FrameSource, so the aggregator runs the same code on the vehicle
+// and on a recording (the velodyne InputSocket / InputPCAP pattern).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "radar_slam/can/frame.h"
+
+namespace radar_slam {
+namespace can {
+
+class FrameSource {
+ public:
+  enum class Result { kFrame, kTimeout, kEnd, kBadInput };
+
+  virtual ~FrameSource() = default;
+  // Waits up to `timeout_s` for the next frame. kBadInput: a frame or line was
+  // rejected; `lastError()` says why, and reading may go on.
+  virtual Result read(Received& out, double timeout_s) = 0;
+  virtual const std::string& lastError() const = 0;
+  virtual std::string describe() const = 0;
+  // Counters by name (rejected lines, reconnects, ...), for diagnostics.
+  virtual std::map<std::string, uint64_t> counters() const = 0;
+};
+
+}  // namespace can
+}  // namespace radar_slam

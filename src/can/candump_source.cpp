@@ -1,0 +1,52 @@
+#include "radar_slam/can/candump_source.h"
+
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+
+namespace radar_slam {
+namespace can {
+
+namespace {
+double steadyNow() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+CandumpSource::CandumpSource(const CandumpSourceOptions& options)
+    : options_(options), file_(options.path), reader_(file_) {
+  if (!file_) throw std::runtime_error(options.path + ": cannot open candump file");
+  if (options_.rate <= 0.0) throw std::runtime_error("candump replay rate must be > 0");
+  sleep_ = [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
+  clock_ = steadyNow;
+}
+
+FrameSource::Result CandumpSource::read(Received& out, double /*timeout_s*/) {
+  const auto st = reader_.next(out);
+  if (st == CandumpReader::Status::kEnd) return Result::kEnd;
+  if (st == CandumpReader::Status::kBadLine) {
+    ++bad_lines_;
+    error_ = options_.path + ":" + std::to_string(reader_.lineNumber()) + ": " + reader_.error();
+    return Result::kBadInput;
+  }
+  ++frames_;
+  if (options_.realtime) {
+    if (!started_ || out.stamp_us < log_t0_us_) {  // first frame, or the log went back in time
+      started_ = true;
+      log_t0_us_ = out.stamp_us;
+      wall_t0_ = clock_();
+    } else {
+      const double due = wall_t0_ + static_cast<double>(out.stamp_us - log_t0_us_) * 1e-6 / options_.rate;
+      const double wait = due - clock_();
+      if (wait > 0.0) sleep_(wait);
+    }
+  }
+  return Result::kFrame;
+}
+
+std::map<std::string, uint64_t> CandumpSource::counters() const {
+  return {{"frames", frames_}, {"bad_lines", bad_lines_}};
+}
+
+}  // namespace can
+}  // namespace radar_slam

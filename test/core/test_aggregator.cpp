@@ -1,0 +1,239 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "radar_slam/aggregator/aggregator.h"
+
+using namespace radar_slam;
+
+namespace {
+
+struct Fixture : ::testing::Test {
+  VehicleConfig config = loadVehicleConfig(std::string(CONFIG_DIR) + "/tuktuk.yaml");
+  can::RadarProtocol protocol = can::RadarProtocol::load(config.dbc_file, config.mapping_file);
+  Aggregator agg{config, protocol, AggregatorOptions::fromConfig(config)};
+  Aggregator::Output out;
+  std::vector<std::pair<Reject, std::string>> rejects;
+
+  void SetUp() override {
+    agg.setRejectHook([this](Reject r, const can::Received&, const std::string& d) { rejects.push_back({r, d}); });
+  }
+
+  static int64_t us(double t) { return static_cast<int64_t>(std::llround(t * 1e6)); }
+
+  void push(double t, const can::Frame& f, const std::string& iface = "can0") {
+    can::Received r;
+    r.stamp_us = us(t);
+    r.iface = iface;
+    r.frame = f;
+    agg.push(r, out);
+  }
+  can::Frame status(int sensor, unsigned n, unsigned counter = 0) {
+    can::Frame f;
+    EXPECT_TRUE(protocol.encodeStatus(sensor, n, counter, f));
+    return f;
+  }
+  can::Frame detection(int sensor, unsigned id, double x, double y, double rcs = 5.0, double vx = 0, double vy = 0) {
+    can::DetectionFields d;
+    d.id = id;
+    d.x = x;
+    d.y = y;
+    d.vx = vx;
+    d.vy = vy;
+    d.rcs = rcs;
+    can::Frame f;
+    EXPECT_TRUE(protocol.encodeDetection(sensor, d, f));
+    return f;
+  }
+  // One unit cycle: status at t, then n detections 0.5 ms apart.
+  void cycle(int sensor, double t, unsigned n, double x = 5.0) {
+    push(t, status(sensor, n));
+    for (unsigned i = 0; i < n; ++i) push(t + 0.0005 * (i + 1), detection(sensor, i, x, 0.2 * i));
+  }
+  // What the protocol makes of a sensor position: DistLong/DistLat are 0.2 m
+  // steps with offsets -500 / -102.3 m, so y = 0 is sent as +0.1 m.
+  static double qx(double x) { return std::round((x + 500.0) / 0.2) * 0.2 - 500.0; }
+  static double qy(double y) { return std::round((y + 102.3) / 0.2) * 0.2 - 102.3; }
+  size_t count(Reject r) const { return agg.stats().rejected[static_cast<size_t>(r)]; }
+};
+
+}  // namespace
+
+TEST_F(Fixture, CompleteCyclesOfAllUnitsMakeOneCloud) {
+  const double t0 = 1000.0;
+  cycle(0, t0, 3);
+  cycle(1, t0 + 0.0125, 2);
+  cycle(2, t0 + 0.025, 1);
+  EXPECT_TRUE(out.clouds.empty());
+  cycle(3, t0 + 0.0375, 4);
+  ASSERT_EQ(out.clouds.size(), 1u);
+  ASSERT_EQ(out.cycles.size(), 4u);
+  for (const auto& c : out.cycles) EXPECT_FALSE(c.short_cycle);
+  const Cloud& cl = out.clouds[0];
+  EXPECT_EQ(cl.points.size(), 10u);
+  EXPECT_EQ(cl.short_cycles, 0u);
+  // Stamp = earliest unit measurement time (status time - 10 ms latency); t >= 0 per unit.
+  EXPECT_NEAR(cl.stamp, t0 - 0.010, 1e-9);
+  for (const auto& p : cl.points) {
+    EXPECT_GE(p.t, 0.0f);
+    const double expected_t = 0.0125 * p.unit;
+    EXPECT_NEAR(p.t, expected_t, 1e-6) << int(p.unit);
+  }
+  EXPECT_TRUE(rejects.empty());
+}
+
+TEST_F(Fixture, PointsAreTransformedToBaseLink) {
+  // A target 5 m along each boresight appears at mount + 5 (cos yaw, sin yaw).
+  const double t0 = 50.0;
+  for (int s = 0; s < 4; ++s) {
+    push(t0 + 0.01 * s, status(s, 1));
+    push(t0 + 0.01 * s + 0.001, detection(s, 0, 5.0, 0.0));
+  }
+  ASSERT_EQ(out.clouds.size(), 1u);
+  for (const auto& p : out.clouds[0].points) {
+    const UnitConfig& u = config.units[p.unit];
+    const double sx = qx(5.0), sy = qy(0.0);
+    EXPECT_NEAR(p.x, u.mount.x + sx * std::cos(u.mount.yaw) - sy * std::sin(u.mount.yaw), 1e-5) << u.name;
+    EXPECT_NEAR(p.y, u.mount.y + sx * std::sin(u.mount.yaw) + sy * std::cos(u.mount.yaw), 1e-5) << u.name;
+    EXPECT_NEAR(p.z, 0.64, 1e-6);
+  }
+  // A lateral offset: FL target at (5, +1) in the sensor frame lies left of the boresight.
+  out.clear();
+  push(t0 + 1.0, status(0, 1));
+  push(t0 + 1.001, detection(0, 0, 5.0, 1.0));
+  agg.finish(out);
+  ASSERT_EQ(out.clouds.size(), 1u);
+  const auto& p = out.clouds[0].points[0];
+  const double yaw = config.units[0].mount.yaw;
+  EXPECT_NEAR(qy(1.0), 1.1, 1e-9);
+  EXPECT_NEAR(p.x, -0.24 + 5.0 * std::cos(yaw) - qy(1.0) * std::sin(yaw), 1e-5);
+  EXPECT_NEAR(p.y, 0.45 + 5.0 * std::sin(yaw) + qy(1.0) * std::cos(yaw), 1e-5);
+}
+
+TEST_F(Fixture, RangeRateIsTheVelocityOnTheLineOfSight) {
+  push(10.0, status(0, 1));
+  push(10.001, detection(0, 0, 3.0, 4.0, 0.0, -2.0, -1.0));  // r = 5
+  agg.finish(out);
+  ASSERT_EQ(out.clouds.size(), 1u);
+  const double y = qy(4.0);  // 4.1 m after quantisation; x = 3 and the velocities are exact
+  EXPECT_NEAR(out.clouds[0].points[0].range_rate, (3.0 * -2.0 + y * -1.0) / std::hypot(3.0, y), 1e-5);
+  EXPECT_NEAR(out.clouds[0].points[0].rcs, 0.0, 1e-6);
+}
+
+TEST_F(Fixture, MissingDetectionsCloseAShortCycleOnTimeout) {
+  push(1.0, status(0, 3));
+  push(1.001, detection(0, 0, 5, 0));
+  push(1.002, detection(0, 1, 5, 0));
+  EXPECT_TRUE(out.cycles.empty());
+  push(1.040, status(1, 0));  // 40 ms later: past the 30 ms cycle timeout
+  ASSERT_GE(out.cycles.size(), 1u);
+  EXPECT_TRUE(out.cycles[0].short_cycle);
+  EXPECT_EQ(out.cycles[0].detections.size(), 2u);
+  EXPECT_EQ(out.cycles[0].announced, 3u);
+  EXPECT_EQ(agg.stats().units[0].short_cycles, 1u);
+  agg.finish(out);
+  ASSERT_FALSE(out.clouds.empty());
+  EXPECT_EQ(out.clouds[0].short_cycles, 1u);  // published, not dropped
+}
+
+TEST_F(Fixture, NextStatusBeforeCompletionClosesTheCycleShort) {
+  push(1.0, status(0, 2));
+  push(1.001, detection(0, 0, 5, 0));
+  push(1.010, status(0, 1));
+  ASSERT_EQ(out.cycles.size(), 1u);
+  EXPECT_TRUE(out.cycles[0].short_cycle);
+}
+
+TEST_F(Fixture, DuplicateOutOfOrderAndLateDetectionsAreRejectedByName) {
+  push(1.0, status(0, 3));
+  push(1.001, detection(0, 0, 5, 0));
+  push(1.002, detection(0, 0, 5, 0));  // duplicate
+  push(1.003, detection(0, 2, 5, 0));
+  push(1.004, detection(0, 1, 5, 0));  // out of order
+  EXPECT_EQ(count(Reject::kDuplicateDetection), 1u);
+  EXPECT_EQ(count(Reject::kOutOfOrderDetection), 1u);
+  push(1.005, detection(0, 3, 5, 0));  // third accepted detection completes the cycle
+  ASSERT_EQ(out.cycles.size(), 1u);
+  EXPECT_FALSE(out.cycles[0].short_cycle);
+  push(1.006, detection(0, 4, 5, 0));  // one more than announced
+  EXPECT_EQ(count(Reject::kExtraDetection), 1u);
+  push(2.0, detection(0, 0, 5, 0));  // long after: no cycle at all
+  EXPECT_EQ(count(Reject::kNoCycle), 1u);
+  EXPECT_EQ(agg.stats().units[0].rejected[static_cast<size_t>(Reject::kDuplicateDetection)], 1u);
+  ASSERT_FALSE(rejects.empty());
+  EXPECT_NE(rejects[0].second.find("FL detection id 0"), std::string::npos) << rejects[0].second;
+}
+
+TEST_F(Fixture, BadFramesAreCountedNeverFatal) {
+  can::Frame f = status(0, 1);
+  f.len = 3;  // wrong DLC
+  push(1.0, f);
+  EXPECT_EQ(count(Reject::kWrongDlc), 1u);
+  EXPECT_NE(rejects.back().second.find("Cluster_0_Status DLC 3"), std::string::npos) << rejects.back().second;
+
+  can::Frame u;
+  u.id = 0x123;
+  u.len = 2;
+  push(1.0, u);
+  EXPECT_EQ(count(Reject::kUnknownId), 1u);
+
+  push(1.0, status(5, 1));  // sensor 5 is not configured
+  EXPECT_EQ(count(Reject::kUnitNotConfigured), 1u);
+  EXPECT_NE(rejects.back().second.find("0x650"), std::string::npos) << rejects.back().second;
+
+  push(1.0, status(0, 1), "can7");  // FL lives on can0
+  EXPECT_EQ(count(Reject::kWrongInterface), 1u);
+
+  can::Frame sp;
+  ASSERT_TRUE(protocol.encodeSpeed(1.0, sp));
+  sp.data[0] |= 0xC0;  // SpeedDirection = 3, outside [0|2]
+  push(1.0, sp);
+  EXPECT_EQ(count(Reject::kOutOfRange), 1u);
+  EXPECT_NE(rejects.back().second.find("RadarDevice_SpeedDirection"), std::string::npos) << rejects.back().second;
+
+  can::Frame rtr = status(0, 1);
+  rtr.rtr = true;
+  push(1.0, rtr);
+  EXPECT_EQ(count(Reject::kCanFrameType), 1u);
+}
+
+TEST_F(Fixture, TwistPairsYawRateWithARecentSpeed) {
+  can::Frame yaw;
+  ASSERT_TRUE(protocol.encodeYawRate(0.5, yaw));
+  push(1.0, yaw);
+  EXPECT_EQ(count(Reject::kYawWithoutSpeed), 1u);
+  can::Frame sp;
+  ASSERT_TRUE(protocol.encodeSpeed(-2.5, sp));  // reverse
+  push(1.01, sp);
+  push(1.02, yaw);
+  ASSERT_EQ(out.twists.size(), 1u);
+  EXPECT_NEAR(out.twists[0].speed, -2.5, 0.02);
+  EXPECT_NEAR(out.twists[0].yaw_rate, 0.5, deg2rad(0.01));
+  EXPECT_NEAR(out.twists[0].stamp, 1.02, 1e-9);
+}
+
+TEST_F(Fixture, ASilentUnitDoesNotHoldTheCloudBack) {
+  // RR never reports: clouds still come, one per period.
+  for (int k = 0; k < 5; ++k) {
+    const double t = 100.0 + 0.05 * k;
+    cycle(0, t, 1);
+    cycle(1, t + 0.0125, 1);
+    cycle(2, t + 0.025, 1);
+  }
+  agg.finish(out);
+  ASSERT_EQ(out.clouds.size(), 5u);
+  for (const auto& c : out.clouds) EXPECT_EQ(c.units.size(), 3u);
+  EXPECT_EQ(agg.stats().units[3].missing_in_cloud, 5u);
+}
+
+TEST_F(Fixture, TimeJumpingBackwardsResetsAssembly) {
+  push(100.0, status(0, 2));
+  push(100.001, detection(0, 0, 5, 0));
+  push(10.0, status(0, 1));  // a looping replay
+  EXPECT_EQ(count(Reject::kTimeBackwards), 1u);
+  EXPECT_EQ(agg.stats().resets, 1u);
+  push(10.001, detection(0, 0, 5, 0));
+  ASSERT_EQ(out.cycles.size(), 1u);
+  EXPECT_NEAR(out.cycles[0].status_stamp, 10.0, 1e-9);
+  EXPECT_FALSE(out.cycles[0].short_cycle);
+}

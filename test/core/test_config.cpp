@@ -1,0 +1,85 @@
+#include <gtest/gtest.h>
+
+#include "radar_slam/can/radar_protocol.h"
+#include "radar_slam/config.h"
+
+using namespace radar_slam;
+
+TEST(Config, Table41ConvertsToRep103Boresights) {
+  const VehicleConfig c = loadVehicleConfig(std::string(CONFIG_DIR) + "/tuktuk.yaml");
+  ASSERT_EQ(c.units.size(), 4u);
+  const double expected_yaw_deg[] = {51.0, -50.5, 161.5, -164.0};
+  const double expected_y[] = {0.45, -0.45, 0.37, -0.37};
+  const double expected_x[] = {-0.24, -0.24, -2.11, -2.11};
+  const char* names[] = {"FL", "FR", "RL", "RR"};
+  for (size_t i = 0; i < 4; ++i) {
+    const UnitConfig& u = c.units[i];
+    EXPECT_EQ(u.name, names[i]);
+    EXPECT_EQ(u.index, static_cast<int>(i));
+    EXPECT_NEAR(rad2deg(u.mount.yaw), expected_yaw_deg[i], 1e-9) << u.name;
+    EXPECT_NEAR(u.mount.x, expected_x[i], 1e-12);
+    EXPECT_NEAR(u.mount.y, expected_y[i], 1e-12);
+    EXPECT_NEAR(u.mount.z, 0.64, 1e-12);
+  }
+  // Table 4.1 itself is kept verbatim.
+  EXPECT_DOUBLE_EQ(c.units[0].vcs_ned.yaw_deg, 309.0);
+  EXPECT_DOUBLE_EQ(c.units[0].vcs_ned.y, -0.45);
+  EXPECT_DOUBLE_EQ(c.aggregation.rate, 20.0);
+}
+
+TEST(Config, FrontUnitsLookForwardAndRearUnitsBackward) {
+  const VehicleConfig c = loadVehicleConfig(std::string(CONFIG_DIR) + "/tuktuk.yaml");
+  EXPECT_GT(std::cos(c.units[0].mount.yaw), 0.0);  // FL forward...
+  EXPECT_GT(std::sin(c.units[0].mount.yaw), 0.0);  // ...and left
+  EXPECT_GT(std::cos(c.units[1].mount.yaw), 0.0);
+  EXPECT_LT(std::sin(c.units[1].mount.yaw), 0.0);  // FR right
+  EXPECT_LT(std::cos(c.units[2].mount.yaw), 0.0);  // RL backward, left
+  EXPECT_GT(std::sin(c.units[2].mount.yaw), 0.0);
+  EXPECT_LT(std::cos(c.units[3].mount.yaw), 0.0);  // RR backward, right
+  EXPECT_LT(std::sin(c.units[3].mount.yaw), 0.0);
+}
+
+TEST(Config, ErrorsNameTheFileAndField) {
+  const std::string base =
+      "protocol: {dbc: a.dbc, mapping: m.yaml}\n"
+      "units:\n"
+      "  - {name: FL, index: 0, frame_id: radar_fl, can_interface: can0, sensor_id: 0,\n"
+      "     vcs_ned: {x: 0, y: 0, z: 0, pitch_deg: 180, roll_deg: 0, yaw_deg: 0}}\n";
+  try {
+    parseVehicleConfig(base, "cfg.yaml", ".");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "cfg.yaml: units[FL].latency: missing");
+  }
+  EXPECT_THROW(parseVehicleConfig("units: []\nprotocol: {dbc: a, mapping: b}\n", "c.yaml", "."), ConfigError);
+  try {
+    parseVehicleConfig("protocol: {dbc: a, mapping: b}\nunits: [\n", "broken.yaml", ".");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.yaml: line"), std::string::npos) << e.what();
+  }
+  try {
+    loadVehicleConfig("/nonexistent/tuktuk.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/tuktuk.yaml"), std::string::npos);
+  }
+}
+
+TEST(Config, MappingAgainstADbcWithoutTheSignalsFails) {
+  const can::Database db = can::parseDbc(
+      "BO_ 1536 Cluster_0_Status: 5 R\n"
+      " SG_ Cluster_NofClustersNear : 7|8@0+ (1,0) [0|255] \"\" V\n",
+      "tiny.dbc");
+  const std::string mapping =
+      "cycle_start: {message: Cluster_0_Status, count_signals: [Cluster_NofClustersNear]}\n"
+      "detection: {message: Cluster_1_General, id_signal: Cluster_ID}\n";
+  try {
+    can::RadarProtocol p(db, mapping, "map.yaml");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("map.yaml: detection.message: message 'Cluster_1_General' is not in the DBC tiny.dbc"),
+              std::string::npos)
+        << e.what();
+  }
+}

@@ -9,7 +9,7 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 set(ROS_DEPS
-  roscpp rosbag nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs
+  roscpp roslib rosbag nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs
   diagnostic_msgs diagnostic_updater dynamic_reconfigure tf2 tf2_ros tf2_msgs
   tf2_geometry_msgs message_filters laser_geometry message_generation)
 
@@ -23,7 +23,7 @@ generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES radar_slam_core
+  LIBRARIES radar_slam_core radar_slam_ros radar_slam_nodelets
   CATKIN_DEPENDS roscpp nodelet sensor_msgs geometry_msgs nav_msgs std_msgs message_runtime
 )
 
@@ -40,10 +40,38 @@ add_library(radar_slam_core
   src/can/socketcan_source.cpp
   src/can/radar_protocol.cpp
   src/core/config.cpp
+  src/core/geometry.cpp
+  src/core/cli.cpp
   src/aggregator/aggregator.cpp
+  src/ekf/dead_reckoning_ekf.cpp
 )
 target_compile_definitions(radar_slam_core PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 target_link_libraries(radar_slam_core yaml-cpp)
+
+# ------------------------------------------------------------- ROS layer
+# Conversions and the glue classes shared by nodes and nodelets.
+add_library(radar_slam_ros
+  src/ros/conversions.cpp
+  src/ros/aggregator_ros.cpp
+  src/ros/ekf_ros.cpp
+  src/offline/candump_to_bag.cpp
+)
+add_dependencies(radar_slam_ros ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(radar_slam_ros radar_slam_core ${catkin_LIBRARIES})
+
+add_library(radar_slam_nodelets
+  src/ros/can_aggregator_nodelet.cpp
+  src/ros/ekf_nodelet.cpp
+)
+target_link_libraries(radar_slam_nodelets radar_slam_ros)
+
+# Executables: thin mains over the libraries above.
+add_executable(can_aggregator src/nodes/can_aggregator_main.cpp)
+target_link_libraries(can_aggregator radar_slam_ros)
+add_executable(odometry_ekf src/nodes/odometry_ekf_main.cpp)
+target_link_libraries(odometry_ekf radar_slam_ros)
+add_executable(candump_to_bag src/nodes/candump_to_bag_main.cpp)
+target_link_libraries(candump_to_bag radar_slam_ros)
 
 # --------------------------------------------------------------- tests
 if(CATKIN_ENABLE_TESTING)

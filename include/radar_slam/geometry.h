@@ -1,0 +1,72 @@
+// Planar geometry shared by every component: SE(2) poses, their composition
+// and interpolation (translation lerped, rotation slerped: for a rotation
+// about z, slerp is a linear step along the shortest arc of the yaw), and a
+// time-indexed pose history that interpolates and never extrapolates.
+#pragma once
+
+#include <cmath>
+#include <deque>
+
+#include "radar_slam/conventions.h"
+
+namespace radar_slam {
+
+struct Pose2D {
+  double x = 0.0, y = 0.0, yaw = 0.0;  // m, m, rad
+};
+
+struct Point2D {
+  double x = 0.0, y = 0.0;
+};
+
+// a ⊕ b: b expressed in a's frame, returned in a's parent frame.
+inline Pose2D compose(const Pose2D& a, const Pose2D& b) {
+  const double c = std::cos(a.yaw), s = std::sin(a.yaw);
+  return {a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, wrapAngle(a.yaw + b.yaw)};
+}
+
+inline Pose2D inverse(const Pose2D& p) {
+  const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+  return {-c * p.x - s * p.y, s * p.x - c * p.y, wrapAngle(-p.yaw)};
+}
+
+// The pose of b in a's frame (a⁻¹ ⊕ b).
+inline Pose2D between(const Pose2D& a, const Pose2D& b) { return compose(inverse(a), b); }
+
+inline Point2D transform(const Pose2D& p, double x, double y) {
+  const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+  return {p.x + c * x - s * y, p.y + s * x + c * y};
+}
+
+// s in [0, 1]: translation lerped, yaw slerped along the shortest arc.
+inline Pose2D interpolate(const Pose2D& a, const Pose2D& b, double s) {
+  return {a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), wrapAngle(a.yaw + s * wrapAngle(b.yaw - a.yaw))};
+}
+
+struct StampedPose {
+  Time t = 0.0;
+  Pose2D pose;
+};
+
+// Poses in increasing time order; lookups interpolate between neighbours and
+// fail (return false) outside the covered interval: no pose is ever guessed.
+class PoseHistory {
+ public:
+  explicit PoseHistory(double keep_seconds = 10.0) : keep_(keep_seconds) {}
+
+  // Returns false (and ignores the pose) unless t is later than the last one.
+  bool add(Time t, const Pose2D& p);
+  bool at(Time t, Pose2D& out) const;
+  bool empty() const { return poses_.empty(); }
+  Time earliest() const { return poses_.empty() ? 0.0 : poses_.front().t; }
+  Time latest() const { return poses_.empty() ? 0.0 : poses_.back().t; }
+  size_t size() const { return poses_.size(); }
+  void clear() { poses_.clear(); }
+  const std::deque<StampedPose>& poses() const { return poses_; }
+
+ private:
+  double keep_;
+  std::deque<StampedPose> poses_;
+};
+
+}  // namespace radar_slam

@@ -1,0 +1,73 @@
+// ROS glue of the CAN aggregator: reads a FrameSource (SocketCAN or a
+// candump file) in a thread, feeds the core Aggregator and publishes
+// radar/points, radar/detections, vehicle/twist, the static radar tf and
+// /diagnostics. Used unchanged by the node and the nodelet.
+#pragma once
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <ros/ros.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "radar_slam/aggregator/aggregator.h"
+#include "radar_slam/can/source.h"
+
+namespace radar_slam {
+
+struct AggregatorRosOptions {
+  std::string config;            // ~config: vehicle YAML (default: the package's config/tuktuk.yaml)
+  std::string candump_file;      // ~candump_file: replay this log instead of live CAN
+  bool realtime = true;          // ~realtime: pace the replay by the log timestamps
+  double replay_rate = 1.0;      // ~replay_rate: replay speed factor
+  bool restamp = true;           // ~restamp: shift log times so the first frame is "now"
+  bool fd_frames = true;         // ~fd_frames: enable CAN FD on live sockets
+  bool publish_static_tf = true; // ~publish_static_tf: base_link -> radar_* transforms
+  double speed_sigma = 0.05;     // ~speed_sigma: m/s, twist covariance
+  double yaw_rate_sigma = 0.005; // ~yaw_rate_sigma: rad/s, twist covariance
+  bool shutdown_at_end = false;  // ~shutdown_at_end: ros::shutdown() when the log ends
+
+  static AggregatorRosOptions fromParams(const ros::NodeHandle& pnh);
+};
+
+class AggregatorRos {
+ public:
+  // Throws std::runtime_error (one line naming the file/field) on bad config.
+  AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+  ~AggregatorRos();
+
+ private:
+  void run();
+  void publish(Aggregator::Output& out);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& s);
+  void diagnoseUnit(size_t i, diagnostic_updater::DiagnosticStatusWrapper& s);
+  ros::Time stampOf(Time t) const;
+
+  ros::NodeHandle nh_, pnh_;
+  AggregatorRosOptions options_;
+  VehicleConfig config_;
+  std::unique_ptr<can::RadarProtocol> protocol_;
+  std::unique_ptr<Aggregator> aggregator_;
+  std::unique_ptr<can::FrameSource> source_;
+  ros::Publisher points_pub_, detections_pub_, twist_pub_;
+  tf2_ros::StaticTransformBroadcaster static_tf_;
+  diagnostic_updater::Updater updater_;
+  ros::WallTimer diag_timer_;
+
+  std::mutex mutex_;  // guards aggregator_ stats for diagnostics
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> ended_{false};
+  double time_offset_ = 0.0;  // added to log time when restamping
+  bool offset_set_ = false;
+  std::string last_reject_;
+  uint64_t source_errors_ = 0;
+  std::vector<uint64_t> last_cycles_;
+  ros::WallTime last_diag_;
+  std::vector<double> unit_rate_;
+};
+
+}  // namespace radar_slam

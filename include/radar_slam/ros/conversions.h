@@ -1,0 +1,71 @@
+// Conversions between the ROS-free core types and ROS messages, in one place.
+// Every conversion that goes both ways has a round-trip test
+// (test/ros/test_conversions.cpp).
+#pragma once
+
+#include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/TwistWithCovarianceStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/time.h>
+#include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/PointCloud2.h>
+
+#include <string>
+#include <vector>
+
+#include "radar_slam/RadarDetectionArray.h"
+#include "radar_slam/aggregator/types.h"
+#include "radar_slam/config.h"
+#include "radar_slam/ekf/dead_reckoning_ekf.h"
+#include "radar_slam/geometry.h"
+#include "radar_slam/scan.h"
+
+namespace radar_slam {
+namespace ros_conv {
+
+inline ros::Time toRos(Time t) {
+  ros::Time r;
+  r.fromSec(t);
+  return r;
+}
+inline Time fromRos(const ros::Time& t) { return t.toSec(); }
+
+// radar/points: float32 x y z rcs range_rate t, uint8 unit (DESIGN.md).
+sensor_msgs::PointCloud2 toPointCloud2(const Cloud& c, const std::string& frame_id);
+
+struct CloudReadStats {
+  bool has_t = true;        // false: the cloud had no `t` field (all points taken as instantaneous)
+  bool has_rcs = true;
+  bool has_unit = true;
+  size_t non_finite = 0;    // points dropped for NaN / Inf coordinates
+};
+// Reads any PointCloud2 with float32 x y (z, rcs, range_rate, t optional,
+// unit uint8 optional). Returns false with `error` naming the field when x or
+// y is missing or not FLOAT32.
+bool fromPointCloud2(const sensor_msgs::PointCloud2& msg, Cloud& out, CloudReadStats& stats, std::string* error);
+
+// ddaf/points: float32 x y z rcs t (t = offset of the beam time from the stamp).
+struct BeamPoint {
+  float x = 0, y = 0, z = 0, rcs = 0, t = 0;
+};
+sensor_msgs::PointCloud2 beamPointsToPointCloud2(const std::vector<BeamPoint>& pts, Time stamp,
+                                                 const std::string& frame_id);
+
+radar_slam::RadarDetectionArray toDetectionArray(const UnitCycle& c, const UnitConfig& unit);
+
+geometry_msgs::TwistWithCovarianceStamped toTwist(const VehicleTwist& t, const std::string& frame_id,
+                                                  double speed_sigma, double yaw_rate_sigma);
+
+nav_msgs::Odometry toOdometry(const EkfState& s, const std::string& odom_frame, const std::string& base_frame);
+geometry_msgs::TransformStamped toTransform(const Pose2D& p, Time t, const std::string& parent,
+                                            const std::string& child, double z = 0.0);
+Pose2D fromTransform(const geometry_msgs::Transform& t);
+
+// Static base_link -> radar_* transforms of the configuration.
+std::vector<geometry_msgs::TransformStamped> radarStaticTransforms(const VehicleConfig& c, Time stamp);
+
+sensor_msgs::LaserScan toLaserScan(const Scan& s, const std::string& frame_id);
+Scan fromLaserScan(const sensor_msgs::LaserScan& m);
+
+}  // namespace ros_conv
+}  // namespace radar_slam

@@ -1,0 +1,45 @@
+// ROS glue of the dead-reckoning EKF: vehicle/twist in, odometry and tf
+// odom -> base_link out, with /diagnostics. Used by the node and the nodelet.
+#pragma once
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <geometry_msgs/TwistWithCovarianceStamped.h>
+#include <ros/ros.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <mutex>
+
+#include "radar_slam/ekf/dead_reckoning_ekf.h"
+
+namespace radar_slam {
+
+struct EkfRosOptions {
+  std::string odom_frame = "odom";      // ~odom_frame
+  std::string base_frame = "base_link"; // ~base_frame
+  bool publish_tf = true;               // ~publish_tf: odom -> base_link
+  EkfOptions ekf;                       // ~accel_sigma, ~yaw_accel_sigma, ~speed_sigma, ~yaw_rate_sigma, ~max_dt
+
+  static EkfRosOptions fromParams(const ros::NodeHandle& pnh);
+};
+
+class EkfRos {
+ public:
+  EkfRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+ private:
+  void onTwist(const geometry_msgs::TwistWithCovarianceStamped::ConstPtr& m);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& s);
+
+  EkfRosOptions options_;
+  DeadReckoningEkf ekf_;
+  ros::Subscriber sub_;
+  ros::Publisher pub_;
+  tf2_ros::TransformBroadcaster tf_;
+  diagnostic_updater::Updater updater_;
+  ros::WallTimer diag_timer_;
+  std::mutex mutex_;
+  uint64_t updates_ = 0, invalid_ = 0;
+  std::string last_event_;
+};
+
+}  // namespace radar_slam

@@ -1,0 +1,8 @@
+<library path="lib/libradar_slam_nodelets">
+  <class name="radar_slam/CanAggregatorNodelet" type="radar_slam::CanAggregatorNodelet" base_class_type="nodelet::Nodelet">
+    <description>CAN-to-PointCloud aggregator for the four corner radars (SocketCAN or candump replay).</description>
+  </class>
+  <class name="radar_slam/EkfNodelet" type="radar_slam::EkfNodelet" base_class_type="nodelet::Nodelet">
+    <description>Dead-reckoning EKF: vehicle/twist to odometry and tf odom->base_link.</description>
+  </class>
+</library>

@@ -1,0 +1,108 @@
+#include "radar_slam/ekf/dead_reckoning_ekf.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <stdexcept>
+
+namespace radar_slam {
+
+DeadReckoningEkf::DeadReckoningEkf(const EkfOptions& o) : o_(o) {
+  if (!(o_.accel_sigma > 0 && o_.yaw_accel_sigma > 0 && o_.speed_sigma > 0 && o_.yaw_rate_sigma > 0 &&
+        o_.initial_pose_sigma > 0 && o_.initial_velocity_sigma > 0 && o_.max_dt > 0))
+    throw std::invalid_argument("EKF options: every sigma and max_dt must be > 0");
+  reset();
+  resets_ = 0;
+}
+
+void DeadReckoningEkf::reset() {
+  s_ = EkfState();
+  s_.P.setZero();
+  const double p2 = o_.initial_pose_sigma * o_.initial_pose_sigma;
+  const double v2 = o_.initial_velocity_sigma * o_.initial_velocity_sigma;
+  s_.P.diagonal() << p2, p2, p2, v2, v2;
+  initialised_ = false;
+  ++resets_;
+}
+
+void DeadReckoningEkf::predict(EkfState& s, double dt, const EkfOptions& o) {
+  if (dt <= 0.0) return;
+  const double th = s.x(2), v = s.x(3), w = s.x(4);
+  const double thm = th + 0.5 * w * dt;
+  const double c = std::cos(thm), sn = std::sin(thm);
+  s.x(0) += v * c * dt;
+  s.x(1) += v * sn * dt;
+  s.x(2) = wrapAngle(th + w * dt);
+  Eigen::Matrix<double, 5, 5> F = Eigen::Matrix<double, 5, 5>::Identity();
+  F(0, 2) = -v * sn * dt;
+  F(0, 3) = c * dt;
+  F(0, 4) = -v * sn * 0.5 * dt * dt;
+  F(1, 2) = v * c * dt;
+  F(1, 3) = sn * dt;
+  F(1, 4) = v * c * 0.5 * dt * dt;
+  F(2, 4) = dt;
+  // White acceleration noise enters v and w (and, integrated, the pose).
+  Eigen::Matrix<double, 5, 2> G = Eigen::Matrix<double, 5, 2>::Zero();
+  G(0, 0) = 0.5 * dt * dt * c;
+  G(1, 0) = 0.5 * dt * dt * sn;
+  G(2, 1) = 0.5 * dt * dt;
+  G(3, 0) = dt;
+  G(4, 1) = dt;
+  Eigen::Matrix2d Q = Eigen::Matrix2d::Zero();
+  Q(0, 0) = o.accel_sigma * o.accel_sigma / dt;  // spectral density over dt
+  Q(1, 1) = o.yaw_accel_sigma * o.yaw_accel_sigma / dt;
+  s.P = F * s.P * F.transpose() + G * Q * G.transpose();
+  s.stamp += dt;
+}
+
+EkfState DeadReckoningEkf::predictTo(Time t) const {
+  EkfState s = s_;
+  predict(s, t - s.stamp, o_);
+  s.stamp = t;
+  return s;
+}
+
+DeadReckoningEkf::Result DeadReckoningEkf::update(Time t, double speed, double yaw_rate, double speed_var,
+                                                  double yaw_rate_var) {
+  if (!std::isfinite(t) || !std::isfinite(speed) || !std::isfinite(yaw_rate)) {
+    ++invalid_;
+    return Result::kInvalid;
+  }
+  Result result = Result::kOk;
+  if (!initialised_) {
+    s_.stamp = t;
+    initialised_ = true;
+    result = Result::kInitialised;
+  } else if (t < s_.stamp) {
+    reset();
+    s_.stamp = t;
+    initialised_ = true;
+    result = Result::kTimeBackwards;
+  } else {
+    const double dt = t - s_.stamp;
+    if (dt > o_.max_dt) {
+      ++gaps_;
+      result = Result::kGap;
+    }
+    predict(s_, dt, o_);
+    s_.stamp = t;
+  }
+  const double rv = speed_var > 0.0 ? speed_var : o_.speed_sigma * o_.speed_sigma;
+  const double rw = yaw_rate_var > 0.0 ? yaw_rate_var : o_.yaw_rate_sigma * o_.yaw_rate_sigma;
+  Eigen::Matrix<double, 2, 5> H = Eigen::Matrix<double, 2, 5>::Zero();
+  H(0, 3) = 1.0;
+  H(1, 4) = 1.0;
+  Eigen::Matrix2d R = Eigen::Matrix2d::Zero();
+  R(0, 0) = rv;
+  R(1, 1) = rw;
+  const Eigen::Vector2d innov(speed - s_.x(3), yaw_rate - s_.x(4));
+  const Eigen::Matrix2d S = H * s_.P * H.transpose() + R;
+  const Eigen::Matrix<double, 5, 2> K = s_.P * H.transpose() * S.inverse();
+  s_.x += K * innov;
+  s_.x(2) = wrapAngle(s_.x(2));
+  // Joseph form keeps P symmetric and positive.
+  const Eigen::Matrix<double, 5, 5> IKH = Eigen::Matrix<double, 5, 5>::Identity() - K * H;
+  s_.P = IKH * s_.P * IKH.transpose() + K * R * K.transpose();
+  return result;
+}
+
+}  // namespace radar_slam

@@ -1,0 +1,102 @@
+#include "radar_slam/offline/candump_to_bag.h"
+
+#include <sys/stat.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include "radar_slam/aggregator/aggregator.h"
+#include "radar_slam/can/candump_source.h"
+#include "radar_slam/ros/conversions.h"
+
+namespace radar_slam {
+
+CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const CandumpToBagOptions& o) {
+  const VehicleConfig config = loadVehicleConfig(o.config);
+  const can::RadarProtocol protocol = can::RadarProtocol::load(config.dbc_file, config.mapping_file);
+  Aggregator agg(config, protocol, AggregatorOptions::fromConfig(config));
+  DeadReckoningEkf ekf(o.ekf);
+  can::CandumpSource src({path, false, 1.0});
+  CandumpToBagReport rep;
+
+  agg.setRejectHook([&](Reject why, const can::Received&, const std::string& detail) {
+    if (rep.first_errors.size() < 20 && why != Reject::kUnknownId)
+      rep.first_errors.push_back(path + ":" + std::to_string(src.lineNumber()) + ": " + rejectName(why) +
+                                 (detail.empty() ? "" : " (" + detail + ")"));
+  });
+
+  struct stat sb;
+  const double total_bytes = ::stat(path.c_str(), &sb) == 0 ? static_cast<double>(sb.st_size) : 0.0;
+
+  // /tf_static is recorded latched, as rosbag record does, so rosbag play latches it too.
+  auto latched = boost::make_shared<ros::M_string>();
+  (*latched)["type"] = ros::message_traits::datatype<tf2_msgs::TFMessage>();
+  (*latched)["md5sum"] = ros::message_traits::md5sum<tf2_msgs::TFMessage>();
+  (*latched)["message_definition"] = ros::message_traits::definition<tf2_msgs::TFMessage>();
+  (*latched)["latching"] = "1";
+  (*latched)["callerid"] = "/candump_to_bag";
+
+  Aggregator::Output out;
+  bool first = true;
+  auto flushOut = [&]() {
+    for (const auto& c : out.cycles) {
+      ++rep.cycles;
+      if (c.short_cycle) ++rep.short_cycles;
+      if (!o.write_detections) continue;
+      const UnitConfig* u = config.unitByIndex(c.unit);
+      if (u) bag.write("radar/detections", ros_conv::toRos(c.meas_time), ros_conv::toDetectionArray(c, *u));
+    }
+    for (const auto& c : out.clouds) {
+      ++rep.clouds;
+      rep.points += c.points.size();
+      bag.write("radar/points", ros_conv::toRos(c.stamp), ros_conv::toPointCloud2(c, config.base_frame));
+    }
+    for (const auto& t : out.twists) {
+      ++rep.twists;
+      bag.write("vehicle/twist", ros_conv::toRos(t.stamp),
+                ros_conv::toTwist(t, config.base_frame, o.speed_sigma, o.yaw_rate_sigma));
+      ekf.update(t.stamp, t.speed, t.yaw_rate, o.speed_sigma * o.speed_sigma, o.yaw_rate_sigma * o.yaw_rate_sigma);
+      const EkfState& s = ekf.state();
+      bag.write("odometry", ros_conv::toRos(t.stamp), ros_conv::toOdometry(s, config.odom_frame, config.base_frame));
+      tf2_msgs::TFMessage tf;
+      tf.transforms.push_back(ros_conv::toTransform(s.pose(), t.stamp, config.odom_frame, config.base_frame));
+      bag.write("/tf", ros_conv::toRos(t.stamp), tf);
+    }
+    out.clear();
+  };
+
+  can::Received r;
+  uint64_t n = 0;
+  while (true) {
+    const auto st = src.read(r, 0.0);
+    if (st == can::FrameSource::Result::kEnd) break;
+    if (st == can::FrameSource::Result::kBadInput) {
+      ++rep.bad_lines;
+      ++rep.rejected["bad_log_line"];
+      if (rep.first_errors.size() < 20) rep.first_errors.push_back(src.lastError());
+      continue;
+    }
+    ++rep.frames;
+    const double t = can::toSeconds(r.stamp_us);
+    if (first) {
+      first = false;
+      rep.start = t;
+      tf2_msgs::TFMessage stat_tf;
+      stat_tf.transforms = ros_conv::radarStaticTransforms(config, t);
+      bag.write("/tf_static", ros_conv::toRos(t), stat_tf, latched);
+    }
+    rep.end = std::max(rep.end, t);
+    agg.push(r, out);
+    flushOut();
+    if (o.progress && (++n % 20000) == 0 && total_bytes > 0) {
+      // Line count is unknown in advance; lines are about 40 bytes.
+      o.progress(std::min(1.0, static_cast<double>(n) * 40.0 / total_bytes));
+    }
+  }
+  agg.finish(out);
+  flushOut();
+  for (size_t i = 0; i < kRejectCount; ++i)
+    if (agg.stats().rejected[i]) rep.rejected[rejectName(static_cast<Reject>(i))] = agg.stats().rejected[i];
+  if (o.progress) o.progress(1.0);
+  return rep;
+}
+
+}  // namespace radar_slam

@@ -73,10 +73,35 @@ target_link_libraries(odometry_ekf radar_slam_ros)
 add_executable(candump_to_bag src/nodes/candump_to_bag_main.cpp)
 target_link_libraries(candump_to_bag radar_slam_ros)
 
+# ----------------------------------------------------------- benchmarks
+# Google Benchmark binaries, built by `make bench` (target radar_slam_benchmarks).
+find_package(benchmark QUIET)
+add_custom_target(radar_slam_benchmarks)
+if(benchmark_FOUND)
+  add_executable(bench_can EXCLUDE_FROM_ALL test/bench/bench_can.cpp)
+  target_link_libraries(bench_can radar_slam_core benchmark::benchmark)
+  target_compile_definitions(bench_can PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+  add_dependencies(radar_slam_benchmarks bench_can)
+endif()
+
 # --------------------------------------------------------------- tests
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   set(TEST_DATA_DIR ${PROJECT_SOURCE_DIR}/test/data)
+  set(RADAR_SLAM_VENV "${PROJECT_SOURCE_DIR}/.venv" CACHE PATH "Python virtual environment with the test oracles")
+
+  # pytest suites run with the virtual environment's interpreter (cantools,
+  # python-can, evo) and write JUnit XML where catkin_test_results looks.
+  function(radar_slam_add_pytest name file)
+    set(xml "${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-${name}.xml")
+    catkin_run_tests_target("pytest" ${name} "pytest-${name}.xml"
+      COMMAND "env RADAR_SLAM_BIN=${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME} RADAR_SLAM_SRC=${PROJECT_SOURCE_DIR} ${RADAR_SLAM_VENV}/bin/python -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/${file} --junitxml=${xml}"
+      DEPENDENCIES ${ARGN})
+  endfunction()
+
+  add_executable(can_test_tool test/tools/can_test_tool.cpp)
+  target_link_libraries(can_test_tool radar_slam_core)
+  radar_slam_add_pytest(can_oracles test/python/test_can_oracles.py can_test_tool)
 
   catkin_add_gtest(test_can test/core/test_candump.cpp test/core/test_dbc.cpp test/core/test_socketcan.cpp)
   target_link_libraries(test_can radar_slam_core ${GTEST_MAIN_LIBRARIES})
@@ -87,4 +112,11 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_aggregator radar_slam_core ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_aggregator PRIVATE TEST_DATA_DIR="${TEST_DATA_DIR}"
     CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+  find_package(roslaunch REQUIRED)
+  roslaunch_add_file_check(launch)
+
+  add_rostest_gtest(test_aggregator_node test/launch/aggregator_node.test test/ros/test_aggregator_node.cpp)
+  target_link_libraries(test_aggregator_node radar_slam_ros)
+  add_rostest(test/launch/aggregator_nodelet.test DEPENDENCIES test_aggregator_node radar_slam_nodelets)
 endif()

@@ -44,6 +44,7 @@
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>rostest</test_depend>
+  <test_depend>roslaunch</test_depend>
   <test_depend>rosunit</test_depend>
   <test_depend>gtest</test_depend>
 

@@ -308,6 +308,12 @@ void Aggregator::expire(Time now, Output& out) {
   }
 }
 
+void Aggregator::restart() {
+  reset();
+  --stats_.resets;  // deliberate: not a time jump
+  last_stamp_ = -1.0;
+}
+
 void Aggregator::flush(Time now, Output& out) { expire(now, out); }
 
 void Aggregator::finish(Output& out) {

@@ -21,6 +21,7 @@ AggregatorRosOptions AggregatorRosOptions::fromParams(const ros::NodeHandle& pnh
   pnh.param("speed_sigma", o.speed_sigma, o.speed_sigma);
   pnh.param("yaw_rate_sigma", o.yaw_rate_sigma, o.yaw_rate_sigma);
   pnh.param("shutdown_at_end", o.shutdown_at_end, o.shutdown_at_end);
+  pnh.param("loop", o.loop, o.loop);
   if (!(o.replay_rate > 0.0)) throw std::runtime_error("~replay_rate must be > 0");
   if (!(o.speed_sigma > 0.0)) throw std::runtime_error("~speed_sigma must be > 0");
   if (!(o.yaw_rate_sigma > 0.0)) throw std::runtime_error("~yaw_rate_sigma must be > 0");
@@ -112,6 +113,16 @@ void AggregatorRos::run() {
     } else if (st == can::FrameSource::Result::kEnd) {
       aggregator_->finish(out);
       publish(out);
+      if (options_.loop) {
+        can::CandumpSourceOptions so;
+        so.path = options_.candump_file;
+        so.realtime = options_.realtime;
+        so.rate = options_.replay_rate;
+        source_ = std::make_unique<can::CandumpSource>(so);
+        aggregator_->restart();
+        offset_set_ = false;  // the next first frame maps to "now" again
+        continue;
+      }
       ended_ = true;
       ROS_INFO("can_aggregator: end of %s (%lu frames, %lu clouds)", options_.candump_file.c_str(),
                static_cast<unsigned long>(aggregator_->stats().frames),

@@ -98,6 +98,9 @@ class Aggregator {
   void flush(Time now, Output& out);
   // End of input: closes every open cycle and publishes the pending cloud.
   void finish(Output& out);
+  // Starts over for a deliberate restart of the input (a looping replay):
+  // assembly state and the time reference are cleared, statistics kept.
+  void restart();
 
   void setRejectHook(RejectHook hook) { hook_ = std::move(hook); }
   const AggregatorStats& stats() const { return stats_; }

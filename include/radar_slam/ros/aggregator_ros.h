@@ -29,6 +29,7 @@ struct AggregatorRosOptions {
   double speed_sigma = 0.05;     // ~speed_sigma: m/s, twist covariance
   double yaw_rate_sigma = 0.005; // ~yaw_rate_sigma: rad/s, twist covariance
   bool shutdown_at_end = false;  // ~shutdown_at_end: ros::shutdown() when the log ends
+  bool loop = false;             // ~loop: start the log again at its end (stamps keep increasing)
 
   static AggregatorRosOptions fromParams(const ros::NodeHandle& pnh);
 };

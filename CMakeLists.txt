@@ -20,6 +20,7 @@ find_package(yaml-cpp REQUIRED)
 # ---------------------------------------------------------------- messages
 add_message_files(DIRECTORY msg FILES RadarDetection.msg RadarDetectionArray.msg)
 generate_messages(DEPENDENCIES std_msgs)
+generate_dynamic_reconfigure_options(cfg/Ddaf.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -44,8 +45,12 @@ add_library(radar_slam_core
   src/core/cli.cpp
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp
+  src/ddaf/sector_lookup.cpp
+  src/ddaf/scan_converter.cpp
 )
 target_compile_definitions(radar_slam_core PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+# No errno from math functions: sqrt stays one instruction in the DDAF hot loop.
+target_compile_options(radar_slam_core PRIVATE -fno-math-errno)
 target_link_libraries(radar_slam_core yaml-cpp)
 
 # ------------------------------------------------------------- ROS layer
@@ -54,14 +59,18 @@ add_library(radar_slam_ros
   src/ros/conversions.cpp
   src/ros/aggregator_ros.cpp
   src/ros/ekf_ros.cpp
+  src/ros/tf_pose_lookup.cpp
+  src/ros/ddaf_ros.cpp
   src/offline/candump_to_bag.cpp
+  src/offline/offline_pipeline.cpp
 )
-add_dependencies(radar_slam_ros ${PROJECT_NAME}_generate_messages_cpp)
+add_dependencies(radar_slam_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 target_link_libraries(radar_slam_ros radar_slam_core ${catkin_LIBRARIES})
 
 add_library(radar_slam_nodelets
   src/ros/can_aggregator_nodelet.cpp
   src/ros/ekf_nodelet.cpp
+  src/ros/ddaf_nodelet.cpp
 )
 target_link_libraries(radar_slam_nodelets radar_slam_ros)
 
@@ -70,6 +79,10 @@ add_executable(can_aggregator src/nodes/can_aggregator_main.cpp)
 target_link_libraries(can_aggregator radar_slam_ros)
 add_executable(odometry_ekf src/nodes/odometry_ekf_main.cpp)
 target_link_libraries(odometry_ekf radar_slam_ros)
+add_executable(ddaf src/nodes/ddaf_main.cpp)
+target_link_libraries(ddaf radar_slam_ros)
+add_executable(radar_slam_offline src/nodes/radar_slam_offline_main.cpp)
+target_link_libraries(radar_slam_offline radar_slam_ros)
 add_executable(candump_to_bag src/nodes/candump_to_bag_main.cpp)
 target_link_libraries(candump_to_bag radar_slam_ros)
 
@@ -82,6 +95,9 @@ if(benchmark_FOUND)
   target_link_libraries(bench_can radar_slam_core benchmark::benchmark)
   target_compile_definitions(bench_can PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   add_dependencies(radar_slam_benchmarks bench_can)
+  add_executable(bench_ddaf EXCLUDE_FROM_ALL test/bench/bench_ddaf.cpp)
+  target_link_libraries(bench_ddaf radar_slam_core benchmark::benchmark)
+  add_dependencies(radar_slam_benchmarks bench_ddaf)
 endif()
 
 # --------------------------------------------------------------- tests
@@ -115,6 +131,12 @@ if(CATKIN_ENABLE_TESTING)
 
   find_package(roslaunch REQUIRED)
   roslaunch_add_file_check(launch)
+
+  catkin_add_gtest(test_ddaf test/core/test_ddaf.cpp)
+  target_link_libraries(test_ddaf radar_slam_core ${GTEST_MAIN_LIBRARIES})
+
+  catkin_add_gtest(test_timing_oracle test/ros/test_timing_oracle.cpp)
+  target_link_libraries(test_timing_oracle radar_slam_ros ${GTEST_MAIN_LIBRARIES})
 
   add_rostest_gtest(test_aggregator_node test/launch/aggregator_node.test test/ros/test_aggregator_node.cpp)
   target_link_libraries(test_aggregator_node radar_slam_ros)

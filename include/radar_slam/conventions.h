@@ -29,6 +29,13 @@ inline double wrapAngle(double a) {
   return a - kPi;
 }
 
+// The same for an angle already within (-3 pi, 3 pi): two compares, no fmod.
+inline double wrapAngleNear(double a) {
+  if (a > kPi) a -= 2.0 * kPi;
+  if (a <= -kPi) a += 2.0 * kPi;
+  return a;
+}
+
 // A mounting position in the thesis's VCS (NED axes, degrees), verbatim from Table 4.1.
 struct VcsNedMount {
   double x = 0, y = 0, z = 0;                    // m

@@ -48,18 +48,32 @@ struct StampedPose {
   Pose2D pose;
 };
 
-// Poses in increasing time order; lookups interpolate between neighbours and
-// fail (return false) outside the covered interval: no pose is ever guessed.
-class PoseHistory {
+// Where base_link was in odom at a given time: odometry history, or tf.
+// Lookups fail (return false) outside what is known: no pose is ever guessed.
+class PoseLookup {
+ public:
+  virtual ~PoseLookup() = default;
+  virtual bool at(Time t, Pose2D& out) const = 0;
+  // n poses at t0, t0 + dt, ...; false if any is unknown. Override when a
+  // single walk is cheaper than n lookups.
+  virtual bool atTimes(Time t0, double dt, size_t n, Pose2D* out) const;
+  virtual bool empty() const = 0;
+  virtual Time earliest() const = 0;
+  virtual Time latest() const = 0;
+};
+
+// Poses in increasing time order; lookups interpolate between neighbours.
+class PoseHistory : public PoseLookup {
  public:
   explicit PoseHistory(double keep_seconds = 10.0) : keep_(keep_seconds) {}
 
   // Returns false (and ignores the pose) unless t is later than the last one.
   bool add(Time t, const Pose2D& p);
-  bool at(Time t, Pose2D& out) const;
-  bool empty() const { return poses_.empty(); }
-  Time earliest() const { return poses_.empty() ? 0.0 : poses_.front().t; }
-  Time latest() const { return poses_.empty() ? 0.0 : poses_.back().t; }
+  bool at(Time t, Pose2D& out) const override;
+  bool atTimes(Time t0, double dt, size_t n, Pose2D* out) const override;
+  bool empty() const override { return poses_.empty(); }
+  Time earliest() const override { return poses_.empty() ? 0.0 : poses_.front().t; }
+  Time latest() const override { return poses_.empty() ? 0.0 : poses_.back().t; }
   size_t size() const { return poses_.size(); }
   void clear() { poses_.clear(); }
   const std::deque<StampedPose>& poses() const { return poses_; }

@@ -238,11 +238,11 @@ geometry_msgs::TransformStamped toTransform(const Pose2D& p, Time t, const std::
   return m;
 }
 
-Pose2D fromTransform(const geometry_msgs::Transform& t) {
-  const auto& q = t.rotation;
-  const double yaw = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-  return {t.translation.x, t.translation.y, yaw};
+double yawOf(const geometry_msgs::Quaternion& q) {
+  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
 }
+
+Pose2D fromTransform(const geometry_msgs::Transform& t) { return {t.translation.x, t.translation.y, yawOf(t.rotation)}; }
 
 std::vector<geometry_msgs::TransformStamped> radarStaticTransforms(const VehicleConfig& c, Time stamp) {
   std::vector<geometry_msgs::TransformStamped> out;

@@ -16,6 +16,7 @@
 #include "radar_slam/RadarDetectionArray.h"
 #include "radar_slam/aggregator/types.h"
 #include "radar_slam/config.h"
+#include "radar_slam/ddaf/scan_converter.h"
 #include "radar_slam/ekf/dead_reckoning_ekf.h"
 #include "radar_slam/geometry.h"
 #include "radar_slam/scan.h"
@@ -45,9 +46,6 @@ struct CloudReadStats {
 bool fromPointCloud2(const sensor_msgs::PointCloud2& msg, Cloud& out, CloudReadStats& stats, std::string* error);
 
 // ddaf/points: float32 x y z rcs t (t = offset of the beam time from the stamp).
-struct BeamPoint {
-  float x = 0, y = 0, z = 0, rcs = 0, t = 0;
-};
 sensor_msgs::PointCloud2 beamPointsToPointCloud2(const std::vector<BeamPoint>& pts, Time stamp,
                                                  const std::string& frame_id);
 
@@ -60,6 +58,7 @@ nav_msgs::Odometry toOdometry(const EkfState& s, const std::string& odom_frame, 
 geometry_msgs::TransformStamped toTransform(const Pose2D& p, Time t, const std::string& parent,
                                             const std::string& child, double z = 0.0);
 Pose2D fromTransform(const geometry_msgs::Transform& t);
+double yawOf(const geometry_msgs::Quaternion& q);
 
 // Static base_link -> radar_* transforms of the configuration.
 std::vector<geometry_msgs::TransformStamped> radarStaticTransforms(const VehicleConfig& c, Time stamp);

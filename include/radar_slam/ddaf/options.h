@@ -1,0 +1,30 @@
+// Options of the radar-to-LaserScan converters (DDAF and the standard
+// closest-point converter), one struct, validated in one place. The four
+// thesis hyperparameters (§4.4.2) are max_range, buffer_size,
+// angular_resolution and lnib; bin_length is the radial bin size.
+#pragma once
+
+#include <string>
+
+namespace radar_slam {
+
+struct ConverterOptions {
+  std::string converter = "ddaf";   // "ddaf" (density) or "closest" (thesis Algorithm 1)
+  int buffer_size = 20;             // clouds kept (20 = 1 s at 20 Hz); closest uses only the latest
+  double angular_resolution = 2.0;  // deg, sector width; 360 / it beams (must divide 360)
+  double bin_length = 0.5;          // m, radial bin length
+  double max_range = 12.0;          // m, detections beyond are not binned; LaserScan range_max
+  double min_range = 0.1;           // m, detections closer are not binned; LaserScan range_min
+  int lnib = 2;                     // least number of detections in the chosen bin
+  std::string scan_timing = "sweep";  // "sweep": time_increment = scan_time / N; "instant": 0
+  double scan_time = 0.05;          // s, the publish period (1 / aggregation rate)
+  bool require_full_buffer = true;  // DDAF publishes once buffer_size clouds are in
+
+  // Throws std::invalid_argument naming the parameter that is out of range.
+  void validate() const;
+  int beams() const;
+  bool sweep() const { return scan_timing == "sweep"; }
+  bool ddaf() const { return converter == "ddaf"; }
+};
+
+}  // namespace radar_slam

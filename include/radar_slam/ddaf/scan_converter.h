@@ -1,0 +1,121 @@
+// Radar clouds to LaserScan: DDAF (thesis §4.4.2) and the standard
+// closest-point converter (thesis Algorithm 1) behind one interface and one
+// timing stage, free of ROS.
+//
+// Timing (DESIGN.md "The timing contract"): every buffered detection is kept
+// in odom, moved there at its own measurement time. A scan has N beams;
+// in `sweep` mode beam i is at stamp + i * scan_time / N, in `instant` mode
+// all beams are at stamp. Each detection is expressed in base_link as it was
+// at the time of the beam it falls in, and binned there. The stamp is chosen
+// so that the last beam is at the newest detection's time, so the odometry
+// needed is exactly the odometry needed to place the newest detection.
+//
+// DDAF: per sector, the radial bin (bin_length) of highest density (count
+// over the annulus-sector area) is chosen; fewer than `lnib` detections ->
+// +Inf; range = mean range of its detections; intensity = their maximum RCS
+// (dBsm is not averaged). Closest: per sector the nearest detection of the
+// latest cloud, its RCS.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "radar_slam/aggregator/types.h"
+#include "radar_slam/ddaf/options.h"
+#include "radar_slam/ddaf/sector_lookup.h"
+#include "radar_slam/geometry.h"
+#include "radar_slam/scan.h"
+
+namespace radar_slam {
+
+// The point a beam stands for: its range at its angle, at its own time, in odom.
+struct BeamPoint {
+  float x = 0, y = 0, z = 0;  // m, odom
+  float rcs = 0;              // dBsm
+  float t = 0;                // s, beam time minus scan stamp
+};
+
+struct ScanOutput {
+  Scan scan;                        // in base_link
+  std::vector<BeamPoint> points;    // one per finite beam, in odom
+  std::vector<uint32_t> used_tags;  // tags of the detections that make the finite beams (if tags were given)
+};
+
+struct ConverterStats {
+  uint64_t clouds = 0;            // clouds accepted into the buffer
+  uint64_t detections = 0;        // finite detections accepted
+  uint64_t non_finite = 0;        // NaN/Inf detections dropped
+  uint64_t dropped_no_odom = 0;   // clouds dropped: no odometry at their detection times
+  uint64_t resets = 0;            // time went backwards: buffer cleared
+  uint64_t scans = 0;
+  uint64_t beams_valid = 0;       // finite beams over all scans (the thesis's detection count)
+};
+
+class ScanConverter {
+ public:
+  enum class Status {
+    kScan,          // `out` holds a new scan
+    kBuffering,     // accepted; DDAF waits for a full buffer
+    kNeedOdometry,  // odometry does not reach the newest detection yet: call again later
+    kNoOdometry,    // odometry will never cover it (too old): dropped and counted
+    kTimeBackwards  // the cloud is older than the last: buffer cleared, cloud taken as the first
+  };
+
+  // Throws std::invalid_argument naming a parameter out of range.
+  explicit ScanConverter(const ConverterOptions& options);
+
+  // `tags`, if given, has one entry per cloud point; the tags of detections
+  // that reach finite beams come back in out.used_tags.
+  Status addCloud(const Cloud& cloud, const PoseLookup& odom, ScanOutput& out,
+                  const std::vector<uint32_t>* tags = nullptr);
+
+  void clear();
+  const ConverterOptions& options() const { return o_; }
+  const ConverterStats& stats() const { return stats_; }
+  size_t bufferFill() const { return slots_used_; }
+  Time lastCloudStamp() const { return last_stamp_; }
+
+ private:
+  struct Slot {  // one buffered cloud, in odom (structure of arrays)
+    std::vector<float> x, y, rcs;
+    std::vector<uint32_t> tag;
+    std::vector<int16_t> sector;  // the sector it fell in last scan: the first guess next time
+    Time newest = 0.0;
+  };
+  bool insert(const Cloud& cloud, const PoseLookup& odom, const std::vector<uint32_t>* tags, Slot& s, Time& newest,
+              Status& why);
+  void makeScan(const PoseLookup& odom, Time newest, ScanOutput& out, bool want_tags);
+  template <bool kDdaf, bool kSweep, bool kTags>
+  void binPoints(size_t n_slots);
+
+  ConverterOptions o_;
+  int n_beams_;
+  int n_bins_;
+  double alpha_;
+  SectorLookup sectors_;
+  std::vector<Slot> slots_;
+  size_t head_ = 0;        // next slot to write
+  size_t slots_used_ = 0;
+  Time last_stamp_ = -1.0;
+  ConverterStats stats_;
+
+  // Scratch, reused every scan: no allocation in the hot loop.
+  struct BeamFrame {  // odom -> base_link at one beam's time
+    float c, s, e, f;
+    float toX(float x, float y) const { return c * x + s * y + e; }
+    float toY(float x, float y) const { return -s * x + c * y + f; }
+  };
+  std::vector<Pose2D> beam_pose_;
+  std::vector<BeamFrame> beam_frame_;
+  std::vector<float> beam_cos_, beam_sin_;            // beam centre directions in base_link
+  std::vector<float> inv_c_, inv_s_, inv_x_, inv_y_;  // odom -> base_link at each beam time
+  // Cells (n_beams x n_bins), structure of arrays; valid where `touched_` says so.
+  std::vector<uint32_t> cell_count_;  // DDAF: detections; closest: 1 + index of the chosen point
+  std::vector<float> cell_sum_;       // DDAF: sum of ranges; closest: the range
+  std::vector<float> cell_max_;       // maximum RCS
+  std::vector<uint32_t> touched_;                     // bitmask of touched bins per sector
+  std::vector<int32_t> point_cell_;                   // per buffered point: cell index or -1
+  std::vector<int> best_bin_;
+};
+
+}  // namespace radar_slam

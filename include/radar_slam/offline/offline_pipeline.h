@@ -1,0 +1,60 @@
+// radar_slam_offline's engine: a recorded bag through the converter stage
+// (DDAF or closest, the same core the nodelet runs) and on to the SLAM
+// stage, as fast as the CPU allows. Odometry comes from the bag's `odometry`
+// topic (or its /tf odom -> base_link when that topic is missing).
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "radar_slam/ddaf/scan_converter.h"
+#include "radar_slam/geometry.h"
+
+namespace radar_slam {
+
+// A consumer of the converter's scans (the SLAM stage implements it).
+class ScanSink {
+ public:
+  virtual ~ScanSink() = default;
+  virtual void onScan(const Scan& scan, const PoseLookup& odom) = 0;
+  // End of input: write results into `out_dir`; add figures to `summary` (JSON members).
+  virtual void finish(const std::string& out_dir, std::map<std::string, std::string>& summary) = 0;
+};
+
+struct OfflineOptions {
+  std::string bag;                 // --bag
+  std::string out_dir;             // --out
+  std::string config;              // --config (vehicle YAML; frames)
+  ConverterOptions converter;      // --converter, --set ddaf.KEY=VALUE
+  std::string scans_bag;           // --scans-bag: write scan, ddaf/points, radar/points, tf
+  std::string labels;              // --labels: the simulator's labels CSV, for ghost survival
+  std::string points_topic = "radar/points";
+  std::string odom_topic = "odometry";
+  std::function<void(double)> progress;  // fraction of the bag's time span processed
+};
+
+struct OfflineReport {
+  uint64_t clouds = 0, raw_detections = 0, scans = 0;
+  uint64_t beams_ddaf = 0, beams_closest = 0;  // valid beams of both converters (the thesis counts)
+  uint64_t dropped_no_odom = 0, non_finite = 0, resets = 0;
+  double data_time = 0.0, wall_time = 0.0;
+  // Ghost survival (with --labels): labelled ghosts, and how many reach the scans per converter.
+  bool have_labels = false;
+  uint64_t labelled = 0, unmatched = 0;
+  std::map<std::string, uint64_t> by_class, survived_ddaf, survived_closest;
+};
+
+// Throws std::runtime_error with a one-line reason (unreadable bag, missing topics, bad options).
+OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink);
+
+// Applies `--set ddaf.KEY=VALUE` to converter options; throws naming the key.
+void applyConverterSetting(ConverterOptions& c, const std::string& key, const std::string& value);
+
+// Writes summary.json from the report plus the sink's members.
+void writeSummary(const std::string& path, const OfflineOptions& o, const OfflineReport& r,
+                  const std::map<std::string, std::string>& extra);
+
+}  // namespace radar_slam

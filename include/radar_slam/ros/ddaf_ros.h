@@ -1,0 +1,72 @@
+// ROS glue of the radar-to-LaserScan converter (DDAF or closest):
+// radar/points in; scan (LaserScan, base_link, truthful time_increment) and
+// ddaf/points (the point each beam stands for, in odom) out. Clouds wait for
+// tf odom -> base_link up to the newest detection time (a message filter on
+// the cloud's whole time span, with a tolerance); dynamic_reconfigure for the
+// thesis hyperparameters; /diagnostics. Used by the node and the nodelet.
+#pragma once
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <dynamic_reconfigure/server.h>
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <deque>
+#include <memory>
+#include <mutex>
+
+#include "radar_slam/DdafConfig.h"
+#include "radar_slam/ddaf/scan_converter.h"
+
+namespace radar_slam {
+
+struct DdafRosOptions {
+  ConverterOptions converter;           // ~converter, ~buffer_size, ~angular_resolution, ~bin_length,
+                                        // ~max_range, ~min_range, ~lnib, ~scan_timing, ~scan_time
+  std::string odom_frame = "odom";      // ~odom_frame
+  std::string base_frame = "base_link"; // ~base_frame: the scan frame
+  double tf_tolerance = 0.3;            // ~tf_tolerance: s a cloud may wait for tf before it is dropped
+  bool lazy = false;                    // ~lazy: subscribe to radar/points only while outputs have subscribers
+  bool publish_points = true;           // ~publish_points: ddaf/points
+
+  static DdafRosOptions fromParams(const ros::NodeHandle& pnh);  // throws std::invalid_argument by name
+};
+
+class DdafRos {
+ public:
+  DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+ private:
+  void onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  void processPending();
+  void onReconfigure(radar_slam::DdafConfig& cfg, uint32_t level);
+  void connectCb();
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& s);
+
+  ros::NodeHandle nh_, pnh_;
+  DdafRosOptions options_;
+  std::unique_ptr<ScanConverter> converter_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  ros::Subscriber sub_;
+  ros::Publisher scan_pub_, points_pub_;
+  ros::Timer retry_timer_;
+  dynamic_reconfigure::Server<radar_slam::DdafConfig> reconfigure_;
+  diagnostic_updater::Updater updater_;
+  ros::WallTimer diag_timer_;
+
+  std::recursive_mutex mutex_;
+  std::deque<Cloud> pending_;  // clouds waiting for tf
+  ScanOutput out_;
+  bool warned_no_t_ = false;
+  uint64_t received_ = 0, bad_clouds_ = 0, tf_waits_ = 0, tf_drops_ = 0, no_t_clouds_ = 0,
+           non_finite_ = 0, time_resets_ = 0, published_ = 0;
+  std::string last_problem_;
+  ros::WallTime rate_t0_;
+  uint64_t rate_n0_ = 0;
+  double rate_ = 0.0;
+};
+
+}  // namespace radar_slam

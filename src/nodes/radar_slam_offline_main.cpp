@@ -1,0 +1,86 @@
+// radar_slam_offline --bag IN.bag --out DIR [--config FILE] [--set key=value ...]
+//                    [--converter ddaf|closest] [--no-deskew] [--scans-bag FILE] [--labels CSV]
+#include <ros/package.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "radar_slam/cli.h"
+#include "radar_slam/offline/offline_pipeline.h"
+
+namespace {
+const char* kHelp =
+    "usage: radar_slam_offline --bag IN.bag --out DIR [options]\n"
+    "\n"
+    "Runs the radar-to-LaserScan converter (and the SLAM stage) on a recorded bag as\n"
+    "fast as the CPU allows, with the same code as the nodes. Writes into DIR:\n"
+    "  odometry.tum      base_link in odom from the bag's odometry (TUM: t x y z qx qy qz qw)\n"
+    "  summary.json      detection counts (raw, standard, DDAF), wall time, real-time factor\n"
+    "\n"
+    "options:\n"
+    "  --config FILE            vehicle configuration (default: config/tuktuk.yaml)\n"
+    "  --converter ddaf|closest the converter that feeds SLAM and --scans-bag (default ddaf)\n"
+    "  --set ddaf.KEY=VALUE     converter option: buffer_size, lnib, angular_resolution [deg],\n"
+    "                           bin_length [m], max_range [m], min_range [m], scan_timing\n"
+    "                           (sweep|instant), scan_time [s]\n"
+    "  --scans-bag FILE         also write scan, ddaf/points, radar/points, odometry and tf to a bag\n"
+    "  --labels CSV             the simulator's detection labels: adds ghost survival to summary.json\n"
+    "  --no-deskew              SLAM stage: timing-blind conversion (as mrpt ros1bridge)\n"
+    "  -h, --help               this text\n";
+}
+
+int main(int argc, char** argv) {
+  try {
+    radar_slam::Cli cli(argc, argv, {"bag", "out", "config", "converter", "scans-bag", "labels"}, {"no-deskew"},
+                        {"set"});
+    if (cli.help()) {
+      std::cout << kHelp;
+      return 0;
+    }
+    radar_slam::OfflineOptions o;
+    o.bag = cli.require("bag");
+    o.out_dir = cli.require("out");
+    o.config = cli.get("config", ros::package::getPath("radar_slam") + "/config/tuktuk.yaml");
+    o.converter.converter = cli.get("converter", "ddaf");
+    o.scans_bag = cli.get("scans-bag");
+    o.labels = cli.get("labels");
+    for (const auto& kv : cli.all("set")) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) throw radar_slam::CliError("--set needs key=value, got '" + kv + "'");
+      const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+      if (key.rfind("ddaf.", 0) == 0) {
+        radar_slam::applyConverterSetting(o.converter, key.substr(5), value);
+      } else {
+        throw radar_slam::CliError("--set " + key + ": unknown prefix (ddaf.)");
+      }
+    }
+    o.converter.validate();
+    ::mkdir(o.out_dir.c_str(), 0755);
+    struct stat sb;
+    if (::stat(o.out_dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode))
+      throw std::runtime_error(o.out_dir + ": cannot create the output directory");
+    const bool tty = ::isatty(STDERR_FILENO);
+    o.progress = [tty](double f) {
+      if (!tty) return;
+      const int w = 40, n = static_cast<int>(f * w + 0.5);
+      std::fprintf(stderr, "\r[%.*s%*s] %5.1f %%", n, "========================================", w - n, "", 100 * f);
+    };
+    const radar_slam::OfflineReport r = radar_slam::runOffline(o, nullptr);
+    if (tty) std::fprintf(stderr, "\n");
+    std::map<std::string, std::string> extra;
+    radar_slam::writeSummary(o.out_dir + "/summary.json", o, r, extra);
+    std::printf("radar_slam_offline: %lu clouds, %lu raw detections -> standard %lu, DDAF %lu beams; %lu scans; "
+                "%.1f s of data in %.2f s (%.0fx real time)\n",
+                (unsigned long)r.clouds, (unsigned long)r.raw_detections, (unsigned long)r.beams_closest,
+                (unsigned long)r.beams_ddaf, (unsigned long)r.scans, r.data_time, r.wall_time,
+                r.wall_time > 0 ? r.data_time / r.wall_time : 0.0);
+    std::printf("wrote %s/summary.json, %s/odometry.tum%s%s\n", o.out_dir.c_str(), o.out_dir.c_str(),
+                o.scans_bag.empty() ? "" : ", ", o.scans_bag.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "radar_slam_offline: %s\n", e.what());
+    return 1;
+  }
+}

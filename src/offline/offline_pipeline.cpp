@@ -1,0 +1,307 @@
+#include "radar_slam/offline/offline_pipeline.h"
+
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "radar_slam/config.h"
+#include "radar_slam/ros/conversions.h"
+
+namespace radar_slam {
+
+void applyConverterSetting(ConverterOptions& c, const std::string& key, const std::string& value) {
+  auto num = [&](double& dst) {
+    char* e = nullptr;
+    dst = std::strtod(value.c_str(), &e);
+    if (e == value.c_str() || *e) throw std::invalid_argument("--set ddaf." + key + ": '" + value + "' is not a number");
+  };
+  auto integer = [&](int& dst) {
+    char* e = nullptr;
+    const long v = std::strtol(value.c_str(), &e, 10);
+    if (e == value.c_str() || *e) throw std::invalid_argument("--set ddaf." + key + ": '" + value + "' is not an integer");
+    dst = static_cast<int>(v);
+  };
+  if (key == "buffer_size") integer(c.buffer_size);
+  else if (key == "lnib") integer(c.lnib);
+  else if (key == "angular_resolution") num(c.angular_resolution);
+  else if (key == "bin_length") num(c.bin_length);
+  else if (key == "max_range") num(c.max_range);
+  else if (key == "min_range") num(c.min_range);
+  else if (key == "scan_time") num(c.scan_time);
+  else if (key == "scan_timing") c.scan_timing = value;
+  else if (key == "converter") c.converter = value;
+  else
+    throw std::invalid_argument("--set ddaf." + key +
+                                ": unknown key (buffer_size, lnib, angular_resolution, bin_length, max_range, "
+                                "min_range, scan_time, scan_timing, converter)");
+}
+
+namespace {
+
+struct Labels {
+  // (measurement time in us, unit) -> classes of its detections in id order
+  std::map<std::pair<int64_t, int>, std::vector<std::string>> by_cycle;
+};
+
+// Reads the simulator's labels CSV: a header naming at least the columns
+// time (s), unit, id, class. Errors name the file and line.
+Labels loadLabels(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot open labels file");
+  std::string line;
+  if (!std::getline(f, line)) throw std::runtime_error(path + ":1: empty labels file");
+  std::vector<std::string> cols;
+  {
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cols.push_back(c);
+  }
+  auto col = [&](const char* name) {
+    for (size_t i = 0; i < cols.size(); ++i)
+      if (cols[i] == name) return static_cast<int>(i);
+    throw std::runtime_error(path + ":1: labels header has no '" + std::string(name) + "' column");
+  };
+  const int ct = col("time"), cu = col("unit"), ci = col("id"), cc = col("class");
+  std::map<std::pair<int64_t, int>, std::vector<std::pair<int, std::string>>> tmp;
+  size_t n = 1;
+  std::vector<std::string> v;
+  while (std::getline(f, line)) {
+    ++n;
+    if (line.empty()) continue;
+    v.clear();
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) v.push_back(c);
+    const size_t need = static_cast<size_t>(std::max(std::max(ct, cu), std::max(ci, cc)));
+    if (v.size() <= need) throw std::runtime_error(path + ":" + std::to_string(n) + ": too few columns");
+    try {
+      const int64_t t_us = std::llround(std::stod(v[static_cast<size_t>(ct)]) * 1e6);
+      tmp[{t_us, std::stoi(v[static_cast<size_t>(cu)])}].push_back(
+          {std::stoi(v[static_cast<size_t>(ci)]), v[static_cast<size_t>(cc)]});
+    } catch (const std::exception&) {
+      throw std::runtime_error(path + ":" + std::to_string(n) + ": unreadable time, unit or id");
+    }
+  }
+  Labels out;
+  for (auto& kv : tmp) {
+    std::sort(kv.second.begin(), kv.second.end());
+    auto& dst = out.by_cycle[kv.first];
+    for (auto& e : kv.second) dst.push_back(e.second);
+  }
+  return out;
+}
+
+void writeTum(std::ofstream& f, const nav_msgs::Odometry& o) {
+  const auto& p = o.pose.pose;
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", o.header.stamp.toSec(), p.position.x,
+                p.position.y, p.position.z, p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w);
+  f << buf;
+}
+
+}  // namespace
+
+OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  o.converter.validate();
+  const VehicleConfig vc = loadVehicleConfig(o.config);
+  rosbag::Bag bag;
+  try {
+    bag.open(o.bag, rosbag::bagmode::Read);
+  } catch (const rosbag::BagException& e) {
+    throw std::runtime_error(o.bag + ": cannot read bag (" + e.what() + ")");
+  }
+  OfflineReport rep;
+
+  // Pass 1: odometry (a node would wait for it on tf; offline it is all there).
+  PoseHistory odom(1e12);
+  std::ofstream tum(o.out_dir + "/odometry.tum");
+  if (!tum) throw std::runtime_error(o.out_dir + "/odometry.tum: cannot write");
+  {
+    rosbag::View v(bag, rosbag::TopicQuery(o.odom_topic));
+    for (const auto& m : v) {
+      const auto od = m.instantiate<nav_msgs::Odometry>();
+      if (!od) continue;
+      const Pose2D q{od->pose.pose.position.x, od->pose.pose.position.y, ros_conv::yawOf(od->pose.pose.orientation)};
+      if (odom.add(ros_conv::fromRos(od->header.stamp), q)) writeTum(tum, *od);
+    }
+  }
+  if (odom.empty()) {
+    rosbag::View v(bag, rosbag::TopicQuery("/tf"));
+    for (const auto& m : v) {
+      const auto tf = m.instantiate<tf2_msgs::TFMessage>();
+      if (!tf) continue;
+      for (const auto& t : tf->transforms) {
+        if (t.header.frame_id != vc.odom_frame || t.child_frame_id != vc.base_frame) continue;
+        if (odom.add(ros_conv::fromRos(t.header.stamp), ros_conv::fromTransform(t.transform))) {
+          nav_msgs::Odometry od;
+          od.header = t.header;
+          od.pose.pose.position.x = t.transform.translation.x;
+          od.pose.pose.position.y = t.transform.translation.y;
+          od.pose.pose.orientation = t.transform.rotation;
+          writeTum(tum, od);
+        }
+      }
+    }
+  }
+  tum.close();
+  if (odom.empty())
+    throw std::runtime_error(o.bag + ": no odometry (topic '" + o.odom_topic + "' or /tf " + vc.odom_frame + " -> " +
+                             vc.base_frame + ")");
+
+  Labels labels;
+  if (!o.labels.empty()) {
+    labels = loadLabels(o.labels);
+    rep.have_labels = true;
+  }
+
+  // Both converters always run: the primary feeds SLAM and the scans bag, the
+  // counts of both go into the summary (raw / standard / DDAF, as the thesis).
+  ConverterOptions od = o.converter, oc = o.converter;
+  od.converter = "ddaf";
+  oc.converter = "closest";
+  ScanConverter ddaf(od), closest(oc);
+  const bool primary_ddaf = o.converter.ddaf();
+
+  std::unique_ptr<rosbag::Bag> out_bag;
+  if (!o.scans_bag.empty()) {
+    out_bag = std::make_unique<rosbag::Bag>();
+    out_bag->open(o.scans_bag, rosbag::bagmode::Write);
+    out_bag->setCompression(rosbag::compression::LZ4);
+    rosbag::View st(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf_static", "/tf", o.odom_topic}));
+    for (const auto& m : st) out_bag->write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
+  }
+
+  rosbag::View clouds(bag, rosbag::TopicQuery(o.points_topic));
+  if (clouds.size() == 0) throw std::runtime_error(o.bag + ": no messages on '" + o.points_topic + "'");
+  const double t_begin = clouds.getBeginTime().toSec(), t_end = clouds.getEndTime().toSec();
+  std::vector<std::string> tag_class;  // class of each detection, by tag
+  std::vector<uint8_t> survived;       // bit 0: DDAF, bit 1: closest
+  ScanOutput out_d, out_c;
+  std::vector<uint32_t> tags;
+  size_t n_msg = 0;
+  for (const auto& m : clouds) {
+    const auto msg = m.instantiate<sensor_msgs::PointCloud2>();
+    if (!msg) continue;
+    Cloud c;
+    ros_conv::CloudReadStats st;
+    std::string err;
+    if (!ros_conv::fromPointCloud2(*msg, c, st, &err)) throw std::runtime_error(o.bag + ": " + o.points_topic + ": " + err);
+    rep.non_finite += st.non_finite;
+    ++rep.clouds;
+    rep.raw_detections += c.points.size();
+    tags.resize(c.points.size());
+    const uint32_t first_tag = static_cast<uint32_t>(tag_class.size());
+    for (size_t i = 0; i < c.points.size(); ++i) tags[i] = first_tag + static_cast<uint32_t>(i);
+    if (rep.have_labels) {
+      // k-th detection of a unit in the cloud = the k-th label of that unit's cycle (id order).
+      std::map<std::pair<int64_t, int>, size_t> next;
+      for (const auto& p : c.points) {
+        const std::pair<int64_t, int> key{std::llround((c.stamp + p.t) * 1e6), p.unit};
+        const auto it = labels.by_cycle.find(key);
+        const size_t k = next[key]++;
+        if (it == labels.by_cycle.end() || k >= it->second.size()) {
+          ++rep.unmatched;
+          tag_class.push_back("");
+        } else {
+          tag_class.push_back(it->second[k]);
+          ++rep.labelled;
+          ++rep.by_class[it->second[k]];
+        }
+      }
+    } else {
+      tag_class.resize(tag_class.size() + c.points.size());
+    }
+    survived.resize(tag_class.size(), 0);
+
+    const auto sd = ddaf.addCloud(c, odom, out_d, &tags);
+    const auto sc = closest.addCloud(c, odom, out_c, &tags);
+    if (sd == ScanConverter::Status::kScan)
+      for (uint32_t t : out_d.used_tags) survived[t] |= 1u;
+    if (sc == ScanConverter::Status::kScan)
+      for (uint32_t t : out_c.used_tags) survived[t] |= 2u;
+    const auto st_p = primary_ddaf ? sd : sc;
+    const ScanOutput& po = primary_ddaf ? out_d : out_c;
+    if (st_p == ScanConverter::Status::kScan) {
+      ++rep.scans;
+      if (sink) sink->onScan(po.scan, odom);
+      if (out_bag) {
+        const ros::Time t = ros_conv::toRos(po.scan.stamp);
+        out_bag->write("scan", m.getTime() < t ? t : m.getTime(), ros_conv::toLaserScan(po.scan, vc.base_frame));
+        out_bag->write("ddaf/points", m.getTime() < t ? t : m.getTime(),
+                       ros_conv::beamPointsToPointCloud2(po.points, po.scan.stamp, vc.odom_frame));
+      }
+    }
+    if (out_bag) out_bag->write(o.points_topic, m.getTime(), *msg);
+    if (o.progress && (++n_msg % 50) == 0 && t_end > t_begin)
+      o.progress((msg->header.stamp.toSec() - t_begin) / (t_end - t_begin));
+  }
+  if (o.progress) o.progress(1.0);
+  rep.beams_ddaf = ddaf.stats().beams_valid;
+  rep.beams_closest = closest.stats().beams_valid;
+  const ScanConverter& prim = primary_ddaf ? ddaf : closest;
+  rep.dropped_no_odom = prim.stats().dropped_no_odom;
+  rep.resets = prim.stats().resets;
+  rep.non_finite += prim.stats().non_finite;
+  rep.data_time = t_end - t_begin;
+  if (rep.have_labels) {
+    for (size_t i = 0; i < tag_class.size(); ++i) {
+      if (tag_class[i].empty()) continue;
+      if (survived[i] & 1u) ++rep.survived_ddaf[tag_class[i]];
+      if (survived[i] & 2u) ++rep.survived_closest[tag_class[i]];
+    }
+  }
+  if (out_bag) out_bag->close();
+  rep.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return rep;
+}
+
+void writeSummary(const std::string& path, const OfflineOptions& o, const OfflineReport& r,
+                  const std::map<std::string, std::string>& extra) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot write");
+  auto cls = [](const std::map<std::string, uint64_t>& m) {
+    std::string s = "{";
+    bool first = true;
+    for (const auto& kv : m) {
+      s += std::string(first ? "" : ", ") + "\"" + kv.first + "\": " + std::to_string(kv.second);
+      first = false;
+    }
+    return s + "}";
+  };
+  f << "{\n";
+  f << "  \"bag\": \"" << o.bag << "\",\n";
+  f << "  \"converter\": \"" << o.converter.converter << "\",\n";
+  f << "  \"scan_timing\": \"" << o.converter.scan_timing << "\",\n";
+  f << "  \"ddaf\": {\"buffer_size\": " << o.converter.buffer_size << ", \"angular_resolution_deg\": "
+    << o.converter.angular_resolution << ", \"bin_length_m\": " << o.converter.bin_length
+    << ", \"max_range_m\": " << o.converter.max_range << ", \"lnib\": " << o.converter.lnib << "},\n";
+  f << "  \"detections\": {\"raw\": " << r.raw_detections << ", \"standard\": " << r.beams_closest
+    << ", \"ddaf\": " << r.beams_ddaf << "},\n";
+  f << "  \"clouds\": " << r.clouds << ",\n";
+  f << "  \"scans\": " << r.scans << ",\n";
+  f << "  \"dropped\": {\"no_odometry\": " << r.dropped_no_odom << ", \"non_finite\": " << r.non_finite
+    << ", \"time_resets\": " << r.resets << "},\n";
+  if (r.have_labels) {
+    f << "  \"labels\": {\"labelled\": " << r.labelled << ", \"unmatched\": " << r.unmatched
+      << ", \"by_class\": " << cls(r.by_class) << ", \"reached_scans_ddaf\": " << cls(r.survived_ddaf)
+      << ", \"reached_scans_standard\": " << cls(r.survived_closest) << "},\n";
+  }
+  for (const auto& kv : extra) f << "  \"" << kv.first << "\": " << kv.second << ",\n";
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), "  \"data_time_s\": %.3f,\n  \"wall_time_s\": %.3f,\n  \"real_time_factor\": %.2f\n",
+                r.data_time, r.wall_time, r.wall_time > 0 ? r.data_time / r.wall_time : 0.0);
+  f << buf << "}\n";
+}
+
+}  // namespace radar_slam

@@ -1,0 +1,204 @@
+#include "radar_slam/ros/ddaf_ros.h"
+
+#include "radar_slam/ros/conversions.h"
+#include "radar_slam/ros/tf_pose_lookup.h"
+
+namespace radar_slam {
+
+DdafRosOptions DdafRosOptions::fromParams(const ros::NodeHandle& pnh) {
+  DdafRosOptions o;
+  auto& c = o.converter;
+  pnh.param("converter", c.converter, c.converter);
+  pnh.param("buffer_size", c.buffer_size, c.buffer_size);
+  pnh.param("angular_resolution", c.angular_resolution, c.angular_resolution);
+  pnh.param("bin_length", c.bin_length, c.bin_length);
+  pnh.param("max_range", c.max_range, c.max_range);
+  pnh.param("min_range", c.min_range, c.min_range);
+  pnh.param("lnib", c.lnib, c.lnib);
+  pnh.param("scan_timing", c.scan_timing, c.scan_timing);
+  pnh.param("scan_time", c.scan_time, c.scan_time);
+  pnh.param("odom_frame", o.odom_frame, o.odom_frame);
+  pnh.param("base_frame", o.base_frame, o.base_frame);
+  pnh.param("tf_tolerance", o.tf_tolerance, o.tf_tolerance);
+  pnh.param("lazy", o.lazy, o.lazy);
+  pnh.param("publish_points", o.publish_points, o.publish_points);
+  c.validate();
+  if (!(o.tf_tolerance >= 0.0 && o.tf_tolerance <= 10.0))
+    throw std::invalid_argument("parameter 'tf_tolerance' must be in [0, 10] s");
+  return o;
+}
+
+DdafRos::DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh)
+    : nh_(nh),
+      pnh_(pnh),
+      options_(DdafRosOptions::fromParams(pnh)),
+      converter_(std::make_unique<ScanConverter>(options_.converter)),
+      tf_buffer_(ros::Duration(15.0)),
+      tf_listener_(tf_buffer_, nh),
+      reconfigure_(pnh),
+      updater_(nh, pnh) {
+  auto cb = [this](const ros::SingleSubscriberPublisher&) { connectCb(); };
+  scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("scan", 10, cb, cb);
+  points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("ddaf/points", 10, cb, cb);
+  // Seed dynamic_reconfigure with the values in use, then listen.
+  radar_slam::DdafConfig cfg;
+  cfg.max_range = options_.converter.max_range;
+  cfg.buffer_size = options_.converter.buffer_size;
+  cfg.angular_resolution = options_.converter.angular_resolution;
+  cfg.lnib = options_.converter.lnib;
+  cfg.bin_length = options_.converter.bin_length;
+  reconfigure_.updateConfig(cfg);
+  reconfigure_.setCallback([this](radar_slam::DdafConfig& c, uint32_t level) { onReconfigure(c, level); });
+  retry_timer_ = nh_.createTimer(ros::Duration(0.01), [this](const ros::TimerEvent&) { processPending(); });
+  updater_.setHardwareID("radar_slam " + options_.converter.converter + " converter");
+  updater_.add("Radar to LaserScan (" + options_.converter.converter + ")", this, &DdafRos::diagnose);
+  diag_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
+  rate_t0_ = ros::WallTime::now();
+  connectCb();
+  ROS_INFO("ddaf: %s converter, %d beams, %s timing, buffer %d", options_.converter.converter.c_str(),
+           options_.converter.beams(), options_.converter.scan_timing.c_str(), options_.converter.buffer_size);
+}
+
+void DdafRos::connectCb() {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  const bool wanted = !options_.lazy || scan_pub_.getNumSubscribers() > 0 || points_pub_.getNumSubscribers() > 0;
+  if (wanted && !sub_) {
+    sub_ = nh_.subscribe("radar/points", 20, &DdafRos::onCloud, this);
+  } else if (!wanted && sub_) {
+    sub_.shutdown();
+    pending_.clear();
+  }
+}
+
+void DdafRos::onReconfigure(radar_slam::DdafConfig& cfg, uint32_t) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  ConverterOptions o = options_.converter;
+  o.max_range = cfg.max_range;
+  o.buffer_size = cfg.buffer_size;
+  o.angular_resolution = cfg.angular_resolution;
+  o.lnib = cfg.lnib;
+  o.bin_length = cfg.bin_length;
+  try {
+    auto c = std::make_unique<ScanConverter>(o);
+    converter_ = std::move(c);
+    options_.converter = o;
+    ROS_INFO("ddaf: reconfigured (buffer %d, %.2f deg, %.2f m bins, %.1f m, lnib %d); buffer restarts", o.buffer_size,
+             o.angular_resolution, o.bin_length, o.max_range, o.lnib);
+  } catch (const std::invalid_argument& e) {
+    last_problem_ = std::string("reconfigure refused: ") + e.what();
+    ROS_ERROR("ddaf: %s", last_problem_.c_str());
+    cfg.max_range = options_.converter.max_range;  // report what stays in use
+    cfg.buffer_size = options_.converter.buffer_size;
+    cfg.angular_resolution = options_.converter.angular_resolution;
+    cfg.lnib = options_.converter.lnib;
+    cfg.bin_length = options_.converter.bin_length;
+  }
+}
+
+void DdafRos::onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  ++received_;
+  Cloud c;
+  ros_conv::CloudReadStats st;
+  std::string err;
+  if (msg->header.frame_id != options_.base_frame) {
+    ++bad_clouds_;
+    last_problem_ = "cloud in frame '" + msg->header.frame_id + "', expected '" + options_.base_frame + "'";
+    ROS_WARN_THROTTLE(5.0, "ddaf: %s: dropped", last_problem_.c_str());
+    return;
+  }
+  if (!ros_conv::fromPointCloud2(*msg, c, st, &err)) {
+    ++bad_clouds_;
+    last_problem_ = "radar/points: " + err;
+    ROS_WARN_THROTTLE(5.0, "ddaf: %s", last_problem_.c_str());
+    return;
+  }
+  non_finite_ += st.non_finite;
+  if (!st.has_t) {
+    ++no_t_clouds_;
+    if (!warned_no_t_) {
+      warned_no_t_ = true;
+      ROS_WARN("ddaf: radar/points has no 't' field: every point is taken as measured at the cloud stamp");
+    }
+  }
+  if (!pending_.empty() && c.stamp < pending_.back().stamp) {
+    ++time_resets_;
+    pending_.clear();
+  }
+  pending_.push_back(std::move(c));
+  processPending();
+}
+
+void DdafRos::processPending() {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  const TfPoseLookup odom(tf_buffer_, options_.odom_frame, options_.base_frame);
+  while (!pending_.empty()) {
+    const Cloud& c = pending_.front();
+    const uint64_t resets_before = converter_->stats().resets;
+    const auto st = converter_->addCloud(c, odom, out_);
+    if (st == ScanConverter::Status::kNeedOdometry) {
+      const double waited = (ros::Time::now() - ros_conv::toRos(c.stamp)).toSec();
+      if (waited <= options_.tf_tolerance) {
+        ++tf_waits_;
+        return;  // try again when tf has moved on
+      }
+      ++tf_drops_;
+      last_problem_ = "no tf " + options_.odom_frame + " -> " + options_.base_frame + " within " +
+                      std::to_string(options_.tf_tolerance) + " s of a cloud: dropped";
+      ROS_WARN_THROTTLE(5.0, "ddaf: %s", last_problem_.c_str());
+      pending_.pop_front();
+      continue;
+    }
+    if (st == ScanConverter::Status::kNoOdometry) {
+      ++tf_drops_;
+      last_problem_ = "no tf " + options_.odom_frame + " -> " + options_.base_frame + " at the cloud's times (" +
+                      odom.lastError() + "): dropped";
+      ROS_WARN_THROTTLE(5.0, "ddaf: %s", last_problem_.c_str());
+    } else if (st == ScanConverter::Status::kTimeBackwards || converter_->stats().resets > resets_before) {
+      ++time_resets_;
+      ROS_WARN("ddaf: time went backwards (a looping replay?): buffer cleared");
+    } else if (st == ScanConverter::Status::kScan) {
+      scan_pub_.publish(ros_conv::toLaserScan(out_.scan, options_.base_frame));
+      if (options_.publish_points && points_pub_.getNumSubscribers() > 0) {
+        points_pub_.publish(ros_conv::beamPointsToPointCloud2(out_.points, out_.scan.stamp, options_.odom_frame));
+      }
+      ++published_;
+    }
+    pending_.pop_front();
+  }
+}
+
+void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  const ros::WallTime now = ros::WallTime::now();
+  const double dt = (now - rate_t0_).toSec();
+  if (dt > 0.5) {
+    rate_ = static_cast<double>(published_ - rate_n0_) / dt;
+    rate_n0_ = published_;
+    rate_t0_ = now;
+  }
+  const auto& st = converter_->stats();
+  s.add("converter", options_.converter.converter);
+  s.add("scan timing", options_.converter.scan_timing);
+  s.add("buffer fill", std::to_string(converter_->bufferFill()) + " / " + std::to_string(options_.converter.buffer_size));
+  s.add("clouds received", received_);
+  s.add("clouds waiting for tf", pending_.size());
+  s.add("tf waits", tf_waits_);
+  s.add("clouds dropped: no tf", tf_drops_);
+  s.add("clouds dropped: unreadable", bad_clouds_);
+  s.add("clouds without t field", no_t_clouds_);
+  s.add("non-finite points dropped", non_finite_ + st.non_finite);
+  s.add("time resets", time_resets_);
+  s.add("scans published", published_);
+  s.add("output rate (Hz)", rate_);
+  s.add("valid beams per scan", st.scans ? static_cast<double>(st.beams_valid) / st.scans : 0.0);
+  s.add("last problem", last_problem_);
+  if (received_ == 0)
+    s.summary(diagnostic_msgs::DiagnosticStatus::WARN, sub_ ? "no radar/points yet" : "idle (lazy: no subscribers)");
+  else if (tf_drops_ > 0 || bad_clouds_ > 0)
+    s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%lu clouds dropped", static_cast<unsigned long>(tf_drops_ + bad_clouds_));
+  else
+    s.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
+}
+
+}  // namespace radar_slam

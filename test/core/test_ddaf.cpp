@@ -1,0 +1,332 @@
+// DDAF and the closest converter on synthetic scenes with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "radar_slam/ddaf/scan_converter.h"
+
+using namespace radar_slam;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Constant speed v and yaw rate w from the origin at t = 0.
+Pose2D truePose(double t, double v, double w) {
+  if (std::fabs(w) < 1e-12) return {v * t, 0.0, 0.0};
+  return {v / w * std::sin(w * t), v / w * (1.0 - std::cos(w * t)), w * t};
+}
+
+PoseHistory trajectory(double v, double w, double t0, double t1, double dt = 0.02) {
+  PoseHistory h(1e9);
+  for (double t = t0; t <= t1 + 1e-9; t += dt) h.add(t, truePose(t, v, w));
+  return h;
+}
+
+// One cloud at `stamp`: world points seen by `unit` at stamp + t_unit.
+struct Obs {
+  double x, y;  // world (odom)
+  float rcs;
+  uint8_t unit;
+};
+Cloud cloudOf(double stamp, const std::vector<Obs>& obs, double v, double w) {
+  Cloud c;
+  c.stamp = stamp;
+  for (const auto& o : obs) {
+    const double t = 0.0125 * o.unit;
+    const Pose2D p = truePose(stamp + t, v, w);
+    const Point2D b = transform(inverse(p), o.x, o.y);
+    RadarPoint q;
+    q.x = static_cast<float>(b.x);
+    q.y = static_cast<float>(b.y);
+    q.rcs = o.rcs;
+    q.t = static_cast<float>(t);
+    q.unit = o.unit;
+    c.points.push_back(q);
+  }
+  return c;
+}
+
+int sectorOf(double angle, double alpha_deg = 2.0) {
+  return static_cast<int>(std::floor((angle + kPi) / deg2rad(alpha_deg)));
+}
+
+ConverterOptions ddafOptions() {
+  ConverterOptions o;
+  o.scan_timing = "instant";
+  return o;
+}
+
+}  // namespace
+
+TEST(SectorLookup, AgreesWithAtan2) {
+  SectorLookup lut(180);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> a(-kPi, kPi), r(0.1, 20.0);
+  int mismatches = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const double th = a(rng), rr = r(rng);
+    const float x = static_cast<float>(rr * std::cos(th)), y = static_cast<float>(rr * std::sin(th));
+    const double th_f = std::atan2(static_cast<double>(y), static_cast<double>(x));
+    const int expected = std::min(179, sectorOf(th_f));
+    const int got = lut.sector(x, y);
+    if (got != expected) {
+      // Only allowed within float precision of a sector boundary.
+      const double frac = (th_f + kPi) / deg2rad(2.0);
+      EXPECT_LT(std::fabs(frac - std::round(frac)), 1e-4) << "theta " << th_f << " got " << got << " want " << expected;
+      ++mismatches;
+    }
+  }
+  EXPECT_LT(mismatches, 20);
+  EXPECT_EQ(lut.sector(-1.0f, -1e-9f), 0);   // just above -pi
+  EXPECT_EQ(lut.sector(-1.0f, 1e-9f), 179);  // just below +pi
+  EXPECT_EQ(lut.sector(1.0f, 0.0f), 90);     // 0 rad
+}
+
+TEST(Ddaf, OptionsOutOfRangeAreRefusedByName) {
+  auto refused = [](auto mutate, const char* name) {
+    ConverterOptions o;
+    mutate(o);
+    try {
+      ScanConverter c(o);
+      ADD_FAILURE() << name << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("'") + name + "'"), std::string::npos) << e.what();
+    }
+  };
+  refused([](ConverterOptions& o) { o.buffer_size = 0; }, "buffer_size");
+  refused([](ConverterOptions& o) { o.angular_resolution = 7.0; }, "angular_resolution");
+  refused([](ConverterOptions& o) { o.bin_length = 0.0; }, "bin_length");
+  refused([](ConverterOptions& o) { o.max_range = -1.0; }, "max_range");
+  refused([](ConverterOptions& o) { o.lnib = 0; }, "lnib");
+  refused([](ConverterOptions& o) { o.converter = "median"; }, "converter");
+  refused([](ConverterOptions& o) { o.scan_timing = "late"; }, "scan_timing");
+  ConverterOptions d;
+  EXPECT_EQ(d.buffer_size, 20);
+  EXPECT_DOUBLE_EQ(d.angular_resolution, 2.0);
+  EXPECT_DOUBLE_EQ(d.bin_length, 0.5);
+  EXPECT_DOUBLE_EQ(d.max_range, 12.0);
+  EXPECT_EQ(d.lnib, 2);
+  EXPECT_EQ(d.scan_timing, "sweep");
+  EXPECT_EQ(d.beams(), 180);
+}
+
+// Thesis Tables 6.1 / 6.2: a straight wall 6.5 m to the left. DDAF gives
+// consecutive ranges along the wall; the closest converter, which sees only
+// the latest cloud's few detections, gives gaps and jumps.
+TEST(Ddaf, StraightWallGivesConsecutiveRangesWhereClosestHasGapsAndJumps) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  std::uniform_real_distribution<double> along(-3.0, 3.0), u01(0.0, 1.0);
+  const PoseHistory odom = trajectory(0.0, 0.0, -1.0, 10.0);
+  ConverterOptions od = ddafOptions();
+  ConverterOptions oc = od;
+  oc.converter = "closest";
+  ScanConverter ddaf(od), closest(oc);
+  ScanOutput sd, sc;
+  int ddaf_scans = 0;
+  double worst_ddaf = 0.0;
+  int closest_gaps = 0, closest_jumps = 0, ddaf_gaps = 0;
+  for (int k = 0; k < 60; ++k) {
+    std::vector<Obs> obs;
+    for (int i = 0; i < 16; ++i) {  // detections per cycle on this stretch of wall
+      const double x = along(rng);
+      if (u01(rng) < 0.1) {
+        // a ghost behind the wall, inside the 12 m range (like Table 6.2's 10.53 and 11.45)
+        obs.push_back({0.5 * x, 10.5 + u01(rng), 0.0f, 0});
+      } else {
+        obs.push_back({x, 6.5 + noise(rng), 5.0f, 0});
+      }
+    }
+    const Cloud c = cloudOf(0.05 * k, obs, 0.0, 0.0);
+    const auto st_d = ddaf.addCloud(c, odom, sd);
+    const auto st_c = closest.addCloud(c, odom, sc);
+    ASSERT_EQ(st_c, ScanConverter::Status::kScan);
+    if (k < 19) {
+      EXPECT_EQ(st_d, ScanConverter::Status::kBuffering);
+      continue;
+    }
+    ASSERT_EQ(st_d, ScanConverter::Status::kScan);
+    ++ddaf_scans;
+    // Sectors fully inside the wall's angular span (about 70..110 deg).
+    for (int s = sectorOf(deg2rad(72)); s <= sectorOf(deg2rad(108)); ++s) {
+      const double th = sd.scan.angle(static_cast<size_t>(s));
+      const double truth = 6.5 / std::sin(th);
+      const double rd = sd.scan.ranges[static_cast<size_t>(s)];
+      if (!std::isfinite(rd)) {
+        ++ddaf_gaps;
+      } else {
+        worst_ddaf = std::max(worst_ddaf, std::fabs(rd - truth));
+      }
+      const double rc = sc.scan.ranges[static_cast<size_t>(s)];
+      if (!std::isfinite(rc)) ++closest_gaps;
+      else if (std::fabs(rc - truth) > 1.0) ++closest_jumps;
+    }
+  }
+  EXPECT_EQ(ddaf_scans, 41);
+  EXPECT_EQ(ddaf_gaps, 0);
+  // Bias bound: the chosen 0.5 m bin truncates the sigma = 0.1 m noise (<= ~0.1 m
+  // off the mean) and the wall's range changes by up to 0.08 m across a 2 deg sector.
+  EXPECT_LT(worst_ddaf, 0.25);
+  const int wall_sectors = 41 * (sectorOf(deg2rad(108)) - sectorOf(deg2rad(72)) + 1);
+  EXPECT_GT(closest_gaps, wall_sectors / 5);  // many sectors of the latest cloud alone are empty
+  EXPECT_GT(closest_jumps, 0);       // and some hold a ghost far behind the wall
+}
+
+TEST(Ddaf, LnibRemovesASingleDetection) {
+  const PoseHistory odom = trajectory(0.0, 0.0, -1.0, 5.0);
+  for (int lnib : {1, 2}) {
+    ConverterOptions o = ddafOptions();
+    o.lnib = lnib;
+    o.buffer_size = 1;
+    ScanConverter c(o);
+    ScanOutput out;
+    ASSERT_EQ(c.addCloud(cloudOf(1.0, {{0.0, 5.0, 1.0f, 0}}, 0, 0), odom, out), ScanConverter::Status::kScan);
+    const int s = sectorOf(kPi / 2);
+    if (lnib == 1) {
+      EXPECT_NEAR(out.scan.ranges[static_cast<size_t>(s)], 5.0, 1e-5);
+    } else {
+      EXPECT_TRUE(std::isinf(out.scan.ranges[static_cast<size_t>(s)]));
+    }
+    EXPECT_EQ(out.points.size(), lnib == 1 ? 1u : 0u);
+  }
+}
+
+TEST(Ddaf, DensityNotCountPicksTheNearBin) {
+  // 2 detections in the bin [1.0, 1.5) against 4 in [10.0, 10.5), all at 0 rad:
+  // densities 2 / (2*2+1) vs 4 / (2*20+1): the near bin wins although it holds fewer.
+  const PoseHistory odom = trajectory(0.0, 0.0, -1.0, 5.0);
+  ConverterOptions o = ddafOptions();
+  o.buffer_size = 1;
+  ScanConverter c(o);
+  ScanOutput out;
+  const double a = deg2rad(0.5);
+  std::vector<Obs> obs = {{1.1 * std::cos(a), 1.1 * std::sin(a), 1.0f, 0},
+                          {1.3 * std::cos(a), 1.3 * std::sin(a), 3.0f, 0}};
+  for (double r : {10.1, 10.2, 10.3, 10.4}) obs.push_back({r * std::cos(a), r * std::sin(a), 9.0f, 0});
+  ASSERT_EQ(c.addCloud(cloudOf(1.0, obs, 0, 0), odom, out), ScanConverter::Status::kScan);
+  const size_t s = static_cast<size_t>(sectorOf(a));
+  EXPECT_NEAR(out.scan.ranges[s], 1.2, 1e-5);     // the mean of 1.1 and 1.3
+  EXPECT_FLOAT_EQ(out.scan.intensities[s], 3.0f);  // the bin's maximum RCS, not the far bin's 9
+}
+
+TEST(Ddaf, RangeIsTheBinMeanAndRcsTheBinMaximum) {
+  const PoseHistory odom = trajectory(0.0, 0.0, -1.0, 5.0);
+  ConverterOptions o = ddafOptions();
+  o.buffer_size = 1;
+  ScanConverter c(o);
+  ScanOutput out;
+  const double a = deg2rad(-45.5);
+  std::vector<Obs> obs;
+  const double rs[] = {5.05, 5.2, 5.45};
+  const float rcs[] = {-3.0f, 12.5f, 4.0f};
+  for (int i = 0; i < 3; ++i) obs.push_back({rs[i] * std::cos(a), rs[i] * std::sin(a), rcs[i], 0});
+  ASSERT_EQ(c.addCloud(cloudOf(1.0, obs, 0, 0), odom, out), ScanConverter::Status::kScan);
+  const size_t s = static_cast<size_t>(sectorOf(a));
+  EXPECT_NEAR(out.scan.ranges[s], (5.05 + 5.2 + 5.45) / 3.0, 1e-5);
+  EXPECT_FLOAT_EQ(out.scan.intensities[s], 12.5f);
+  for (size_t i = 0; i < out.scan.size(); ++i)
+    if (i != s) EXPECT_TRUE(std::isinf(out.scan.ranges[i]));
+}
+
+// A world-fixed post seen while driving at 6 m/s and turning at 1 rad/s: in
+// both timing modes the beam's point, placed in odom with the pose at the
+// beam's own time, is where the post is.
+TEST(Ddaf, BeamPointsLandOnTheWorldWhileMovingInBothTimingModes) {
+  const double v = 6.0, w = 1.0;
+  const PoseHistory odom = trajectory(v, w, -0.5, 6.0, 0.005);
+  for (const char* timing : {"sweep", "instant"}) {
+    ConverterOptions o;
+    o.scan_timing = timing;
+    o.buffer_size = 10;
+    o.lnib = 1;
+    ScanConverter c(o);
+    ScanOutput out;
+    std::vector<Obs> posts;
+    for (int i = 0; i < 12; ++i) {
+      const double ang = 2.0 * kPi * i / 12.0;
+      posts.push_back({4.0 + 5.0 * std::cos(ang), 3.0 + 5.0 * std::sin(ang), 1.0f, static_cast<uint8_t>(i % 4)});
+    }
+    int checked = 0;
+    for (int k = 0; k < 40; ++k) {
+      // Only posts within 12 m of the vehicle are binned.
+      if (c.addCloud(cloudOf(0.05 * k, posts, v, w), odom, out) != ScanConverter::Status::kScan) continue;
+      EXPECT_DOUBLE_EQ(out.scan.time_increment, std::string(timing) == "sweep" ? 0.05 / 180 : 0.0);
+      for (const auto& bp : out.points) {
+        // The beam point is at the sector centre: within half a sector of the post.
+        double best = 1e9;
+        for (const auto& p : posts) best = std::min(best, std::hypot(bp.x - p.x, bp.y - p.y));
+        const double r_max = 12.0;
+        EXPECT_LT(best, r_max * deg2rad(1.0) + 0.02) << timing;
+        ++checked;
+      }
+    }
+    EXPECT_GT(checked, 100) << timing;
+  }
+}
+
+TEST(Ddaf, OdometryMustCoverTheDetectionTimes) {
+  const PoseHistory odom = trajectory(1.0, 0.0, 0.0, 1.0);
+  ConverterOptions o = ddafOptions();
+  o.buffer_size = 1;
+  ScanConverter c(o);
+  ScanOutput out;
+  EXPECT_EQ(c.addCloud(cloudOf(1.0, {{5, 0, 0, 3}}, 1, 0), odom, out), ScanConverter::Status::kNeedOdometry);
+  EXPECT_EQ(c.addCloud(cloudOf(-2.0, {{5, 0, 0, 0}}, 1, 0), odom, out), ScanConverter::Status::kNoOdometry);
+  EXPECT_EQ(c.stats().dropped_no_odom, 1u);
+  EXPECT_EQ(c.addCloud(cloudOf(0.5, {{5, 0, 0, 0}, {5, 1, 0, 0}}, 1, 0), odom, out), ScanConverter::Status::kScan);
+}
+
+TEST(Ddaf, NonFiniteDetectionsAreDroppedAndCounted) {
+  const PoseHistory odom = trajectory(0.0, 0.0, -1.0, 5.0);
+  ConverterOptions o = ddafOptions();
+  o.buffer_size = 1;
+  o.lnib = 1;
+  ScanConverter c(o);
+  ScanOutput out;
+  Cloud cl = cloudOf(1.0, {{3, 0, 0, 0}, {0, 3, 0, 0}}, 0, 0);
+  cl.points[0].x = std::numeric_limits<float>::quiet_NaN();
+  ASSERT_EQ(c.addCloud(cl, odom, out), ScanConverter::Status::kScan);
+  EXPECT_EQ(c.stats().non_finite, 1u);
+  EXPECT_EQ(out.points.size(), 1u);
+}
+
+TEST(Ddaf, TimeGoingBackwardsClearsTheBuffer) {
+  const PoseHistory odom = trajectory(0.0, 0.0, -1.0, 20.0);
+  ConverterOptions o = ddafOptions();
+  o.buffer_size = 3;
+  ScanConverter c(o);
+  ScanOutput out;
+  for (int k = 0; k < 3; ++k) c.addCloud(cloudOf(5.0 + 0.05 * k, {{3, 0, 0, 0}}, 0, 0), odom, out);
+  EXPECT_EQ(c.bufferFill(), 3u);
+  EXPECT_EQ(c.addCloud(cloudOf(1.0, {{3, 0, 0, 0}}, 0, 0), odom, out), ScanConverter::Status::kTimeBackwards);
+  EXPECT_EQ(c.bufferFill(), 1u);
+  EXPECT_EQ(c.stats().resets, 1u);
+  EXPECT_EQ(c.addCloud(cloudOf(1.05, {{3, 0, 0, 0}}, 0, 0), odom, out), ScanConverter::Status::kBuffering);
+}
+
+TEST(Ddaf, TagsOfTheChosenBinComeBack) {
+  const PoseHistory odom = trajectory(0.0, 0.0, -1.0, 5.0);
+  ConverterOptions o = ddafOptions();
+  o.buffer_size = 1;
+  ScanConverter c(o);
+  ScanOutput out;
+  // Sector at 0.5 deg: tags 10, 11 in the dense near bin, tag 12 alone far away.
+  const double a = deg2rad(0.5);
+  const Cloud cl = cloudOf(1.0, {{2.1 * std::cos(a), 2.1 * std::sin(a), 0, 0},
+                                 {2.2 * std::cos(a), 2.2 * std::sin(a), 0, 0},
+                                 {9.0 * std::cos(a), 9.0 * std::sin(a), 0, 0}},
+                           0, 0);
+  const std::vector<uint32_t> tags = {10, 11, 12};
+  ASSERT_EQ(c.addCloud(cl, odom, out, &tags), ScanConverter::Status::kScan);
+  std::sort(out.used_tags.begin(), out.used_tags.end());
+  EXPECT_EQ(out.used_tags, (std::vector<uint32_t>{10, 11}));
+
+  ConverterOptions oc = o;
+  oc.converter = "closest";
+  ScanConverter cc(oc);
+  ASSERT_EQ(cc.addCloud(cl, odom, out, &tags), ScanConverter::Status::kScan);
+  EXPECT_EQ(out.used_tags, (std::vector<uint32_t>{10}));
+}

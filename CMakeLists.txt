@@ -135,6 +135,11 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_ddaf test/core/test_ddaf.cpp)
   target_link_libraries(test_ddaf radar_slam_core ${GTEST_MAIN_LIBRARIES})
 
+  catkin_add_gtest(test_ekf test/core/test_ekf.cpp)
+  target_link_libraries(test_ekf radar_slam_core ${GTEST_MAIN_LIBRARIES})
+  catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
+  target_link_libraries(test_conversions radar_slam_ros ${GTEST_MAIN_LIBRARIES})
+
   catkin_add_gtest(test_timing_oracle test/ros/test_timing_oracle.cpp)
   target_link_libraries(test_timing_oracle radar_slam_ros ${GTEST_MAIN_LIBRARIES})
 

@@ -1,0 +1,114 @@
+// Round trips of every two-way conversion between core types and ROS messages.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "radar_slam/ros/conversions.h"
+
+using namespace radar_slam;
+
+TEST(Conversions, CloudRoundTrip) {
+  Cloud c;
+  c.stamp = 1700000000.123456;
+  for (int i = 0; i < 10; ++i) {
+    RadarPoint p;
+    p.x = 0.5f * i;
+    p.y = -0.25f * i;
+    p.z = 0.64f;
+    p.rcs = -10.0f + i;
+    p.range_rate = 0.1f * i;
+    p.t = 0.0125f * (i % 4);
+    p.unit = static_cast<uint8_t>(i % 4);
+    c.points.push_back(p);
+  }
+  const auto msg = ros_conv::toPointCloud2(c, "base_link");
+  EXPECT_EQ(msg.header.frame_id, "base_link");
+  EXPECT_EQ(msg.width, 10u);
+  Cloud back;
+  ros_conv::CloudReadStats st;
+  std::string err;
+  ASSERT_TRUE(ros_conv::fromPointCloud2(msg, back, st, &err)) << err;
+  EXPECT_TRUE(st.has_t && st.has_rcs && st.has_unit);
+  EXPECT_NEAR(back.stamp, c.stamp, 1e-6);
+  ASSERT_EQ(back.points.size(), c.points.size());
+  for (size_t i = 0; i < c.points.size(); ++i) {
+    EXPECT_EQ(back.points[i].x, c.points[i].x);
+    EXPECT_EQ(back.points[i].y, c.points[i].y);
+    EXPECT_EQ(back.points[i].rcs, c.points[i].rcs);
+    EXPECT_EQ(back.points[i].range_rate, c.points[i].range_rate);
+    EXPECT_EQ(back.points[i].t, c.points[i].t);
+    EXPECT_EQ(back.points[i].unit, c.points[i].unit);
+  }
+}
+
+TEST(Conversions, CloudReaderDropsNonFiniteAndToleratesMissingT) {
+  Cloud c;
+  c.stamp = 5.0;
+  c.points.resize(3);
+  c.points[1].x = std::numeric_limits<float>::quiet_NaN();
+  auto msg = ros_conv::toPointCloud2(c, "base_link");
+  msg.fields.erase(msg.fields.begin() + 5);  // no 't' field any more
+  Cloud back;
+  ros_conv::CloudReadStats st;
+  ASSERT_TRUE(ros_conv::fromPointCloud2(msg, back, st, nullptr));
+  EXPECT_FALSE(st.has_t);
+  EXPECT_EQ(st.non_finite, 1u);
+  EXPECT_EQ(back.points.size(), 2u);
+  msg.fields.erase(msg.fields.begin());  // no 'x'
+  std::string err;
+  EXPECT_FALSE(ros_conv::fromPointCloud2(msg, back, st, &err));
+  EXPECT_NE(err.find("'x'"), std::string::npos);
+}
+
+TEST(Conversions, ScanRoundTrip) {
+  Scan s;
+  s.stamp = 42.5;
+  s.angle_min = -kPi + 0.5 * deg2rad(2);
+  s.angle_increment = deg2rad(2);
+  s.angle_max = s.angle_min + 179 * s.angle_increment;
+  s.time_increment = 0.05 / 180;
+  s.scan_time = 0.05;
+  s.range_min = 0.1;
+  s.range_max = 12;
+  s.ranges.assign(180, std::numeric_limits<float>::infinity());
+  s.ranges[7] = 3.25f;
+  s.intensities.assign(180, 0.0f);
+  s.intensities[7] = 11.5f;
+  const Scan b = ros_conv::fromLaserScan(ros_conv::toLaserScan(s, "base_link"));
+  EXPECT_NEAR(b.stamp, s.stamp, 1e-9);
+  EXPECT_NEAR(b.angle_min, s.angle_min, 1e-6);
+  EXPECT_NEAR(b.angle_increment, s.angle_increment, 1e-7);
+  EXPECT_NEAR(b.time_increment, s.time_increment, 1e-10);
+  EXPECT_EQ(b.ranges, s.ranges);
+  EXPECT_EQ(b.intensities, s.intensities);
+}
+
+TEST(Conversions, TransformRoundTripAndYaw) {
+  for (double yaw : {-3.1, -1.0, 0.0, 0.5, 3.1}) {
+    const Pose2D p{1.5, -2.25, yaw};
+    const auto t = ros_conv::toTransform(p, 3.0, "odom", "base_link", 0.64);
+    EXPECT_EQ(t.header.frame_id, "odom");
+    EXPECT_EQ(t.child_frame_id, "base_link");
+    const Pose2D b = ros_conv::fromTransform(t.transform);
+    EXPECT_NEAR(b.x, p.x, 1e-12);
+    EXPECT_NEAR(b.y, p.y, 1e-12);
+    EXPECT_NEAR(b.yaw, yaw, 1e-12);
+  }
+}
+
+TEST(Conversions, OdometryCarriesPoseTwistAndCovariance) {
+  EkfState s;
+  s.stamp = 12.0;
+  s.x << 1, 2, 0.3, 2.5, 0.1;
+  s.P.setIdentity();
+  s.P(0, 1) = s.P(1, 0) = 0.2;
+  s.P(2, 2) = 0.05;
+  const auto o = ros_conv::toOdometry(s, "odom", "base_link");
+  EXPECT_EQ(o.child_frame_id, "base_link");
+  EXPECT_NEAR(ros_conv::yawOf(o.pose.pose.orientation), 0.3, 1e-12);
+  EXPECT_DOUBLE_EQ(o.pose.covariance[1], 0.2);   // x-y
+  EXPECT_DOUBLE_EQ(o.pose.covariance[35], 0.05);  // yaw-yaw
+  EXPECT_DOUBLE_EQ(o.twist.twist.linear.x, 2.5);
+  EXPECT_DOUBLE_EQ(o.twist.twist.angular.z, 0.1);
+}

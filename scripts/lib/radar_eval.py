@@ -1,0 +1,267 @@
+"""Metrics of radar_slam's evaluator: TUM trajectories, ATE/RPE, map metrics.
+
+Kept free of ROS so the evaluator runs anywhere numpy (and scipy) run.
+"""
+import math
+import os
+
+import numpy as np
+
+
+class EvalError(Exception):
+    pass
+
+
+# ------------------------------------------------------------------ files
+
+def read_tum(path):
+    """Returns (t[N], xyz[N,3], quat[N,4] as x y z w), sorted by time."""
+    rows = []
+    try:
+        f = open(path)
+    except OSError as e:
+        raise EvalError("%s: cannot open (%s)" % (path, e.strerror))
+    with f:
+        for n, line in enumerate(f, 1):
+            s = line.strip()
+            if not s or s.startswith("#"):
+                continue
+            parts = s.replace(",", " ").split()
+            if len(parts) != 8:
+                raise EvalError("%s:%d: expected 8 columns (t x y z qx qy qz qw), got %d" % (path, n, len(parts)))
+            try:
+                vals = [float(v) for v in parts]
+            except ValueError:
+                raise EvalError("%s:%d: not a number" % (path, n))
+            if not all(math.isfinite(v) for v in vals):
+                raise EvalError("%s:%d: NaN or Inf" % (path, n))
+            rows.append(vals)
+    if len(rows) < 2:
+        raise EvalError("%s: fewer than 2 poses" % path)
+    a = np.array(rows)
+    order = np.argsort(a[:, 0], kind="stable")
+    a = a[order]
+    return a[:, 0], a[:, 1:4], a[:, 4:8]
+
+
+def write_tum(path, t, xyz, quat):
+    with open(path, "w") as f:
+        for i in range(len(t)):
+            f.write("%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n" % (t[i], *xyz[i], *quat[i]))
+
+
+def yaw_of(quat):
+    x, y, z, w = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
+    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+def read_map(path):
+    """map_server YAML + PGM -> dict(occ bool[H,W] (row 0 = top), resolution, origin)."""
+    import yaml
+    try:
+        with open(path) as f:
+            meta = yaml.safe_load(f)
+    except OSError as e:
+        raise EvalError("%s: cannot open (%s)" % (path, e.strerror))
+    except yaml.YAMLError as e:
+        raise EvalError("%s: YAML error (%s)" % (path, e))
+    for key in ("image", "resolution", "origin"):
+        if key not in meta:
+            raise EvalError("%s: field '%s' missing" % (path, key))
+    img_path = meta["image"]
+    if not os.path.isabs(img_path):
+        img_path = os.path.join(os.path.dirname(os.path.abspath(path)), img_path)
+    pix = read_pgm(img_path)
+    negate = int(meta.get("negate", 0))
+    occ_th = float(meta.get("occupied_thresh", 0.65))
+    p = pix.astype(float) / 255.0
+    occupancy = p if negate else (1.0 - p)
+    origin = [float(v) for v in meta["origin"]]
+    if len(origin) < 2:
+        raise EvalError("%s: field 'origin' needs [x, y, yaw]" % path)
+    if len(origin) > 2 and abs(origin[2]) > 1e-9:
+        raise EvalError("%s: field 'origin': rotated maps are not supported" % path)
+    return {"occ": occupancy > occ_th, "resolution": float(meta["resolution"]), "origin": origin[:2], "path": path}
+
+
+def read_pgm(path):
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as e:
+        raise EvalError("%s: cannot open (%s)" % (path, e.strerror))
+    # Header: magic, width, height, maxval, with comments.
+    tokens = []
+    i = 0
+    while len(tokens) < 4:
+        while i < len(data) and data[i:i + 1].isspace():
+            i += 1
+        if data[i:i + 1] == b"#":
+            while i < len(data) and data[i:i + 1] not in (b"\n", b"\r"):
+                i += 1
+            continue
+        j = i
+        while j < len(data) and not data[j:j + 1].isspace():
+            j += 1
+        tokens.append(data[i:j])
+        i = j
+    if tokens[0] != b"P5":
+        raise EvalError("%s: not a binary PGM (P5)" % path)
+    w, h, maxval = int(tokens[1]), int(tokens[2]), int(tokens[3])
+    if maxval > 255:
+        raise EvalError("%s: 16-bit PGM not supported" % path)
+    i += 1
+    px = np.frombuffer(data[i:i + w * h], dtype=np.uint8)
+    if px.size != w * h:
+        raise EvalError("%s: truncated image" % path)
+    return px.reshape(h, w)
+
+
+def occupied_points(m):
+    """Centres of the occupied cells in metres (x, y)."""
+    rows, cols = np.nonzero(m["occ"])
+    h = m["occ"].shape[0]
+    r = m["resolution"]
+    x = m["origin"][0] + (cols + 0.5) * r
+    y = m["origin"][1] + (h - 1 - rows + 0.5) * r
+    return np.column_stack([x, y])
+
+
+# ------------------------------------------------------------ trajectories
+
+def associate(t_ref, t_est, max_diff):
+    """Nearest-timestamp association as evo's sync.associate_trajectories:
+    walks the shorter trajectory, matches each stamp to the closest one of the
+    longer within max_diff. Returns index arrays (ref, est)."""
+    ref_longer = len(t_ref) > len(t_est)
+    short, long_ = (t_est, t_ref) if ref_longer else (t_ref, t_est)
+    i_short, i_long = [], []
+    for i, s in enumerate(short):
+        if s < long_[0] - max_diff or s > long_[-1] + max_diff:
+            continue
+        j = int(np.searchsorted(long_, s, side="right"))
+        if j >= len(long_):
+            j = len(long_) - 1
+        d_ub = long_[j] - s
+        d_lb = s - long_[j - 1] if j > 0 else float("inf")
+        if d_ub <= max_diff and d_ub < d_lb:
+            best = j
+        elif d_lb <= max_diff and d_lb <= d_ub:
+            best = j - 1
+        else:
+            continue
+        i_short.append(i)
+        i_long.append(best)
+    i_short, i_long = np.array(i_short, dtype=int), np.array(i_long, dtype=int)
+    return (i_long, i_short) if ref_longer else (i_short, i_long)
+
+
+def umeyama_se2(src, dst):
+    """R (2x2), t (2) minimising sum |R src_i + t - dst_i|^2."""
+    mu_s, mu_d = src.mean(axis=0), dst.mean(axis=0)
+    cov = (dst - mu_d).T @ (src - mu_s) / len(src)
+    u, _, vt = np.linalg.svd(cov)
+    s = np.eye(2)
+    if np.linalg.det(u) * np.linalg.det(vt) < 0:
+        s[1, 1] = -1
+    r = u @ s @ vt
+    return r, mu_d - r @ mu_s
+
+
+def se2(x, y, yaw):
+    c, s = np.cos(yaw), np.sin(yaw)
+    m = np.zeros((len(x), 3, 3))
+    m[:, 0, 0], m[:, 0, 1], m[:, 0, 2] = c, -s, x
+    m[:, 1, 0], m[:, 1, 1], m[:, 1, 2] = s, c, y
+    m[:, 2, 2] = 1
+    return m
+
+
+def consecutive_pairs_by_path(xyz, delta):
+    """evo's filter_pairs_by_path with all_pairs=False."""
+    ids = [0]
+    path = 0.0
+    for i in range(1, len(xyz)):
+        path += float(np.linalg.norm(xyz[i] - xyz[i - 1]))
+        if path >= delta:
+            ids.append(i)
+            path = 0.0
+    return list(zip(ids, ids[1:]))
+
+
+def trajectory_metrics(gt, est, max_diff=0.01, rpe_deltas=(1.0, 10.0)):
+    t_g, p_g, q_g = gt
+    t_e, p_e, q_e = est
+    ig, ie = associate(t_g, t_e, max_diff)
+    if len(ig) < 3:
+        raise EvalError("only %d poses associate within %.3f s: check the time stamps" % (len(ig), max_diff))
+    pg, pe = p_g[ig][:, :2], p_e[ie][:, :2]
+    raw = np.linalg.norm(pe - pg, axis=1)
+    r, t = umeyama_se2(pe, pg)
+    pe_al = (r @ pe.T).T + t
+    al = np.linalg.norm(pe_al - pg, axis=1)
+
+    def stats(e):
+        return {"rmse": float(np.sqrt(np.mean(e ** 2))), "mean": float(np.mean(e)), "median": float(np.median(e)),
+                "max": float(np.max(e)), "min": float(np.min(e))}
+
+    out = {
+        "associated": {"poses": int(len(ig)), "max_diff_s": max_diff, "gt_poses": int(len(t_g)), "est_poses": int(len(t_e))},
+        "ate": {"poses": int(len(ig)), "raw_rmse": float(np.sqrt(np.mean(raw ** 2))),
+                "aligned_rmse": float(np.sqrt(np.mean(al ** 2))), "raw": stats(raw), "aligned": stats(al),
+                "alignment": {"yaw_deg": float(math.degrees(math.atan2(r[1, 0], r[0, 0]))),
+                              "x": float(t[0]), "y": float(t[1])}},
+        "ate_over_time": {"t": t_g[ig].tolist(), "raw": raw.tolist(), "aligned": al.tolist()},
+        "rpe": {},
+    }
+    Tg = se2(p_g[ig][:, 0], p_g[ig][:, 1], yaw_of(q_g[ig]))
+    Te = se2(p_e[ie][:, 0], p_e[ie][:, 1], yaw_of(q_e[ie]))
+    for d in rpe_deltas:
+        pairs = consecutive_pairs_by_path(p_e[ie], d)
+        if not pairs:
+            out["rpe"]["%g" % d] = {"pairs": 0, "rmse": float("nan"), "mean": float("nan"), "max": float("nan")}
+            continue
+        errs, angs = [], []
+        for i, j in pairs:
+            rel_g = np.linalg.inv(Tg[i]) @ Tg[j]
+            rel_e = np.linalg.inv(Te[i]) @ Te[j]
+            e = np.linalg.inv(rel_g) @ rel_e
+            errs.append(math.hypot(e[0, 2], e[1, 2]))
+            angs.append(abs(math.degrees(math.atan2(e[1, 0], e[0, 0]))))
+        errs = np.array(errs)
+        out["rpe"]["%g" % d] = {"pairs": len(pairs), "rmse": float(np.sqrt(np.mean(errs ** 2))),
+                                "mean": float(np.mean(errs)), "max": float(np.max(errs)),
+                                "rot_rmse_deg": float(np.sqrt(np.mean(np.array(angs) ** 2)))}
+    return out
+
+
+# --------------------------------------------------------------------- maps
+
+def nearest_distances(a, b):
+    """For each point of a, the distance to the nearest point of b."""
+    if len(b) == 0:
+        return np.full(len(a), np.inf)
+    try:
+        from scipy.spatial import cKDTree
+        return cKDTree(b).query(a)[0]
+    except ImportError:  # plain numpy, in chunks
+        out = np.empty(len(a))
+        for k in range(0, len(a), 2048):
+            d = a[k:k + 2048, None, :] - b[None, :, :]
+            out[k:k + 2048] = np.sqrt((d ** 2).sum(axis=2)).min(axis=1)
+        return out
+
+
+def map_metrics(slam_map, floorplan, tolerance=0.2):
+    a = occupied_points(slam_map)
+    b = occupied_points(floorplan)
+    if len(a) == 0:
+        raise EvalError("%s: the map has no occupied cells" % slam_map["path"])
+    if len(b) == 0:
+        raise EvalError("%s: the floor plan has no occupied cells" % floorplan["path"])
+    da = nearest_distances(a, b)
+    db = nearest_distances(b, a)
+    return {"tolerance_m": tolerance, "occupied_map_cells": int(len(a)), "occupied_floorplan_cells": int(len(b)),
+            "precision": float(np.mean(da <= tolerance)), "recall": float(np.mean(db <= tolerance)),
+            "chamfer": float(0.5 * (da.mean() + db.mean())),
+            "mean_map_to_floorplan": float(da.mean()), "mean_floorplan_to_map": float(db.mean())}

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "radar_slam/aggregator/aggregator.h"
 
@@ -236,4 +237,42 @@ TEST_F(Fixture, TimeJumpingBackwardsResetsAssembly) {
   ASSERT_EQ(out.cycles.size(), 1u);
   EXPECT_NEAR(out.cycles[0].status_stamp, 10.0, 1e-9);
   EXPECT_FALSE(out.cycles[0].short_cycle);
+}
+
+// No input crashes the aggregator: random frames on the mapped ids (random
+// DLC, payload, interface, RTR/FD flags) and random time steps, including
+// jumps backwards, interleaved with valid cycles. Every frame is either used
+// or rejected with a counted reason.
+TEST_F(Fixture, RandomFramesNeverCrashAndAreAllAccountedFor) {
+  std::mt19937 rng(99);
+  const uint32_t ids[] = {0x600, 0x610, 0x620, 0x630, 0x670, 0x701, 0x711, 0x721, 0x731, 0x702, 0x300, 0x301, 0x123};
+  double t = 1000.0;
+  uint64_t pushed = 0;
+  for (int i = 0; i < 200000; ++i) {
+    can::Frame f;
+    f.id = ids[rng() % (sizeof(ids) / sizeof(ids[0]))];
+    f.len = static_cast<uint8_t>(rng() % 9);
+    for (int b = 0; b < 8; ++b) f.data[b] = static_cast<uint8_t>(rng());
+    const unsigned kind = rng() % 50;
+    if (kind == 0) f.rtr = true;
+    if (kind == 1) {
+      f.fd = true;
+      f.len = 12;
+    }
+    if (kind == 2) t -= 5.0;  // time jumps back
+    t += (rng() % 1000) * 1e-6;
+    push(t, f, (rng() % 20) ? "can0" : "can3");
+    ++pushed;
+    if (i % 1000 == 0) cycle(static_cast<int>(rng() % 4), t + 0.001, 3);
+  }
+  agg.finish(out);
+  EXPECT_EQ(agg.stats().frames, pushed + 200 * 4);
+  uint64_t rejected = 0;
+  for (auto n : agg.stats().rejected) rejected += n;
+  EXPECT_GT(rejected, pushed / 2);
+  EXPECT_GT(agg.stats().clouds, 0u);
+  for (const auto& c : out.clouds)
+    for (const auto& p : c.points) {
+      EXPECT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && p.t >= 0.0f);
+    }
 }

@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
       std::cout << "usage: rosrun radar_slam can_aggregator [_config:=FILE] [_candump_file:=LOG] [_realtime:=true]\n"
                    "  Reads the four corner radars from SocketCAN (or a candump -l log) and publishes\n"
                    "  radar/points (20 Hz, base_link), radar/detections, vehicle/twist, tf_static and\n"
-                   "  /diagnostics. Parameters: see the README's can_aggregator table.\n";
+                   "  /diagnostics. See the README's can_aggregator table.\n";
+      radar_slam::printParams(std::cout, radar_slam::AggregatorRosOptions::docs());
       return 0;
     }
   }

@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
       std::cout << "usage: rosrun radar_slam ddaf [_converter:=ddaf|closest] [_scan_timing:=sweep|instant] ...\n"
                    "  Converts radar/points (20 Hz, base_link, per-point t) into scan (sensor_msgs/LaserScan\n"
                    "  with a truthful time_increment) and ddaf/points (each beam's point in odom).\n"
-                   "  Needs tf odom->base_link. Parameters: see the README's ddaf table.\n";
+                   "  Needs tf odom->base_link. See the README's ddaf table.\n";
+      radar_slam::printParams(std::cout, radar_slam::DdafRosOptions::docs());
       return 0;
     }
   }

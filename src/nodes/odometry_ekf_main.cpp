@@ -11,7 +11,8 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
       std::cout << "usage: rosrun radar_slam odometry_ekf [_publish_tf:=true] [_accel_sigma:=1.0] ...\n"
                    "  Fuses vehicle/twist into odometry (nav_msgs/Odometry with covariance) and tf\n"
-                   "  odom->base_link. Parameters: see the README's odometry_ekf table.\n";
+                   "  odom->base_link. See the README's odometry_ekf table.\n";
+      radar_slam::printParams(std::cout, radar_slam::EkfRosOptions::docs());
       return 0;
     }
   }

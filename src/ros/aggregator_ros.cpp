@@ -28,6 +28,24 @@ AggregatorRosOptions AggregatorRosOptions::fromParams(const ros::NodeHandle& pnh
   return o;
 }
 
+std::vector<ParamDoc> AggregatorRosOptions::docs() {
+  const AggregatorRosOptions d;
+  return {
+      {"config", "config/tuktuk.yaml", "", "vehicle configuration (mounting, CAN, sensor ids, latencies, timing, protocol)"},
+      {"candump_file", docValue(d.candump_file), "", "replay this candump log instead of live SocketCAN"},
+      {"realtime", docValue(d.realtime), "", "pace a replay by the log timestamps"},
+      {"replay_rate", docValue(d.replay_rate), "", "replay speed factor"},
+      {"loop", docValue(d.loop), "", "start the log again at its end (assembly restarts, stamps keep increasing)"},
+      {"restamp", docValue(d.restamp), "", "replay: shift log times so the first frame is now"},
+      {"interfaces", "from the config", "", "live: CAN interfaces to open"},
+      {"fd_frames", docValue(d.fd_frames), "", "live: enable CAN FD on the sockets"},
+      {"publish_static_tf", docValue(d.publish_static_tf), "", "publish base_link -> radar_*"},
+      {"speed_sigma", docValue(d.speed_sigma), "m/s", "vehicle/twist speed standard deviation"},
+      {"yaw_rate_sigma", docValue(d.yaw_rate_sigma), "rad/s", "vehicle/twist yaw-rate standard deviation"},
+      {"shutdown_at_end", docValue(d.shutdown_at_end), "", "shut the node down when a replay ends"},
+  };
+}
+
 AggregatorRos::AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh), pnh_(pnh), options_(AggregatorRosOptions::fromParams(pnh)), updater_(nh, pnh) {
   config_ = loadVehicleConfig(options_.config);

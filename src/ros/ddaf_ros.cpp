@@ -28,6 +28,27 @@ DdafRosOptions DdafRosOptions::fromParams(const ros::NodeHandle& pnh) {
   return o;
 }
 
+std::vector<ParamDoc> DdafRosOptions::docs() {
+  const DdafRosOptions d;
+  const ConverterOptions& c = d.converter;
+  return {
+      {"converter", docValue(c.converter), "", "ddaf or closest"},
+      {"buffer_size", docValue(c.buffer_size), "clouds", "DDAF buffer (1 s at 20 Hz); dynamic_reconfigure"},
+      {"angular_resolution", docValue(c.angular_resolution), "deg", "sector width; must divide 360; dynamic_reconfigure"},
+      {"bin_length", docValue(c.bin_length), "m", "radial bin length; dynamic_reconfigure"},
+      {"max_range", docValue(c.max_range), "m", "farthest binned detection, range_max; dynamic_reconfigure"},
+      {"min_range", docValue(c.min_range), "m", "nearest binned detection, range_min"},
+      {"lnib", docValue(c.lnib), "detections", "least number of detections in the chosen bin; dynamic_reconfigure"},
+      {"scan_timing", docValue(c.scan_timing), "", "sweep or instant"},
+      {"scan_time", docValue(c.scan_time), "s", "scan period (publish period)"},
+      {"odom_frame", docValue(d.odom_frame), "", "odometry frame"},
+      {"base_frame", docValue(d.base_frame), "", "scan frame"},
+      {"tf_tolerance", docValue(d.tf_tolerance), "s", "how long a cloud waits for tf before it is dropped"},
+      {"lazy", docValue(d.lazy), "", "subscribe to radar/points only while scan or ddaf/points has subscribers"},
+      {"publish_points", docValue(d.publish_points), "", "publish ddaf/points"},
+  };
+}
+
 DdafRos::DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh),
       pnh_(pnh),

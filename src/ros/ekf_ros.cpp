@@ -17,6 +17,20 @@ EkfRosOptions EkfRosOptions::fromParams(const ros::NodeHandle& pnh) {
   return o;
 }
 
+std::vector<ParamDoc> EkfRosOptions::docs() {
+  const EkfRosOptions d;
+  return {
+      {"odom_frame", docValue(d.odom_frame), "", "odometry frame"},
+      {"base_frame", docValue(d.base_frame), "", "vehicle frame"},
+      {"publish_tf", docValue(d.publish_tf), "", "broadcast odom -> base_link"},
+      {"accel_sigma", docValue(d.ekf.accel_sigma), "m/s^2/sqrtHz", "white acceleration noise"},
+      {"yaw_accel_sigma", docValue(d.ekf.yaw_accel_sigma), "rad/s^2/sqrtHz", "white yaw acceleration noise"},
+      {"speed_sigma", docValue(d.ekf.speed_sigma), "m/s", "used when a measurement has no variance"},
+      {"yaw_rate_sigma", docValue(d.ekf.yaw_rate_sigma), "rad/s", "used when a measurement has no variance"},
+      {"max_dt", docValue(d.ekf.max_dt), "s", "a longer gap between measurements is counted"},
+  };
+}
+
 EkfRos::EkfRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     : options_(EkfRosOptions::fromParams(pnh)), ekf_(options_.ekf), updater_(nh, pnh) {
   pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 50);

@@ -6,6 +6,8 @@
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
+
+#include "radar_slam/ros/param_doc.h"
 #include <tf2_ros/static_transform_broadcaster.h>
 
 #include <atomic>
@@ -32,6 +34,7 @@ struct AggregatorRosOptions {
   bool loop = false;             // ~loop: start the log again at its end (stamps keep increasing)
 
   static AggregatorRosOptions fromParams(const ros::NodeHandle& pnh);
+  static std::vector<ParamDoc> docs();  // for --help and the README check
 };
 
 class AggregatorRos {

@@ -9,6 +9,8 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
 #include <ros/ros.h>
+
+#include "radar_slam/ros/param_doc.h"
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -32,6 +34,7 @@ struct DdafRosOptions {
   bool publish_points = true;           // ~publish_points: ddaf/points
 
   static DdafRosOptions fromParams(const ros::NodeHandle& pnh);  // throws std::invalid_argument by name
+  static std::vector<ParamDoc> docs();  // for --help and the README check
 };
 
 class DdafRos {

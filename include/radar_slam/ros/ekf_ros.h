@@ -5,6 +5,8 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/TwistWithCovarianceStamped.h>
 #include <ros/ros.h>
+
+#include "radar_slam/ros/param_doc.h"
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <mutex>
@@ -20,6 +22,7 @@ struct EkfRosOptions {
   EkfOptions ekf;                       // ~accel_sigma, ~yaw_accel_sigma, ~speed_sigma, ~yaw_rate_sigma, ~max_dt
 
   static EkfRosOptions fromParams(const ros::NodeHandle& pnh);
+  static std::vector<ParamDoc> docs();  // for --help and the README check
 };
 
 class EkfRos {

@@ -1,0 +1,45 @@
+"""The README's parameter tables say what the code does: for every node, the
+parameters and defaults in its README table are exactly those its --help
+prints from the options struct."""
+import os
+import re
+import subprocess
+
+import pytest
+
+NODES = {"can_aggregator": "### can_aggregator", "odometry_ekf": "### odometry_ekf", "ddaf": "### ddaf"}
+
+
+def _readme_params(src_dir, heading):
+    text = open(os.path.join(src_dir, "README.md")).read()
+    start = text.index(heading)
+    nxt = text.find("\n### ", start + 1)
+    nxt2 = text.find("\n## ", start + 1)
+    end = min(x for x in (nxt, nxt2, len(text)) if x > 0)
+    params = {}
+    for line in text[start:end].splitlines():
+        m = re.match(r"\|\s*`~([a-z_]+)`\s*\|\s*([^|]*?)\s*\|", line)
+        if m:
+            params[m.group(1)] = m.group(2).replace("`", "").strip()
+    return params
+
+
+def _help_params(bin_dir, node):
+    out = subprocess.run([os.path.join(bin_dir, node), "--help"], capture_output=True, text=True, check=True).stdout
+    params = {}
+    for line in out.splitlines():
+        m = re.match(r"\s+~([a-z_]+)\s+(.*?)\s{2,}", line + "  ")
+        if m:
+            params[m.group(1)] = m.group(2).strip()
+    return params
+
+
+@pytest.mark.parametrize("node", sorted(NODES))
+def test_readme_table_matches_help(node, bin_dir, src_dir):
+    readme = _readme_params(src_dir, NODES[node])
+    helped = _help_params(bin_dir, node)
+    assert helped, "no parameters in %s --help" % node
+    assert set(readme) == set(helped), "README has %s, --help has %s" % (
+        sorted(set(readme) - set(helped)), sorted(set(helped) - set(readme)))
+    for name, value in helped.items():
+        assert readme[name] == value, "~%s: README says %r, the code %r" % (name, readme[name], value)

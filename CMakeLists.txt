@@ -73,6 +73,36 @@ target_link_libraries(odometry_ekf radar_slam_ros)
 add_executable(candump_to_bag src/nodes/candump_to_bag_main.cpp)
 target_link_libraries(candump_to_bag radar_slam_ros)
 
+# ------------------------------------------------------ garage simulator
+# ROS-free simulator core (world, radar and odometry models, the run) and the
+# simulate_garage executable, which writes its bag through candump_to_bag's
+# engine. Data files: config/worlds/.
+add_library(radar_slam_sim
+  src/sim/world.cpp
+  src/sim/visibility.cpp
+  src/sim/radar_model.cpp
+  src/sim/trajectory.cpp
+  src/sim/scenario.cpp
+  src/sim/simulator.cpp
+  src/sim/outputs.cpp
+)
+target_compile_definitions(radar_slam_sim PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+target_link_libraries(radar_slam_sim radar_slam_core)
+add_executable(simulate_garage src/nodes/simulate_garage_main.cpp)
+target_link_libraries(simulate_garage radar_slam_sim radar_slam_ros)
+
+# Benchmarks (make bench): built only with the radar_slam_benchmarks target.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  if(NOT TARGET radar_slam_benchmarks)
+    add_custom_target(radar_slam_benchmarks)
+  endif()
+  add_executable(bench_sim EXCLUDE_FROM_ALL bench/bench_sim.cpp)
+  target_link_libraries(bench_sim radar_slam_sim benchmark::benchmark)
+  target_compile_definitions(bench_sim PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+  add_dependencies(radar_slam_benchmarks bench_sim)
+endif()
+
 # --------------------------------------------------------------- tests
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

@@ -1,0 +1,39 @@
+# The simulator's scenarios (thesis §4.2): the basement garage with two
+# configurations of parked cars and three reflector settings (none, at radar
+# height, on 1.2 m tripods), and the snowy outdoor parking lot.
+scenarios:
+  - name: garage_cars1_noreflectors
+    description: garage, parked cars in configuration 1, no corner reflectors
+    world: garage.yaml
+    cars: config1
+    reflectors: none
+  - name: garage_cars1_reflectors_low
+    description: garage, parked cars in configuration 1, corner reflectors at radar height
+    world: garage.yaml
+    cars: config1
+    reflectors: radar_height
+  - name: garage_cars1_reflectors_tripod
+    description: garage, parked cars in configuration 1, corner reflectors on 1.2 m tripods
+    world: garage.yaml
+    cars: config1
+    reflectors: tripod
+  - name: garage_cars2_noreflectors
+    description: garage, parked cars in configuration 2, no corner reflectors
+    world: garage.yaml
+    cars: config2
+    reflectors: none
+  - name: garage_cars2_reflectors_low
+    description: garage, parked cars in configuration 2, corner reflectors at radar height
+    world: garage.yaml
+    cars: config2
+    reflectors: radar_height
+  - name: garage_cars2_reflectors_tripod
+    description: garage, parked cars in configuration 2, corner reflectors on 1.2 m tripods
+    world: garage.yaml
+    cars: config2
+    reflectors: tripod
+  - name: parking_lot_snow
+    description: outdoor parking lot in snow (reference), corner reflectors at radar height
+    world: parking_lot.yaml
+    cars: default
+    reflectors: radar_height

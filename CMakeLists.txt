@@ -117,4 +117,17 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_aggregator radar_slam_core ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_aggregator PRIVATE TEST_DATA_DIR="${TEST_DATA_DIR}"
     CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+  # Garage simulator tests (test/sim).
+  set(SIM_TEST_DEFS CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts"
+    SIMULATE_GARAGE="$<TARGET_FILE:simulate_garage>")
+  catkin_add_gtest(test_sim test/sim/test_sim_geometry.cpp test/sim/test_sim_doppler.cpp test/sim/test_sim_config.cpp
+    test/sim/test_sim_calibration.cpp)
+  target_link_libraries(test_sim radar_slam_sim ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_sim PRIVATE ${SIM_TEST_DEFS})
+  add_dependencies(test_sim simulate_garage)
+  catkin_add_gtest(test_sim_outputs test/sim/test_sim_outputs.cpp TIMEOUT 300)
+  target_link_libraries(test_sim_outputs radar_slam_sim radar_slam_ros ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_sim_outputs PRIVATE ${SIM_TEST_DEFS})
+  add_dependencies(test_sim_outputs simulate_garage)
 endif()

@@ -1,6 +1,7 @@
 // simulate_garage --scenario NAME --laps N --speed V --seed S --out DIR  (and --list)
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
+#include <rosbag/view.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -158,20 +159,30 @@ int main(int argc, char** argv) {
       std::ofstream y = openOut(files.add(".floorplan.yaml"));
       y << yaml;
     }
-    // 3. The bag: candump_to_bag's engine on our own log, then the ground truth.
+    // 3. The bag: candump_to_bag's engine on our own log into a scratch bag,
+    // then copied in time order together with /ground_truth/odom, so that a
+    // time-ordered reader (rosbag play, our offline tools) reads every chunk once.
     {
-      const std::string bag_path = files.add(".bag");
-      rosbag::Bag bag;
-      bag.open(bag_path, rosbag::bagmode::Write);
-      bag.setCompression(rosbag::compression::LZ4);
-      CandumpToBagOptions co;
-      co.config = config;
-      co.write_detections = !cli.flag("no-detections");
-      co.progress = [&](double f) { progress("bag", f); };
-      const CandumpToBagReport rep = candumpToBag(candump_path, bag, co);
-      if (rep.bad_lines || !rep.first_errors.empty())
-        throw std::runtime_error(candump_path + ": the aggregator rejected frames of the simulated log: " +
-                                 (rep.first_errors.empty() ? std::string("bad lines") : rep.first_errors.front()));
+      const std::string scratch = files.temp(".scratch.bag");
+      struct Remove {
+        std::string p;
+        ~Remove() { std::remove(p.c_str()); }
+      } remove_scratch{scratch};
+      {
+        rosbag::Bag bag;
+        bag.open(scratch, rosbag::bagmode::Write);
+        bag.setCompression(rosbag::compression::Uncompressed);
+        CandumpToBagOptions co;
+        co.config = config;
+        co.write_detections = !cli.flag("no-detections");
+        co.progress = [&](double f) { progress("bag", f); };
+        const CandumpToBagReport rep = candumpToBag(candump_path, bag, co);
+        if (rep.bad_lines || !rep.first_errors.empty())
+          throw std::runtime_error(candump_path + ": the aggregator rejected frames of the simulated log: " +
+                                   (rep.first_errors.empty() ? std::string("bad lines") : rep.first_errors.front()));
+        bag.close();
+      }
+      std::vector<nav_msgs::Odometry> gt;
       for (const sim::OdometrySample& s : odo) {
         const sim::MotionState m = traj.at(s.t - so.start_time);
         const Pose2D p = sim::toGroundTruthFrame(traj, m.pose);
@@ -185,9 +196,22 @@ int main(int argc, char** argv) {
         msg.pose.pose.orientation.w = std::cos(0.5 * p.yaw);
         msg.twist.twist.linear.x = m.speed;
         msg.twist.twist.angular.z = m.yaw_rate;
-        bag.write("/ground_truth/odom", msg.header.stamp, msg);
+        gt.push_back(msg);
       }
+      rosbag::Bag in;
+      in.open(scratch, rosbag::bagmode::Read);
+      rosbag::Bag bag;
+      bag.open(files.add(".bag"), rosbag::bagmode::Write);
+      bag.setCompression(rosbag::compression::LZ4);
+      size_t g = 0;
+      for (const rosbag::MessageInstance& m : rosbag::View(in)) {
+        for (; g < gt.size() && gt[g].header.stamp < m.getTime(); ++g)
+          bag.write("/ground_truth/odom", gt[g].header.stamp, gt[g]);
+        bag.write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
+      }
+      for (; g < gt.size(); ++g) bag.write("/ground_truth/odom", gt[g].header.stamp, gt[g]);
       bag.close();
+      in.close();
     }
     // 4. The summary.
     {

@@ -176,9 +176,11 @@ void loadRoute(World& w, const YamlReader& r, const YAML::Node& n) {
   if (!(L.cruise > 0 && L.max_lateral_accel > 0 && L.max_accel > 0 && L.max_decel > 0))
     throw ConfigError(r.file(), "route.speed", "speeds and accelerations must be > 0");
   try {
-    sampleLap(w.route, 0.05);
+    checkLoopCloses(sampleLap(w.route, 0.01));
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(r.file(), "route", e.what());
+    const std::string m = e.what();  // "route.pieces[i].field: reason"
+    const auto c = m.find(": ");
+    throw ConfigError(r.file(), m.substr(0, c), c == std::string::npos ? m : m.substr(c + 2));
   }
 }
 

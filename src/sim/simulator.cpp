@@ -114,8 +114,9 @@ SimulationSummary Simulator::run(std::ostream* candump, std::ostream* labels, st
       sum.max_speed = std::max(sum.max_speed, m.speed);
       if (odom) odom->push_back({static_cast<double>(t0_us + ty) * 1e-6, m.speed, m.yaw_rate, v, w});
     }
-    // Radar cycles of this period.
-    for (size_t u = 0; u < n_units; ++u) {
+    // Radar cycles of this period; the radars start one period after the
+    // odometry, so that odom -> base_link covers the first cloud.
+    for (size_t u = 0; u < n_units && k > 0; ++u) {
       const int64_t tm = p0 + phase_us[u];
       if (tm > end_us) continue;
       const UnitConfig& uc = vehicle_.units[u];

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace radar_slam {
 namespace sim {
@@ -76,19 +77,26 @@ std::vector<PathSample> sampleLap(const RouteSpec& r, double ds) {
   return u;
 }
 
+void checkLoopCloses(const std::vector<PathSample>& lap) {
+  const Pose2D& a = lap.front().pose;
+  const Pose2D& b = lap.back().pose;
+  const double gap = std::hypot(a.x - b.x, a.y - b.y);
+  const double turn = rad2deg(std::fabs(wrapAngle(a.yaw - b.yaw)));
+  if (gap > 0.05 || turn > 0.5) {
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), "route.pieces: the loop does not close (it ends %.2f m and %.1f deg from the start)",
+                  gap, turn);
+    throw std::invalid_argument(buf);
+  }
+}
+
 Trajectory::Trajectory(const RouteSpec& r, int laps, double speed, double t0) : laps_(laps), t0_(t0) {
   if (laps < 1) throw std::invalid_argument("--laps: must be >= 1");
   if (!(speed > 0.0)) throw std::invalid_argument("--speed: must be > 0 m/s");
   lap_ = sampleLap(r, ds_);
   lap_length_ = lap_.back().s;
   ds_ = lap_length_ / static_cast<double>(lap_.size() - 1);
-  const Pose2D& a = lap_.front().pose;
-  const Pose2D& b = lap_.back().pose;
-  const double gap = std::hypot(a.x - b.x, a.y - b.y);
-  if (gap > 0.05 || std::fabs(wrapAngle(a.yaw - b.yaw)) > deg2rad(0.5))
-    throw std::invalid_argument("route.pieces: the loop does not close (ends " + std::to_string(gap) +
-                                " m and " + std::to_string(rad2deg(std::fabs(wrapAngle(a.yaw - b.yaw)))) +
-                                " deg from the start)");
+  checkLoopCloses(lap_);
   const SpeedLimits& L = r.speed;
   const size_t n = static_cast<size_t>(laps) * (lap_.size() - 1) + 1;
   v_.assign(n, 0.0);

@@ -27,6 +27,10 @@ struct PathSample {
 // the field ("route.pieces[3].radius: ...") on a malformed piece.
 std::vector<PathSample> sampleLap(const RouteSpec& r, double ds = 0.01);
 
+// Throws std::invalid_argument ("route.pieces: the loop does not close ...")
+// unless the lap ends within 5 cm and 0.5 deg of its start.
+void checkLoopCloses(const std::vector<PathSample>& lap);
+
 struct MotionState {
   Pose2D pose;            // base_link in the world frame
   double speed = 0;       // m/s, forward

@@ -1,0 +1,123 @@
+// Calibration against the thesis (§5.1, Fig. 5.1 and 5.5a): five garage laps
+// at the default speed give 470,000 +- 15 % raw detections in laps of
+// 50 s +- 10 %, one outdoor lap about 194,000 (+- 15 %); ghosts and clutter
+// are a substantial share; dead reckoning over five laps drifts by metres.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "radar_slam/can/radar_protocol.h"
+#include "radar_slam/ekf/dead_reckoning_ekf.h"
+#include "radar_slam/sim/outputs.h"
+#include "radar_slam/sim/simulator.h"
+
+using namespace radar_slam;
+using namespace radar_slam::sim;
+
+namespace {
+struct SimRun {
+  SimulationSummary sum;
+  std::vector<OdometrySample> odo;
+  double ate = 0, final_error = 0;
+};
+
+const VehicleConfig& vehicle() {
+  static const VehicleConfig v = loadVehicleConfig(std::string(CONFIG_DIR) + "/tuktuk.yaml");
+  return v;
+}
+
+SimRun simulate(const std::string& scenario, int laps) {
+  const can::RadarProtocol protocol = can::RadarProtocol::load(vehicle().dbc_file, vehicle().mapping_file);
+  const SimSetup setup = loadSetup(defaultWorldsDir(), scenario, vehicle(), 1);
+  SimulatorOptions o;
+  o.laps = laps;
+  Simulator sim(setup, vehicle(), protocol, o);
+  SimRun r;
+  r.sum = sim.run(nullptr, nullptr, &r.odo);
+  // Dead reckoning exactly as candump_to_bag runs it: the EKF on the values
+  // the bus carries (after the DBC's quantisation).
+  DeadReckoningEkf ekf{EkfOptions()};
+  double se = 0;
+  size_t n = 0;
+  for (const OdometrySample& s : r.odo) {
+    can::Frame f;
+    double v = 0, w = 0;
+    EXPECT_TRUE(protocol.encodeSpeed(s.speed_meas, f));
+    EXPECT_EQ(protocol.decodeSpeed(f, v), can::DecodeStatus::kOk);
+    EXPECT_TRUE(protocol.encodeYawRate(s.yaw_rate_meas, f));
+    EXPECT_EQ(protocol.decodeYawRate(f, w), can::DecodeStatus::kOk);
+    ekf.update(s.t, v, w, 0.05 * 0.05, 0.005 * 0.005);
+    const Pose2D gt = toGroundTruthFrame(sim.trajectory(), sim.trajectory().at(s.t - o.start_time).pose);
+    const Pose2D est = ekf.state().pose();
+    const double e2 = (gt.x - est.x) * (gt.x - est.x) + (gt.y - est.y) * (gt.y - est.y);
+    se += e2;
+    ++n;
+    r.final_error = std::sqrt(e2);
+  }
+  r.ate = std::sqrt(se / static_cast<double>(n));
+  return r;
+}
+
+void report(const std::string& name, const SimRun& r) {
+  std::cout << name << ": " << r.sum.detections << " detections (direct " << r.sum.by_class[0] << ", multibounce "
+            << r.sum.by_class[1] << ", mirror " << r.sum.by_class[2] << ", clutter " << r.sum.by_class[3] << "), "
+            << static_cast<double>(r.sum.detections) / r.sum.unit_cycles << " per unit cycle, max " << r.sum.max_per_cycle
+            << "; laps";
+  for (double t : r.sum.lap_times) std::cout << " " << t;
+  std::cout << " s; dead-reckoning ATE " << r.ate << " m, final error " << r.final_error << " m\n";
+}
+}  // namespace
+
+TEST(SimCalibration, FiveGarageLapsMatchTheThesis) {
+  const SimRun r = simulate("garage_cars1_reflectors_low", 5);
+  report("garage_cars1_reflectors_low x5", r);
+  EXPECT_GE(r.sum.detections, 0.85 * 470000);
+  EXPECT_LE(r.sum.detections, 1.15 * 470000);
+  ASSERT_EQ(r.sum.lap_times.size(), 5u);
+  double total = 0;
+  for (double t : r.sum.lap_times) {
+    EXPECT_GE(t, 45.0);
+    EXPECT_LE(t, 55.0);
+    total += t;
+  }
+  EXPECT_NEAR(total / 5.0, 50.0, 5.0);
+  EXPECT_NEAR(r.sum.lap_length, 120.0, 6.0);
+  const double per_cycle = static_cast<double>(r.sum.detections) / r.sum.unit_cycles;
+  EXPECT_NEAR(per_cycle, 23.0, 23.0 * 0.15);
+  EXPECT_LE(r.sum.max_per_cycle, 250u);
+  // Ghosts and clutter: a substantial share, each class present.
+  const double ghosts = static_cast<double>(r.sum.by_class[1] + r.sum.by_class[2] + r.sum.by_class[3]);
+  EXPECT_GE(ghosts / r.sum.detections, 0.15);
+  for (int c = 1; c < kDetectionClasses; ++c) EXPECT_GE(static_cast<double>(r.sum.by_class[c]) / r.sum.detections, 0.02) << c;
+  // Dead reckoning drifts by metres over five laps: SLAM has to earn its result.
+  EXPECT_GT(r.ate, 1.0);
+  EXPECT_GT(r.final_error, 1.0);
+  EXPECT_LT(r.ate, 30.0);
+}
+
+TEST(SimCalibration, OneOutdoorLapMatchesTheThesis) {
+  const SimRun r = simulate("parking_lot_snow", 1);
+  report("parking_lot_snow x1", r);
+  EXPECT_GE(r.sum.detections, 0.85 * 194000);
+  EXPECT_LE(r.sum.detections, 1.15 * 194000);
+  // Outdoors the snow, not multipath, makes the noise.
+  EXPECT_GT(r.sum.by_class[3], r.sum.by_class[1] + r.sum.by_class[2]);
+}
+
+// --speed up to 8 m/s: turns are taken slower, with yaw rates a small vehicle reaches.
+TEST(SimCalibration, HighSpeedKeepsRealisticYawRates) {
+  const SimSetup setup = loadSetup(defaultWorldsDir(), "garage_cars1_reflectors_low", vehicle(), 1);
+  const Trajectory slow(setup.world.route, 1, 2.5, 0.0), fast(setup.world.route, 1, 8.0, 0.0);
+  double vmax = 0;
+  for (double t = 0; t < fast.endTime(); t += 0.01) vmax = std::max(vmax, fast.at(t).speed);
+  // The straights are too short to reach 8 m/s at the route's 1 m/s^2, but
+  // the vehicle gets well past the default and never beyond the request.
+  EXPECT_GT(vmax, 6.0);
+  EXPECT_LE(vmax, 8.0 + 1e-9);
+  EXPECT_LT(fast.lapTimes()[0], 0.75 * slow.lapTimes()[0]);
+  // v^2 kappa <= the route's lateral acceleration limit.
+  EXPECT_LE(fast.maxYawRate(), std::sqrt(setup.world.route.speed.max_lateral_accel / 3.5) + 1e-6);
+  EXPECT_GT(fast.maxYawRate(), slow.maxYawRate());
+  EXPECT_LT(fast.maxYawRate(), deg2rad(60.0));
+}

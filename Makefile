@@ -47,3 +47,6 @@ bench: build
 
 clean:
 	rm -rf $(WS)
+
+bags: build
+	bash scripts/make_bags.sh $(WS)

@@ -65,12 +65,19 @@ double RadarModel::scattererRcs(const Scatterer& sc, const Point2D& /*from*/, co
 void RadarModel::directEchoes(const SensorState& s, std::vector<Echo>& e) const {
   const Point2D S{s.pose.x, s.pose.y};
   const double cut = o_.threshold_db - 10.0;
+  const double c = std::cos(s.pose.yaw), sn = std::sin(s.pose.yaw);
+  const double r2min = o_.min_range * o_.min_range, r2max = o_.max_range * o_.max_range;
+  const bool narrow = o_.fov < 0.5 * kPi;
+  const double tan_fov = narrow ? std::tan(o_.fov) : 0.0;
   for (const Scatterer& sc : world_.scatterers) {
     const double dx = sc.p.x - S.x, dy = sc.p.y - S.y;
-    const double r = std::hypot(dx, dy);
-    if (r < o_.min_range || r > o_.max_range) continue;
-    const double az = wrapAngle(std::atan2(dy, dx) - s.pose.yaw);
+    const double r2 = dx * dx + dy * dy;
+    if (r2 < r2min || r2 > r2max) continue;
+    const double lx = c * dx + sn * dy, ly = -sn * dx + c * dy;  // in the sensor frame
+    if (narrow && (lx <= 0.0 || std::fabs(ly) > lx * tan_fov)) continue;
+    const double az = std::atan2(ly, lx);
     if (!inFov(az)) continue;
+    const double r = std::sqrt(r2);
     const Point2D u{dx / r, dy / r};
     const double rcs = scattererRcs(sc, S, u);
     if (rcs < -200.0) continue;
@@ -128,6 +135,10 @@ void RadarModel::glintEchoes(const SensorState& s, Rng& rng, bool noise_free, st
 void RadarModel::mirrorEchoes(const SensorState& s, std::vector<Echo>& e) {
   const Point2D S{s.pose.x, s.pose.y};
   const double cut = o_.threshold_db - 10.0;
+  const double c = std::cos(s.pose.yaw), sn = std::sin(s.pose.yaw);
+  const double r2min = o_.min_range * o_.min_range, r2max = o_.max_range * o_.max_range;
+  const bool narrow = o_.fov < 0.5 * kPi;
+  const double tan_fov = narrow ? std::tan(o_.fov) : 0.0;
   for (int gi : mirror_) {
     const Segment& g = world_.segments[static_cast<size_t>(gi)];
     const double sd = (S.x - g.a.x) * g.n.x + (S.y - g.a.y) * g.n.y;
@@ -141,14 +152,17 @@ void RadarModel::mirrorEchoes(const SensorState& s, std::vector<Echo>& e) {
       if (xd * sd <= 0.0) continue;  // behind the surface
       const Point2D X{sc.p.x - 2.0 * xd * g.n.x, sc.p.y - 2.0 * xd * g.n.y};  // the target's image
       const double dx = X.x - S.x, dy = X.y - S.y;
-      const double r = std::hypot(dx, dy);
-      if (r < o_.min_range || r > o_.max_range) continue;
-      const double az = wrapAngle(std::atan2(dy, dx) - s.pose.yaw);
+      const double r2 = dx * dx + dy * dy;
+      if (r2 < r2min || r2 > r2max) continue;
+      const double lx = c * dx + sn * dy, ly = -sn * dx + c * dy;
+      if (narrow && (lx <= 0.0 || std::fabs(ly) > lx * tan_fov)) continue;
+      const double az = std::atan2(ly, lx);
       if (!inFov(az)) continue;
+      const double r = std::sqrt(r2);
       const double t = segmentCrossing(S, X, g.a, g.b);
       if (t < 0.0) continue;  // the path misses the reflecting surface
       // The target sees the radar's image: its RCS towards Si.
-      const double ux = sc.p.x - Si.x, uy = sc.p.y - Si.y, ul = std::hypot(ux, uy);
+      const double ux = sc.p.x - Si.x, uy = sc.p.y - Si.y, ul = std::sqrt(ux * ux + uy * uy);
       const double rcs = scattererRcs(sc, Si, {ux / ul, uy / ul}) - loss;
       if (rcs < -200.0) continue;
       const double snr = meanSnrDb(rcs, r, az, sc.z);

@@ -13,8 +13,10 @@ export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 ws="${1:?usage: make_bags.sh WORKSPACE [--bundled|--check]}"
 mode="${2:-all}"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+set +u  # ROS's setup scripts use unset variables
 # shellcheck disable=SC1091
 source "$ws/devel/setup.bash"
+set -u
 sim="$ws/devel/lib/radar_slam/simulate_garage"
 seed=1
 

@@ -22,7 +22,7 @@ seed=1
 
 if [ "$mode" = "--bundled" ]; then
   "$sim" --scenario garage_cars1_reflectors_low --laps 1 --seed "$seed" --no-detections --out "$here/bags"
-  python3 "$here/scripts/validate_bag" "$here/bags/garage_cars1_reflectors_low.bag" > /dev/null
+  "$here/scripts/validate_bag" "$here/bags/garage_cars1_reflectors_low.bag" > /dev/null
   du -ch "$here"/bags/garage_cars1_reflectors_low.* | tail -n 1
   exit 0
 fi
@@ -31,7 +31,7 @@ out="$here/bags/generated"
 mkdir -p "$out"
 for s in $("$sim" --list | awk '{print $1}'); do
   "$sim" --scenario "$s" --laps 5 --seed "$seed" --out "$out"
-  python3 "$here/scripts/validate_bag" "$out/$s.bag" > "$out/$s.validate.txt" || {
+  "$here/scripts/validate_bag" "$out/$s.bag" > "$out/$s.validate.txt" || {
     echo "make_bags: $out/$s.bag fails validation:"; tail -n 5 "$out/$s.validate.txt"; exit 1; }
 done
 (cd "$out" && sha256sum ./*.candump ./*.labels.csv ./*.gt.tum ./*.json ./*.floorplan.pgm ./*.bag > SHA256SUMS)

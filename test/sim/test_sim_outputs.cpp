@@ -194,7 +194,7 @@ TEST(SimOutputs, FloorplanIsInTheGroundTruthFrame) {
 }
 
 TEST(SimOutputs, ValidatorAcceptsTheSimulatedBag) {
-  const std::string cmd = "python3 " + std::string(SCRIPTS_DIR) + "/validate_bag " + file(".bag") + " > /dev/null";
+  const std::string cmd = std::string(SCRIPTS_DIR) + "/validate_bag " + file(".bag") + " > /dev/null";
   EXPECT_EQ(run(cmd), 0);
 }
 
@@ -220,11 +220,22 @@ TEST(SimOutputs, ValidatorReportsABrokenBag) {
     }
   }
   const std::string out = (d / "report.txt").string();
-  EXPECT_EQ(run("python3 " + std::string(SCRIPTS_DIR) + "/validate_bag " + path + " > " + out), 1);
+  EXPECT_EQ(run(std::string(SCRIPTS_DIR) + "/validate_bag " + path + " > " + out), 1);
   const std::string rep = slurp(out);
   for (const char* kind : {"time_backwards", "gap", "nan_points", "missing_tf"})
     EXPECT_NE(rep.find(std::string("PROBLEM ") + kind), std::string::npos) << kind << "\n" << rep;
-  EXPECT_EQ(run("python3 " + std::string(SCRIPTS_DIR) + "/validate_bag --help > /dev/null"), 0);
-  EXPECT_EQ(run("python3 " + std::string(SCRIPTS_DIR) + "/validate_bag " + (d / "missing.bag").string() + " > /dev/null 2>&1"), 2);
+  EXPECT_EQ(run(std::string(SCRIPTS_DIR) + "/validate_bag --help > /dev/null"), 0);
+  EXPECT_EQ(run(std::string(SCRIPTS_DIR) + "/validate_bag " + (d / "missing.bag").string() + " > /dev/null 2>&1"), 2);
+  fs::remove_all(d);
+}
+
+// The figure script joins every point with its label and writes a PNG.
+TEST(SimOutputs, PlotDetectionsLabelsEveryPoint) {
+  const fs::path d = tempDir("plot");
+  const std::string png = (d / "p.png").string(), err = (d / "err.txt").string();
+  const std::string prefix = (simulated() / kScenario).string();
+  ASSERT_EQ(run(std::string(SCRIPTS_DIR) + "/plot_detections " + prefix + " --out " + png + " > /dev/null 2> " + err), 0);
+  EXPECT_GT(fs::file_size(png), 10000u);
+  EXPECT_EQ(slurp(err).find("without a label"), std::string::npos) << slurp(err);
   fs::remove_all(d);
 }

@@ -80,7 +80,7 @@ cars:
 # (a = 0.1 m: 14.4 dBsm). The setting gives their height (m; ~ for none).
 reflectors:
   material: reflector_metal
-  pattern_half_width_deg: 20.0
+  pattern_half_width_deg: 30.0
   settings:
     none: ~
     radar_height: 0.64
@@ -88,8 +88,8 @@ reflectors:
   placements:
     - {name: reflector_sw, position: [2.5, 7.5], yaw_deg: 30, edge: 0.10}
     - {name: reflector_se, position: [53.5, 7.0], yaw_deg: 150, edge: 0.10}
-    - {name: reflector_ne_a, position: [53.2, 28.6], yaw_deg: -135, edge: 0.07}
-    - {name: reflector_ne_b, position: [54.0, 28.0], yaw_deg: -135, edge: 0.07}
+    - {name: reflector_ne_a, position: [53.2, 28.6], yaw_deg: -135, edge: 0.08}
+    - {name: reflector_ne_b, position: [54.0, 28.0], yaw_deg: -135, edge: 0.08}
     - {name: reflector_mid, position: [22.25, 17.25], yaw_deg: -90, edge: 0.10}
 
 # A counter-clockwise loop around the central row: 90 deg turns of radius

@@ -62,7 +62,7 @@ cars:
 
 reflectors:
   material: reflector_metal
-  pattern_half_width_deg: 20.0
+  pattern_half_width_deg: 30.0
   settings:
     none: ~
     radar_height: 0.64

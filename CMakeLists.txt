@@ -122,6 +122,7 @@ if(CATKIN_ENABLE_TESTING)
   set(SIM_TEST_DEFS CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts"
     SIMULATE_GARAGE="$<TARGET_FILE:simulate_garage>")
   catkin_add_gtest(test_sim test/sim/test_sim_geometry.cpp test/sim/test_sim_doppler.cpp test/sim/test_sim_config.cpp
+    test/sim/test_sim_trajectory.cpp
     test/sim/test_sim_calibration.cpp)
   target_link_libraries(test_sim radar_slam_sim ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_sim PRIVATE ${SIM_TEST_DEFS})

@@ -86,6 +86,24 @@ target_link_libraries(radar_slam_offline radar_slam_ros)
 add_executable(candump_to_bag src/nodes/candump_to_bag_main.cpp)
 target_link_libraries(candump_to_bag radar_slam_ros)
 
+# ------------------------------------------------------ garage simulator
+# ROS-free simulator core (world, radar and odometry models, the run) and the
+# simulate_garage executable, which writes its bag through candump_to_bag's
+# engine. Data files: config/worlds/.
+add_library(radar_slam_sim
+  src/sim/world.cpp
+  src/sim/visibility.cpp
+  src/sim/radar_model.cpp
+  src/sim/trajectory.cpp
+  src/sim/scenario.cpp
+  src/sim/simulator.cpp
+  src/sim/outputs.cpp
+)
+target_compile_definitions(radar_slam_sim PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+target_link_libraries(radar_slam_sim radar_slam_core)
+add_executable(simulate_garage src/nodes/simulate_garage_main.cpp)
+target_link_libraries(simulate_garage radar_slam_sim radar_slam_ros)
+
 # ----------------------------------------------------------- benchmarks
 # Google Benchmark binaries, built by `make bench` (target radar_slam_benchmarks).
 find_package(benchmark QUIET)
@@ -98,6 +116,10 @@ if(benchmark_FOUND)
   add_executable(bench_ddaf EXCLUDE_FROM_ALL test/bench/bench_ddaf.cpp)
   target_link_libraries(bench_ddaf radar_slam_core benchmark::benchmark)
   add_dependencies(radar_slam_benchmarks bench_ddaf)
+  add_executable(bench_sim EXCLUDE_FROM_ALL test/bench/bench_sim.cpp)
+  target_link_libraries(bench_sim radar_slam_sim benchmark::benchmark)
+  target_compile_definitions(bench_sim PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+  add_dependencies(radar_slam_benchmarks bench_sim)
 endif()
 
 # --------------------------------------------------------------- tests
@@ -148,4 +170,18 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_aggregator_node test/launch/aggregator_node.test test/ros/test_aggregator_node.cpp)
   target_link_libraries(test_aggregator_node radar_slam_ros)
   add_rostest(test/launch/aggregator_nodelet.test DEPENDENCIES test_aggregator_node radar_slam_nodelets)
+
+  # Garage simulator tests (test/sim).
+  set(SIM_TEST_DEFS CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts"
+    SIMULATE_GARAGE="$<TARGET_FILE:simulate_garage>")
+  catkin_add_gtest(test_sim test/sim/test_sim_geometry.cpp test/sim/test_sim_doppler.cpp test/sim/test_sim_config.cpp
+    test/sim/test_sim_trajectory.cpp
+    test/sim/test_sim_calibration.cpp)
+  target_link_libraries(test_sim radar_slam_sim ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_sim PRIVATE ${SIM_TEST_DEFS})
+  add_dependencies(test_sim simulate_garage)
+  catkin_add_gtest(test_sim_outputs test/sim/test_sim_outputs.cpp TIMEOUT 300)
+  target_link_libraries(test_sim_outputs radar_slam_sim radar_slam_ros ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_sim_outputs PRIVATE ${SIM_TEST_DEFS})
+  add_dependencies(test_sim_outputs simulate_garage)
 endif()

@@ -43,6 +43,7 @@ add_library(radar_slam_core
   src/core/config.cpp
   src/core/geometry.cpp
   src/core/cli.cpp
+  src/core/text_input.cpp
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp
   src/ddaf/sector_lookup.cpp
@@ -51,7 +52,8 @@ add_library(radar_slam_core
 target_compile_definitions(radar_slam_core PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 # No errno from math functions: sqrt stays one instruction in the DDAF hot loop.
 target_compile_options(radar_slam_core PRIVATE -fno-math-errno)
-target_link_libraries(radar_slam_core yaml-cpp)
+find_package(ZLIB REQUIRED)
+target_link_libraries(radar_slam_core yaml-cpp ZLIB::ZLIB)
 
 # ------------------------------------------------------------- ROS layer
 # Conversions and the glue classes shared by nodes and nodelets.
@@ -144,7 +146,7 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf)
 
   catkin_add_gtest(test_can test/core/test_candump.cpp test/core/test_dbc.cpp test/core/test_socketcan.cpp)
-  target_link_libraries(test_can radar_slam_core ${GTEST_MAIN_LIBRARIES})
+  target_link_libraries(test_can radar_slam_core ZLIB::ZLIB ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_can PRIVATE TEST_DATA_DIR="${TEST_DATA_DIR}"
     CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 

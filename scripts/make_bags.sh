@@ -23,6 +23,8 @@ seed=1
 if [ "$mode" = "--bundled" ]; then
   "$sim" --scenario garage_cars1_reflectors_low --laps 1 --seed "$seed" --no-detections --out "$here/bags"
   "$here/scripts/validate_bag" "$here/bags/garage_cars1_reflectors_low.bag" > /dev/null
+  # The large text files are kept compressed (every reader takes .gz as it is).
+  gzip -9 -n -f "$here/bags/garage_cars1_reflectors_low.candump" "$here/bags/garage_cars1_reflectors_low.labels.csv"
   du -ch "$here"/bags/garage_cars1_reflectors_low.* | tail -n 1
   exit 0
 fi

@@ -32,7 +32,7 @@ packages=(
   # MRPT 2.5.8
   libmrpt-graphslam-dev libmrpt-ros1bridge-dev
   # C++ libraries and test tools
-  libeigen3-dev libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libeigen3-dev libyaml-cpp-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
   # CAN tools (log2asc, canplayer: an independent reader of our candump files)
   can-utils
   # Python tools, plots, the virtual display for rviz screenshots

@@ -8,14 +8,16 @@ namespace radar_slam {
 namespace can {
 
 namespace {
+
+
 double steadyNow() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 }  // namespace
 
 CandumpSource::CandumpSource(const CandumpSourceOptions& options)
-    : options_(options), file_(options.path), reader_(file_) {
-  if (!file_) throw std::runtime_error(options.path + ": cannot open candump file");
+    : options_(options), input_(options.path), reader_(input_.stream()) {
+  if (!input_.ok()) throw std::runtime_error(options.path + ": cannot open candump file");
   if (options_.rate <= 0.0) throw std::runtime_error("candump replay rate must be > 0");
   sleep_ = [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
   clock_ = steadyNow;
@@ -43,6 +45,8 @@ FrameSource::Result CandumpSource::read(Received& out, double /*timeout_s*/) {
   }
   return Result::kFrame;
 }
+
+double CandumpSource::fractionRead() const { return input_.fraction(); }
 
 std::map<std::string, uint64_t> CandumpSource::counters() const {
   return {{"frames", frames_}, {"bad_lines", bad_lines_}};

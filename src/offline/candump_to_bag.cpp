@@ -1,6 +1,5 @@
 #include "radar_slam/offline/candump_to_bag.h"
 
-#include <sys/stat.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include "radar_slam/aggregator/aggregator.h"
@@ -23,8 +22,6 @@ CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const
                                  (detail.empty() ? "" : " (" + detail + ")"));
   });
 
-  struct stat sb;
-  const double total_bytes = ::stat(path.c_str(), &sb) == 0 ? static_cast<double>(sb.st_size) : 0.0;
 
   // /tf_static is recorded latched, as rosbag record does, so rosbag play latches it too.
   auto latched = boost::make_shared<ros::M_string>();
@@ -86,10 +83,7 @@ CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const
     rep.end = std::max(rep.end, t);
     agg.push(r, out);
     flushOut();
-    if (o.progress && (++n % 20000) == 0 && total_bytes > 0) {
-      // Line count is unknown in advance; lines are about 40 bytes.
-      o.progress(std::min(1.0, static_cast<double>(n) * 40.0 / total_bytes));
-    }
+    if (o.progress && (++n % 20000) == 0) o.progress(src.fractionRead());
   }
   agg.finish(out);
   flushOut();

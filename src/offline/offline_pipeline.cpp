@@ -15,6 +15,7 @@
 #include <unordered_map>
 
 #include "radar_slam/config.h"
+#include "radar_slam/text_input.h"
 #include "radar_slam/ros/conversions.h"
 
 namespace radar_slam {
@@ -54,10 +55,12 @@ struct Labels {
 };
 
 // Reads the simulator's labels CSV: a header naming at least the columns
-// time (s), unit, id, class. Errors name the file and line.
+// stamp (s: the unit's measurement time), unit, id (rank among the unit's
+// points in the cloud), class. Errors name the file and line.
 Labels loadLabels(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error(path + ": cannot open labels file");
+  TextInput in(path);  // plain or .gz
+  if (!in.ok()) throw std::runtime_error(path + ": cannot open labels file");
+  std::istream& f = in.stream();
   std::string line;
   if (!std::getline(f, line)) throw std::runtime_error(path + ":1: empty labels file");
   std::vector<std::string> cols;
@@ -71,7 +74,7 @@ Labels loadLabels(const std::string& path) {
       if (cols[i] == name) return static_cast<int>(i);
     throw std::runtime_error(path + ":1: labels header has no '" + std::string(name) + "' column");
   };
-  const int ct = col("time"), cu = col("unit"), ci = col("id"), cc = col("class");
+  const int ct = col("stamp"), cu = col("unit"), ci = col("id"), cc = col("class");
   std::map<std::pair<int64_t, int>, std::vector<std::pair<int, std::string>>> tmp;
   size_t n = 1;
   std::vector<std::string> v;

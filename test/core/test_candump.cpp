@@ -4,6 +4,8 @@
 #include <random>
 #include <sstream>
 
+#include <zlib.h>
+
 #include "radar_slam/can/candump.h"
 #include "radar_slam/can/candump_source.h"
 
@@ -174,4 +176,28 @@ TEST(Candump, RealtimeReplayPacesByTheLogTimestamps) {
   double total = 0;
   for (double s : sleeps) total += s;
   EXPECT_NEAR(total, 0.003880 / 2.0, 1e-12);
+}
+
+TEST(Candump, GzipLogsReadLikePlainOnes) {
+  const std::string plain = std::string(TEST_DATA_DIR) + "/sample.candump";
+  const std::string gz = testing::TempDir() + "/sample.candump.gz";
+  {
+    const std::string text = readFile(plain);
+    gzFile f = gzopen(gz.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    ASSERT_EQ(gzwrite(f, text.data(), static_cast<unsigned>(text.size())), static_cast<int>(text.size()));
+    gzclose(f);
+  }
+  CandumpSource a({plain, false, 1.0}), b({gz, false, 1.0});
+  Received ra, rb;
+  size_t n = 0;
+  while (true) {
+    const auto sa = a.read(ra, 0.0), sb = b.read(rb, 0.0);
+    ASSERT_EQ(sa, sb);
+    if (sa == FrameSource::Result::kEnd) break;
+    EXPECT_EQ(formatLogLine(ra), formatLogLine(rb));
+    ++n;
+  }
+  EXPECT_EQ(n, 10u);
+  EXPECT_DOUBLE_EQ(b.fractionRead(), 1.0);
 }

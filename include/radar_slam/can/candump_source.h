@@ -1,12 +1,15 @@
 // A FrameSource over a candump -l log: as fast as possible, or paced in real
-// time (scaled by `rate`) from the log's own timestamps.
+// time (scaled by `rate`) from the log's own timestamps. A gzip-compressed log
+// (.candump.gz, as the bundled recordings are) is read transparently.
 #pragma once
 
-#include <fstream>
 #include <functional>
+#include <istream>
+#include <memory>
 
 #include "radar_slam/can/candump.h"
 #include "radar_slam/can/source.h"
+#include "radar_slam/text_input.h"
 
 namespace radar_slam {
 namespace can {
@@ -28,13 +31,15 @@ class CandumpSource : public FrameSource {
   std::map<std::string, uint64_t> counters() const override;
 
   size_t lineNumber() const { return reader_.lineNumber(); }
+  // Fraction of the file read so far (0..1), for progress output.
+  double fractionRead() const;
   // For tests: replace the sleep used for pacing.
   void setSleep(std::function<void(double)> sleep) { sleep_ = std::move(sleep); }
   void setClock(std::function<double()> clock) { clock_ = std::move(clock); }
 
  private:
   CandumpSourceOptions options_;
-  std::ifstream file_;
+  TextInput input_;  // plain or gzip
   CandumpReader reader_;
   std::string error_;
   uint64_t frames_ = 0;

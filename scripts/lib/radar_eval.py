@@ -117,9 +117,17 @@ def read_pgm(path):
     return px.reshape(h, w)
 
 
-def occupied_points(m):
+def surface(occ):
+    """Occupied cells with a free 4-neighbour: the surfaces a sensor can see
+    (the inside of a solid car or column is not map content)."""
+    pad = np.pad(occ, 1, constant_values=False)
+    inner = pad[:-2, 1:-1] & pad[2:, 1:-1] & pad[1:-1, :-2] & pad[1:-1, 2:]
+    return occ & ~inner
+
+
+def occupied_points(m, surface_only=False):
     """Centres of the occupied cells in metres (x, y)."""
-    rows, cols = np.nonzero(m["occ"])
+    rows, cols = np.nonzero(surface(m["occ"]) if surface_only else m["occ"])
     h = m["occ"].shape[0]
     r = m["resolution"]
     x = m["origin"][0] + (cols + 0.5) * r
@@ -252,16 +260,20 @@ def nearest_distances(a, b):
         return out
 
 
-def map_metrics(slam_map, floorplan, tolerance=0.2):
+def map_metrics(slam_map, floorplan, tolerance=0.2, floorplan_cells="surface"):
+    """Precision: share of the map's occupied cells within `tolerance` of the
+    floor plan; recall: share of the floor plan's cells (its surfaces by
+    default, or all occupied cells) within `tolerance` of the map."""
     a = occupied_points(slam_map)
-    b = occupied_points(floorplan)
+    b = occupied_points(floorplan, surface_only=(floorplan_cells == "surface"))
     if len(a) == 0:
         raise EvalError("%s: the map has no occupied cells" % slam_map["path"])
     if len(b) == 0:
         raise EvalError("%s: the floor plan has no occupied cells" % floorplan["path"])
     da = nearest_distances(a, b)
     db = nearest_distances(b, a)
-    return {"tolerance_m": tolerance, "occupied_map_cells": int(len(a)), "occupied_floorplan_cells": int(len(b)),
+    return {"tolerance_m": tolerance, "floorplan_cells": floorplan_cells,
+            "occupied_map_cells": int(len(a)), "floorplan_reference_cells": int(len(b)),
             "precision": float(np.mean(da <= tolerance)), "recall": float(np.mean(db <= tolerance)),
             "chamfer": float(0.5 * (da.mean() + db.mean())),
             "mean_map_to_floorplan": float(da.mean()), "mean_floorplan_to_map": float(db.mean())}

@@ -108,6 +108,25 @@ def test_map_metrics_on_known_maps(src_dir, tmp_path):
         assert 0.0 < mm["chamfer"] <= d + 1e-6
 
 
+def test_recall_counts_surfaces_not_solid_interiors(src_dir, tmp_path):
+    gt, est = _trajectories(tmp_path, 6)
+    fp = np.zeros((200, 200), bool)
+    fp[80:120, 80:120] = True  # a solid 2 m block (a parked car)
+    ring = fp.copy()
+    ring[81:119, 81:119] = False  # what a sensor sees: its outline
+    fp_yaml, m_yaml = _map(tmp_path / "fp", fp), _map(tmp_path / "ring", ring)
+    out = tmp_path / "r.json"
+    # "all": only the interior cells within 0.2 m (4 cells) of the outline count:
+    # a 40x40 block less the 32x32 core beyond reach, 576 of 1600.
+    for cells, recall in (("surface", 1.0), ("all", (40 * 40 - 32 * 32) / 1600.0)):
+        r = _evaluate(src_dir, "--gt", gt, "--est", est, "--map", m_yaml, "--floorplan", fp_yaml,
+                      "--floorplan-cells", cells, "--out", out)
+        assert r.returncode == 0, r.stderr
+        mm = json.loads(out.read_text())["map"]
+        assert mm["recall"] == pytest.approx(recall, abs=0.02), cells
+        assert mm["precision"] == pytest.approx(1.0)
+
+
 def test_bad_input_names_the_file_and_line(src_dir, tmp_path):
     gt, est = _trajectories(tmp_path, 5)
     bad = tmp_path / "bad.tum"

@@ -88,3 +88,50 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_aggregator PRIVATE TEST_DATA_DIR="${TEST_DATA_DIR}"
     CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 endif()
+
+# =============================================================== SLAM (issue 5)
+# Section owned by the SLAM work: the ROS-free core `radar_slam_slam` (deskew
+# conversion, our fork of MRPT's CGraphSlamEngine and our deciders; MRPT
+# headers stay inside src/slam), its ROS glue, the mrpt_graphslam node and
+# nodelet, and their tests.
+find_package(mrpt-graphslam REQUIRED)
+find_package(mrpt-ros1bridge REQUIRED)
+
+add_library(radar_slam_slam
+  src/slam/deskew.cpp
+  src/slam/mrpt_scan.cpp
+  src/slam/keyframes.cpp
+  src/slam/radar_nrd.cpp
+  src/slam/radar_erd.cpp
+  src/slam/deciders.cpp
+  src/slam/loop_closer_erd.cpp
+  src/slam/engine.cpp
+  src/slam/slam_engine.cpp
+  src/slam/pipeline.cpp
+  src/slam/trajectory_io.cpp
+  src/slam/metrics.cpp
+  src/slam/synthetic_garage.cpp
+)
+target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam)
+# DESIGN.md: CLoopCloserERD segfaults when its headers are compiled at -O2
+# (GCC's SLP vectoriser); test_slam_engine runs it.
+set_source_files_properties(src/slam/loop_closer_erd.cpp PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)
+target_compile_definitions(radar_slam_slam PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+add_executable(slam_synthetic_bench src/nodes/slam_synthetic_bench_main.cpp)
+target_link_libraries(slam_synthetic_bench radar_slam_slam)
+target_compile_definitions(slam_synthetic_bench PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_slam_deskew test/slam/test_deskew.cpp)
+  target_link_libraries(test_slam_deskew radar_slam_slam ${GTEST_MAIN_LIBRARIES})
+
+  catkin_add_gtest(test_slam_engine test/slam/test_slam_engine.cpp test/slam/test_slam_pipeline.cpp
+    TIMEOUT 600)
+  target_link_libraries(test_slam_engine radar_slam_slam ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_slam_engine PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+  catkin_add_gtest(test_slam_garage test/slam/test_slam_garage.cpp TIMEOUT 900)
+  target_link_libraries(test_slam_garage radar_slam_slam ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_slam_garage PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+endif()

@@ -1,0 +1,96 @@
+// The SLAM engine: MRPT's CGraphSlamEngine<CNetworkOfPoses2DInf> (2D,
+// headless), patched where MRPT 2.5.8 falls short (src/slam/engine.h), with
+// node/edge registration deciders and the optimiser chosen by name. This
+// header is MRPT-free (pimpl) so that the ROS glue and the tools compile fast.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "radar_slam/geometry.h"
+#include "radar_slam/slam/deskew.h"
+
+namespace radar_slam {
+namespace slam {
+
+// Start-up errors: one line naming the parameter or the file.
+class SlamConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct EngineOptions {
+  std::string ini_file;               // MRPT .ini with the deciders' and optimiser's sections (required)
+  std::string nrd = "CRadarNRD";      // deciders_optimizers/NRD
+  std::string erd = "CRadarERD";      // deciders_optimizers/ERD
+  std::string gso = "CLevMarqGSO";    // deciders_optimizers/GSO
+  // true reproduces stock MRPT 2.5.8: after every node the poses are rebuilt
+  // from a spanning tree of the edges, which overwrites the optimiser's result
+  // (upstream #985). false (ours): the optimised poses are the output.
+  bool spanning_tree_rebuild = false;
+  // A full levmarq optimisation of the graph after each accepted loop closure
+  // (CLevMarqGSO on its own optimises fully only every other closure).
+  bool full_optimization_on_loop_closure = true;
+  double map_resolution = 0.05;         // m per cell
+  double map_max_insertion_range = 12;  // m: longer beams are not inserted
+  double map_margin = 13.0;             // m around the node poses
+};
+
+// An occupancy grid in the map_server / nav_msgs::OccupancyGrid convention:
+// row-major from the cell at the origin (lower left), -1 unknown, 0..100.
+struct GridMap {
+  double resolution = 0.05;
+  double origin_x = 0.0, origin_y = 0.0;  // m, lower-left corner in map
+  int width = 0, height = 0;
+  std::vector<int8_t> data;
+};
+
+struct EngineStats {
+  size_t scans = 0;
+  size_t nodes = 0;
+  size_t edges = 0;
+  size_t loop_closures = 0;  // edges between nodes far apart in the chain
+  std::map<std::string, int> edge_types;  // as reported by the edge decider
+};
+
+class SlamEngine {
+ public:
+  // Throws SlamConfigError: unreadable .ini, unknown decider or optimiser.
+  // The MRPT engine is built with stdin pointed at /dev/null (its
+  // constructor calls mrpt::system::pause()).
+  explicit SlamEngine(const EngineOptions& options);
+  ~SlamEngine();
+  SlamEngine(const SlamEngine&) = delete;
+  SlamEngine& operator=(const SlamEngine&) = delete;
+
+  // One scan (already deskewed or not) with base_link's odometry pose at its
+  // stamp; the odometry increment since the previous scan is fed to MRPT as
+  // the action.
+  void addScan(const UniformScan& scan, const Pose2D& odom_at_stamp);
+  // A final full optimisation (none with CEmptyGSO or the stock behaviour).
+  void finish();
+
+  std::vector<StampedPose> nodePoses() const;   // base_link in map at each node's scan
+  std::vector<StampedPose> trajectory() const;  // base_link in map at every scan
+  Pose2D mapToOdom() const;                     // the latest correction
+  GridMap map() const;
+  EngineStats stats() const;
+  // The graph in MRPT's text format (VERTEX2 / EDGE2), as graph-slam reads it.
+  void saveGraph(const std::string& path) const;
+
+  static std::vector<std::string> nodeDeciders();
+  static std::vector<std::string> edgeDeciders();
+  static std::vector<std::string> optimizers();
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace slam
+}  // namespace radar_slam

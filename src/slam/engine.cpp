@@ -1,0 +1,103 @@
+#include "engine.h"
+
+#include <mrpt/graphslam/levmarq.h>
+#include <mrpt/obs/CActionRobotMovement2D.h>
+#include <mrpt/obs/obs_utils.h>
+
+namespace radar_slam {
+namespace slam {
+
+RadarGraphSlamEngine::RadarGraphSlamEngine(const std::string& ini,
+                                           mrpt::graphslam::deciders::CNodeRegistrationDecider<Graph2D>* nrd,
+                                           mrpt::graphslam::deciders::CEdgeRegistrationDecider<Graph2D>* erd,
+                                           mrpt::graphslam::optimizers::CGraphSlamOptimizer<Graph2D>* gso,
+                                           bool spanning_tree_rebuild, bool full_optimization_on_loop_closure)
+    : Base(ini, "", "", nullptr, nrd, erd, gso),
+      stock_(spanning_tree_rebuild),
+      full_opt_on_lc_(full_optimization_on_loop_closure) {}
+
+bool RadarGraphSlamEngine::_execGraphSlamStep(mrpt::obs::CActionCollection::Ptr& action,
+                                              mrpt::obs::CSensoryFrame::Ptr& observations,
+                                              mrpt::obs::CObservation::Ptr& observation, size_t& rawlog_entry) {
+  if (stock_) return Base::_execGraphSlamStep(action, observations, observation, rawlog_entry);
+  return fixedStep(action, observations, observation);
+}
+
+// The stock step (CGraphSlamEngine_impl.h, _execGraphSlamStep) without the
+// visualisation and without execDijkstraNodesEstimation().
+bool RadarGraphSlamEngine::fixedStep(mrpt::obs::CActionCollection::Ptr& action,
+                                     mrpt::obs::CSensoryFrame::Ptr& observations,
+                                     mrpt::obs::CObservation::Ptr& observation) {
+  using namespace mrpt::obs;
+  ASSERT_(m_has_read_config);
+  if (m_init_timestamp == INVALID_TIMESTAMP) {
+    m_init_timestamp = getTimeStamp(action, observations, observation);
+    m_observation_only_dataset = bool(observation);
+  }
+
+  bool registered;
+  {
+    std::lock_guard<std::mutex> lock(m_graph_section);
+    registered = m_node_reg->updateState(action, observations, observation);
+  }
+  if (auto scan = mrpt::obs::utils::getObservation<CObservation2DRangeScan>(observations, observation)) {
+    m_last_laser_scan2D = scan;
+    if (!m_first_laser_scan2D) m_first_laser_scan2D = scan;
+  }
+  if (registered) {
+    if (m_is_first_time_node_reg) {
+      std::lock_guard<std::mutex> lock(m_graph_section);
+      m_nodeID_max = 0;
+      if (m_graph.nodeCount() != 2)
+        THROW_EXCEPTION(mrpt::format("first node registration made %u nodes, expected 2",
+                                     unsigned(m_graph.nodeCount())));
+      m_nodes_to_laser_scans2D[m_nodeID_max] = m_first_laser_scan2D;
+      m_is_first_time_node_reg = false;
+    }
+    m_nodeID_max++;
+    m_edge_counter.addEdge("Odometry");
+  }
+  monitorNodeRegistration(registered, "NodeRegistrationDecider");
+  {
+    std::lock_guard<std::mutex> lock(m_graph_section);
+    m_edge_reg->updateState(action, observations, observation);
+  }
+  monitorNodeRegistration(registered, "EdgeRegistrationDecider");
+  {
+    std::lock_guard<std::mutex> lock(m_graph_section);
+    m_optimizer->updateState(action, observations, observation);
+  }
+  monitorNodeRegistration(registered, "GraphSlamOptimizer");
+
+  m_curr_timestamp = getTimeStamp(action, observations, observation);
+  if (action) {
+    mrpt::poses::CPose3D inc;
+    action->getFirstMovementEstimationMean(inc);
+    m_curr_odometry_only_pose += pose_t(inc);
+    m_odometry_poses.push_back(m_curr_odometry_only_pose);
+  }
+  if (registered) {
+    m_nodes_to_laser_scans2D[m_nodeID_max] = m_last_laser_scan2D;
+    if (full_opt_on_lc_ && m_edge_reg->justInsertedLoopClosure()) optimizeFully();
+    m_map_is_cached = false;
+  }
+  return true;
+}
+
+void RadarGraphSlamEngine::optimizeFully() {
+  std::lock_guard<std::mutex> lock(m_graph_section);
+  if (m_graph.nodeCount() < 3) return;
+  mrpt::graphslam::TResultInfoSpaLevMarq info;
+  mrpt::graphslam::optimize_graph_spa_levmarq(m_graph, info, nullptr);  // defaults: 100 iterations
+  ++full_optimizations_;
+  m_map_is_cached = false;
+}
+
+std::map<std::string, int> RadarGraphSlamEngine::edgeStats() const {
+  std::map<std::string, int> m;
+  m_edge_reg->getEdgesStats(&m);
+  return m;
+}
+
+}  // namespace slam
+}  // namespace radar_slam

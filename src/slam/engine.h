@@ -1,0 +1,55 @@
+// Our fork of mrpt::graphslam::CGraphSlamEngine (MRPT 2.5.8), 2D and headless.
+// Internal to src/slam: pulls in the heavy MRPT headers.
+//
+// What it changes, where the defects sit:
+//  * _execGraphSlamStep: the stock step calls execDijkstraNodesEstimation()
+//    after every new node, which rebuilds every node pose from a shortest-hop
+//    spanning tree of the edges and so overwrites what the optimiser just
+//    computed (upstream #985: CEmptyGSO and CLevMarqGSO give identical
+//    vertices). Ours runs the same NRD -> ERD -> GSO sequence without that
+//    rebuild, so the optimised poses are the output; `spanning_tree_rebuild`
+//    keeps the stock step for side-by-side measurements.
+//  * After an accepted loop closure it can optimise the whole graph with
+//    MRPT's levmarq (CLevMarqGSO alone alternates full and local updates).
+//  * The map is built here at our resolution and insertion range (the stock
+//    getMap() uses a fixed 0.05 m grid and 5 m insertion distance).
+#pragma once
+
+#include <mrpt/graphslam/CGraphSlamEngine.h>
+
+#include <string>
+
+namespace radar_slam {
+namespace slam {
+
+using Graph2D = mrpt::graphs::CNetworkOfPoses2DInf;
+
+class RadarGraphSlamEngine : public mrpt::graphslam::CGraphSlamEngine<Graph2D> {
+ public:
+  using Base = mrpt::graphslam::CGraphSlamEngine<Graph2D>;
+
+  RadarGraphSlamEngine(const std::string& ini, mrpt::graphslam::deciders::CNodeRegistrationDecider<Graph2D>* nrd,
+                       mrpt::graphslam::deciders::CEdgeRegistrationDecider<Graph2D>* erd,
+                       mrpt::graphslam::optimizers::CGraphSlamOptimizer<Graph2D>* gso, bool spanning_tree_rebuild,
+                       bool full_optimization_on_loop_closure);
+
+  bool _execGraphSlamStep(mrpt::obs::CActionCollection::Ptr& action, mrpt::obs::CSensoryFrame::Ptr& observations,
+                          mrpt::obs::CObservation::Ptr& observation, size_t& rawlog_entry) override;
+
+  // A full levmarq optimisation of the whole graph (MRPT's optimiser).
+  void optimizeFully();
+  const nodes_to_scans2D_t& nodeScans() const { return m_nodes_to_laser_scans2D; }
+  Graph2D& graph() { return m_graph; }
+  std::map<std::string, int> edgeStats() const;
+  size_t fullOptimizations() const { return full_optimizations_; }
+
+ private:
+  bool fixedStep(mrpt::obs::CActionCollection::Ptr& action, mrpt::obs::CSensoryFrame::Ptr& observations,
+                 mrpt::obs::CObservation::Ptr& observation);
+  bool stock_;
+  bool full_opt_on_lc_;
+  size_t full_optimizations_ = 0;
+};
+
+}  // namespace slam
+}  // namespace radar_slam

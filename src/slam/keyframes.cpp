@@ -1,0 +1,260 @@
+#include "keyframes.h"
+
+#include <mrpt/obs/CActionRobotMovement2D.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+
+namespace radar_slam {
+namespace slam {
+
+using mrpt::poses::CPose2D;
+
+void Keyframes::addScan(const mrpt::obs::CObservation2DRangeScan* scan, const CPose2D& inc) {
+  since_ = since_ + inc;
+  if (!scan) return;
+  const size_t n = scan->getScanSize();
+  if (n < 2) return;
+  const CPose2D sensor(scan->sensorPose);
+  Recent rec;
+  rec.since = since_;
+  const double cs = std::cos(sensor.phi()), ss = std::sin(sensor.phi());
+  for (size_t k = 0; k < n; ++k) {
+    if (!scan->getScanRangeValidity(k)) continue;
+    const double a = -0.5 * scan->aperture + scan->aperture * double(k) / double(n - 1);
+    const double r = scan->getScanRange(k);
+    const double x = r * std::cos(a), y = r * std::sin(a);
+    rec.points.push_back({float(sensor.x() + cs * x - ss * y), float(sensor.y() + ss * x + cs * y)});
+  }
+  const double c = std::cos(since_.phi()), s = std::sin(since_.phi());
+  for (const XY& p : rec.points) pending_.push_back({float(since_.x() + c * p.x - s * p.y), float(since_.y() + s * p.x + c * p.y)});
+  recent_.push_back(std::move(rec));
+  if (recent_.size() > kRecent) recent_.erase(recent_.begin());
+}
+
+void Keyframes::recentScans(size_t scans, mrpt::maps::CSimplePointsMap* out) const {
+  out->clear();
+  if (recent_.empty()) return;
+  const CPose2D now = recent_.back().since;
+  for (size_t i = recent_.size() > scans ? recent_.size() - scans : 0; i < recent_.size(); ++i) {
+    const CPose2D rel = recent_[i].since - now;
+    const double c = std::cos(rel.phi()), s = std::sin(rel.phi());
+    for (const XY& p : recent_[i].points) out->insertPoint(float(rel.x() + c * p.x - s * p.y), float(rel.y() + s * p.x + c * p.y), 0.f);
+  }
+}
+
+void Keyframes::close(NodeId id, size_t scans) {
+  std::vector<XY>& out = clouds_[id];
+  out.clear();
+  if (scans > 0) {
+    mrpt::maps::CSimplePointsMap m;
+    recentScans(scans, &m);
+    out.reserve(m.size());
+    for (size_t i = 0; i < m.size(); ++i) {
+      float x, y;
+      m.getPoint(i, x, y);
+      out.push_back({x, y});
+    }
+  } else {
+    const CPose2D inv = CPose2D() - since_;
+    const double c = std::cos(inv.phi()), s = std::sin(inv.phi());
+    out.reserve(pending_.size());
+    for (const XY& p : pending_) out.push_back({float(inv.x() + c * p.x - s * p.y), float(inv.y() + s * p.x + c * p.y)});
+  }
+  pending_.clear();
+  for (Recent& r : recent_) r.since = r.since - since_;  // now relative to the new keyframe
+  since_ = CPose2D();
+}
+
+void Keyframes::submap(const Graph2D& g, const std::vector<NodeId>& ids, NodeId frame,
+                       mrpt::maps::CSimplePointsMap* out) const {
+  out->clear();
+  const CPose2D base = g.nodes.at(frame);
+  for (NodeId id : ids) {
+    auto it = clouds_.find(id);
+    auto nt = g.nodes.find(id);
+    if (it == clouds_.end() || nt == g.nodes.end()) continue;
+    const CPose2D rel = nt->second - base;
+    const double c = std::cos(rel.phi()), s = std::sin(rel.phi());
+    for (const XY& p : it->second) out->insertPoint(float(rel.x() + c * p.x - s * p.y), float(rel.y() + s * p.x + c * p.y), 0.f);
+  }
+}
+
+void MatchOptions::load(const mrpt::config::CConfigFileBase& c, const std::string& s, const std::string& pre) {
+  max_dist = c.read_double(s, pre + "max_dist", max_dist, false);
+  min_dist = c.read_double(s, pre + "min_dist", min_dist, false);
+  iterations = c.read_int(s, pre + "iterations", iterations, false);
+  huber = c.read_double(s, pre + "huber", huber, false);
+  sigma = c.read_double(s, pre + "sigma", sigma, false);
+  normal_neighbours = c.read_int(s, pre + "normal_neighbours", normal_neighbours, false);
+  normal_radius = c.read_double(s, pre + "normal_radius", normal_radius, false);
+  inlier_distance = c.read_double(s, "inlier_distance", inlier_distance, false);
+}
+
+IcpFit matchPointToLine(const mrpt::maps::CSimplePointsMap& ref, const mrpt::maps::CSimplePointsMap& query,
+                        const CPose2D& guess, const MatchOptions& o, const PosePrior* prior) {
+  IcpFit fit;
+  fit.pose = guess;
+  fit.query_points = query.size();
+  fit.information.setZero();
+  const size_t nr = ref.size(), nq = query.size();
+  if (nr < 5 || nq < 5) return fit;
+
+  // Normals of the reference's local lines.
+  std::vector<float> nx(nr, 0.f), ny(nr, 0.f);
+  std::vector<char> has(nr, 0);
+  std::vector<size_t> idx;
+  std::vector<float> d2;
+  const float rad2 = float(o.normal_radius * o.normal_radius);
+  for (size_t i = 0; i < nr; ++i) {
+    float px, py;
+    ref.getPoint(i, px, py);
+    ref.kdTreeNClosestPoint2DIdx(px, py, size_t(o.normal_neighbours), idx, d2);
+    double mx = 0, my = 0;
+    int k = 0;
+    for (size_t j = 0; j < idx.size(); ++j)
+      if (d2[j] <= rad2) {
+        float qx, qy;
+        ref.getPoint(idx[j], qx, qy);
+        mx += qx, my += qy, ++k;
+      }
+    if (k < 3) continue;
+    mx /= k, my /= k;
+    double sxx = 0, sxy = 0, syy = 0;
+    for (size_t j = 0; j < idx.size(); ++j)
+      if (d2[j] <= rad2) {
+        float qx, qy;
+        ref.getPoint(idx[j], qx, qy);
+        sxx += (qx - mx) * (qx - mx), sxy += (qx - mx) * (qy - my), syy += (qy - my) * (qy - my);
+      }
+    // direction of the line: major eigenvector; its normal is the minor one
+    const double th = 0.5 * std::atan2(2 * sxy, sxx - syy);
+    const double tr = sxx + syy, det = sxx * syy - sxy * sxy;
+    const double l1 = 0.5 * tr + std::sqrt(std::max(0.0, 0.25 * tr * tr - det)), l2 = tr - l1;
+    if (l1 <= 0 || l2 > 0.25 * l1) continue;  // not line-like
+    nx[i] = float(-std::sin(th));
+    ny[i] = float(std::cos(th));
+    has[i] = 1;
+  }
+
+  double x = guess.x(), y = guess.y(), a = guess.phi();
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  const double inv_s2 = 1.0 / (o.sigma * o.sigma);
+  for (int it = 0; it < o.iterations; ++it) {
+    const double frac = o.iterations > 1 ? double(it) / double(o.iterations - 1) : 1.0;
+    const double maxd = std::max(o.min_dist, o.max_dist * std::pow(o.min_dist / o.max_dist, std::min(1.0, 2.0 * frac)));
+    const float maxd2 = float(maxd * maxd);
+    const double c = std::cos(a), s = std::sin(a);
+    H.setZero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (size_t i = 0; i < nq; ++i) {
+      float qx, qy;
+      query.getPoint(i, qx, qy);
+      const double wx = x + c * qx - s * qy, wy = y + s * qx + c * qy;
+      float ox, oy, dd;
+      const size_t j = ref.kdTreeClosestPoint2D(float(wx), float(wy), ox, oy, dd);
+      if (dd > maxd2 || !has[j]) continue;
+      const double r = nx[j] * (wx - ox) + ny[j] * (wy - oy);
+      const double w = std::fabs(r) <= o.huber ? 1.0 : o.huber / std::fabs(r);
+      Eigen::Vector3d J(nx[j], ny[j], nx[j] * (-s * qx - c * qy) + ny[j] * (c * qx - s * qy));
+      H += w * inv_s2 * J * J.transpose();
+      g += w * inv_s2 * J * r;
+    }
+    Eigen::Matrix3d Ht = H;
+    Eigen::Vector3d gt = g;
+    if (prior) {
+      Eigen::Matrix3d P;
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q) P(r, q) = prior->information(r, q);
+      const Eigen::Vector3d e(x - prior->mean.x(), y - prior->mean.y(), mrpt::math::wrapToPi(a - prior->mean.phi()));
+      Ht += P;
+      gt += P * e;
+    }
+    Ht += 1e-9 * Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d d = -Ht.ldlt().solve(gt);
+    if (!d.allFinite()) break;
+    x += d(0), y += d(1), a = mrpt::math::wrapToPi(a + d(2));
+    fit.iterations = it + 1;
+    if (frac >= 0.5 && d.head<2>().norm() < 1e-4 && std::fabs(d(2)) < 1e-5) break;
+  }
+  fit.pose = CPose2D(x, y, a);
+  // fit measure at the final pose
+  const double c = std::cos(a), s = std::sin(a);
+  const float lim2 = float(o.inlier_distance * o.inlier_distance);
+  double sum2 = 0;
+  for (size_t i = 0; i < nq; ++i) {
+    float qx, qy;
+    query.getPoint(i, qx, qy);
+    const double wx = x + c * qx - s * qy, wy = y + s * qx + c * qy;
+    float ox, oy, dd;
+    const size_t j = ref.kdTreeClosestPoint2D(float(wx), float(wy), ox, oy, dd);
+    if (dd > 4 * lim2) continue;
+    const double r = has[j] ? nx[j] * (wx - ox) + ny[j] * (wy - oy) : std::sqrt(double(dd));
+    if (r * r <= lim2) {
+      ++fit.inliers;
+      sum2 += r * r;
+    }
+  }
+  fit.inlier_fraction = double(fit.inliers) / double(nq);
+  fit.rms = fit.inliers ? std::sqrt(sum2 / double(fit.inliers)) : 0.0;
+  for (int r = 0; r < 3; ++r)
+    for (int q = 0; q < 3; ++q) fit.information(r, q) = H(r, q);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(H.topLeftCorner<2, 2>());
+  const double lmax = es.eigenvalues()(1);
+  fit.conditioning = lmax > 0 ? es.eigenvalues()(0) / lmax : 0.0;
+  return fit;
+}
+
+mrpt::poses::CPosePDFGaussianInf makeEdge(const CPose2D& mean, double sigma_xy, double sigma_yaw) {
+  mrpt::poses::CPosePDFGaussianInf e;
+  e.mean = mean;
+  e.cov_inv.setZero();
+  e.cov_inv(0, 0) = e.cov_inv(1, 1) = 1.0 / (sigma_xy * sigma_xy);
+  e.cov_inv(2, 2) = 1.0 / (sigma_yaw * sigma_yaw);
+  return e;
+}
+
+mrpt::poses::CPosePDFGaussianInf edgeFromInformation(const CPose2D& mean, const mrpt::math::CMatrixDouble33& info,
+                                                     double inflation, double floor_xy, double floor_yaw) {
+  Eigen::Matrix3d I;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) I(r, c) = info(r, c);
+  Eigen::Matrix3d cov = (I + 1e-6 * Eigen::Matrix3d::Identity()).inverse() * inflation;
+  cov(0, 0) += floor_xy * floor_xy;
+  cov(1, 1) += floor_xy * floor_xy;
+  cov(2, 2) += floor_yaw * floor_yaw;
+  const Eigen::Matrix3d out = cov.inverse();
+  mrpt::poses::CPosePDFGaussianInf e;
+  e.mean = mean;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) e.cov_inv(r, c) = out(r, c);
+  return e;
+}
+
+CPose2D odometryIncrement(const mrpt::obs::CActionCollection::Ptr& action) {
+  if (!action) return CPose2D();
+  auto mv = action->getBestMovementEstimation();
+  if (!mv) return CPose2D();
+  return mv->poseChange->getMeanVal();
+}
+
+void OdometryNoise::load(const mrpt::config::CConfigFileBase& c, const std::string& section) {
+  xy_rel = c.read_double(section, "odom_sigma_xy_per_m", xy_rel, false);
+  xy_min = c.read_double(section, "odom_sigma_xy_min", xy_min, false);
+  yaw_per_sqrt_m = readDeg(c, section, "odom_sigma_yaw_deg_per_sqrt_m", yaw_per_sqrt_m * 180.0 / M_PI);
+  yaw_min = readDeg(c, section, "odom_sigma_yaw_min_deg", yaw_min * 180.0 / M_PI);
+}
+
+mrpt::poses::CPosePDFGaussianInf OdometryNoise::edge(const CPose2D& mean, double dist) const {
+  return makeEdge(mean, std::max(xy_min, xy_rel * dist), std::max(yaw_min, yaw_per_sqrt_m * std::sqrt(dist)));
+}
+
+double readDeg(const mrpt::config::CConfigFileBase& c, const std::string& section, const std::string& key,
+               double dflt_deg) {
+  return c.read_double(section, key, dflt_deg, false) * M_PI / 180.0;
+}
+
+}  // namespace slam
+}  // namespace radar_slam

@@ -1,0 +1,126 @@
+// Shared pieces of our deciders (internal to src/slam): per-node point
+// clouds ("keyframes": the scans between two nodes, placed by odometry), the
+// submaps built from them at the graph's current poses, and ICP with a fit
+// measure of our own (inlier fraction and RMS, not MRPT's "goodness" alone).
+#pragma once
+
+#include <mrpt/config/CConfigFileBase.h>
+#include <mrpt/graphs/CNetworkOfPoses.h>
+#include <mrpt/maps/CSimplePointsMap.h>
+#include <mrpt/obs/CActionCollection.h>
+#include <mrpt/obs/CObservation2DRangeScan.h>
+#include <mrpt/obs/CSensoryFrame.h>
+#include <mrpt/poses/CPose2D.h>
+#include <mrpt/poses/CPosePDFGaussianInf.h>
+
+#include <map>
+#include <vector>
+
+namespace radar_slam {
+namespace slam {
+
+using Graph2D = mrpt::graphs::CNetworkOfPoses2DInf;
+using NodeId = mrpt::graphs::TNodeID;
+
+struct XY {
+  float x, y;
+};
+
+class Keyframes {
+ public:
+  // A scan measured after moving `odom_increment` since the previous one.
+  void addScan(const mrpt::obs::CObservation2DRangeScan* scan, const mrpt::poses::CPose2D& odom_increment);
+  // Closes the points gathered since the last keyframe as node `id`'s cloud,
+  // in the frame of the latest scan (which is the node's); with scans > 0,
+  // only the latest `scans` scans form the cloud (less odometry distortion).
+  void close(NodeId id, size_t scans = 0);
+  // Odometry since the last closed keyframe.
+  const mrpt::poses::CPose2D& sinceLast() const { return since_; }
+  // The points of the latest `scans` scans in the latest scan's frame.
+  void recentScans(size_t scans, mrpt::maps::CSimplePointsMap* out) const;
+  bool has(NodeId id) const { return clouds_.count(id) > 0; }
+  const std::vector<XY>& cloud(NodeId id) const { return clouds_.at(id); }
+  // The union of the clouds of `ids` (those present) in the frame of node
+  // `frame`, placed at the graph's current poses.
+  void submap(const Graph2D& g, const std::vector<NodeId>& ids, NodeId frame, mrpt::maps::CSimplePointsMap* out) const;
+
+ private:
+  std::map<NodeId, std::vector<XY>> clouds_;
+  std::vector<XY> pending_;  // in the frame of the last keyframe
+  struct Recent {
+    mrpt::poses::CPose2D since;  // pose in the last keyframe's frame when measured
+    std::vector<XY> points;      // in its own robot frame
+  };
+  std::vector<Recent> recent_;   // newest last, at most kRecent
+  static constexpr size_t kRecent = 8;
+  mrpt::poses::CPose2D since_;
+};
+
+// Point-to-line ICP (ours): MRPT's icpClassic matches point to point, which on
+// sparse radar samplings of a wall snaps to the sample spacing (several cm of
+// bias per match, measured) and converges poorly from offset guesses. Here
+// each reference point carries the normal of its local line (PCA of its
+// neighbours); the residual of a query point is its distance to that line,
+// with a Huber weight; Gauss-Newton over (x, y, yaw), with a shrinking
+// correspondence distance, optionally with a Gaussian prior on the pose (the
+// odometry increment).
+struct MatchOptions {
+  double max_dist = 1.0;       // m: first correspondence distance ...
+  double min_dist = 0.3;       // m: ... shrinking to this
+  int iterations = 30;
+  double huber = 0.15;         // m
+  double sigma = 0.1;          // m: point-to-line noise
+  int normal_neighbours = 6;
+  double normal_radius = 0.8;  // m: neighbours farther away are not used for the normal
+  double inlier_distance = 0.3;  // m: for the fit measure
+  void load(const mrpt::config::CConfigFileBase& c, const std::string& section, const std::string& prefix);
+};
+
+struct IcpFit {
+  mrpt::poses::CPose2D pose;   // the query's frame in the reference's
+  double inlier_fraction = 0;  // query points within inlier_distance of a reference line
+  double rms = 0;              // m, over the inliers
+  size_t query_points = 0;
+  size_t inliers = 0;
+  int iterations = 0;
+  // Information of the data term alone (sum of J^T W J / sigma^2) and its
+  // smallest eigenvalue relative to the largest translational one: ~0 when a
+  // direction is unconstrained (a single wall).
+  mrpt::math::CMatrixDouble33 information;
+  double conditioning = 0;
+};
+
+struct PosePrior {
+  mrpt::poses::CPose2D mean;
+  mrpt::math::CMatrixDouble33 information;
+};
+
+IcpFit matchPointToLine(const mrpt::maps::CSimplePointsMap& ref, const mrpt::maps::CSimplePointsMap& query,
+                        const mrpt::poses::CPose2D& guess, const MatchOptions& options,
+                        const PosePrior* prior = nullptr);
+
+mrpt::poses::CPosePDFGaussianInf makeEdge(const mrpt::poses::CPose2D& mean, double sigma_xy, double sigma_yaw);
+// An edge whose covariance is inflation · information⁻¹ plus a floor
+// (sigma_xy², sigma_xy², sigma_yaw²): weak directions stay weak.
+mrpt::poses::CPosePDFGaussianInf edgeFromInformation(const mrpt::poses::CPose2D& mean,
+                                                     const mrpt::math::CMatrixDouble33& information, double inflation,
+                                                     double floor_xy, double floor_yaw);
+
+// The odometry increment carried by an action, identity when there is none.
+mrpt::poses::CPose2D odometryIncrement(const mrpt::obs::CActionCollection::Ptr& action);
+
+// Odometry edge uncertainty from a drift model over `dist` metres travelled.
+struct OdometryNoise {
+  double xy_rel = 0.02;            // sigma per metre travelled
+  double xy_min = 0.01;            // m
+  double yaw_per_sqrt_m = 0.0087;  // rad per sqrt(m) (0.5 deg)
+  double yaw_min = 0.002;          // rad
+  void load(const mrpt::config::CConfigFileBase& c, const std::string& section);
+  mrpt::poses::CPosePDFGaussianInf edge(const mrpt::poses::CPose2D& mean, double dist) const;
+};
+
+double readDeg(const mrpt::config::CConfigFileBase& c, const std::string& section, const std::string& key,
+               double dflt_deg);
+
+}  // namespace slam
+}  // namespace radar_slam

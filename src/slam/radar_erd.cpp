@@ -1,0 +1,170 @@
+#include "radar_erd.h"
+
+#include <Eigen/Dense>
+#include <mrpt/config/CConfigFile.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+
+namespace radar_slam {
+namespace slam {
+
+using mrpt::poses::CPose2D;
+
+CRadarERD::CRadarERD() { this->initializeLoggers("CRadarERD"); }
+
+void CRadarERD::loadParams(const std::string& fname) {
+  parent::loadParams(fname);
+  mrpt::config::CConfigFile c(fname);
+  const std::string s = "EdgeRegistrationDeciderParameters";
+  Params& p = params;
+  p.lc_min_nodeid_diff = c.read_int(s, "LC_min_nodeid_diff", p.lc_min_nodeid_diff, false);
+  p.lc_search_radius = c.read_double(s, "lc_search_radius", p.lc_search_radius, false);
+  p.lc_max_candidates = c.read_int(s, "lc_max_candidates", p.lc_max_candidates, false);
+  p.lc_candidate_spacing = c.read_int(s, "lc_candidate_spacing", p.lc_candidate_spacing, false);
+  p.lc_submap_halfwidth = c.read_int(s, "lc_submap_halfwidth", p.lc_submap_halfwidth, false);
+  p.query_keyframes = c.read_int(s, "query_keyframes", p.query_keyframes, false);
+  p.match.max_dist = 1.5;
+  p.match.load(c, s, "match_");
+  p.keyframe_scans = c.read_int(s, "keyframe_scans", p.keyframe_scans, false);
+  p.min_conditioning = c.read_double(s, "min_conditioning", p.min_conditioning, false);
+  p.information_inflation = c.read_double(s, "information_inflation", p.information_inflation, false);
+  p.min_inlier_fraction = c.read_double(s, "min_inlier_fraction", p.min_inlier_fraction, false);
+  p.gate_xy = c.read_double(s, "gate_xy", p.gate_xy, false);
+  p.gate_yaw = readDeg(c, s, "gate_yaw_deg", 10.0);
+  p.consistency_xy = c.read_double(s, "consistency_xy", p.consistency_xy, false);
+  p.consistency_yaw = readDeg(c, s, "consistency_yaw_deg", 3.0);
+  p.min_support = c.read_int(s, "min_support", p.min_support, false);
+  p.carry_forward_nodes = c.read_int(s, "carry_forward_nodes", p.carry_forward_nodes, false);
+  p.sigma_xy = c.read_double(s, "lc_sigma_xy", p.sigma_xy, false);
+  p.sigma_yaw = readDeg(c, s, "lc_sigma_yaw_deg", 0.2);
+  p.max_edges_per_node = c.read_int(s, "max_edges_per_node", p.max_edges_per_node, false);
+  this->setMinLoggingLevel(mrpt::system::VerbosityLevel(c.read_int(s, "class_verbosity", 1, false)));
+}
+
+void CRadarERD::printParams() const {
+  std::cout << "CRadarERD: search radius " << params.lc_search_radius << " m, min support " << params.min_support
+            << ", min inlier fraction " << params.min_inlier_fraction << "\n";
+}
+
+void CRadarERD::getEdgesStats(std::map<std::string, int>* out) const { *out = stats_; }
+
+bool CRadarERD::updateState(mrpt::obs::CActionCollection::Ptr action, mrpt::obs::CSensoryFrame::Ptr observations,
+                            mrpt::obs::CObservation::Ptr observation) {
+  mrpt::obs::CObservation2DRangeScan::Ptr scan;
+  if (observations) scan = observations->getObservationByClass<mrpt::obs::CObservation2DRangeScan>();
+  if (!scan && observation) scan = std::dynamic_pointer_cast<mrpt::obs::CObservation2DRangeScan>(observation);
+  keyframes_.addScan(scan.get(), odometryIncrement(action));
+  if (scan && !seen_first_) {
+    seen_first_ = true;
+    keyframes_.close(m_graph->root, size_t(std::max(0, params.keyframe_scans)));  // the engine gives the root node the first scan
+    return true;
+  }
+  m_just_inserted_lc = false;
+  const size_t count = m_graph->nodeCount();
+  if (count <= last_node_count_) return true;
+  const NodeId node = NodeId(count - 1);
+  keyframes_.close(node, size_t(std::max(0, params.keyframe_scans)));
+  last_node_count_ = count;
+  checkLoopClosures(node);
+  return true;
+}
+
+void CRadarERD::checkLoopClosures(NodeId node) {
+  const Params& p = params;
+  if (node < NodeId(p.lc_min_nodeid_diff)) return;
+  const CPose2D here = m_graph->nodes.at(node);
+
+  // Candidates: older nodes nearby at the graph's current poses, nearest first.
+  std::vector<std::pair<double, NodeId>> near;
+  for (const auto& n : m_graph->nodes) {
+    if (n.first + NodeId(p.lc_min_nodeid_diff) > node) continue;
+    const double d = n.second.distanceTo(here);
+    if (d <= p.lc_search_radius) near.push_back({d, n.first});
+  }
+  std::sort(near.begin(), near.end());
+  std::vector<NodeId> chosen;
+  for (const auto& dn : near) {
+    bool spaced = true;
+    for (NodeId c : chosen)
+      if (std::abs(long(c) - long(dn.second)) < p.lc_candidate_spacing) spaced = false;
+    if (spaced) chosen.push_back(dn.second);
+    if (int(chosen.size()) >= p.lc_max_candidates) break;
+  }
+  if (chosen.empty()) return;
+
+  std::vector<NodeId> qids;
+  for (int i = 0; i < p.query_keyframes && NodeId(i) <= node; ++i) qids.push_back(node - NodeId(i));
+  mrpt::maps::CSimplePointsMap query;
+  keyframes_.submap(*m_graph, qids, node, &query);
+
+  std::vector<Candidate> cands;
+  for (NodeId j : chosen) {
+    std::vector<NodeId> rids;
+    for (int w = -p.lc_submap_halfwidth; w <= p.lc_submap_halfwidth; ++w) {
+      const long id = long(j) + w;
+      if (id >= 0 && id + p.lc_min_nodeid_diff <= long(node)) rids.push_back(NodeId(id));
+    }
+    mrpt::maps::CSimplePointsMap ref;
+    keyframes_.submap(*m_graph, rids, j, &ref);
+    const CPose2D prior = here - m_graph->nodes.at(j);
+    const IcpFit fit = matchPointToLine(ref, query, prior, p.match);
+    stats_["LC_candidates"]++;
+    const CPose2D corr = fit.pose - prior;
+    if (fit.inlier_fraction < p.min_inlier_fraction || fit.conditioning < p.min_conditioning || corr.norm() > p.gate_xy ||
+        std::fabs(mrpt::math::wrapToPi(corr.phi())) > p.gate_yaw) {
+      stats_["LC_rejected"]++;
+      continue;
+    }
+    cands.push_back({j, fit, m_graph->nodes.at(j) + fit.pose});
+  }
+  if (cands.empty()) return;
+
+  auto agree = [&](const CPose2D& a, const CPose2D& b) {
+    return a.distanceTo(b) <= p.consistency_xy && std::fabs(mrpt::math::wrapToPi(a.phi() - b.phi())) <= p.consistency_yaw;
+  };
+  // Carried forward: the last accepted closure's implied pose, moved along the chain.
+  bool have_prev = last_lc_node_ != mrpt::graphs::INVALID_NODEID && node > last_lc_node_ &&
+                   node - last_lc_node_ <= NodeId(p.carry_forward_nodes);
+  CPose2D prev_pred;
+  if (have_prev) prev_pred = last_lc_implied_ + (here - m_graph->nodes.at(last_lc_node_));
+
+  size_t best = 0;
+  int best_support = -1;
+  for (size_t a = 0; a < cands.size(); ++a) {
+    int support = 1 + ((have_prev && agree(cands[a].implied, prev_pred)) ? 1 : 0);
+    for (size_t b = 0; b < cands.size(); ++b)
+      if (b != a && std::abs(long(cands[a].from) - long(cands[b].from)) >= p.lc_candidate_spacing &&
+          agree(cands[a].implied, cands[b].implied))
+        ++support;
+    if (support > best_support || (support == best_support && cands[a].fit.inlier_fraction > cands[best].fit.inlier_fraction)) {
+      best_support = support;
+      best = a;
+    }
+  }
+  if (best_support < p.min_support) {
+    stats_["LC_rejected"] += int(cands.size());
+    return;
+  }
+  int added = 0;
+  for (const Candidate& c : cands) {
+    if (added >= p.max_edges_per_node) break;
+    if (!agree(c.implied, cands[best].implied)) {
+      stats_["LC_rejected"]++;
+      continue;
+    }
+    const auto edge = edgeFromInformation(c.fit.pose, c.fit.information, p.information_inflation, p.sigma_xy, p.sigma_yaw);
+    registerNewEdge(c.from, node, edge);
+    m_graph->insertEdge(c.from, node, edge);
+    stats_["ICP2D"]++;
+    stats_["LC"]++;
+    ++added;
+  }
+  m_just_inserted_lc = added > 0;
+  last_lc_node_ = node;
+  last_lc_implied_ = cands[best].implied;
+}
+
+}  // namespace slam
+}  // namespace radar_slam

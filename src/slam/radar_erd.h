@@ -1,0 +1,68 @@
+// CRadarERD: our loop-closure (edge registration) decider, written against
+// MRPT's CEdgeRegistrationDecider interface. For each new node it matches the
+// last query_keyframes keyframes against submaps around older nodes within
+// lc_search_radius, seeded with the graph's current relative pose. A match is
+// a candidate only when its fit is good (inlier fraction) and its correction
+// of the graph stays inside a prior gate; candidates are then accepted only
+// when they agree with each other (the pose of the new node they imply, from
+// at least lc_min_support separate submaps), or with the previous accepted
+// closure carried forward along the odometry chain. The stock CICPCriteriaERD
+// accepts any ICP match on goodness alone.
+#pragma once
+
+#include <mrpt/graphslam/interfaces/CEdgeRegistrationDecider.h>
+
+#include "keyframes.h"
+
+namespace radar_slam {
+namespace slam {
+
+class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Graph2D> {
+ public:
+  CRadarERD();
+  bool updateState(mrpt::obs::CActionCollection::Ptr action, mrpt::obs::CSensoryFrame::Ptr observations,
+                   mrpt::obs::CObservation::Ptr observation) override;
+  void loadParams(const std::string& source_fname) override;
+  void printParams() const override;
+  void getEdgesStats(std::map<std::string, int>* edge_types_to_num) const override;
+
+  struct Params {
+    int lc_min_nodeid_diff = 25;
+    double lc_search_radius = 6.0;      // m
+    int lc_max_candidates = 6;
+    int lc_candidate_spacing = 3;       // node ids between chosen candidates
+    int lc_submap_halfwidth = 3;        // keyframes on each side of a candidate
+    int query_keyframes = 3;
+    int keyframe_scans = 3;             // scans per keyframe (0: all since the last node)
+    MatchOptions match;                 // keys match_* of the section
+    double min_inlier_fraction = 0.5;
+    double gate_xy = 2.5;               // m: largest correction of the graph accepted
+    double gate_yaw = 0.17;             // rad (10 deg)
+    double consistency_xy = 0.3;        // m between implied poses
+    double consistency_yaw = 0.05;      // rad (3 deg)
+    int min_support = 2;
+    int carry_forward_nodes = 3;        // a closure this recent supports the next ones
+    double min_conditioning = 0.05;     // reject matches that leave a direction unconstrained
+    double information_inflation = 5.0;
+    double sigma_xy = 0.02, sigma_yaw = 0.0035;  // m, rad: floor of a closure's uncertainty
+    int max_edges_per_node = 3;
+  } params;
+
+ private:
+  struct Candidate {
+    NodeId from;
+    IcpFit fit;
+    mrpt::poses::CPose2D implied;  // the new node's pose implied by the match
+  };
+  void checkLoopClosures(NodeId node);
+
+  Keyframes keyframes_;
+  size_t last_node_count_ = 0;
+  bool seen_first_ = false;
+  std::map<std::string, int> stats_{{"ICP2D", 0}, {"LC", 0}, {"LC_rejected", 0}, {"LC_candidates", 0}};
+  NodeId last_lc_node_ = mrpt::graphs::INVALID_NODEID;
+  mrpt::poses::CPose2D last_lc_implied_;
+};
+
+}  // namespace slam
+}  // namespace radar_slam

@@ -1,0 +1,60 @@
+// CRadarNRD: our node registration decider, written against MRPT's
+// CNodeRegistrationDecider interface. A node is due after
+// registration_max_distance / registration_max_angle of odometry (as the
+// stock deciders); its relative pose then comes from ICP of the scans since
+// the previous node (a keyframe) against a submap of the last
+// submap_keyframes keyframes at their current graph poses, seeded with the
+// odometry increment. The ICP result is used only when it fits (inlier
+// fraction) and agrees with odometry within a gate that grows with the
+// distance travelled; otherwise the odometry edge is used, with a drift-model
+// covariance. The match is point-to-line (keyframes.h) with the odometry
+// increment as a Gaussian prior, so a direction the scans leave unconstrained
+// (along a single wall) keeps the odometry's estimate. The stock CICPCriteriaNRD, by contrast, matches scan to scan
+// from an identity guess and keeps ICP only within a hard-coded Mahalanobis
+// distance of 0.18 from odometry.
+#pragma once
+
+#include <mrpt/graphslam/interfaces/CNodeRegistrationDecider.h>
+
+#include "keyframes.h"
+
+namespace radar_slam {
+namespace slam {
+
+class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Graph2D> {
+ public:
+  CRadarNRD();
+  bool updateState(mrpt::obs::CActionCollection::Ptr action, mrpt::obs::CSensoryFrame::Ptr observations,
+                   mrpt::obs::CObservation::Ptr observation) override;
+  void loadParams(const std::string& source_fname) override;
+  void printParams() const override;
+
+  struct Params {
+    double registration_max_distance = 1.0;  // m
+    double registration_max_angle = 0.26;    // rad (15 deg in the .ini)
+    int submap_keyframes = 6;
+    int keyframe_scans = 1;                  // scans per keyframe (0: all since the last node)
+    int query_scans = 3;                     // the latest scans matched (the node's own first)
+    MatchOptions match;                      // keys match_* of the section
+    double inlier_distance = 0.3;            // m
+    double min_inlier_fraction = 0.45;
+    double gate_xy_abs = 0.15, gate_xy_per_m = 0.05;      // m, m per m travelled
+    double gate_yaw_abs = 0.035, gate_yaw_per_m = 0.017;  // rad, rad per m
+    double information_inflation = 5.0;      // scan-match information divided by this
+    double floor_xy = 0.005, floor_yaw = 0.0009;  // m, rad: smallest edge uncertainty
+    OdometryNoise odometry;
+  } params;
+
+  size_t timesUsedIcp() const { return used_icp_; }
+  size_t timesUsedOdometry() const { return used_odom_; }
+
+ private:
+  bool registerNode(const mrpt::obs::CObservation2DRangeScan* scan);
+  Keyframes keyframes_;
+  bool seen_first_ = false;
+  double dist_since_ = 0.0;  // m of odometry path since the last node
+  size_t used_icp_ = 0, used_odom_ = 0;
+};
+
+}  // namespace slam
+}  // namespace radar_slam

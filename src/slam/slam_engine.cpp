@@ -1,0 +1,250 @@
+#include "radar_slam/slam/slam_engine.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <mrpt/maps/COccupancyGridMap2D.h>
+#include <mrpt/obs/CActionCollection.h>
+#include <mrpt/obs/CActionRobotMovement2D.h>
+#include <mrpt/obs/CSensoryFrame.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "deciders.h"
+#include "engine.h"
+#include "mrpt_scan.h"
+#include "radar_nrd.h"
+
+namespace radar_slam {
+namespace slam {
+
+namespace {
+
+// CGraphSlamEngine's constructor calls mrpt::system::pause() (its list of
+// tested constraint classes lacks the namespaced class name), which waits for
+// a key on stdin. Point stdin at /dev/null while it runs.
+class StdinFromDevNull {
+ public:
+  StdinFromDevNull() {
+    std::fflush(stdout);
+    saved_ = ::dup(0);  // -1 when stdin is closed
+    const int fd = ::open("/dev/null", O_RDONLY);  // becomes fd 0 if stdin was closed
+    if (fd > 0) {
+      ::dup2(fd, 0);
+      ::close(fd);
+    }
+  }
+  ~StdinFromDevNull() {
+    if (saved_ >= 0) {
+      ::dup2(saved_, 0);
+      ::close(saved_);
+    }
+    std::clearerr(stdin);
+    std::cin.clear();
+  }
+
+ private:
+  int saved_ = -1;
+};
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+Pose2D toPose(const mrpt::poses::CPose2D& p) { return {p.x(), p.y(), p.phi()}; }
+
+}  // namespace
+
+struct SlamEngine::Impl {
+  EngineOptions opt;
+  std::unique_ptr<NodeDecider> nrd;
+  std::unique_ptr<EdgeDecider> erd;
+  std::unique_ptr<Optimizer> gso;
+  std::unique_ptr<RadarGraphSlamEngine> engine;
+  std::vector<StampedPose> scans;                   // odometry pose at each scan's stamp
+  std::vector<std::pair<NodeId, size_t>> node_scan;  // node -> index in scans
+  size_t entry = 0;
+
+  ~Impl() { engine.reset(); }  // before the deciders it points to
+
+  // map -> odom at node n: node pose ⊕ odom⁻¹
+  std::vector<std::pair<Time, Pose2D>> corrections() const {
+    std::vector<std::pair<Time, Pose2D>> c;
+    const auto& nodes = engine->getGraph().nodes;
+    for (const auto& ns : node_scan) {
+      auto it = nodes.find(ns.first);
+      if (it == nodes.end()) continue;
+      const StampedPose& s = scans[ns.second];
+      c.push_back({s.t, compose(toPose(it->second), inverse(s.pose))});
+    }
+    std::stable_sort(c.begin(), c.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    return c;
+  }
+};
+
+std::vector<std::string> SlamEngine::nodeDeciders() { return kNodeDeciders; }
+std::vector<std::string> SlamEngine::edgeDeciders() { return kEdgeDeciders; }
+std::vector<std::string> SlamEngine::optimizers() { return kOptimizers; }
+
+SlamEngine::SlamEngine(const EngineOptions& options) : impl_(new Impl) {
+  impl_->opt = options;
+  {
+    std::ifstream f(options.ini_file);
+    if (options.ini_file.empty() || !f.good())
+      throw SlamConfigError("ini_file: cannot read '" + options.ini_file + "'");
+  }
+  impl_->nrd.reset(createNodeDecider(options.nrd));
+  if (!impl_->nrd)
+    throw SlamConfigError("deciders_optimizers/NRD: unknown node registration decider '" + options.nrd +
+                          "' (known: " + joined(kNodeDeciders) + ")");
+  impl_->erd.reset(createEdgeDecider(options.erd));
+  if (!impl_->erd)
+    throw SlamConfigError("deciders_optimizers/ERD: unknown edge registration decider '" + options.erd +
+                          "' (known: " + joined(kEdgeDeciders) + ")");
+  impl_->gso.reset(createOptimizer(options.gso));
+  if (!impl_->gso)
+    throw SlamConfigError("deciders_optimizers/GSO: unknown optimizer '" + options.gso + "' (known: " +
+                          joined(kOptimizers) + ")");
+  try {
+    StdinFromDevNull guard;
+    impl_->engine.reset(new RadarGraphSlamEngine(options.ini_file, impl_->nrd.get(), impl_->erd.get(),
+                                                 impl_->gso.get(), options.spanning_tree_rebuild,
+                                                 options.full_optimization_on_loop_closure));
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    what = what.substr(0, what.find('\n'));
+    throw SlamConfigError("ini_file '" + options.ini_file + "': MRPT engine failed to start: " + what);
+  }
+}
+
+SlamEngine::~SlamEngine() = default;
+
+void SlamEngine::addScan(const UniformScan& scan, const Pose2D& odom) {
+  Impl& m = *impl_;
+  const Pose2D delta = m.scans.empty() ? Pose2D{} : between(m.scans.back().pose, odom);
+  m.scans.push_back({scan.stamp, odom});
+
+  auto move = mrpt::obs::CActionRobotMovement2D::Create();
+  mrpt::obs::CActionRobotMovement2D::TMotionModelOptions mm;
+  move->computeFromOdometry(mrpt::poses::CPose2D(delta.x, delta.y, delta.yaw), mm);
+  move->timestamp = mrpt::Clock::fromDouble(scan.stamp);
+  auto action = mrpt::obs::CActionCollection::Create();
+  action->insert(*move);
+  auto sf = mrpt::obs::CSensoryFrame::Create();
+  sf->insert(toMrptScan(scan));
+  mrpt::obs::CObservation::Ptr none;
+
+  const size_t before = m.engine->getGraph().nodeCount();
+  m.engine->_execGraphSlamStep(action, sf, none, m.entry);
+  ++m.entry;
+  const size_t after = m.engine->getGraph().nodeCount();
+  for (size_t id = before; id < after; ++id)
+    m.node_scan.push_back({NodeId(id), (before == 0 && id == 0) ? size_t(0) : m.scans.size() - 1});
+}
+
+void SlamEngine::finish() {
+  if (!impl_->opt.spanning_tree_rebuild && impl_->opt.gso != "CEmptyGSO") impl_->engine->optimizeFully();
+}
+
+std::vector<StampedPose> SlamEngine::nodePoses() const {
+  std::vector<StampedPose> out;
+  const auto& nodes = impl_->engine->getGraph().nodes;
+  for (const auto& ns : impl_->node_scan) {
+    auto it = nodes.find(ns.first);
+    if (it != nodes.end()) out.push_back({impl_->scans[ns.second].t, toPose(it->second)});
+  }
+  return out;
+}
+
+std::vector<StampedPose> SlamEngine::trajectory() const {
+  const auto c = impl_->corrections();
+  std::vector<StampedPose> out;
+  out.reserve(impl_->scans.size());
+  size_t j = 0;
+  for (const StampedPose& s : impl_->scans) {
+    Pose2D corr;  // identity before the first node
+    if (!c.empty()) {
+      while (j + 1 < c.size() && c[j + 1].first <= s.t) ++j;
+      if (s.t <= c.front().first) {
+        corr = c.front().second;
+      } else if (j + 1 < c.size() && c[j + 1].first > c[j].first) {
+        corr = interpolate(c[j].second, c[j + 1].second, (s.t - c[j].first) / (c[j + 1].first - c[j].first));
+      } else {
+        corr = c[j].second;
+      }
+    }
+    out.push_back({s.t, compose(corr, s.pose)});
+  }
+  return out;
+}
+
+Pose2D SlamEngine::mapToOdom() const {
+  const auto c = impl_->corrections();
+  return c.empty() ? Pose2D{} : c.back().second;
+}
+
+GridMap SlamEngine::map() const {
+  const Impl& m = *impl_;
+  GridMap out;
+  out.resolution = m.opt.map_resolution;
+  const auto& nodes = m.engine->getGraph().nodes;
+  const auto& scans = m.engine->nodeScans();
+  if (nodes.empty() || scans.empty()) return out;
+  double x0 = 1e18, x1 = -1e18, y0 = 1e18, y1 = -1e18;
+  for (const auto& n : nodes) {
+    x0 = std::min(x0, n.second.x());
+    x1 = std::max(x1, n.second.x());
+    y0 = std::min(y0, n.second.y());
+    y1 = std::max(y1, n.second.y());
+  }
+  const double mg = m.opt.map_margin;
+  mrpt::maps::COccupancyGridMap2D grid;
+  grid.setSize(float(x0 - mg), float(x1 + mg), float(y0 - mg), float(y1 + mg), float(m.opt.map_resolution));
+  grid.insertionOptions.maxDistanceInsertion = float(m.opt.map_max_insertion_range);
+  grid.insertionOptions.maxOccupancyUpdateCertainty = 0.8f;
+  grid.insertionOptions.wideningBeamsWithDistance = true;
+  grid.insertionOptions.decimation = 1;
+  for (const auto& ns : scans) {
+    auto it = nodes.find(ns.first);
+    if (it == nodes.end() || !ns.second) continue;
+    grid.insertObservation(*ns.second, mrpt::poses::CPose3D(it->second));
+  }
+  out.width = int(grid.getSizeX());
+  out.height = int(grid.getSizeY());
+  out.origin_x = grid.getXMin();
+  out.origin_y = grid.getYMin();
+  out.data.resize(size_t(out.width) * size_t(out.height));
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) {
+      const float free = grid.getCell(x, y);  // MRPT stores the probability of being free
+      out.data[size_t(y) * size_t(out.width) + size_t(x)] =
+          std::fabs(free - 0.5f) < 1e-3f ? int8_t(-1) : int8_t(std::lround((1.0f - free) * 100.0f));
+    }
+  return out;
+}
+
+EngineStats SlamEngine::stats() const {
+  EngineStats s;
+  const auto& g = impl_->engine->getGraph();
+  s.scans = impl_->scans.size();
+  s.nodes = g.nodeCount();
+  s.edges = g.edgeCount();
+  for (const auto& e : g.edges)
+    if (std::abs(long(e.first.first) - long(e.first.second)) >= 10) ++s.loop_closures;
+  s.edge_types = impl_->engine->edgeStats();
+  if (auto* nrd = dynamic_cast<const CRadarNRD*>(impl_->nrd.get())) {
+    s.edge_types["NRD_icp"] = int(nrd->timesUsedIcp());
+    s.edge_types["NRD_odometry"] = int(nrd->timesUsedOdometry());
+  }
+  return s;
+}
+
+void SlamEngine::saveGraph(const std::string& path) const { impl_->engine->getGraph().saveToTextFile(path); }
+
+}  // namespace slam
+}  // namespace radar_slam

@@ -1,0 +1,84 @@
+#include "radar_slam/slam/trajectory_io.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace radar_slam {
+namespace slam {
+
+bool writeTum(const std::string& path, const std::vector<StampedPose>& poses, std::string* error) {
+  std::ofstream f(path);
+  if (!f) {
+    if (error) *error = path + ": cannot write";
+    return false;
+  }
+  char line[256];
+  for (const StampedPose& p : poses) {
+    std::snprintf(line, sizeof line, "%.6f %.6f %.6f 0 0 0 %.9f %.9f\n", p.t, p.pose.x, p.pose.y,
+                  std::sin(0.5 * p.pose.yaw), std::cos(0.5 * p.pose.yaw));
+    f << line;
+  }
+  return bool(f);
+}
+
+bool readTum(const std::string& path, std::vector<StampedPose>* poses, std::string* error) {
+  std::ifstream f(path);
+  if (!f) {
+    if (error) *error = path + ": cannot read";
+    return false;
+  }
+  poses->clear();
+  std::string line;
+  int n = 0;
+  while (std::getline(f, line)) {
+    ++n;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream is(line);
+    double t, x, y, z, qx, qy, qz, qw;
+    if (!(is >> t >> x >> y >> z >> qx >> qy >> qz >> qw)) {
+      if (error) *error = path + ":" + std::to_string(n) + ": expected 't x y z qx qy qz qw'";
+      return false;
+    }
+    poses->push_back({t, {x, y, 2.0 * std::atan2(qz, qw)}});
+  }
+  return true;
+}
+
+bool writeMap(const GridMap& m, const std::string& pgm_path, const std::string& yaml_path, std::string* error) {
+  std::ofstream pgm(pgm_path, std::ios::binary);
+  if (!pgm) {
+    if (error) *error = pgm_path + ": cannot write";
+    return false;
+  }
+  pgm << "P5\n# radar_slam map\n" << m.width << " " << m.height << "\n255\n";
+  for (int row = m.height - 1; row >= 0; --row)
+    for (int x = 0; x < m.width; ++x) {
+      const int v = m.data[size_t(row) * size_t(m.width) + size_t(x)];
+      unsigned char c = 205;
+      if (v >= 65)
+        c = 0;
+      else if (v >= 0 && v <= 19)
+        c = 254;
+      else if (v >= 0)
+        c = (unsigned char)(std::lround(255.0 * (100 - v) / 100.0));
+      pgm.put(char(c));
+    }
+  if (!pgm) {
+    if (error) *error = pgm_path + ": write failed";
+    return false;
+  }
+  std::ofstream yaml(yaml_path);
+  if (!yaml) {
+    if (error) *error = yaml_path + ": cannot write";
+    return false;
+  }
+  std::string image = pgm_path.substr(pgm_path.find_last_of('/') + 1);
+  yaml << "image: " << image << "\nresolution: " << m.resolution << "\norigin: [" << m.origin_x << ", " << m.origin_y
+       << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  return bool(yaml);
+}
+
+}  // namespace slam
+}  // namespace radar_slam

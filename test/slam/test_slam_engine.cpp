@@ -1,0 +1,157 @@
+// The engine: headless start, every decider combination, start-up errors, the
+// CLoopCloserERD build workaround, and the fix of MRPT's spanning-tree rebuild.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <mrpt/graphs/CNetworkOfPoses.h>
+#include <mrpt/graphslam/levmarq.h>
+
+#include <chrono>
+#include <cstdio>
+#include <future>
+
+#include "garage_run.h"
+
+using namespace radar_slam;
+using namespace radar_slam::slam;
+
+namespace {
+
+GarageData shortDrive(double laps) {
+  GarageOptions g;
+  g.laps = laps;
+  return simulateGarage(g);
+}
+
+double maxTranslationDiff(const mrpt::graphs::CNetworkOfPoses2DInf& g, const std::vector<StampedPose>& nodes) {
+  double worst = 0;
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    const auto& p = g.nodes.at(mrpt::graphs::TNodeID(i));
+    worst = std::max(worst, std::hypot(p.x() - nodes[i].pose.x, p.y() - nodes[i].pose.y));
+  }
+  return worst;
+}
+
+}  // namespace
+
+// The MRPT constructor calls mrpt::system::pause(): with stdin an open pipe
+// that never delivers, an unguarded construction would block forever.
+TEST(SlamEngine, StartsHeadlessWhateverStdinIs) {
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  const int saved = ::dup(0);
+  ::dup2(fds[0], 0);
+  auto f = std::async(std::launch::async, [] {
+    SlamEngine e(defaultOptions().engine);
+    return e.stats().nodes;
+  });
+  const bool done = f.wait_for(std::chrono::seconds(60)) == std::future_status::ready;
+  ::dup2(saved, 0);
+  ::close(saved);
+  ::close(fds[1]);
+  ::close(fds[0]);
+  ASSERT_TRUE(done) << "engine construction blocked on stdin";
+  EXPECT_EQ(f.get(), 0u);
+}
+
+TEST(SlamEngine, StartsWithStdinClosed) {
+  const int saved = ::dup(0);
+  ::close(0);
+  size_t nodes = 99;
+  EXPECT_NO_THROW({
+    SlamEngine e(defaultOptions().engine);
+    nodes = e.stats().nodes;
+  });
+  ::dup2(saved, 0);
+  ::close(saved);
+  EXPECT_EQ(nodes, 0u);
+}
+
+TEST(SlamEngine, StartupErrorsAreOneLineNamingTheField) {
+  auto message = [](EngineOptions o) {
+    try {
+      SlamEngine e(o);
+    } catch (const SlamConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EngineOptions o = defaultOptions().engine;
+  o.nrd = "CNoSuchNRD";
+  EXPECT_NE(message(o).find("deciders_optimizers/NRD"), std::string::npos);
+  EXPECT_NE(message(o).find("CNoSuchNRD"), std::string::npos);
+  o = defaultOptions().engine;
+  o.erd = "CNoSuchERD";
+  EXPECT_NE(message(o).find("deciders_optimizers/ERD"), std::string::npos);
+  o = defaultOptions().engine;
+  o.gso = "CNoSuchGSO";
+  EXPECT_NE(message(o).find("deciders_optimizers/GSO"), std::string::npos);
+  o = defaultOptions().engine;
+  o.ini_file = "/nonexistent/graphslam.ini";
+  const std::string m = message(o);
+  EXPECT_NE(m.find("ini_file"), std::string::npos);
+  EXPECT_NE(m.find("/nonexistent/graphslam.ini"), std::string::npos);
+  EXPECT_EQ(m.find('\n'), std::string::npos);
+}
+
+// Every combination the parameters offer starts and runs a short drive; this
+// includes CLoopCloserERD, whose translation unit carries the -O2 workaround.
+TEST(SlamEngine, EveryDeciderCombinationRuns) {
+  const GarageData d = shortDrive(0.15);  // ~18 m, ~360 scans
+  for (const auto& nrd : SlamEngine::nodeDeciders())
+    for (const auto& erd : SlamEngine::edgeDeciders())
+      for (const auto& gso : SlamEngine::optimizers()) {
+        SCOPED_TRACE(nrd + " " + erd + " " + gso);
+        SlamOptions o = defaultOptions();
+        o.engine.nrd = nrd;
+        o.engine.erd = erd;
+        o.engine.gso = gso;
+        std::unique_ptr<SlamPipeline> p;
+        ASSERT_NO_THROW(p = runGarage(o, d));
+        EXPECT_EQ(p->counters().scans_used, d.scans.size());
+        if (nrd != "CEmptyNRD") EXPECT_GE(p->engine().stats().nodes, 5u);
+      }
+}
+
+// CLoopCloserERD over a whole lap, loop included (where it crashed at -O2).
+TEST(SlamEngine, LoopCloserErdSurvivesALap) {
+  SlamOptions o = defaultOptions();
+  o.engine.erd = "CLoopCloserERD";
+  o.engine.nrd = "CICPCriteriaNRD";
+  const GarageData d = shortDrive(1.2);
+  std::unique_ptr<SlamPipeline> p;
+  ASSERT_NO_THROW(p = runGarage(o, d));
+  EXPECT_GT(p->engine().stats().nodes, 100u);
+}
+
+// upstream #985: the stock step rebuilds every pose from a spanning tree after
+// each node. Ours returns what levmarq makes of the graph.
+TEST(SlamEngine, OutputIsTheOptimisedGraphNotTheSpanningTree) {
+  const GarageData d = shortDrive(2.0);
+  const std::string dir = ::testing::TempDir();
+  for (bool stock : {false, true}) {
+    SCOPED_TRACE(stock ? "stock step" : "our step");
+    SlamOptions o = defaultOptions();
+    o.engine.spanning_tree_rebuild = stock;
+    auto p = runGarage(o, d);
+    const auto nodes = p->engine().nodePoses();
+    ASSERT_GT(p->engine().stats().loop_closures, 0u);
+    const std::string file = dir + "/graph.graph";
+    p->engine().saveGraph(file);
+    mrpt::graphs::CNetworkOfPoses2DInf g;
+    g.loadFromTextFile(file);
+    ASSERT_EQ(g.nodeCount(), nodes.size());
+    mrpt::graphs::CNetworkOfPoses2DInf tree = g;
+    tree.dijkstra_nodes_estimate();
+    mrpt::graphs::CNetworkOfPoses2DInf reopt = tree;
+    mrpt::graphslam::TResultInfoSpaLevMarq info;
+    mrpt::graphslam::optimize_graph_spa_levmarq(reopt, info);
+    if (stock) {
+      EXPECT_LT(maxTranslationDiff(tree, nodes), 1e-3);  // the output is the spanning tree
+      EXPECT_GT(maxTranslationDiff(reopt, nodes), 0.05);
+    } else {
+      EXPECT_GT(maxTranslationDiff(tree, nodes), 0.05);  // not the spanning tree ...
+      EXPECT_LT(maxTranslationDiff(reopt, nodes), 0.02);  // ... but the optimum of the graph
+    }
+  }
+}

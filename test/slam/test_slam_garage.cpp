@@ -1,0 +1,96 @@
+// SLAM on the synthetic radar-like garage (DESIGN.md's idealised case: 180
+// beams over 360°, 12 m, sigma 0.1 m, dropouts, 5 % outliers, odometry drifting
+// 2 % and 0.5 deg/sqrt(m)): ours must beat odometry clearly and the stock
+// MRPT engine with its stock deciders.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "garage_run.h"
+
+using namespace radar_slam;
+using namespace radar_slam::slam;
+
+namespace {
+
+struct GarageRun {
+  AteResult slam, odom;
+  GridMap map;
+};
+
+GarageRun run(const SlamOptions& o, const GarageData& d) {
+  auto p = runGarage(o, d);
+  GarageRun r;
+  const auto traj = p->engine().trajectory();
+  r.slam = computeAte(traj, d.ground_truth);
+  r.odom = computeAte(odometryOver(d, traj), d.ground_truth);
+  r.map = p->engine().map();
+  return r;
+}
+
+// Distance from a map point to the garage's walls and columns. The map frame
+// is base_link at the start: garage (x, y) = map (x, y - 10).
+double distanceToStructure(const GarageOptions& g, double mx, double my) {
+  const double x = mx, y = my - 0.5 * g.path_width;
+  const double X = 0.5 * g.length, Y = 0.5 * g.width;
+  double d = std::min({std::fabs(std::fabs(x) - X) + std::max(0.0, std::fabs(y) - Y),
+                       std::fabs(std::fabs(y) - Y) + std::max(0.0, std::fabs(x) - X)});
+  for (int k = 0; k < g.columns; ++k) {
+    const double cx = (k - 0.5 * (g.columns - 1)) * g.column_spacing, h = 0.5 * g.column_size;
+    const double dx = std::max(0.0, std::fabs(x - cx) - h), dy = std::max(0.0, std::fabs(y) - h);
+    d = std::min(d, std::hypot(dx, dy));
+  }
+  return d;
+}
+
+}  // namespace
+
+TEST(SlamGarage, BeatsOdometryAndTheStockEngine) {
+  GarageOptions g;
+  g.laps = 2;
+  const GarageData d = simulateGarage(g);
+  ASSERT_GT(d.valid_fraction, 0.3);
+  ASSERT_LT(d.valid_fraction, 0.5);
+
+  const GarageRun ours = run(defaultOptions(), d);
+  SlamOptions stock = defaultOptions();
+  stock.engine.nrd = "CICPCriteriaNRD";
+  stock.engine.erd = "CICPCriteriaERD";
+  stock.engine.spanning_tree_rebuild = true;
+  const GarageRun theirs = run(stock, d);
+
+  std::printf("ATE aligned / unaligned (m): odometry %.3f / %.3f, stock %.3f / %.3f, ours %.3f / %.3f\n",
+              ours.odom.aligned, ours.odom.unaligned, theirs.slam.aligned, theirs.slam.unaligned, ours.slam.aligned,
+              ours.slam.unaligned);
+  EXPECT_GT(ours.slam.matched, d.scans.size() * 9 / 10);
+  EXPECT_LT(ours.slam.aligned, 0.5 * ours.odom.aligned);
+  EXPECT_LT(ours.slam.unaligned, 0.5 * ours.odom.unaligned);
+  EXPECT_LT(ours.slam.aligned, 0.5 * theirs.slam.aligned);
+
+  // The map's occupied cells lie on the structure.
+  size_t occ = 0, near = 0;
+  for (int y = 0; y < ours.map.height; ++y)
+    for (int x = 0; x < ours.map.width; ++x)
+      if (ours.map.data[size_t(y) * ours.map.width + x] >= 65) {
+        ++occ;
+        const double mx = ours.map.origin_x + (x + 0.5) * ours.map.resolution;
+        const double my = ours.map.origin_y + (y + 0.5) * ours.map.resolution;
+        if (distanceToStructure(g, mx, my) <= 0.3) ++near;
+      }
+  ASSERT_GT(occ, 500u);
+  EXPECT_GT(double(near) / double(occ), 0.8);
+}
+
+// The defect itself: at speed, the timing-blind conversion costs accuracy.
+TEST(SlamGarage, DeskewBeatsTheTimingBlindConversionAtSpeed) {
+  GarageOptions g;
+  g.laps = 2;
+  g.speed = 8.0;
+  const GarageData d = simulateGarage(g);
+  SlamOptions on = defaultOptions(), off = defaultOptions();
+  off.deskew.deskew = false;
+  const GarageRun a = run(on, d), b = run(off, d);
+  std::printf("8 m/s ATE aligned: deskew %.3f, timing-blind %.3f (odometry %.3f)\n", a.slam.aligned, b.slam.aligned,
+              a.odom.aligned);
+  EXPECT_LT(a.slam.aligned, b.slam.aligned);
+}

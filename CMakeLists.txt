@@ -122,6 +122,16 @@ add_executable(slam_synthetic_bench src/nodes/slam_synthetic_bench_main.cpp)
 target_link_libraries(slam_synthetic_bench radar_slam_slam)
 target_compile_definitions(slam_synthetic_bench PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
+# ROS glue: the node mrpt_graphslam and the nodelet (added to the package's
+# nodelet library, listed in nodelets.xml).
+add_library(radar_slam_slam_ros src/ros/slam_ros.cpp)
+add_dependencies(radar_slam_slam_ros ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(radar_slam_slam_ros radar_slam_slam radar_slam_ros ${catkin_LIBRARIES})
+add_executable(mrpt_graphslam src/nodes/mrpt_graphslam_main.cpp)
+target_link_libraries(mrpt_graphslam radar_slam_slam_ros)
+target_sources(radar_slam_nodelets PRIVATE src/ros/slam_nodelet.cpp)
+target_link_libraries(radar_slam_nodelets radar_slam_slam_ros)
+
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_slam_deskew test/slam/test_deskew.cpp)
   target_link_libraries(test_slam_deskew radar_slam_slam ${GTEST_MAIN_LIBRARIES})
@@ -130,6 +140,9 @@ if(CATKIN_ENABLE_TESTING)
     TIMEOUT 600)
   target_link_libraries(test_slam_engine radar_slam_slam ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_slam_engine PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+  catkin_add_gtest(test_slam_ros test/slam/test_slam_ros.cpp)
+  target_link_libraries(test_slam_ros radar_slam_slam_ros mrpt::ros1bridge ${catkin_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_slam_garage test/slam/test_slam_garage.cpp TIMEOUT 900)
   target_link_libraries(test_slam_garage radar_slam_slam ${GTEST_MAIN_LIBRARIES})

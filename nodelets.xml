@@ -5,4 +5,7 @@
   <class name="radar_slam/EkfNodelet" type="radar_slam::EkfNodelet" base_class_type="nodelet::Nodelet">
     <description>Dead-reckoning EKF: vehicle/twist to odometry and tf odom->base_link.</description>
   </class>
+  <class name="radar_slam/MrptGraphslamNodelet" type="radar_slam::MrptGraphslamNodelet" base_class_type="nodelet::Nodelet">
+    <description>Patched MRPT graph SLAM with per-beam deskew: scan + odometry to map, robot_trajectory, tf map->odom.</description>
+  </class>
 </library>

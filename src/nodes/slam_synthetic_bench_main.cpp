@@ -22,14 +22,15 @@ static const char* kHelp =
     "  --laps N --speed V --seed S   the drive (default 5 laps, 2.5 m/s, seed 1)\n"
     "  --outliers P --detection P --sector-dropout P   per-beam outlier and detection, per-scan sector loss\n"
     "  --range-sigma M --azimuth-sigma DEG --odom-scale F --odom-yaw-walk DEG_PER_SQRT_M   noise\n"
+    "  --map-resolution M --map-certainty P --map-decimation N --map-widening   map insertion\n"
     "  --out DIR         write trajectory.tum, odometry.tum, gt.tum, map.pgm/.yaml, graph.graph\n"
     "prints one line: key=value pairs (ATE in m, wall time in s)\n";
 
 int main(int argc, char** argv) {
   try {
     Cli cli(argc, argv, {"ini", "nrd", "erd", "gso", "laps", "speed", "seed", "out", "outliers",
-                         "detection", "range-sigma", "azimuth-sigma", "odom-scale", "odom-yaw-walk", "sector-dropout"},
-            {"stock", "no-deskew"});
+                         "detection", "range-sigma", "azimuth-sigma", "odom-scale", "odom-yaw-walk", "sector-dropout", "map-resolution", "map-certainty", "map-decimation"},
+            {"stock", "no-deskew", "map-widening"});
     if (cli.help()) {
       std::cout << kHelp;
       return 0;
@@ -41,6 +42,10 @@ int main(int argc, char** argv) {
     opt.engine.gso = cli.get("gso", opt.engine.gso);
     opt.engine.spanning_tree_rebuild = cli.flag("stock");
     opt.deskew.deskew = !cli.flag("no-deskew");
+    opt.engine.map_resolution = cli.getDouble("map-resolution", opt.engine.map_resolution);
+    opt.engine.map_update_certainty = cli.getDouble("map-certainty", opt.engine.map_update_certainty);
+    opt.engine.map_beam_widening = cli.flag("map-widening");
+    opt.engine.map_scan_decimation = int(cli.getInt("map-decimation", opt.engine.map_scan_decimation));
     slam::GarageOptions g;
     g.laps = cli.getDouble("laps", g.laps);
     g.speed = cli.getDouble("speed", g.speed);
@@ -106,6 +111,19 @@ int main(int argc, char** argv) {
         ++n;
       }
       if (n) std::printf("  node-to-node error: slam %.3f m %.2f deg, odometry %.3f m %.2f deg\n", es / n, rad2deg(ys / n), eo / n, rad2deg(yo / n));
+    }
+    {  // map: occupied cells (>= 65) within 0.2 m of a wall or column
+      const slam::GridMap m = p.engine().map();
+      size_t occ = 0, near2 = 0, near3 = 0;
+      for (int y = 0; y < m.height; ++y)
+        for (int x = 0; x < m.width; ++x)
+          if (m.data[size_t(y) * m.width + x] >= 65) {
+            ++occ;
+            const double dd = slam::distanceToStructure(g, m.origin_x + (x + 0.5) * m.resolution, m.origin_y + (y + 0.5) * m.resolution);
+            near2 += dd <= 0.2, near3 += dd <= 0.3;
+          }
+      std::printf("  map: %zu occupied cells, precision %.3f within 0.2 m, %.3f within 0.3 m\n", occ,
+                  occ ? double(near2) / occ : 0.0, occ ? double(near3) / occ : 0.0);
     }
     for (const auto& e : st.edge_types) std::printf("  edges %s=%d\n", e.first.c_str(), e.second);
     if (cli.has("out")) {

@@ -33,7 +33,8 @@ bool usableRange(float r, double rmin, double rmax) {
 // mrpt::ros1bridge::fromROS(LaserScan): beam times ignored; MRPT beam k is
 // taken from ROS beam int((N-1)/ap · (-ap/2 - angle_min + k·ap/(N-1))),
 // wrapped by ±N; valid iff range_min < r < 0.95·range_max. The message fields
-// are float32, as in the bridge. A negative increment gives the bridge a
+// are float32 and the step is computed in float, as in the bridge (checked
+// beam by beam against it in test_slam_ros). A negative increment gives the bridge a
 // negative aperture, so such scans are first put in increasing angle order.
 void timingBlind(const Scan& in, const Pose2D& scan_in_base, UniformScan* out) {
   Scan s = in;
@@ -47,9 +48,10 @@ void timingBlind(const Scan& in, const Pose2D& scan_in_base, UniformScan* out) {
   const size_t n = s.size();
   const float angle_min = float(s.angle_min), angle_max = float(s.angle_max);
   const float aperture = angle_max - angle_min;
-  const double ang_step = aperture / double(n - 1);
-  const double fov05 = 0.5 * aperture;
-  const double inv_ang_step = double(n - 1) / aperture;
+  // as the bridge computes them: step and its inverse in float, the rest in double
+  const double ang_step = double(aperture / float(n - 1));
+  const double fov05 = 0.5 * double(aperture);
+  const double inv_ang_step = double(float(n - 1) / aperture);
   const float range_max = float(s.range_max), range_min = float(s.range_min);
   out->stamp = s.stamp;
   out->aperture = aperture;

@@ -68,6 +68,7 @@ bool RadarGraphSlamEngine::fixedStep(mrpt::obs::CActionCollection::Ptr& action,
     m_optimizer->updateState(action, observations, observation);
   }
   monitorNodeRegistration(registered, "GraphSlamOptimizer");
+  keepRootFixed();
 
   m_curr_timestamp = getTimeStamp(action, observations, observation);
   if (action) {
@@ -82,6 +83,24 @@ bool RadarGraphSlamEngine::fixedStep(mrpt::obs::CActionCollection::Ptr& action,
     m_map_is_cached = false;
   }
   return true;
+}
+
+// CLevMarqGSO's local optimisation picks the nodes near the newest one
+// without excluding the root, so the root (the map frame: base_link at the
+// first scan) drifts. Moving the whole graph back is the same solution in the
+// map frame the root defines.
+void RadarGraphSlamEngine::keepRootFixed() {
+  std::lock_guard<std::mutex> lock(m_graph_section);
+  auto it = m_graph.nodes.find(m_graph.root);
+  if (it == m_graph.nodes.end()) return;
+  if (!root_set_) {
+    root_pose_ = it->second;
+    root_set_ = true;
+    return;
+  }
+  const mrpt::poses::CPose2D fix = root_pose_ + (mrpt::poses::CPose2D() - it->second);
+  if (fix.norm() < 1e-12 && std::fabs(fix.phi()) < 1e-12) return;
+  for (auto& n : m_graph.nodes) n.second = fix + n.second;
 }
 
 void RadarGraphSlamEngine::optimizeFully() {

@@ -11,6 +11,9 @@
 //    keeps the stock step for side-by-side measurements.
 //  * After an accepted loop closure it can optimise the whole graph with
 //    MRPT's levmarq (CLevMarqGSO alone alternates full and local updates).
+//  * CLevMarqGSO's local optimisation moves the root node (it does not
+//    exclude it from the nodes it optimises); ours moves the graph back so
+//    the root, and with it the map frame, stays put.
 //  * The map is built here at our resolution and insertion range (the stock
 //    getMap() uses a fixed 0.05 m grid and 5 m insertion distance).
 #pragma once
@@ -46,7 +49,10 @@ class RadarGraphSlamEngine : public mrpt::graphslam::CGraphSlamEngine<Graph2D> {
  private:
   bool fixedStep(mrpt::obs::CActionCollection::Ptr& action, mrpt::obs::CSensoryFrame::Ptr& observations,
                  mrpt::obs::CObservation::Ptr& observation);
+  void keepRootFixed();
   bool stock_;
+  bool root_set_ = false;
+  mrpt::poses::CPose2D root_pose_;
   bool full_opt_on_lc_;
   size_t full_optimizations_ = 0;
 };

@@ -110,11 +110,11 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     keyframes_.submap(*m_graph, rids, j, &ref);
     const CPose2D prior = here - m_graph->nodes.at(j);
     const IcpFit fit = matchPointToLine(ref, query, prior, p.match);
-    stats_["LC_candidates"]++;
+    candidates_["LC_candidates"]++;
     const CPose2D corr = fit.pose - prior;
     if (fit.inlier_fraction < p.min_inlier_fraction || fit.conditioning < p.min_conditioning || corr.norm() > p.gate_xy ||
         std::fabs(mrpt::math::wrapToPi(corr.phi())) > p.gate_yaw) {
-      stats_["LC_rejected"]++;
+      candidates_["LC_rejected"]++;
       continue;
     }
     cands.push_back({j, fit, m_graph->nodes.at(j) + fit.pose});
@@ -144,14 +144,14 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     }
   }
   if (best_support < p.min_support) {
-    stats_["LC_rejected"] += int(cands.size());
+    candidates_["LC_rejected"] += int(cands.size());
     return;
   }
   int added = 0;
   for (const Candidate& c : cands) {
     if (added >= p.max_edges_per_node) break;
     if (!agree(c.implied, cands[best].implied)) {
-      stats_["LC_rejected"]++;
+      candidates_["LC_rejected"]++;
       continue;
     }
     const auto edge = edgeFromInformation(c.fit.pose, c.fit.information, p.information_inflation, p.sigma_xy, p.sigma_yaw);

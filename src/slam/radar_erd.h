@@ -24,7 +24,10 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
                    mrpt::obs::CObservation::Ptr observation) override;
   void loadParams(const std::string& source_fname) override;
   void printParams() const override;
+  // ICP2D and LC, the names CGraphSlamEngine's edge counter knows
   void getEdgesStats(std::map<std::string, int>* edge_types_to_num) const override;
+  // and how many candidates were matched and rejected
+  const std::map<std::string, int>& candidateStats() const { return candidates_; }
 
   struct Params {
     int lc_min_nodeid_diff = 25;
@@ -59,7 +62,8 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
   Keyframes keyframes_;
   size_t last_node_count_ = 0;
   bool seen_first_ = false;
-  std::map<std::string, int> stats_{{"ICP2D", 0}, {"LC", 0}, {"LC_rejected", 0}, {"LC_candidates", 0}};
+  std::map<std::string, int> stats_{{"ICP2D", 0}, {"LC", 0}};
+  std::map<std::string, int> candidates_{{"LC_candidates", 0}, {"LC_rejected", 0}};
   NodeId last_lc_node_ = mrpt::graphs::INVALID_NODEID;
   mrpt::poses::CPose2D last_lc_implied_;
 };

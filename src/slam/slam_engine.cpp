@@ -16,6 +16,7 @@
 #include "deciders.h"
 #include "engine.h"
 #include "mrpt_scan.h"
+#include "radar_erd.h"
 #include "radar_nrd.h"
 
 namespace radar_slam {
@@ -68,6 +69,7 @@ struct SlamEngine::Impl {
   std::unique_ptr<RadarGraphSlamEngine> engine;
   std::vector<StampedPose> scans;                   // odometry pose at each scan's stamp
   std::vector<std::pair<NodeId, size_t>> node_scan;  // node -> index in scans
+  std::vector<std::pair<size_t, mrpt::obs::CObservation2DRangeScan::Ptr>> map_scans;  // scan index -> scan
   size_t entry = 0;
 
   ~Impl() { engine.reset(); }  // before the deciders it points to
@@ -136,7 +138,10 @@ void SlamEngine::addScan(const UniformScan& scan, const Pose2D& odom) {
   auto action = mrpt::obs::CActionCollection::Create();
   action->insert(*move);
   auto sf = mrpt::obs::CSensoryFrame::Create();
-  sf->insert(toMrptScan(scan));
+  auto obs = toMrptScan(scan);
+  sf->insert(obs);
+  if (m.opt.map_scan_decimation > 0 && (m.scans.size() - 1) % size_t(m.opt.map_scan_decimation) == 0)
+    m.map_scans.push_back({m.scans.size() - 1, obs});
   mrpt::obs::CObservation::Ptr none;
 
   const size_t before = m.engine->getGraph().nodeCount();
@@ -206,13 +211,21 @@ GridMap SlamEngine::map() const {
   mrpt::maps::COccupancyGridMap2D grid;
   grid.setSize(float(x0 - mg), float(x1 + mg), float(y0 - mg), float(y1 + mg), float(m.opt.map_resolution));
   grid.insertionOptions.maxDistanceInsertion = float(m.opt.map_max_insertion_range);
-  grid.insertionOptions.maxOccupancyUpdateCertainty = 0.8f;
-  grid.insertionOptions.wideningBeamsWithDistance = true;
+  grid.insertionOptions.maxOccupancyUpdateCertainty = float(m.opt.map_update_certainty);
+  grid.insertionOptions.wideningBeamsWithDistance = m.opt.map_beam_widening;
   grid.insertionOptions.decimation = 1;
-  for (const auto& ns : scans) {
-    auto it = nodes.find(ns.first);
-    if (it == nodes.end() || !ns.second) continue;
-    grid.insertObservation(*ns.second, mrpt::poses::CPose3D(it->second));
+  if (m.opt.map_scan_decimation > 0) {
+    const auto traj = trajectory();
+    for (const auto& ms : m.map_scans) {
+      const Pose2D& p = traj[ms.first].pose;
+      grid.insertObservation(*ms.second, mrpt::poses::CPose3D(p.x, p.y, 0.0, p.yaw, 0.0, 0.0));
+    }
+  } else {
+    for (const auto& ns : scans) {
+      auto it = nodes.find(ns.first);
+      if (it == nodes.end() || !ns.second) continue;
+      grid.insertObservation(*ns.second, mrpt::poses::CPose3D(it->second));
+    }
   }
   out.width = int(grid.getSizeX());
   out.height = int(grid.getSizeY());
@@ -241,6 +254,8 @@ EngineStats SlamEngine::stats() const {
     s.edge_types["NRD_icp"] = int(nrd->timesUsedIcp());
     s.edge_types["NRD_odometry"] = int(nrd->timesUsedOdometry());
   }
+  if (auto* erd = dynamic_cast<const CRadarERD*>(impl_->erd.get()))
+    for (const auto& c : erd->candidateStats()) s.edge_types[c.first] = c.second;
   return s;
 }
 

@@ -1,5 +1,6 @@
 #include "radar_slam/slam/synthetic_garage.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -149,6 +150,19 @@ GarageData simulateGarage(const GarageOptions& o) {
     d.scans.push_back(std::move(s));
   }
   d.valid_fraction = total ? double(valid) / double(total) : 0.0;
+  return d;
+}
+
+double distanceToStructure(const GarageOptions& o, double mx, double my) {
+  double k0;
+  const Pose2D start = loopPose(o, 0.0, &k0);
+  const Point2D g = transform(start, mx, my);  // garage coordinates
+  double d = std::numeric_limits<double>::infinity();
+  for (const Segment& s : walls(o)) {
+    const double dx = s.bx - s.ax, dy = s.by - s.ay;
+    const double u = std::clamp(((g.x - s.ax) * dx + (g.y - s.ay) * dy) / (dx * dx + dy * dy), 0.0, 1.0);
+    d = std::min(d, std::hypot(g.x - (s.ax + u * dx), g.y - (s.ay + u * dy)));
+  }
   return d;
 }
 

@@ -28,21 +28,6 @@ GarageRun run(const SlamOptions& o, const GarageData& d) {
   return r;
 }
 
-// Distance from a map point to the garage's walls and columns. The map frame
-// is base_link at the start: garage (x, y) = map (x, y - 10).
-double distanceToStructure(const GarageOptions& g, double mx, double my) {
-  const double x = mx, y = my - 0.5 * g.path_width;
-  const double X = 0.5 * g.length, Y = 0.5 * g.width;
-  double d = std::min({std::fabs(std::fabs(x) - X) + std::max(0.0, std::fabs(y) - Y),
-                       std::fabs(std::fabs(y) - Y) + std::max(0.0, std::fabs(x) - X)});
-  for (int k = 0; k < g.columns; ++k) {
-    const double cx = (k - 0.5 * (g.columns - 1)) * g.column_spacing, h = 0.5 * g.column_size;
-    const double dx = std::max(0.0, std::fabs(x - cx) - h), dy = std::max(0.0, std::fabs(y) - h);
-    d = std::min(d, std::hypot(dx, dy));
-  }
-  return d;
-}
-
 }  // namespace
 
 TEST(SlamGarage, BeatsOdometryAndTheStockEngine) {

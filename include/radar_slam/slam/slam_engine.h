@@ -38,6 +38,11 @@ struct EngineOptions {
   double map_resolution = 0.05;         // m per cell
   double map_max_insertion_range = 12;  // m: longer beams are not inserted
   double map_margin = 13.0;             // m around the node poses
+  // The map is built from every map_scan_decimation-th scan at the SLAM
+  // trajectory (more hits per cell than the node scans alone); 0: node scans only.
+  int map_scan_decimation = 0;
+  bool map_beam_widening = false;       // MRPT's wideningBeamsWithDistance
+  double map_update_certainty = 0.8;    // MRPT's maxOccupancyUpdateCertainty (0.5..1) per observation
 };
 
 // An occupancy grid in the map_server / nav_msgs::OccupancyGrid convention:

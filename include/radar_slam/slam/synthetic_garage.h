@@ -47,5 +47,9 @@ struct GarageData {
 
 GarageData simulateGarage(const GarageOptions& o);
 
+// Distance (m) from a point in the map frame (= base_link at the start, which
+// is the ground truth's frame) to the nearest wall or column.
+double distanceToStructure(const GarageOptions& o, double map_x, double map_y);
+
 }  // namespace slam
 }  // namespace radar_slam

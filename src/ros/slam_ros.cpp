@@ -1,0 +1,227 @@
+#include "radar_slam/ros/slam_ros.h"
+
+#include <ros/package.h>
+
+#include <chrono>
+
+#include "radar_slam/ros/conversions.h"
+#include "radar_slam/slam/trajectory_io.h"
+
+namespace radar_slam {
+
+SlamRosOptions SlamRosOptions::fromParams(const ros::NodeHandle& pnh) {
+  SlamRosOptions o;
+  pnh.param("frame_IDs/anchor_frame", o.anchor_frame, o.anchor_frame);
+  pnh.param("frame_IDs/odometry_frame", o.odometry_frame, o.odometry_frame);
+  pnh.param("frame_IDs/base_link_frame", o.base_link_frame, o.base_link_frame);
+  pnh.param("odometry_from_tf", o.odometry_from_tf, o.odometry_from_tf);
+  pnh.param("tf_odometry_rate", o.tf_odometry_rate, o.tf_odometry_rate);
+  pnh.param("publish_map_odom_tf", o.publish_map_odom_tf, o.publish_map_odom_tf);
+  pnh.param("tf_publish_rate", o.tf_publish_rate, o.tf_publish_rate);
+  pnh.param("map_update_period", o.map_update_period, o.map_update_period);
+  pnh.param("output_dir", o.output_dir, o.output_dir);
+  slam::SlamOptions& s = o.slam;
+  s.engine.ini_file = ros::package::getPath("radar_slam") + "/config/graphslam.ini";
+  pnh.param("ini_file", s.engine.ini_file, s.engine.ini_file);
+  pnh.param("deciders_optimizers/NRD", s.engine.nrd, s.engine.nrd);
+  pnh.param("deciders_optimizers/ERD", s.engine.erd, s.engine.erd);
+  pnh.param("deciders_optimizers/GSO", s.engine.gso, s.engine.gso);
+  pnh.param("spanning_tree_rebuild", s.engine.spanning_tree_rebuild, s.engine.spanning_tree_rebuild);
+  pnh.param("map_resolution", s.engine.map_resolution, s.engine.map_resolution);
+  pnh.param("map_max_insertion_range", s.engine.map_max_insertion_range, s.engine.map_max_insertion_range);
+  pnh.param("deskew", s.deskew.deskew, s.deskew.deskew);
+  pnh.param("odom_wait_tolerance", s.pipeline.odom_wait_tolerance, s.pipeline.odom_wait_tolerance);
+  auto positive = [](const char* name, double v) {
+    if (!(v > 0)) throw slam::SlamConfigError(std::string("~") + name + ": must be > 0, got " + std::to_string(v));
+  };
+  positive("map_update_period", o.map_update_period);
+  positive("tf_publish_rate", o.tf_publish_rate);
+  positive("tf_odometry_rate", o.tf_odometry_rate);
+  positive("map_resolution", s.engine.map_resolution);
+  positive("odom_wait_tolerance", s.pipeline.odom_wait_tolerance);
+  return o;
+}
+
+SlamRos::SlamRos(ros::NodeHandle nh, ros::NodeHandle pnh)
+    : options_(SlamRosOptions::fromParams(pnh)),
+      pipeline_(new slam::SlamPipeline(options_.slam)),
+      tf_listener_(tf_buffer_),
+      updater_(nh, pnh) {
+  map_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
+  path_pub_ = nh.advertise<nav_msgs::Path>("robot_trajectory", 1, true);
+  scan_sub_ = nh.subscribe("input/laser_scan", 50, &SlamRos::onScan, this);
+  if (options_.odometry_from_tf)
+    tf_odom_timer_ = nh.createTimer(ros::Duration(1.0 / options_.tf_odometry_rate), [this](const ros::TimerEvent&) { pollTfOdometry(); });
+  else
+    odom_sub_ = nh.subscribe("input/odom", 500, &SlamRos::onOdometry, this);
+  save_srv_ = pnh.advertiseService("save", &SlamRos::onSave, this);
+  map_timer_ = nh.createTimer(ros::Duration(options_.map_update_period), [this](const ros::TimerEvent&) { publishMap(); });
+  if (options_.publish_map_odom_tf)
+    tf_timer_ = nh.createTimer(ros::Duration(1.0 / options_.tf_publish_rate), [this](const ros::TimerEvent&) { publishTf(); });
+  updater_.setHardwareID("radar_slam mrpt_graphslam");
+  updater_.add("SLAM", this, &SlamRos::diagnose);
+  diag_timer_ = nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
+  const auto& e = options_.slam.engine;
+  ROS_INFO("mrpt_graphslam: NRD %s, ERD %s, GSO %s, ini %s, deskew %s", e.nrd.c_str(), e.erd.c_str(), e.gso.c_str(),
+           e.ini_file.c_str(), options_.slam.deskew.deskew ? "on" : "off");
+}
+
+SlamRos::~SlamRos() {
+  if (options_.output_dir.empty()) return;
+  std::string msg;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pipeline_->finish();
+  }
+  if (save(options_.output_dir, &msg))
+    ROS_INFO("mrpt_graphslam: %s", msg.c_str());
+  else
+    ROS_ERROR("mrpt_graphslam: %s", msg.c_str());
+}
+
+void SlamRos::noteReset() {
+  last_event_ = pipeline_->lastReset() + ": the engine was reset";
+  ROS_WARN("mrpt_graphslam: %s", last_event_.c_str());
+}
+
+void SlamRos::addOdometry(Time t, const Pose2D& p) {
+  if (pipeline_->addOdometry(t, p)) noteReset();
+  const auto t0 = std::chrono::steady_clock::now();
+  pipeline_->process(ros_conv::fromRos(ros::Time::now()));
+  processing_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void SlamRos::onOdometry(const nav_msgs::Odometry::ConstPtr& m) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  geometry_msgs::Transform tr;
+  tr.translation.x = m->pose.pose.position.x;
+  tr.translation.y = m->pose.pose.position.y;
+  tr.rotation = m->pose.pose.orientation;
+  addOdometry(ros_conv::fromRos(m->header.stamp), ros_conv::fromTransform(tr));
+}
+
+void SlamRos::pollTfOdometry() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  geometry_msgs::TransformStamped t;
+  try {
+    t = tf_buffer_.lookupTransform(options_.odometry_frame, options_.base_link_frame, ros::Time(0));
+  } catch (const tf2::TransformException&) {
+    return;
+  }
+  const Time stamp = ros_conv::fromRos(t.header.stamp);
+  if (stamp == last_tf_odom_) return;
+  last_tf_odom_ = stamp;
+  addOdometry(stamp, ros_conv::fromTransform(t.transform));
+}
+
+void SlamRos::onScan(const sensor_msgs::LaserScan::ConstPtr& m) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const std::string& frame = m->header.frame_id;
+  auto it = scan_frames_.find(frame);
+  if (it == scan_frames_.end()) {
+    Pose2D p;
+    if (frame != options_.base_link_frame) {
+      try {
+        p = ros_conv::fromTransform(
+            tf_buffer_.lookupTransform(options_.base_link_frame, frame, ros::Time(0), ros::Duration(0.1)).transform);
+      } catch (const tf2::TransformException& e) {
+        pipeline_->drop("no_tf_to_base_link");
+        last_event_ = "scan frame '" + frame + "' has no tf to '" + options_.base_link_frame + "': scan refused";
+        ROS_WARN_THROTTLE(5.0, "mrpt_graphslam: %s", last_event_.c_str());
+        return;
+      }
+    }
+    it = scan_frames_.emplace(frame, p).first;
+  }
+  if (pipeline_->addScan(ros_conv::fromLaserScan(*m), it->second, ros_conv::fromRos(ros::Time::now()))) noteReset();
+  const auto t0 = std::chrono::steady_clock::now();
+  pipeline_->process(ros_conv::fromRos(ros::Time::now()));
+  processing_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void SlamRos::publishTf() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (pipeline_->engine().stats().scans == 0) return;
+  tf_broadcaster_.sendTransform(ros_conv::toTransform(pipeline_->engine().mapToOdom(),
+                                                      ros_conv::fromRos(ros::Time::now()), options_.anchor_frame,
+                                                      options_.odometry_frame));
+}
+
+void SlamRos::publishMap() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const slam::SlamEngine& e = pipeline_->engine();
+  if (e.stats().nodes == 0) return;
+  const ros::Time now = ros::Time::now();
+  const slam::GridMap g = e.map();
+  nav_msgs::OccupancyGrid m;
+  m.header.stamp = now;
+  m.header.frame_id = options_.anchor_frame;
+  m.info.map_load_time = now;
+  m.info.resolution = float(g.resolution);
+  m.info.width = uint32_t(g.width);
+  m.info.height = uint32_t(g.height);
+  m.info.origin.position.x = g.origin_x;
+  m.info.origin.position.y = g.origin_y;
+  m.info.origin.orientation.w = 1.0;
+  m.data = g.data;
+  map_pub_.publish(m);
+  nav_msgs::Path path;
+  path.header = m.header;
+  for (const StampedPose& p : e.trajectory()) {
+    geometry_msgs::PoseStamped ps;
+    ps.header.frame_id = options_.anchor_frame;
+    ps.header.stamp = ros_conv::toRos(p.t);
+    ps.pose.position.x = p.pose.x;
+    ps.pose.position.y = p.pose.y;
+    ps.pose.orientation.z = std::sin(0.5 * p.pose.yaw);
+    ps.pose.orientation.w = std::cos(0.5 * p.pose.yaw);
+    path.poses.push_back(ps);
+  }
+  path_pub_.publish(path);
+  ++map_updates_;
+}
+
+bool SlamRos::save(const std::string& dir, std::string* message) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const slam::SlamEngine& e = pipeline_->engine();
+  std::string err;
+  if (!slam::writeMap(e.map(), dir + "/map.pgm", dir + "/map.yaml", &err) ||
+      !slam::writeTum(dir + "/trajectory.tum", e.trajectory(), &err)) {
+    *message = err;
+    return false;
+  }
+  e.saveGraph(dir + "/graph.graph");
+  *message = "saved map.pgm, map.yaml, trajectory.tum, graph.graph in " + dir;
+  return true;
+}
+
+bool SlamRos::onSave(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  const std::string dir = options_.output_dir.empty() ? std::string(".") : options_.output_dir;
+  res.success = save(dir, &res.message);
+  return true;
+}
+
+void SlamRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto& c = pipeline_->counters();
+  const auto st = pipeline_->engine().stats();
+  s.add("scans in", c.scans_in);
+  s.add("scans used", c.scans_used);
+  for (const auto& d : c.dropped) s.add("scans dropped: " + d.first, d.second);
+  s.add("odometry in", c.odometry_in);
+  s.add("resets (time went backwards)", c.resets);
+  s.add("nodes", st.nodes);
+  s.add("edges", st.edges);
+  s.add("loop closures", st.loop_closures);
+  s.add("map updates", map_updates_);
+  s.add("processing time per scan (ms)", c.scans_used ? 1e3 * processing_s_ / double(c.scans_used) : 0.0);
+  s.add("last event", last_event_);
+  if (c.scans_used == 0)
+    s.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no scan processed yet");
+  else if (!c.dropped.empty())
+    s.summary(diagnostic_msgs::DiagnosticStatus::WARN, "some scans dropped");
+  else
+    s.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
+}
+
+}  // namespace radar_slam

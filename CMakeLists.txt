@@ -144,6 +144,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_slam_ros test/slam/test_slam_ros.cpp)
   target_link_libraries(test_slam_ros radar_slam_slam_ros mrpt::ros1bridge ${catkin_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
 
+  add_rostest_gtest(test_slam_node test/slam/slam_node.test test/slam/test_slam_node.cpp)
+  target_link_libraries(test_slam_node radar_slam_slam_ros ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
+  add_dependencies(test_slam_node mrpt_graphslam)
+
   catkin_add_gtest(test_slam_garage test/slam/test_slam_garage.cpp TIMEOUT 900)
   target_link_libraries(test_slam_garage radar_slam_slam ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_slam_garage PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

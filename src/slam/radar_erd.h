@@ -46,7 +46,7 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
     int min_support = 2;
     int carry_forward_nodes = 3;        // a closure this recent supports the next ones
     double min_conditioning = 0.05;     // reject matches that leave a direction unconstrained
-    double information_inflation = 5.0;
+    double information_inflation = 2.0;
     double sigma_xy = 0.02, sigma_yaw = 0.0035;  // m, rad: floor of a closure's uncertainty
     int max_edges_per_node = 3;
   } params;

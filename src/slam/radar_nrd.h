@@ -40,7 +40,7 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
     double min_inlier_fraction = 0.45;
     double gate_xy_abs = 0.15, gate_xy_per_m = 0.05;      // m, m per m travelled
     double gate_yaw_abs = 0.035, gate_yaw_per_m = 0.017;  // rad, rad per m
-    double information_inflation = 5.0;      // scan-match information divided by this
+    double information_inflation = 2.0;      // scan-match information divided by this
     double floor_xy = 0.005, floor_yaw = 0.0009;  // m, rad: smallest edge uncertainty
     OdometryNoise odometry;
   } params;

@@ -8,4 +8,7 @@
   <class name="radar_slam/DdafNodelet" type="radar_slam::DdafNodelet" base_class_type="nodelet::Nodelet">
     <description>DDAF (or the closest-point converter): radar/points to LaserScan with a truthful time_increment.</description>
   </class>
+  <class name="radar_slam/MrptGraphslamNodelet" type="radar_slam::MrptGraphslamNodelet" base_class_type="nodelet::Nodelet">
+    <description>Patched MRPT graph SLAM with per-beam deskew: scan + odometry to map, robot_trajectory, tf map->odom.</description>
+  </class>
 </library>

@@ -4,11 +4,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
+#include <memory>
 #include <iostream>
 
 #include "radar_slam/cli.h"
 #include "radar_slam/offline/offline_pipeline.h"
+#include "radar_slam/offline/slam_sink.h"
 
 namespace {
 const char* kHelp =
@@ -16,8 +19,12 @@ const char* kHelp =
     "\n"
     "Runs the radar-to-LaserScan converter (and the SLAM stage) on a recorded bag as\n"
     "fast as the CPU allows, with the same code as the nodes. Writes into DIR:\n"
-    "  odometry.tum      base_link in odom from the bag's odometry (TUM: t x y z qx qy qz qw)\n"
-    "  summary.json      detection counts (raw, standard, DDAF), wall time, real-time factor\n"
+    "  trajectory.tum    base_link in map from SLAM at every scan (TUM: t x y z qx qy qz qw)\n"
+    "  odometry.tum      base_link in odom from the bag's odometry\n"
+    "  map.pgm, map.yaml the SLAM occupancy map (map_server format)\n"
+    "  graph.graph       the pose graph (MRPT's VERTEX2/EDGE2 text format)\n"
+    "  summary.json      detection counts (raw, standard, DDAF), SLAM figures, wall time,\n"
+    "                    real-time factor\n"
     "\n"
     "options:\n"
     "  --config FILE            vehicle configuration (default: config/tuktuk.yaml)\n"
@@ -25,6 +32,10 @@ const char* kHelp =
     "  --set ddaf.KEY=VALUE     converter option: buffer_size, lnib, angular_resolution [deg],\n"
     "                           bin_length [m], max_range [m], min_range [m], scan_timing\n"
     "                           (sweep|instant), scan_time [s]\n"
+    "  --set slam.KEY=VALUE     SLAM option: nrd, erd, gso (deciders and optimiser by name),\n"
+    "                           ini_file, spanning_tree_rebuild, map_resolution [m],\n"
+    "                           map_scan_decimation, deskew, odom_wait_tolerance [s], ...\n"
+    "  --no-slam                the converter stage only\n"
     "  --scans-bag FILE         also write scan, ddaf/points, radar/points, odometry and tf to a bag\n"
     "  --labels CSV             the simulator's detection labels: adds ghost survival to summary.json\n"
     "  --no-deskew              SLAM stage: timing-blind conversion (as mrpt ros1bridge)\n"
@@ -33,8 +44,8 @@ const char* kHelp =
 
 int main(int argc, char** argv) {
   try {
-    radar_slam::Cli cli(argc, argv, {"bag", "out", "config", "converter", "scans-bag", "labels"}, {"no-deskew"},
-                        {"set"});
+    radar_slam::Cli cli(argc, argv, {"bag", "out", "config", "converter", "scans-bag", "labels"},
+                        {"no-deskew", "no-slam"}, {"set"});
     if (cli.help()) {
       std::cout << kHelp;
       return 0;
@@ -46,14 +57,19 @@ int main(int argc, char** argv) {
     o.converter.converter = cli.get("converter", "ddaf");
     o.scans_bag = cli.get("scans-bag");
     o.labels = cli.get("labels");
+    radar_slam::slam::SlamOptions slam_options;
+    slam_options.engine.ini_file = ros::package::getPath("radar_slam") + "/config/graphslam.ini";
+    if (cli.flag("no-deskew")) slam_options.deskew.deskew = false;
     for (const auto& kv : cli.all("set")) {
       const auto eq = kv.find('=');
       if (eq == std::string::npos) throw radar_slam::CliError("--set needs key=value, got '" + kv + "'");
       const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
       if (key.rfind("ddaf.", 0) == 0) {
         radar_slam::applyConverterSetting(o.converter, key.substr(5), value);
+      } else if (key.rfind("slam.", 0) == 0) {
+        radar_slam::applySlamSetting(slam_options, key.substr(5), value);
       } else {
-        throw radar_slam::CliError("--set " + key + ": unknown prefix (ddaf.)");
+        throw radar_slam::CliError("--set " + key + ": unknown prefix (ddaf. or slam.)");
       }
     }
     o.converter.validate();
@@ -67,17 +83,23 @@ int main(int argc, char** argv) {
       const int w = 40, n = static_cast<int>(f * w + 0.5);
       std::fprintf(stderr, "\r[%.*s%*s] %5.1f %%", n, "========================================", w - n, "", 100 * f);
     };
-    const radar_slam::OfflineReport r = radar_slam::runOffline(o, nullptr);
+    std::unique_ptr<radar_slam::SlamSink> slam;
+    if (!cli.flag("no-slam")) slam = std::make_unique<radar_slam::SlamSink>(slam_options);
+    radar_slam::OfflineReport r = radar_slam::runOffline(o, slam.get());
     if (tty) std::fprintf(stderr, "\n");
     std::map<std::string, std::string> extra;
+    const auto t_slam0 = std::chrono::steady_clock::now();
+    if (slam) slam->finish(o.out_dir, extra);
+    r.wall_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_slam0).count();
     radar_slam::writeSummary(o.out_dir + "/summary.json", o, r, extra);
     std::printf("radar_slam_offline: %lu clouds, %lu raw detections -> standard %lu, DDAF %lu beams; %lu scans; "
                 "%.1f s of data in %.2f s (%.0fx real time)\n",
                 (unsigned long)r.clouds, (unsigned long)r.raw_detections, (unsigned long)r.beams_closest,
                 (unsigned long)r.beams_ddaf, (unsigned long)r.scans, r.data_time, r.wall_time,
                 r.wall_time > 0 ? r.data_time / r.wall_time : 0.0);
-    std::printf("wrote %s/summary.json, %s/odometry.tum%s%s\n", o.out_dir.c_str(), o.out_dir.c_str(),
-                o.scans_bag.empty() ? "" : ", ", o.scans_bag.c_str());
+    std::printf("wrote %s/{summary.json, odometry.tum%s}%s%s\n", o.out_dir.c_str(),
+                slam ? ", trajectory.tum, map.pgm, map.yaml, graph.graph" : "", o.scans_bag.empty() ? "" : ", ",
+                o.scans_bag.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "radar_slam_offline: %s\n", e.what());

@@ -50,6 +50,15 @@ struct EmptyGSO : mrpt::graphslam::optimizers::CEmptyGSO<Graph2D> {
 };
 }  // namespace
 
+namespace {
+// m_time_logger is protected: a member pointer taken in a derived scope reaches it.
+struct TimerAccess : mrpt::graphslam::CRegistrationDeciderOrOptimizer<Graph2D> {
+  static constexpr auto timer = &TimerAccess::m_time_logger;
+};
+}  // namespace
+
+void disableTiming(mrpt::graphslam::CRegistrationDeciderOrOptimizer<Graph2D>* p) { (p->*TimerAccess::timer).enable(false); }
+
 Optimizer* createOptimizer(const std::string& name) {
   using namespace mrpt::graphslam::optimizers;
   if (name == "CLevMarqGSO") return new CLevMarqGSO<Graph2D>;

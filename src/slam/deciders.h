@@ -20,6 +20,9 @@ using EdgeDecider = mrpt::graphslam::deciders::CEdgeRegistrationDecider<Graph2D>
 using Optimizer = mrpt::graphslam::optimizers::CGraphSlamOptimizer<Graph2D>;
 
 NodeDecider* createNodeDecider(const std::string& name);
+// MRPT's deciders and optimisers time themselves and print the table when
+// destroyed (CLevMarqGSO does); this switches that timing off.
+void disableTiming(mrpt::graphslam::CRegistrationDeciderOrOptimizer<Graph2D>* p);
 EdgeDecider* createEdgeDecider(const std::string& name);
 Optimizer* createOptimizer(const std::string& name);
 

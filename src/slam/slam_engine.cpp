@@ -26,19 +26,43 @@ namespace {
 
 // CGraphSlamEngine's constructor calls mrpt::system::pause() (its list of
 // tested constraint classes lacks the namespaced class name), which waits for
-// a key on stdin. Point stdin at /dev/null while it runs.
+// a key on stdin. Point stdin at /dev/null while it runs; unless the MRPT log
+// is wanted, stdout too (the constructor prints its banner and "Press any key"
+// before any logger setting can reach it).
 class StdinFromDevNull {
  public:
-  StdinFromDevNull() {
+  explicit StdinFromDevNull(bool quiet_stdout) {
     std::fflush(stdout);
+    std::cout.flush();
     saved_ = ::dup(0);  // -1 when stdin is closed
     const int fd = ::open("/dev/null", O_RDONLY);  // becomes fd 0 if stdin was closed
     if (fd > 0) {
       ::dup2(fd, 0);
       ::close(fd);
     }
+    if (quiet_stdout) {  // errors still arrive, as exceptions
+      std::fflush(stderr);
+      saved_out_ = ::dup(1);
+      saved_err_ = ::dup(2);
+      const int out = ::open("/dev/null", O_WRONLY);
+      if (saved_out_ >= 0 && out >= 0) ::dup2(out, 1);
+      if (saved_err_ >= 0 && out >= 0) ::dup2(out, 2);
+      if (out >= 0) ::close(out);
+    }
   }
   ~StdinFromDevNull() {
+    if (saved_out_ >= 0) {
+      std::fflush(stdout);
+      std::cout.flush();
+      ::dup2(saved_out_, 1);
+      ::close(saved_out_);
+    }
+    if (saved_err_ >= 0) {
+      std::fflush(stderr);
+      std::cerr.flush();
+      ::dup2(saved_err_, 2);
+      ::close(saved_err_);
+    }
     if (saved_ >= 0) {
       ::dup2(saved_, 0);
       ::close(saved_);
@@ -49,6 +73,8 @@ class StdinFromDevNull {
 
  private:
   int saved_ = -1;
+  int saved_out_ = -1;
+  int saved_err_ = -1;
 };
 
 std::string joined(const std::vector<std::string>& v) {
@@ -100,24 +126,40 @@ SlamEngine::SlamEngine(const EngineOptions& options) : impl_(new Impl) {
     if (options.ini_file.empty() || !f.good())
       throw SlamConfigError("ini_file: cannot read '" + options.ini_file + "'");
   }
+  // Quiet (unless options.mrpt_log) from the deciders' constructors on: they
+  // and the engine print their start-up banners to the console.
+  std::unique_ptr<StdinFromDevNull> guard(new StdinFromDevNull(!options.mrpt_log));
   impl_->nrd.reset(createNodeDecider(options.nrd));
+  impl_->erd.reset(createEdgeDecider(options.erd));
+  impl_->gso.reset(createOptimizer(options.gso));
+  if (!impl_->nrd || !impl_->erd || !impl_->gso) guard.reset();
   if (!impl_->nrd)
     throw SlamConfigError("deciders_optimizers/NRD: unknown node registration decider '" + options.nrd +
                           "' (known: " + joined(kNodeDeciders) + ")");
-  impl_->erd.reset(createEdgeDecider(options.erd));
   if (!impl_->erd)
     throw SlamConfigError("deciders_optimizers/ERD: unknown edge registration decider '" + options.erd +
                           "' (known: " + joined(kEdgeDeciders) + ")");
-  impl_->gso.reset(createOptimizer(options.gso));
   if (!impl_->gso)
     throw SlamConfigError("deciders_optimizers/GSO: unknown optimizer '" + options.gso + "' (known: " +
                           joined(kOptimizers) + ")");
+  // MRPT's classes log to the console at WARN and below by default (a line per
+  // optimisation); keep that for options.mrpt_log only.
+  impl_->nrd->logging_enable_console_output = options.mrpt_log;
+  impl_->erd->logging_enable_console_output = options.mrpt_log;
+  impl_->gso->logging_enable_console_output = options.mrpt_log;
+  if (!options.mrpt_log) {
+    disableTiming(impl_->nrd.get());
+    disableTiming(impl_->erd.get());
+    disableTiming(impl_->gso.get());
+  }
   try {
-    StdinFromDevNull guard;
     impl_->engine.reset(new RadarGraphSlamEngine(options.ini_file, impl_->nrd.get(), impl_->erd.get(),
                                                  impl_->gso.get(), options.spanning_tree_rebuild,
                                                  options.full_optimization_on_loop_closure));
+    impl_->engine->logging_enable_console_output = options.mrpt_log;
+    guard.reset();
   } catch (const std::exception& e) {
+    guard.reset();
     std::string what = e.what();
     what = what.substr(0, what.find('\n'));
     throw SlamConfigError("ini_file '" + options.ini_file + "': MRPT engine failed to start: " + what);

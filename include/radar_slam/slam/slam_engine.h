@@ -43,6 +43,7 @@ struct EngineOptions {
   int map_scan_decimation = 0;
   bool map_beam_widening = false;       // MRPT's wideningBeamsWithDistance
   double map_update_certainty = 0.8;    // MRPT's maxOccupancyUpdateCertainty (0.5..1) per observation
+  bool mrpt_log = false;                // MRPT's own console log (its engine, deciders, optimiser)
 };
 
 // An occupancy grid in the map_server / nav_msgs::OccupancyGrid convention:

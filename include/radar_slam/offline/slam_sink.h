@@ -1,0 +1,31 @@
+// radar_slam_offline's SLAM stage: the scans of the converter stage go
+// through the same SlamPipeline the mrpt_graphslam node runs (waiting for
+// odometry, per-beam deskew, the patched engine), fed in time order.
+#pragma once
+
+#include <memory>
+
+#include "radar_slam/offline/offline_pipeline.h"
+#include "radar_slam/slam/pipeline.h"
+
+namespace radar_slam {
+
+class SlamSink : public ScanSink {
+ public:
+  // Throws slam::SlamConfigError (unreadable .ini, unknown decider).
+  explicit SlamSink(const slam::SlamOptions& options);
+
+  void onScan(const Scan& scan, const PoseLookup& odom) override;
+  // Writes trajectory.tum (base_link in map at every scan), map.pgm/.yaml and
+  // graph.graph into out_dir; adds the SLAM figures to the summary.
+  void finish(const std::string& out_dir, std::map<std::string, std::string>& summary) override;
+
+ private:
+  std::unique_ptr<slam::SlamPipeline> pipeline_;
+  size_t odom_fed_ = 0;  // poses of the offline odometry history fed so far
+};
+
+// Applies `--set slam.KEY=VALUE`; throws std::invalid_argument naming the key.
+void applySlamSetting(slam::SlamOptions& s, const std::string& key, const std::string& value);
+
+}  // namespace radar_slam

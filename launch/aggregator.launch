@@ -9,7 +9,8 @@
   <arg name="replay_rate" default="1.0" doc="replay speed factor"/>
   <arg name="loop" default="false" doc="start the log again when it ends"/>
   <arg name="nodelet" default="false" doc="load as radar_slam/CanAggregatorNodelet in a manager"/>
-  <arg name="manager" default="radar_manager" doc="nodelet manager name (started here when nodelet:=true)"/>
+  <arg name="manager" default="radar_manager" doc="nodelet manager name"/>
+  <arg name="start_manager" default="true" doc="start the nodelet manager here (nodelet:=true)"/>
   <arg name="with_ekf" default="true" doc="also run the odometry EKF (vehicle/twist -> odometry, tf odom->base_link)"/>
 
   <group unless="$(arg nodelet)">
@@ -24,7 +25,7 @@
   </group>
 
   <group if="$(arg nodelet)">
-    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
+    <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
     <node pkg="nodelet" type="nodelet" name="can_aggregator" args="load radar_slam/CanAggregatorNodelet $(arg manager)" output="screen">
       <param name="config" value="$(arg config)"/>
       <param name="candump_file" value="$(arg candump_file)"/>

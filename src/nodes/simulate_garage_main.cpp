@@ -29,7 +29,7 @@ const char* kHelp =
     "Simulates the tuk-tuk's four corner radars and its wheel-speed and yaw-rate\n"
     "sensors in a world from config/worlds/ and writes, in DIR:\n"
     "  NAME.candump          the whole bus (candump -l), encoded with the DBC\n"
-    "  NAME.bag              candump_to_bag's output on that log plus /ground_truth/odom\n"
+    "  NAME.bag              candump_to_bag's output on that log plus /ground_truth/odom (in map)\n"
     "  NAME.gt.tum           ground-truth base_link poses (t x y z qx qy qz qw), odom frame\n"
     "  NAME.floorplan.pgm/.yaml  the true occupied geometry (map_server), same frame\n"
     "  NAME.labels.csv       stamp,unit,cycle,id,class,object per detection\n"
@@ -188,7 +188,9 @@ int main(int argc, char** argv) {
         const Pose2D p = sim::toGroundTruthFrame(traj, m.pose);
         nav_msgs::Odometry msg;
         msg.header.stamp = ros_conv::toRos(s.t);
-        msg.header.frame_id = vehicle.odom_frame;
+        // The world frame, which the SLAM map frame (and odom) start on: shown
+        // in rviz against the map, not moved by the map -> odom correction.
+        msg.header.frame_id = vehicle.map_frame;
         msg.child_frame_id = vehicle.base_frame;
         msg.pose.pose.position.x = p.x;
         msg.pose.pose.position.y = p.y;

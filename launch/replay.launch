@@ -1,0 +1,41 @@
+<launch>
+  <!-- Replay a recording through the same nodes: rosbag play -clock the bag
+       (radar/points, odometry, tf, tf_static; /ground_truth/odom for simulated
+       ones), and run DDAF and the SLAM on it.
+       roslaunch radar_slam replay.launch bag:=$(rospack find radar_slam)/bags/garage_cars1_reflectors_low.bag
+       roslaunch radar_slam replay.launch bag:=... nodelet:=true rviz:=true rate:=2 -->
+  <arg name="bag" doc="the bag to replay (candump_to_bag or simulate_garage output)"/>
+  <arg name="rate" default="1.0" doc="rosbag play rate factor"/>
+  <arg name="start" default="0.0" doc="seconds into the bag to start at"/>
+  <arg name="delay" default="2.0" doc="seconds rosbag play waits after advertising (subscribers connect)"/>
+  <arg name="use_sim_time" default="true" doc="run on the bag's /clock"/>
+  <arg name="nodelet" default="false" doc="DDAF and SLAM as nodelets in one manager"/>
+  <arg name="manager" default="radar_manager" doc="nodelet manager name"/>
+  <arg name="converter" default="ddaf" doc="ddaf or closest"/>
+  <arg name="scan_timing" default="sweep" doc="sweep or instant"/>
+  <arg name="deskew" default="true" doc="SLAM per-beam deskew"/>
+  <arg name="slam" default="true" doc="run the SLAM"/>
+  <arg name="output_dir" default="" doc="SLAM: write map, trajectory and graph here on shutdown"/>
+  <arg name="rviz" default="false" doc="start rviz with config/radar_slam.rviz"/>
+
+  <param name="use_sim_time" value="$(arg use_sim_time)"/>
+  <node pkg="rosbag" type="play" name="player" output="screen" required="true"
+        args="--clock --quiet -r $(arg rate) -s $(arg start) -d $(arg delay) $(arg bag)"/>
+
+  <node if="$(arg nodelet)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
+  <include file="$(find radar_slam)/launch/ddaf.launch">
+    <arg name="converter" value="$(arg converter)"/>
+    <arg name="scan_timing" value="$(arg scan_timing)"/>
+    <arg name="nodelet" value="$(arg nodelet)"/>
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="start_manager" value="false"/>
+  </include>
+  <include if="$(arg slam)" file="$(find radar_slam)/launch/slam.launch">
+    <arg name="deskew" value="$(arg deskew)"/>
+    <arg name="output_dir" value="$(arg output_dir)"/>
+    <arg name="nodelet" value="$(arg nodelet)"/>
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="start_manager" value="false"/>
+  </include>
+  <include if="$(arg rviz)" file="$(find radar_slam)/launch/rviz.launch"/>
+</launch>

@@ -1,0 +1,41 @@
+<launch>
+  <!-- The whole stack on the vehicle: CAN aggregator on the configured
+       interfaces, odometry EKF, DDAF and the SLAM, as nodelets in one manager
+       (nodelet:=false runs them as nodes), optional rviz.
+       roslaunch radar_slam tuktuk.launch
+       roslaunch radar_slam tuktuk.launch candump_file:=bags/garage_cars1_reflectors_low.candump.gz rviz:=true -->
+  <arg name="config" default="$(find radar_slam)/config/tuktuk.yaml" doc="vehicle configuration"/>
+  <arg name="candump_file" default="" doc="replay this candump log (real time) instead of live SocketCAN"/>
+  <arg name="nodelet" default="true" doc="aggregator, EKF, DDAF and SLAM as nodelets in one manager"/>
+  <arg name="manager" default="radar_manager" doc="nodelet manager name"/>
+  <arg name="converter" default="ddaf" doc="ddaf or closest"/>
+  <arg name="deskew" default="true" doc="SLAM per-beam deskew"/>
+  <arg name="slam" default="true" doc="run the SLAM"/>
+  <arg name="output_dir" default="" doc="SLAM: write map, trajectory and graph here on shutdown"/>
+  <arg name="rviz" default="false" doc="start rviz with config/radar_slam.rviz"/>
+
+  <param name="use_sim_time" value="false"/>
+  <node if="$(arg nodelet)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
+  <include file="$(find radar_slam)/launch/aggregator.launch">
+    <arg name="config" value="$(arg config)"/>
+    <arg name="candump_file" value="$(arg candump_file)"/>
+    <arg name="nodelet" value="$(arg nodelet)"/>
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="start_manager" value="false"/>
+    <arg name="with_ekf" value="true"/>
+  </include>
+  <include file="$(find radar_slam)/launch/ddaf.launch">
+    <arg name="converter" value="$(arg converter)"/>
+    <arg name="nodelet" value="$(arg nodelet)"/>
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="start_manager" value="false"/>
+  </include>
+  <include if="$(arg slam)" file="$(find radar_slam)/launch/slam.launch">
+    <arg name="deskew" value="$(arg deskew)"/>
+    <arg name="output_dir" value="$(arg output_dir)"/>
+    <arg name="nodelet" value="$(arg nodelet)"/>
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="start_manager" value="false"/>
+  </include>
+  <include if="$(arg rviz)" file="$(find radar_slam)/launch/rviz.launch"/>
+</launch>

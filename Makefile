@@ -45,6 +45,9 @@ bench: build
 	cd $(WS) && catkin_make -j$(JOBS) radar_slam_benchmarks > /dev/null
 	bash scripts/run_benchmarks.sh $(WS)
 
+demo: build
+	bash scripts/demo.sh $(WS)
+
 clean:
 	rm -rf $(WS)
 

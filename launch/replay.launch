@@ -4,7 +4,7 @@
        ones), and run DDAF and the SLAM on it.
        roslaunch radar_slam replay.launch bag:=$(rospack find radar_slam)/bags/garage_cars1_reflectors_low.bag
        roslaunch radar_slam replay.launch bag:=... nodelet:=true rviz:=true rate:=2 -->
-  <arg name="bag" doc="the bag to replay (candump_to_bag or simulate_garage output)"/>
+  <arg name="bag" default="$(find radar_slam)/bags/garage_cars1_reflectors_low.bag" doc="the bag to replay (candump_to_bag or simulate_garage output; default: the bundled lap)"/>
   <arg name="rate" default="1.0" doc="rosbag play rate factor"/>
   <arg name="start" default="0.0" doc="seconds into the bag to start at"/>
   <arg name="delay" default="2.0" doc="seconds rosbag play waits after advertising (subscribers connect)"/>

@@ -142,6 +142,7 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(can_oracles test/python/test_can_oracles.py can_test_tool)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf)
+  radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
 
   catkin_add_gtest(test_can test/core/test_candump.cpp test/core/test_dbc.cpp test/core/test_socketcan.cpp)
   target_link_libraries(test_can radar_slam_core ZLIB::ZLIB ${GTEST_MAIN_LIBRARIES})
@@ -244,6 +245,14 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_slam_ros radar_slam_slam_ros mrpt::ros1bridge ${catkin_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
 
   add_rostest_gtest(test_slam_node test/slam/slam_node.test test/slam/test_slam_node.cpp)
+
+  # The product end to end on the bundled lap: replay.launch as nodes and as nodelets.
+  add_rostest_gtest(test_replay_e2e test/launch/replay_e2e_nodes.test test/ros/test_replay_e2e.cpp)
+  target_link_libraries(test_replay_e2e ${catkin_LIBRARIES})
+  add_dependencies(test_replay_e2e ddaf mrpt_graphslam radar_slam_nodelets)
+  add_rostest(test/launch/replay_e2e_nodelets.test DEPENDENCIES test_replay_e2e)
+  add_rostest(test/launch/replay_hz_nodes.test DEPENDENCIES ddaf)
+  add_rostest(test/launch/replay_hz_nodelets.test DEPENDENCIES radar_slam_nodelets)
   target_link_libraries(test_slam_node radar_slam_slam_ros ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
   add_dependencies(test_slam_node mrpt_graphslam)
 

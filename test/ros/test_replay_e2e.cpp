@@ -1,0 +1,90 @@
+// End to end on the bundled recording: replay.launch plays the lap (rosbag
+// play --clock) through DDAF and mrpt_graphslam; map and robot_trajectory must
+// appear and the SLAM trajectory must stay within a bound of the ground truth
+// (/ground_truth/odom in the same bag).
+#include <gtest/gtest.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+
+namespace {
+
+template <typename Pred>
+bool waitFor(Pred p, double seconds) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (ros::WallTime::now() < end && ros::ok()) {
+    if (p()) return true;
+    ros::WallDuration(0.05).sleep();
+  }
+  return p();
+}
+
+}  // namespace
+
+TEST(ReplayEndToEnd, MapAndTrajectoryAppearAndFollowTheGroundTruth) {
+  ros::NodeHandle nh, pnh("~");
+  double bound = 0.5, min_span = 30.0;
+  pnh.param("bound", bound, bound);
+  pnh.param("min_span", min_span, min_span);
+  std::mutex m;
+  nav_msgs::Path path;
+  nav_msgs::OccupancyGrid map;
+  std::vector<nav_msgs::Odometry> gt;
+  auto s1 = nh.subscribe<nav_msgs::Path>("robot_trajectory", 5, [&](const nav_msgs::Path::ConstPtr& p) {
+    std::lock_guard<std::mutex> l(m);
+    path = *p;
+  });
+  auto s2 = nh.subscribe<nav_msgs::OccupancyGrid>("map", 2, [&](const nav_msgs::OccupancyGrid::ConstPtr& g) {
+    std::lock_guard<std::mutex> l(m);
+    map = *g;
+  });
+  auto s3 = nh.subscribe<nav_msgs::Odometry>("ground_truth/odom", 2000, [&](const nav_msgs::Odometry::ConstPtr& o) {
+    std::lock_guard<std::mutex> l(m);
+    gt.push_back(*o);
+  });
+  const bool enough = waitFor(
+      [&] {
+        std::lock_guard<std::mutex> l(m);
+        return path.poses.size() > 2 &&
+               (path.poses.back().header.stamp - path.poses.front().header.stamp).toSec() >= min_span;
+      },
+      150.0);
+  std::lock_guard<std::mutex> l(m);
+  ASSERT_TRUE(enough) << "robot_trajectory covered less than " << min_span << " s (" << path.poses.size() << " poses)";
+  EXPECT_EQ(path.header.frame_id, "map");
+  // The map: a latched grid with occupied cells.
+  ASSERT_GT(map.info.width, 0u);
+  const size_t occupied = std::count_if(map.data.begin(), map.data.end(), [](int8_t v) { return v > 65; });
+  EXPECT_GT(occupied, 1000u) << "the map has few occupied cells";
+  // Every trajectory pose against the ground truth nearest in time.
+  ASSERT_GT(gt.size(), 100u);
+  double worst = 0.0;
+  size_t checked = 0;
+  for (const auto& ps : path.poses) {
+    const ros::Time t = ps.header.stamp;
+    auto it = std::lower_bound(gt.begin(), gt.end(), t,
+                               [](const nav_msgs::Odometry& o, const ros::Time& v) { return o.header.stamp < v; });
+    if (it == gt.end() || std::fabs((it->header.stamp - t).toSec()) > 0.02) continue;
+    const double e = std::hypot(ps.pose.position.x - it->pose.pose.position.x, ps.pose.position.y - it->pose.pose.position.y);
+    worst = std::max(worst, e);
+    ++checked;
+  }
+  EXPECT_GT(checked, path.poses.size() / 2);
+  EXPECT_LT(worst, bound) << "worst distance to ground truth over " << checked << " poses";
+  RecordProperty("worst_error_m", std::to_string(worst));
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_replay_e2e");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  const int r = RUN_ALL_TESTS();
+  ros::shutdown();
+  return r;
+}

@@ -162,7 +162,7 @@ TEST(SimOutputs, GroundTruthStartsAtTheOdomOriginAndLapsClose) {
   for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery("/ground_truth/odom"))) {
     const auto o = m.instantiate<nav_msgs::Odometry>();
     ASSERT_TRUE(o);
-    EXPECT_EQ(o->header.frame_id, "odom");
+    EXPECT_EQ(o->header.frame_id, "map");  // the world frame the SLAM map starts on
     EXPECT_EQ(o->child_frame_id, "base_link");
     if (n++ == 0) {
       EXPECT_NEAR(std::hypot(o->pose.pose.position.x, o->pose.pose.position.y), 0.0, 1e-9);

@@ -8,6 +8,7 @@
 #   make bench   run the benchmarks and print their figures
 #   make demo    the pipeline on the bundled lap -> out/demo/report.md
 #   make bags    regenerate all scenarios (5 laps each) into bags/generated/
+#   make experiments  the README's results tables (deskew vs speed, all scenarios)
 
 SHELL := /bin/bash
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
@@ -17,7 +18,7 @@ JOBS ?= $(shell nproc)
 SETUP_STAMP := $(WS)/.setup-done
 ROS_ENV := source $(WS)/devel/setup.bash
 
-.PHONY: setup build test bench demo bags clean help
+.PHONY: setup build test bench demo bags experiments clean help
 
 help:
 	@sed -n '1,12p' Makefile
@@ -47,6 +48,9 @@ bench: build
 
 demo: build
 	bash scripts/demo.sh $(WS)
+
+experiments: build
+	bash scripts/run_experiments.sh $(WS)
 
 clean:
 	rm -rf $(WS)

@@ -14,10 +14,8 @@ int main(int argc, char** argv) {
              "  MRPT graph SLAM (2D, headless) with per-beam deskew of every scan.\n"
              "  in:  input/laser_scan (sensor_msgs/LaserScan), input/odom (nav_msgs/Odometry) or tf odom->base_link\n"
              "  out: map (nav_msgs/OccupancyGrid, latched), robot_trajectory (nav_msgs/Path), tf map->odom,\n"
-             "       ~save (std_srvs/Trigger), /diagnostics\n"
-             "  parameters: ~ini_file, ~deciders_optimizers/{NRD,ERD,GSO}, ~frame_IDs/{anchor,odometry,base_link}_frame,\n"
-             "  ~deskew, ~odometry_from_tf, ~publish_map_odom_tf, ~map_update_period, ~map_resolution, ~output_dir, ...\n"
-             "  (the README's mrpt_graphslam table has every parameter with its default and unit)\n";
+             "       ~save (std_srvs/Trigger), /diagnostics\n";
+      radar_slam::printParams(std::cout, radar_slam::SlamRosOptions::docs());
       return 0;
     }
   }

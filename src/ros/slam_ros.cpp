@@ -42,6 +42,31 @@ SlamRosOptions SlamRosOptions::fromParams(const ros::NodeHandle& pnh) {
   return o;
 }
 
+std::vector<ParamDoc> SlamRosOptions::docs() {
+  const SlamRosOptions d;
+  const auto& e = d.slam.engine;
+  return {
+      {"ini_file", "config/graphslam.ini", "", "MRPT .ini of the engine, deciders and optimiser"},
+      {"deciders_optimizers/NRD", docValue(e.nrd), "", "node registration decider (CRadarNRD, CICPCriteriaNRD, CFixedIntervalsNRD, CEmptyNRD)"},
+      {"deciders_optimizers/ERD", docValue(e.erd), "", "edge registration decider (CRadarERD, CICPCriteriaERD, CLoopCloserERD, CEmptyERD)"},
+      {"deciders_optimizers/GSO", docValue(e.gso), "", "optimiser (CLevMarqGSO, CEmptyGSO)"},
+      {"frame_IDs/anchor_frame", docValue(d.anchor_frame), "", "the map frame"},
+      {"frame_IDs/odometry_frame", docValue(d.odometry_frame), "", "the odometry frame"},
+      {"frame_IDs/base_link_frame", docValue(d.base_link_frame), "", "the vehicle frame"},
+      {"deskew", docValue(d.slam.deskew.deskew), "", "per-beam deskew; false = the timing-blind mrpt ros1bridge conversion"},
+      {"odom_wait_tolerance", docValue(d.slam.pipeline.odom_wait_tolerance), "s", "how long a scan waits for odometry before it is dropped"},
+      {"odometry_from_tf", docValue(d.odometry_from_tf), "", "take odometry from tf odom -> base_link instead of input/odom"},
+      {"tf_odometry_rate", docValue(d.tf_odometry_rate), "Hz", "tf polling rate when odometry_from_tf"},
+      {"publish_map_odom_tf", docValue(d.publish_map_odom_tf), "", "broadcast tf map -> odom"},
+      {"tf_publish_rate", docValue(d.tf_publish_rate), "Hz", "map -> odom broadcast rate"},
+      {"map_update_period", docValue(d.map_update_period), "s", "map and robot_trajectory refresh period"},
+      {"map_resolution", docValue(e.map_resolution), "m", "occupancy grid cell size"},
+      {"map_max_insertion_range", docValue(e.map_max_insertion_range), "m", "longer beams are not inserted into the map"},
+      {"spanning_tree_rebuild", docValue(e.spanning_tree_rebuild), "", "true = stock MRPT 2.5.8 step (poses rebuilt from a spanning tree, #985)"},
+      {"output_dir", docValue(d.output_dir), "", "on shutdown, write map, trajectory and graph here"},
+  };
+}
+
 SlamRos::SlamRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     : options_(SlamRosOptions::fromParams(pnh)),
       pipeline_(new slam::SlamPipeline(options_.slam)),

@@ -7,7 +7,8 @@ import subprocess
 
 import pytest
 
-NODES = {"can_aggregator": "### can_aggregator", "odometry_ekf": "### odometry_ekf", "ddaf": "### ddaf"}
+NODES = {"can_aggregator": "### can_aggregator", "odometry_ekf": "### odometry_ekf", "ddaf": "### ddaf",
+         "mrpt_graphslam": "### mrpt_graphslam"}
 
 
 def _readme_params(src_dir, heading):
@@ -17,8 +18,15 @@ def _readme_params(src_dir, heading):
     nxt2 = text.find("\n## ", start + 1)
     end = min(x for x in (nxt, nxt2, len(text)) if x > 0)
     params = {}
+    in_table = False
     for line in text[start:end].splitlines():
-        m = re.match(r"\|\s*`~([a-z_]+)`\s*\|\s*([^|]*?)\s*\|", line)
+        if line.startswith("| parameter |"):
+            in_table = True
+        elif not line.startswith("|"):
+            in_table = False
+        if not in_table:
+            continue
+        m = re.match(r"\|\s*`~([a-zA-Z_/]+)`\s*\|\s*([^|]*?)\s*\|", line)
         if m:
             params[m.group(1)] = m.group(2).replace("`", "").strip()
     return params
@@ -27,8 +35,10 @@ def _readme_params(src_dir, heading):
 def _help_params(bin_dir, node):
     out = subprocess.run([os.path.join(bin_dir, node), "--help"], capture_output=True, text=True, check=True).stdout
     params = {}
-    for line in out.splitlines():
-        m = re.match(r"\s+~([a-z_]+)\s+(.*?)\s{2,}", line + "  ")
+    lines = out.splitlines()
+    start = next((i for i, l in enumerate(lines) if l.startswith("parameters (")), len(lines))
+    for line in lines[start + 1:]:
+        m = re.match(r"\s+~([a-zA-Z_/]+)\s+(.*?)\s{2,}", line + "  ")
         if m:
             params[m.group(1)] = m.group(2).strip()
     return params

@@ -20,6 +20,7 @@
 #include <mutex>
 #include <string>
 
+#include "radar_slam/ros/param_doc.h"
 #include "radar_slam/slam/pipeline.h"
 
 namespace radar_slam {
@@ -40,6 +41,7 @@ struct SlamRosOptions {
                                              // ~odom_wait_tolerance, ~map_resolution, ~spanning_tree_rebuild
 
   static SlamRosOptions fromParams(const ros::NodeHandle& pnh);
+  static std::vector<ParamDoc> docs();  // for --help and the README check
 };
 
 class SlamRos {

@@ -43,9 +43,9 @@ step "3/6 converter + SLAM on five laps: DDAF, then the standard LaserScan"
 
 step "4/6 evaluating against ground truth"
 "$here/scripts/evaluate" --gt "$sim.gt.tum" --est "$out/ddaf/trajectory.tum" --map "$out/ddaf/map.yaml" \
-  --floorplan "$sim.floorplan.yaml" --out "$out/eval_slam.json"
+  --floorplan "$sim.floorplan.yaml" --bag "$sim.bag" --labels "$sim.labels.csv" --out "$out/eval_slam.json"
 "$here/scripts/evaluate" --gt "$sim.gt.tum" --est "$out/standard/trajectory.tum" --map "$out/standard/map.yaml" \
-  --floorplan "$sim.floorplan.yaml" --out "$out/eval_standard.json"
+  --floorplan "$sim.floorplan.yaml" --bag "$sim.bag" --labels "$sim.labels.csv" --out "$out/eval_standard.json"
 "$here/scripts/evaluate" --gt "$sim.gt.tum" --est "$out/ddaf/odometry.tum" --out "$out/eval_odom.json"
 
 step "5/6 figures"

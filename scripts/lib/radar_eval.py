@@ -265,15 +265,91 @@ def map_metrics(slam_map, floorplan, tolerance=0.2, floorplan_cells="surface"):
     floor plan; recall: share of the floor plan's cells (its surfaces by
     default, or all occupied cells) within `tolerance` of the map."""
     a = occupied_points(slam_map)
+    b_all = occupied_points(floorplan)
     b = occupied_points(floorplan, surface_only=(floorplan_cells == "surface"))
     if len(a) == 0:
         raise EvalError("%s: the map has no occupied cells" % slam_map["path"])
     if len(b) == 0:
         raise EvalError("%s: the floor plan has no occupied cells" % floorplan["path"])
-    da = nearest_distances(a, b)
-    db = nearest_distances(b, a)
+    da = nearest_distances(a, b_all)  # a map cell is right when it lies on anything occupied
+    db = nearest_distances(b, a)      # a surface is found when a map cell lies near it
     return {"tolerance_m": tolerance, "floorplan_cells": floorplan_cells,
             "occupied_map_cells": int(len(a)), "floorplan_reference_cells": int(len(b)),
             "precision": float(np.mean(da <= tolerance)), "recall": float(np.mean(db <= tolerance)),
             "chamfer": float(0.5 * (da.mean() + db.mean())),
             "mean_map_to_floorplan": float(da.mean()), "mean_floorplan_to_map": float(db.mean())}
+
+
+# ---------------------------------------------------------- ghost survival
+
+def detections_with_labels(bag_path, labels_path):
+    """(t, x, y in base_link, class) of every radar/points detection, joined
+    with the simulator's labels (stamp = header.stamp + t to the microsecond,
+    unit, rank among the unit's points in the cloud)."""
+    import gzip
+    import rosbag
+    lab = {}
+    opener = gzip.open if labels_path.endswith(".gz") else open
+    try:
+        with opener(labels_path, "rt") as f:
+            header = next(f).rstrip("\n").split(",")
+            ci = {c: header.index(c) for c in ("stamp", "unit", "id", "class")}
+            for line in f:
+                v = line.rstrip("\n").split(",")
+                lab[(int(round(float(v[ci["stamp"]]) * 1e6)), int(v[ci["unit"]]), int(v[ci["id"]]))] = v[ci["class"]]
+    except (OSError, StopIteration, ValueError, KeyError) as e:
+        raise EvalError("%s: unreadable labels (%s)" % (labels_path, e))
+    ts, xs, ys, cls = [], [], [], []
+    try:
+        bag = rosbag.Bag(bag_path)
+    except Exception as e:  # rosbag raises several types
+        raise EvalError("%s: cannot read bag (%s)" % (bag_path, e))
+    for _, m, _ in bag.read_messages(topics=["radar/points"]):
+        if m.width == 0:
+            continue
+        off = {f.name: f.offset for f in m.fields}
+        dt = np.dtype({"names": ["x", "y", "t", "unit"], "formats": ["<f4", "<f4", "<f4", "u1"],
+                       "offsets": [off["x"], off["y"], off["t"], off["unit"]], "itemsize": m.point_step})
+        arr = np.frombuffer(bytes(m.data), dtype=dt, count=m.width)
+        stamp = m.header.stamp.to_sec()
+        rank = {}
+        for p in arr:
+            t = stamp + float(p["t"])
+            key = (int(round(t * 1e6)), int(p["unit"]))
+            k = rank.get(key, 0)
+            rank[key] = k + 1
+            ts.append(t)
+            xs.append(float(p["x"]))
+            ys.append(float(p["y"]))
+            cls.append(lab.get((key[0], key[1], k), ""))
+    return np.array(ts), np.array(xs), np.array(ys), np.array(cls)
+
+
+def ghost_survival_in_map(slam_map, gt, bag_path, labels_path):
+    """Per truth class, the share of detections whose true position (ground
+    truth pose at their time) falls in an occupied cell of the SLAM map."""
+    t, x, y, cls = detections_with_labels(bag_path, labels_path)
+    ts, xyz, q = gt
+    yaw = np.unwrap(yaw_of(q))
+    keep = (t >= ts[0]) & (t <= ts[-1])
+    t, x, y, cls = t[keep], x[keep], y[keep], cls[keep]
+    px, py, pyaw = np.interp(t, ts, xyz[:, 0]), np.interp(t, ts, xyz[:, 1]), np.interp(t, ts, yaw)
+    wx = px + np.cos(pyaw) * x - np.sin(pyaw) * y
+    wy = py + np.sin(pyaw) * x + np.cos(pyaw) * y
+    occ = slam_map["occ"]
+    h, w = occ.shape
+    r = slam_map["resolution"]
+    col = np.floor((wx - slam_map["origin"][0]) / r).astype(int)
+    row = h - 1 - np.floor((wy - slam_map["origin"][1]) / r).astype(int)
+    inside = (col >= 0) & (col < w) & (row >= 0) & (row < h)
+    hit = np.zeros(len(t), dtype=bool)
+    hit[inside] = occ[row[inside], col[inside]]
+    out = {}
+    for c in sorted(set(cls) - {""}):
+        sel = cls == c
+        out[c] = {"detections": int(sel.sum()), "in_occupied_cells": float(hit[sel].mean())}
+    ghosts = np.isin(cls, ["multibounce", "mirror", "clutter"])
+    if ghosts.any():
+        out["all_ghosts_and_clutter"] = {"detections": int(ghosts.sum()), "in_occupied_cells": float(hit[ghosts].mean())}
+    out["unlabelled"] = int((cls == "").sum())
+    return out

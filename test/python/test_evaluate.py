@@ -127,6 +127,34 @@ def test_recall_counts_surfaces_not_solid_interiors(src_dir, tmp_path):
         assert mm["precision"] == pytest.approx(1.0)
 
 
+def test_a_map_equal_to_the_floor_plan_is_perfect(src_dir, tmp_path):
+    gt = os.path.join(src_dir, "bags", "garage_cars1_reflectors_low.gt.tum")
+    fp = os.path.join(src_dir, "bags", "garage_cars1_reflectors_low.floorplan.yaml")
+    out = tmp_path / "r.json"
+    r = _evaluate(src_dir, "--gt", gt, "--est", gt, "--map", fp, "--floorplan", fp, "--out", out)
+    assert r.returncode == 0, r.stderr
+    rep = json.loads(out.read_text())
+    assert rep["ate"]["raw_rmse"] == 0.0
+    assert rep["map"]["precision"] == 1.0 and rep["map"]["recall"] == 1.0 and rep["map"]["chamfer"] == 0.0
+
+
+def test_ghosts_rarely_fall_on_true_structure(src_dir, tmp_path):
+    """With the floor plan itself as the map, direct returns land on occupied
+    cells far more often than the labelled ghosts, which lie behind walls."""
+    b = os.path.join(src_dir, "bags", "garage_cars1_reflectors_low")
+    out = tmp_path / "r.json"
+    r = _evaluate(src_dir, "--gt", b + ".gt.tum", "--est", b + ".gt.tum", "--map", b + ".floorplan.yaml",
+                  "--floorplan", b + ".floorplan.yaml", "--bag", b + ".bag", "--labels", b + ".labels.csv.gz",
+                  "--out", out)
+    assert r.returncode == 0, r.stderr
+    g = json.loads(out.read_text())["ghosts_in_map"]
+    assert g["unlabelled"] == 0
+    assert g["direct"]["detections"] > 50000
+    assert g["direct"]["in_occupied_cells"] > 0.4
+    assert g["multibounce"]["in_occupied_cells"] < 0.02
+    assert g["all_ghosts_and_clutter"]["in_occupied_cells"] < 0.05
+
+
 def test_bad_input_names_the_file_and_line(src_dir, tmp_path):
     gt, est = _trajectories(tmp_path, 5)
     bad = tmp_path / "bad.tum"

@@ -99,6 +99,10 @@ if(benchmark_FOUND)
   target_link_libraries(bench_ddaf radar_slam_core benchmark::benchmark)
   add_dependencies(radar_slam_benchmarks bench_ddaf)
 endif()
+# Deterministic instruction counts of the converters under callgrind (see the file).
+add_executable(profile_ddaf EXCLUDE_FROM_ALL test/bench/profile_ddaf.cpp)
+target_link_libraries(profile_ddaf radar_slam_core)
+add_dependencies(radar_slam_benchmarks profile_ddaf)
 
 # --------------------------------------------------------------- tests
 if(CATKIN_ENABLE_TESTING)

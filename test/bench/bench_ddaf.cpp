@@ -1,6 +1,9 @@
 // DDAF per scan with a full 1 s buffer (20 clouds, ~1,900 detections), the
 // standard closest converter on the same stream, and, for scale, a naive
 // closest-per-sector loop with hypot and atan2 over the same 1,900 points.
+// The stream is uniformly random (the worst case for caches and branches);
+// the *Room cases run the same converters on detections of a room's walls
+// plus clutter (ddaf_streams.h).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -8,50 +11,21 @@
 #include <random>
 
 #include "radar_slam/ddaf/scan_converter.h"
+#include "ddaf_streams.h"
 
 using namespace radar_slam;
 
 namespace {
 
-struct Stream {
-  PoseHistory odom{1e9};
-  std::vector<Cloud> clouds;  // 95 detections each, at 20 Hz, while driving 2.5 m/s and turning
+using bench::Stream;
 
-  Stream() {
-    const double v = 2.5, w = 0.3;
-    for (int k = 0; k <= 40 * 50; ++k) {
-      const double t = 0.02 * k;
-      odom.add(t, {v / w * std::sin(w * t), v / w * (1.0 - std::cos(w * t)), w * t});
-    }
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> ang(-kPi, kPi), rng_r(0.5, 14.0), rcs(-15, 15);
-    for (int k = 0; k < 600; ++k) {
-      Cloud c;
-      c.stamp = 1.0 + 0.05 * k;
-      for (int u = 0; u < 4; ++u) {
-        for (int i = 0; i < 24 - (u == 3); ++i) {
-          RadarPoint p;
-          const double a = ang(rng), r = rng_r(rng);
-          p.x = static_cast<float>(r * std::cos(a));
-          p.y = static_cast<float>(r * std::sin(a));
-          p.rcs = static_cast<float>(rcs(rng));
-          p.t = static_cast<float>(0.0125 * u);
-          p.unit = static_cast<uint8_t>(u);
-          c.points.push_back(p);
-        }
-      }
-      clouds.push_back(c);
-    }
-  }
-};
-
-Stream& stream() {
-  static Stream s;
-  return s;
+Stream& stream(const std::string& scene = "random") {
+  static Stream random("random"), room("room");
+  return scene == "room" ? room : random;
 }
 
-void runConverter(benchmark::State& state, const char* which) {
-  auto& s = stream();
+void runConverter(benchmark::State& state, const char* which, const char* scene = "random") {
+  auto& s = stream(scene);
   ConverterOptions o;
   o.converter = which;
   ScanConverter conv(o);
@@ -83,6 +57,12 @@ BENCHMARK(BM_DdafScanFullBuffer)->Unit(benchmark::kMicrosecond)->ComputeStatisti
 
 void BM_ClosestScanLatestCloud(benchmark::State& state) { runConverter(state, "closest"); }
 BENCHMARK(BM_ClosestScanLatestCloud)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+
+void BM_DdafScanFullBufferRoom(benchmark::State& state) { runConverter(state, "ddaf", "room"); }
+BENCHMARK(BM_DdafScanFullBufferRoom)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
+
+void BM_ClosestScanLatestCloudRoom(benchmark::State& state) { runConverter(state, "closest", "room"); }
+BENCHMARK(BM_ClosestScanLatestCloudRoom)->Unit(benchmark::kMicrosecond)->Repetitions(9)->ReportAggregatesOnly(true);
 
 // The reference: closest per sector with hypot and atan2 over the same ~1,900 points, no timing stage.
 void BM_NaiveClosestAtan2_1900(benchmark::State& state) {

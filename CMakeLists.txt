@@ -46,6 +46,7 @@ add_library(radar_slam_core
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp
   src/ddaf/sector_lookup.cpp
+  src/ddaf/cell_locator.cpp
   src/ddaf/scan_converter.cpp
 )
 target_compile_definitions(radar_slam_core PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

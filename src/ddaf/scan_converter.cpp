@@ -4,6 +4,10 @@
 #include <limits>
 #include <stdexcept>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace radar_slam {
 
 void ConverterOptions::validate() const {
@@ -37,6 +41,7 @@ ScanConverter::ScanConverter(const ConverterOptions& options)
     : o_(options),
       n_beams_(validatedBeams(options)),
       n_bins_(static_cast<int>(std::ceil(options.max_range / options.bin_length - 1e-9))),
+      row_stride_((n_bins_ + 3) / 4 * 4),
       alpha_(deg2rad(options.angular_resolution)),
       sectors_(n_beams_) {
   slots_.resize(o_.ddaf() ? static_cast<size_t>(o_.buffer_size) : 1u);
@@ -45,25 +50,39 @@ ScanConverter::ScanConverter(const ConverterOptions& options)
     s.y.reserve(256);
     s.rcs.reserve(256);
     s.tag.reserve(256);
-    s.sector.reserve(256);
   }
-  beam_pose_.resize(static_cast<size_t>(n_beams_));
-  beam_frame_.resize(static_cast<size_t>(n_beams_));
+  const size_t n = static_cast<size_t>(n_beams_);
+  beam_pose_.resize(n);
+  beam_frame_.resize(n);
   for (int i = 0; i < n_beams_; ++i) {
     const double th = -kPi + (i + 0.5) * alpha_;
     beam_cos_.push_back(static_cast<float>(std::cos(th)));
     beam_sin_.push_back(static_cast<float>(std::sin(th)));
   }
-  inv_c_.resize(static_cast<size_t>(n_beams_));
-  inv_s_.resize(static_cast<size_t>(n_beams_));
-  inv_x_.resize(static_cast<size_t>(n_beams_));
-  inv_y_.resize(static_cast<size_t>(n_beams_));
-  cell_count_.resize(static_cast<size_t>(n_beams_ * n_bins_));
-  cell_sum_.resize(static_cast<size_t>(n_beams_ * n_bins_));
-  cell_max_.resize(static_cast<size_t>(n_beams_ * n_bins_));
-  touched_.resize(static_cast<size_t>(n_beams_));
-  best_bin_.resize(static_cast<size_t>(n_beams_));
+  inv_c_.resize(n);
+  inv_s_.resize(n);
+  inv_x_.resize(n);
+  inv_y_.resize(n);
+  const size_t cells = (n + 1) * static_cast<size_t>(row_stride_);
+  cell_count_.assign(cells, 0u);
+  cell_sum_.assign(cells, 0.0f);
+  cell_max_.assign(cells, -std::numeric_limits<float>::infinity());
+  for (int j = 0; j < row_stride_; ++j) inv_area_.push_back(1.0f / static_cast<float>(2 * j + 1));
+  closest_r_.assign(n, std::numeric_limits<float>::infinity());
+  closest_rcs_.assign(n, 0.0f);
+  closest_idx_.assign(n, 0u);
+  best_bin_.resize(n);
   point_cell_.reserve(static_cast<size_t>(o_.buffer_size) * 256);
+  point_range_.reserve(static_cast<size_t>(o_.buffer_size) * 256);
+
+  grid_.beams = n_beams_;
+  grid_.bins = n_bins_;
+  grid_.row_stride = row_stride_;
+  grid_.min_r2 = static_cast<float>(o_.min_range * o_.min_range);
+  grid_.max_r2 = static_cast<float>(o_.max_range * o_.max_range);
+  grid_.inv_bin = static_cast<float>(1.0 / o_.bin_length);
+  grid_.sweep = o_.sweep();
+  grid_.mid = n_beams_ / 2;
 }
 
 void ScanConverter::clear() {
@@ -72,7 +91,7 @@ void ScanConverter::clear() {
     s.y.clear();
     s.rcs.clear();
     s.tag.clear();
-    s.sector.clear();
+    s.n = 0;
   }
   head_ = 0;
   slots_used_ = 0;
@@ -95,16 +114,20 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
     why = Status::kNoOdometry;
     return false;
   }
-  s.x.clear();
-  s.y.clear();
-  s.rcs.clear();
-  s.tag.clear();
-  s.sector.clear();
+  // Sized once and written by index (no push_back in the loop); x and y
+  // padded to a multiple of 4 with a harmless point for the vector loop.
+  const size_t cap = (cloud.points.size() + 3) / 4 * 4;
+  s.x.resize(cap);
+  s.y.resize(cap);
+  s.rcs.resize(cap);
+  s.tag.resize(cap);
+  size_t n = 0;
   Time cached_t = std::numeric_limits<double>::quiet_NaN();
   double c = 1, sn = 0, tx = 0, ty = 0;
   for (size_t k = 0; k < cloud.points.size(); ++k) {
     const RadarPoint& p = cloud.points[k];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.t) || !std::isfinite(p.rcs)) {
+    // x * 0 is 0 for finite x and NaN for NaN or Inf: one test for all four.
+    if (!(p.x * 0.0f + p.y * 0.0f + p.t * 0.0f + p.rcs * 0.0f == 0.0f)) {
       ++stats_.non_finite;
       continue;
     }
@@ -113,6 +136,9 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
       Pose2D pose;
       if (!odom.at(t, pose)) {
         why = Status::kNoOdometry;
+        s.n = 0;
+        s.x.clear();
+        s.y.clear();
         return false;
       }
       cached_t = t;
@@ -121,13 +147,18 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
       tx = pose.x;
       ty = pose.y;
     }
-    s.x.push_back(static_cast<float>(tx + c * p.x - sn * p.y));
-    s.y.push_back(static_cast<float>(ty + sn * p.x + c * p.y));
-    s.rcs.push_back(p.rcs);
-    s.tag.push_back(tags && k < tags->size() ? (*tags)[k] : 0u);
-    s.sector.push_back(-1);
-    ++stats_.detections;
+    s.x[n] = static_cast<float>(tx + c * p.x - sn * p.y);
+    s.y[n] = static_cast<float>(ty + sn * p.x + c * p.y);
+    s.rcs[n] = p.rcs;
+    s.tag[n] = tags && k < tags->size() ? (*tags)[k] : 0u;
+    ++n;
   }
+  s.n = n;
+  for (size_t k = n; k < (n + 3) / 4 * 4; ++k) {
+    s.x[k] = 1.0f;
+    s.y[k] = 0.0f;
+  }
+  stats_.detections += n;
   newest = t_max;
   s.newest = t_max;
   return true;
@@ -158,83 +189,10 @@ ScanConverter::Status ScanConverter::addCloud(const Cloud& cloud, const PoseLook
   return Status::kScan;
 }
 
-template <bool kDdaf, bool kSweep, bool kTags>
-void ScanConverter::binPoints(size_t n_slots) {
-  const float min_r2 = static_cast<float>(o_.min_range * o_.min_range);
-  const float max_r2 = static_cast<float>(o_.max_range * o_.max_range);
-  const float inv_bin = static_cast<float>(1.0 / o_.bin_length);
-  const int n_bins = n_bins_;
-  const int last_bin = n_bins - 1;
-  const BeamFrame* bf = beam_frame_.data();
-  uint32_t* cnt = cell_count_.data();
-  float* sum = cell_sum_.data();
-  float* mx = cell_max_.data();
-  uint32_t* touched = touched_.data();
-  const int mid = n_beams_ / 2;
-  uint32_t point_index = 0;
-
-  for (size_t k = 0; k < n_slots; ++k) {
-    Slot& s = slots_[(head_ + slots_.size() - 1 - k) % slots_.size()];
-    const size_t n = s.x.size();
-    const float* px = s.x.data();
-    const float* py = s.y.data();
-    const float* prcs = s.rcs.data();
-    int16_t* guess = s.sector.data();
-    for (size_t j = 0; j < n; ++j, ++point_index) {
-      const float x = px[j], y = py[j];
-      // Guess: the sector it fell in last scan, else where the mid-scan pose puts it.
-      int sec = guess[j];
-      if (sec < 0) sec = sectors_.sector(bf[mid].toX(x, y), bf[mid].toY(x, y));
-      const BeamFrame& f = bf[kSweep ? sec : 0];  // instant: every beam has the same pose
-      float bx = f.toX(x, y), by = f.toY(x, y);
-      // Wrong guess: look the sector up and express the point at that beam's
-      // time (sweep); at most twice more, then it stays in the beam it was
-      // last expressed at (a point oscillating on a boundary).
-      for (int tries = 0; tries < 2 && !sectors_.contains(sec, bx, by); ++tries) {
-        sec = sectors_.sector(bx, by);
-        if (!kSweep) break;
-        bx = bf[sec].toX(x, y);
-        by = bf[sec].toY(x, y);
-      }
-      guess[j] = static_cast<int16_t>(sec);
-      const float r2 = bx * bx + by * by;
-      if (r2 < min_r2 || r2 >= max_r2) {
-        if (kTags) point_cell_.push_back(-1);
-        continue;
-      }
-      const float r = std::sqrt(r2);
-      if (kDdaf) {
-        // Cells were cleared for this scan: no branch on first use.
-        int bin = static_cast<int>(r * inv_bin);
-        bin = bin > last_bin ? last_bin : bin;
-        const size_t ci = static_cast<size_t>(sec * n_bins + bin);
-        touched[sec] |= 1u << bin;
-        ++cnt[ci];
-        sum[ci] += r;
-        mx[ci] = prcs[j] > mx[ci] ? prcs[j] : mx[ci];
-        if (kTags) point_cell_.push_back(static_cast<int32_t>(ci));
-      } else {
-        const size_t ci = static_cast<size_t>(sec * n_bins);
-        if (!(touched[sec] & 1u) || r < sum[ci]) {
-          touched[sec] |= 1u;
-          cnt[ci] = point_index + 1u;  // which point is the closest, for tags
-          sum[ci] = r;
-          mx[ci] = prcs[j];
-        }
-        if (kTags) point_cell_.push_back(static_cast<int32_t>(ci));
-      }
-    }
-  }
-}
-
-void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& out, bool want_tags) {
+void ScanConverter::beamFrames(const PoseLookup& odom, Time stamp, double dt) {
   const int N = n_beams_;
-  const bool sweep = o_.sweep();
-  const double dt = sweep ? o_.scan_time / N : 0.0;
-  const Time stamp = newest - (N - 1) * dt;
-
   // Beam poses (odom <- base_link at each beam time), their rotation as cos/sin.
-  if (sweep) {
+  if (o_.sweep()) {
     odom.atTimes(stamp, dt, static_cast<size_t>(N), beam_pose_.data());
   } else {
     odom.at(stamp, beam_pose_[0]);
@@ -269,36 +227,140 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
     bfr.e = static_cast<float>(-(c * p.x + sn * p.y));
     bfr.f = static_cast<float>(sn * p.x - c * p.y);
   }
-  std::fill(touched_.begin(), touched_.end(), 0u);
-  if (o_.ddaf()) {
-    std::fill(cell_count_.begin(), cell_count_.end(), 0u);
-    std::fill(cell_sum_.begin(), cell_sum_.end(), 0.0f);
-    std::fill(cell_max_.begin(), cell_max_.end(), -std::numeric_limits<float>::infinity());
+  // The guess model of the locator: yaw step and translation per beam, the
+  // latter in base_link at the middle beam.
+  const Pose2D& first = beam_pose_.front();
+  const Pose2D& last = beam_pose_.back();
+  const double steps = N > 1 ? N - 1 : 1;
+  const double dx = (last.x - first.x) / steps, dy = (last.y - first.y) / steps;
+  const BeamFrame& m = beam_frame_[static_cast<size_t>(grid_.mid)];
+  grid_.frames = beam_frame_.data();
+  grid_.yaw_step = static_cast<float>(wrapAngleNear(last.yaw - first.yaw) / steps);
+  grid_.vx = static_cast<float>(m.c * dx + m.s * dy);
+  grid_.vy = static_cast<float>(-m.s * dx + m.c * dy);
+}
+
+void ScanConverter::binDdaf(size_t n_slots) {
+  uint32_t* cnt = cell_count_.data();
+  float* sum = cell_sum_.data();
+  float* mx = cell_max_.data();
+  size_t p = 0;
+  for (size_t k = 0; k < n_slots; ++k) {
+    const Slot& s = slotAge(k);
+    int32_t* cell = point_cell_.data() + p;
+    float* range = point_range_.data() + p;
+    locateCells(grid_, sectors_, s.x.data(), s.y.data(), s.n, cell, range);
+    // No branch: detections out of range go to the extra row.
+    const float* rcs = s.rcs.data();
+    for (size_t j = 0; j < s.n; ++j) {
+      const size_t ci = static_cast<size_t>(cell[j]);
+      ++cnt[ci];
+      sum[ci] += range[j];
+      mx[ci] = rcs[j] > mx[ci] ? rcs[j] : mx[ci];
+    }
+    p += s.n;
   }
-  point_cell_.clear();
+}
+
+void ScanConverter::binClosest() {
+  const Slot& s = slotAge(0);  // only the latest cloud
+  int32_t* cell = point_cell_.data();
+  float* range = point_range_.data();
+  locateCells(grid_, sectors_, s.x.data(), s.y.data(), s.n, cell, range);
+  const int32_t outside = grid_.outside();
+  for (size_t j = 0; j < s.n; ++j) {
+    if (cell[j] == outside) continue;
+    const size_t sec = static_cast<size_t>(cell[j] / row_stride_);
+    if (range[j] < closest_r_[sec]) {  // ties: the first detection stays
+      closest_r_[sec] = range[j];
+      closest_rcs_[sec] = s.rcs[j];
+      closest_idx_[sec] = static_cast<uint32_t>(j);
+    }
+  }
+}
+
+// The bin of highest density (count / (2j + 1), the annulus-sector area;
+// ties: the nearer bin) in a sector's row; -1 if the row is empty. Float
+// densities (count * 1/(2j+1), relative error < 2^-22) leave as candidates
+// the bins within 2^-20 of the largest, which always include the best;
+// integer cross products decide among those, exactly.
+int ScanConverter::bestBin(size_t row) const {
+  const uint32_t* cnt = cell_count_.data() + row;
+  const float* w = inv_area_.data();
+  uint32_t candidates = 0;
+#if defined(__SSE2__)
+  __m128 key[8];  // row_stride_ <= 32
+  __m128 top = _mm_setzero_ps();
+  const int groups = row_stride_ / 4;
+  for (int k = 0; k < groups; ++k) {
+    const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cnt + 4 * k));
+    key[k] = _mm_mul_ps(_mm_cvtepi32_ps(c), _mm_loadu_ps(w + 4 * k));
+    top = _mm_max_ps(top, key[k]);
+  }
+  top = _mm_max_ps(top, _mm_shuffle_ps(top, top, _MM_SHUFFLE(1, 0, 3, 2)));
+  top = _mm_max_ps(top, _mm_shuffle_ps(top, top, _MM_SHUFFLE(2, 3, 0, 1)));
+  if (_mm_cvtss_f32(top) == 0.0f) return -1;
+  const __m128 threshold = _mm_mul_ps(top, _mm_set1_ps(1.0f - 1.0f / 1048576.0f));
+  for (int k = 0; k < groups; ++k)
+    candidates |= static_cast<uint32_t>(_mm_movemask_ps(_mm_cmpge_ps(key[k], threshold))) << (4 * k);
+#else
+  float key[32];
+  float top = 0.0f;
+  for (int j = 0; j < row_stride_; ++j) {
+    key[j] = static_cast<float>(static_cast<int32_t>(cnt[j])) * w[j];
+    top = key[j] > top ? key[j] : top;
+  }
+  if (top == 0.0f) return -1;
+  const float threshold = top * (1.0f - 1.0f / 1048576.0f);
+  for (int j = 0; j < row_stride_; ++j) candidates |= (key[j] >= threshold ? 1u : 0u) << j;
+#endif
+  int best = __builtin_ctz(candidates);
+  candidates &= candidates - 1;
+  while (candidates) {
+    const int j = __builtin_ctz(candidates);
+    candidates &= candidates - 1;
+    if (static_cast<uint64_t>(cnt[j]) * static_cast<uint64_t>(2 * best + 1) >
+        static_cast<uint64_t>(cnt[best]) * static_cast<uint64_t>(2 * j + 1))
+      best = j;
+  }
+  return best;
+}
+
+// Back to zero counts and sums and -inf maxima, for the next scan.
+void ScanConverter::clearRow(size_t row) {
+  uint32_t* cnt = cell_count_.data() + row;
+  float* sum = cell_sum_.data() + row;
+  float* mx = cell_max_.data() + row;
+  const float inf = std::numeric_limits<float>::infinity();
+#if defined(__SSE2__)
+  const __m128 zero = _mm_setzero_ps(), minus_inf = _mm_set1_ps(-inf);
+  for (int j = 0; j < row_stride_; j += 4) {
+    _mm_storeu_ps(reinterpret_cast<float*>(cnt + j), zero);
+    _mm_storeu_ps(sum + j, zero);
+    _mm_storeu_ps(mx + j, minus_inf);
+  }
+#else
+  for (int j = 0; j < row_stride_; ++j) {
+    cnt[j] = 0;
+    sum[j] = 0.0f;
+    mx[j] = -inf;
+  }
+#endif
+}
+
+void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& out, bool want_tags) {
+  const int N = n_beams_;
+  const double dt = o_.sweep() ? o_.scan_time / N : 0.0;
+  const Time stamp = newest - (N - 1) * dt;
+  beamFrames(odom, stamp, dt);
+
   const bool ddaf = o_.ddaf();
   const size_t n_slots = ddaf ? slots_used_ : 1;  // closest: only the latest cloud
-  if (ddaf) {
-    if (sweep) {
-      want_tags ? binPoints<true, true, true>(n_slots) : binPoints<true, true, false>(n_slots);
-    } else {
-      want_tags ? binPoints<true, false, true>(n_slots) : binPoints<true, false, false>(n_slots);
-    }
-  } else {
-    if (sweep) {
-      want_tags ? binPoints<false, true, true>(n_slots) : binPoints<false, true, false>(n_slots);
-    } else {
-      want_tags ? binPoints<false, false, true>(n_slots) : binPoints<false, false, false>(n_slots);
-    }
-  }
-  const uint32_t* touched = touched_.data();
-  const uint32_t* cnt = cell_count_.data();
-  const float* sum = cell_sum_.data();
-  const float* mx = cell_max_.data();
-  const float* ic = inv_c_.data();
-  const float* is = inv_s_.data();
-  const float* ix = inv_x_.data();
-  const float* iy = inv_y_.data();
+  size_t total = 0;
+  for (size_t k = 0; k < n_slots; ++k) total += slotAge(k).n;
+  point_cell_.resize(total + 4);  // the locator writes whole groups of 4
+  point_range_.resize(total + 4);
+  ddaf ? binDdaf(n_slots) : binClosest();
 
   Scan& sc = out.scan;
   sc.stamp = stamp;
@@ -314,38 +376,35 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
   out.points.clear();
   out.used_tags.clear();
 
+  const float inf = std::numeric_limits<float>::infinity();
   for (int i = 0; i < N; ++i) {
-    const uint32_t mask = touched[i];
-    best_bin_[static_cast<size_t>(i)] = -1;
-    if (!mask) continue;
-    const size_t row = static_cast<size_t>(i * n_bins_);
-    int best = -1;
-    float range;
+    const size_t si = static_cast<size_t>(i);
+    best_bin_[si] = -1;
+    float range, rcs;
     if (ddaf) {
-      // Highest density: count / area, the area of bin j proportional to (2j + 1). Ties: nearer bin.
-      uint32_t m = mask;
-      while (m) {
-        const int j = __builtin_ctz(m);
-        m &= m - 1;
-        if (best < 0 || static_cast<uint64_t>(cnt[row + j]) * static_cast<uint64_t>(2 * best + 1) >
-                            static_cast<uint64_t>(cnt[row + best]) * static_cast<uint64_t>(2 * j + 1))
-          best = j;
-      }
-      if (static_cast<int>(cnt[row + best]) < o_.lnib) continue;
-      range = sum[row + best] / static_cast<float>(cnt[row + best]);
+      const size_t row = si * static_cast<size_t>(row_stride_);
+      const int best = bestBin(row);
+      if (best < 0) continue;
+      const uint32_t count = cell_count_[row + static_cast<size_t>(best)];
+      range = cell_sum_[row + static_cast<size_t>(best)] / static_cast<float>(count);
+      rcs = cell_max_[row + static_cast<size_t>(best)];
+      clearRow(row);
+      if (static_cast<int64_t>(count) < o_.lnib) continue;
+      best_bin_[si] = best;
     } else {
-      best = 0;
-      range = sum[row];
+      range = closest_r_[si];
+      if (range == inf) continue;
+      rcs = closest_rcs_[si];
+      best_bin_[si] = 0;
     }
-    sc.ranges[static_cast<size_t>(i)] = range;
-    sc.intensities[static_cast<size_t>(i)] = mx[row + best];
-    best_bin_[static_cast<size_t>(i)] = best;
+    sc.ranges[si] = range;
+    sc.intensities[si] = rcs;
     // The beam's point in odom: its range at its angle, with the pose at its time.
-    const float lx = range * beam_cos_[static_cast<size_t>(i)], ly = range * beam_sin_[static_cast<size_t>(i)];
+    const float lx = range * beam_cos_[si], ly = range * beam_sin_[si];
     BeamPoint bp;
-    bp.x = ix[i] + ic[i] * lx - is[i] * ly;
-    bp.y = iy[i] + is[i] * lx + ic[i] * ly;
-    bp.rcs = mx[row + best];
+    bp.x = inv_x_[si] + inv_c_[si] * lx - inv_s_[si] * ly;
+    bp.y = inv_y_[si] + inv_s_[si] * lx + inv_c_[si] * ly;
+    bp.rcs = rcs;
     bp.t = static_cast<float>(i * dt);
     out.points.push_back(bp);
   }
@@ -353,20 +412,20 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
   ++stats_.scans;
 
   if (want_tags) {
+    const int32_t outside = grid_.outside();
     size_t p = 0;
     for (size_t k = 0; k < n_slots; ++k) {
-      const size_t si = (head_ + slots_.size() - 1 - k) % slots_.size();
-      const Slot& s = slots_[si];
-      for (size_t j = 0; j < s.x.size(); ++j, ++p) {
-        const int ci = point_cell_[p];
-        if (ci < 0) continue;
-        const int sec = ci / n_bins_, bin = ci % n_bins_;
-        if (best_bin_[static_cast<size_t>(sec)] != bin) continue;
-        if (!ddaf && cnt[ci] != p + 1) continue;  // closest: only the chosen detection
+      const Slot& s = slotAge(k);
+      for (size_t j = 0; j < s.n; ++j, ++p) {
+        const int32_t ci = point_cell_[p];
+        if (ci == outside) continue;
+        const size_t sec = static_cast<size_t>(ci / row_stride_);
+        if (ddaf ? best_bin_[sec] != ci % row_stride_ : closest_idx_[sec] != p) continue;  // closest: only the chosen one
         out.used_tags.push_back(s.tag[j]);
       }
     }
   }
+  if (!ddaf) std::fill(closest_r_.begin(), closest_r_.end(), inf);
 }
 
 }  // namespace radar_slam

@@ -330,3 +330,109 @@ TEST(Ddaf, TagsOfTheChosenBinComeBack) {
   ASSERT_EQ(cc.addCloud(cl, odom, out, &tags), ScanConverter::Status::kScan);
   EXPECT_EQ(out.used_tags, (std::vector<uint32_t>{10}));
 }
+
+// The sweep fixed point, checked against the definition in double precision:
+// while turning at 1 rad/s (a detection's bearing moves by 1.4 sectors over
+// the 50 ms sweep) each lone detection must come out in the one sector s
+// whose beam, at stamp + s * time_increment, sees it inside sector s, at the
+// range it has at that time.
+TEST(Ddaf, SweepPutsEachDetectionInTheSectorOfItsOwnBeamTime) {
+  const double v = 6.0, w = 1.0;
+  const PoseHistory odom = trajectory(v, w, -0.5, 3.0, 0.005);
+  ConverterOptions o;
+  o.buffer_size = 1;
+  o.lnib = 1;
+  ScanConverter c(o);
+  ScanOutput out;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> rr(1.0, 11.0);
+  const int N = o.beams();
+  const double alpha = deg2rad(o.angular_resolution);
+  int checked = 0;
+  for (int k = 0; k < 20; ++k) {
+    const double stamp = 0.05 * k;
+    // One detection every 9 sectors, none sharing a sector.
+    std::vector<Obs> obs;
+    const Pose2D p0 = truePose(stamp, v, w);
+    for (int i = 0; i < N; i += 9) {
+      const double th = -kPi + (i + 0.5 + 0.37 * (k % 3)) * alpha, r = rr(rng);
+      const Point2D q = transform(p0, r * std::cos(th), r * std::sin(th));
+      obs.push_back({q.x, q.y, 1.0f, static_cast<uint8_t>(i % 4)});
+    }
+    const Cloud cl = cloudOf(stamp, obs, v, w);
+    std::vector<uint32_t> tags(obs.size());
+    for (size_t i = 0; i < tags.size(); ++i) tags[i] = static_cast<uint32_t>(i);
+    ASSERT_EQ(c.addCloud(cl, odom, out, &tags), ScanConverter::Status::kScan);
+    for (size_t i = 0; i < obs.size(); ++i) {
+      // The definition: the sectors s in which the detection lies at beam s's time.
+      std::vector<int> fixed;
+      double range = 0.0, margin = 0.0;
+      for (int s = 0; s < N; ++s) {
+        const Point2D b = transform(inverse(truePose(out.scan.beamTime(static_cast<size_t>(s)), v, w)), obs[i].x, obs[i].y);
+        const double u = (std::atan2(b.y, b.x) + kPi) / alpha;
+        if (static_cast<int>(std::floor(u)) != s) continue;
+        fixed.push_back(s);
+        range = std::hypot(b.x, b.y);
+        margin = std::min(u - s, s + 1 - u) * alpha;
+      }
+      if (fixed.size() != 1 || margin < 1e-4) continue;  // on an edge: either answer is right
+      const size_t s = static_cast<size_t>(fixed[0]);
+      EXPECT_NEAR(out.scan.ranges[s], range, 2e-4) << "detection " << i << " scan " << k;
+      ++checked;
+    }
+    EXPECT_EQ(out.used_tags.size(), out.points.size());
+  }
+  EXPECT_GT(checked, 300);
+}
+
+// The vector path of the cell locator matches the scalar reference bit for
+// bit, in both timing modes, over random detections and a turning sweep.
+TEST(CellLocator, VectorPathMatchesTheScalarReference) {
+  const PoseHistory odom = trajectory(6.0, 1.0, -0.5, 3.0, 0.005);
+  const int N = 180;
+  SectorLookup sectors(N);
+  std::vector<BeamFrame> frames(N);
+  for (int i = 0; i < N; ++i) {
+    Pose2D p;
+    ASSERT_TRUE(odom.at(1.0 + i * 0.05 / N, p));
+    const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+    frames[i] = {static_cast<float>(c), static_cast<float>(s), static_cast<float>(-(c * p.x + s * p.y)),
+                 static_cast<float>(s * p.x - c * p.y)};
+  }
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> ang(-kPi, kPi), rr(0.0, 14.0);
+  const size_t n = 4001;  // not a multiple of 4
+  std::vector<float> x(n + 3, 1.0f), y(n + 3, 0.0f);
+  const Pose2D mid = [&] { Pose2D p; odom.at(1.025, p); return p; }();
+  for (size_t j = 0; j < n; ++j) {
+    const double a = ang(rng), r = j % 97 == 0 ? 0.0 : rr(rng);  // a few exactly at the vehicle
+    const Point2D q = transform(mid, r * std::cos(a), r * std::sin(a));
+    x[j] = static_cast<float>(q.x);
+    y[j] = static_cast<float>(q.y);
+  }
+  for (bool sweep : {true, false}) {
+    CellGrid g;
+    g.beams = N;
+    g.bins = 24;
+    g.row_stride = 24;
+    g.min_r2 = 0.01f;
+    g.max_r2 = 144.0f;
+    g.inv_bin = 2.0f;
+    g.sweep = sweep;
+    g.frames = frames.data();
+    g.mid = N / 2;
+    g.yaw_step = sweep ? static_cast<float>(0.05 / N) : 0.0f;
+    g.vx = sweep ? static_cast<float>(6.0 * 0.05 / N) : 0.0f;
+    std::vector<int32_t> cv(n + 4), cs(n + 4);
+    std::vector<float> rv(n + 4), rs(n + 4);
+    locateCells(g, sectors, x.data(), y.data(), n, cv.data(), rv.data());
+    locateCellsScalar(g, sectors, x.data(), y.data(), n, cs.data(), rs.data());
+    int in_grid = 0;
+    for (size_t j = 0; j < n; ++j) {
+      ASSERT_EQ(cv[j], cs[j]) << j << (sweep ? " sweep" : " instant");
+      ASSERT_EQ(rv[j], rs[j]) << j;
+      in_grid += cv[j] != g.outside();
+    }
+    EXPECT_GT(in_grid, 3000);
+  }
+}

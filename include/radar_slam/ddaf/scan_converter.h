@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "radar_slam/aggregator/types.h"
+#include "radar_slam/ddaf/cell_locator.h"
 #include "radar_slam/ddaf/options.h"
 #include "radar_slam/ddaf/sector_lookup.h"
 #include "radar_slam/geometry.h"
@@ -77,20 +78,26 @@ class ScanConverter {
 
  private:
   struct Slot {  // one buffered cloud, in odom (structure of arrays)
-    std::vector<float> x, y, rcs;
+    std::vector<float> x, y;  // padded to a multiple of 4 for the vector loop
+    std::vector<float> rcs;
     std::vector<uint32_t> tag;
-    std::vector<int16_t> sector;  // the sector it fell in last scan: the first guess next time
+    size_t n = 0;  // detections
     Time newest = 0.0;
   };
   bool insert(const Cloud& cloud, const PoseLookup& odom, const std::vector<uint32_t>* tags, Slot& s, Time& newest,
               Status& why);
   void makeScan(const PoseLookup& odom, Time newest, ScanOutput& out, bool want_tags);
-  template <bool kDdaf, bool kSweep, bool kTags>
-  void binPoints(size_t n_slots);
+  void beamFrames(const PoseLookup& odom, Time stamp, double dt);
+  void binDdaf(size_t n_slots);
+  void binClosest();
+  int bestBin(size_t row) const;
+  void clearRow(size_t row);
+  const Slot& slotAge(size_t k) const { return slots_[(head_ + slots_.size() - 1 - k) % slots_.size()]; }
 
   ConverterOptions o_;
   int n_beams_;
   int n_bins_;
+  int row_stride_;  // cells per sector row: n_bins_ rounded up to 4 (vector rows)
   double alpha_;
   SectorLookup sectors_;
   std::vector<Slot> slots_;
@@ -100,21 +107,23 @@ class ScanConverter {
   ConverterStats stats_;
 
   // Scratch, reused every scan: no allocation in the hot loop.
-  struct BeamFrame {  // odom -> base_link at one beam's time
-    float c, s, e, f;
-    float toX(float x, float y) const { return c * x + s * y + e; }
-    float toY(float x, float y) const { return -s * x + c * y + f; }
-  };
+  CellGrid grid_;
   std::vector<Pose2D> beam_pose_;
   std::vector<BeamFrame> beam_frame_;
   std::vector<float> beam_cos_, beam_sin_;            // beam centre directions in base_link
-  std::vector<float> inv_c_, inv_s_, inv_x_, inv_y_;  // odom -> base_link at each beam time
-  // Cells (n_beams x n_bins), structure of arrays; valid where `touched_` says so.
-  std::vector<uint32_t> cell_count_;  // DDAF: detections; closest: 1 + index of the chosen point
-  std::vector<float> cell_sum_;       // DDAF: sum of ranges; closest: the range
-  std::vector<float> cell_max_;       // maximum RCS
-  std::vector<uint32_t> touched_;                     // bitmask of touched bins per sector
-  std::vector<int32_t> point_cell_;                   // per buffered point: cell index or -1
+  std::vector<float> inv_c_, inv_s_, inv_x_, inv_y_;  // base_link -> odom at each beam time
+  std::vector<int32_t> point_cell_;                   // per buffered point: its cell (grid_.outside() if none)
+  std::vector<float> point_range_;                    // per buffered point: its range at its beam's time
+  // DDAF cells ((n_beams + 1) rows of row_stride_, the last for detections
+  // out of range), structure of arrays. Zero (max: -inf) between scans: the
+  // output pass clears the rows it reads.
+  std::vector<uint32_t> cell_count_;
+  std::vector<float> cell_sum_;  // sum of ranges
+  std::vector<float> cell_max_;  // maximum RCS
+  std::vector<float> inv_area_;  // per bin: 1 / (2j + 1), for the approximate densities
+  // Closest: per sector the nearest range, its RCS and the point's index.
+  std::vector<float> closest_r_, closest_rcs_;
+  std::vector<uint32_t> closest_idx_;
   std::vector<int> best_bin_;
 };
 

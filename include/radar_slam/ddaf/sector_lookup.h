@@ -42,6 +42,9 @@ class SectorLookup {
   }
 
   int sectors() const { return sectors_; }
+  // cos, sin of sector s's lower edge at [2s], of its upper edge at [2s + 2]:
+  // the four floats contains() reads, for a vector load.
+  const float* edges() const { return edge_.data(); }
 
  private:
   struct Bucket {

@@ -52,6 +52,14 @@ add_library(radar_slam_core
 target_compile_definitions(radar_slam_core PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 # No errno from math functions: sqrt stays one instruction in the DDAF hot loop.
 target_compile_options(radar_slam_core PRIVATE -fno-math-errno)
+# x86-64: the cell locator's AVX2 kernel is one file built with -mavx2 (no
+# -mfma, no -march) and chosen at run time only where the CPU has AVX2; the
+# rest of the build stays at the baseline (SSE2).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(radar_slam_core PRIVATE src/ddaf/cell_locator_avx2.cpp)
+  set_source_files_properties(src/ddaf/cell_locator_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  target_compile_definitions(radar_slam_core PRIVATE RADAR_SLAM_AVX2_KERNEL)
+endif()
 target_link_libraries(radar_slam_core yaml-cpp)
 
 # ------------------------------------------------------------- ROS layer

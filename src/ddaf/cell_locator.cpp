@@ -11,10 +11,7 @@ namespace radar_slam {
 
 namespace {
 
-constexpr float kPiF = 3.14159265358979f;
-constexpr float kHalfPiF = 1.57079632679490f;
-// atan on [0, 1] to 1e-5 rad (Abramowitz & Stegun 4.4.49): only the guess uses it.
-constexpr float kA1 = 0.9998660f, kA3 = -0.3302995f, kA5 = 0.1801410f, kA7 = -0.0851330f, kA9 = 0.0208351f;
+#include "locate_kernel.h"  // the vector kernel and the guess's constants
 
 // The exact part, shared by every path: the detection in the frame of beam
 // `sec` must lie in sector `sec`; if not, look the sector up there and move to
@@ -75,112 +72,116 @@ inline int guess(const CellGrid& g, float x, float y) {
 
 #if defined(__SSE2__)
 
-inline __m128 madd(__m128 a, __m128 b, __m128 c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
-
-// Four detections: the guess as above, then the verification with the
-// guessed beams' frames and edges (gathered and transposed); lanes that fail
-// go through resolve().
-template <bool kSweep>
-void locateSse2(const CellGrid& g, const SectorLookup& sl, const float* x, const float* y, size_t n,
-                int32_t* cell, float* range) {
-  const BeamFrame& m = g.frames[kSweep ? g.mid : 0];
-  const __m128 mc = _mm_set1_ps(m.c), ms = _mm_set1_ps(m.s), mns = _mm_set1_ps(-m.s);
-  const __m128 me = _mm_set1_ps(m.e), mf = _mm_set1_ps(m.f);
-  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), sign = _mm_set1_ps(-0.0f);
-  const __m128 pi = _mm_set1_ps(kPiF), half_pi = _mm_set1_ps(kHalfPiF);
-  const __m128 a1 = _mm_set1_ps(kA1), a3 = _mm_set1_ps(kA3), a5 = _mm_set1_ps(kA5), a7 = _mm_set1_ps(kA7),
-               a9 = _mm_set1_ps(kA9);
-  const __m128 vx = _mm_set1_ps(g.vx), vy = _mm_set1_ps(g.vy), yaw_step = _mm_set1_ps(g.yaw_step);
-  const float nf = static_cast<float>(g.beams);
-  const __m128 beams = _mm_set1_ps(nf), inv_alpha = _mm_set1_ps(nf / (2.0f * kPiF)),
-               mid = _mm_set1_ps(static_cast<float>(g.mid)), top = _mm_set1_ps(3.0f * nf - 1.0f);
-  const __m128i beams_i = _mm_set1_epi32(g.beams - 1);  // compare "greater than beams - 1"
-  const __m128i beams_n = _mm_set1_epi32(g.beams);
-  const __m128 min_r2 = _mm_set1_ps(g.min_r2), max_r2 = _mm_set1_ps(g.max_r2), inv_bin = _mm_set1_ps(g.inv_bin),
-               last_bin = _mm_set1_ps(static_cast<float>(g.bins - 1)),
-               stride = _mm_set1_ps(static_cast<float>(g.row_stride));
-  const __m128i outside = _mm_set1_epi32(g.outside());
-  const float* edges = sl.edges();
-  const BeamFrame* frames = g.frames;
-
-  for (size_t j = 0; j < n; j += 4) {
-    const __m128 px = _mm_loadu_ps(x + j), py = _mm_loadu_ps(y + j);
-    // The guess: bearing in the mid-scan frame, moved to the guessed beam.
-    const __m128 gxx = _mm_add_ps(_mm_add_ps(_mm_mul_ps(mc, px), _mm_mul_ps(ms, py)), me);
-    const __m128 gyy = _mm_add_ps(_mm_add_ps(_mm_mul_ps(mns, px), _mm_mul_ps(mc, py)), mf);
-    const __m128 ax = _mm_andnot_ps(sign, gxx), ay = _mm_andnot_ps(sign, gyy);
-    const __m128 lo = _mm_min_ps(ax, ay), hi = _mm_max_ps(ax, ay);
-    const __m128 r2g = _mm_add_ps(_mm_mul_ps(gxx, gxx), _mm_mul_ps(gyy, gyy));
-    const __m128 q = _mm_div_ps(one, _mm_mul_ps(hi, r2g));
-    const __m128 t = _mm_mul_ps(_mm_mul_ps(lo, r2g), q), inv_r2 = _mm_mul_ps(hi, q);
-    const __m128 t2 = _mm_mul_ps(t, t);
-    __m128 a = _mm_mul_ps(t, madd(t2, madd(t2, madd(t2, madd(t2, a9, a7), a5), a3), a1));
-    const __m128 swap = _mm_cmpgt_ps(ay, ax);
-    a = _mm_or_ps(_mm_and_ps(swap, _mm_sub_ps(half_pi, a)), _mm_andnot_ps(swap, a));
-    const __m128 xneg = _mm_cmplt_ps(gxx, zero);
-    a = _mm_or_ps(_mm_and_ps(xneg, _mm_sub_ps(pi, a)), _mm_andnot_ps(xneg, a));
-    a = _mm_xor_ps(a, _mm_and_ps(_mm_cmplt_ps(gyy, zero), sign));
-    const __m128 rate =
-        _mm_sub_ps(_mm_mul_ps(_mm_sub_ps(_mm_mul_ps(gyy, vx), _mm_mul_ps(gxx, vy)), inv_r2), yaw_step);
-    const __m128 u = _mm_add_ps(a, pi);
-    const __m128 s0 = _mm_cvtepi32_ps(_mm_cvttps_epi32(_mm_mul_ps(u, inv_alpha)));
-    __m128 s = _mm_add_ps(_mm_mul_ps(_mm_add_ps(u, _mm_mul_ps(rate, _mm_sub_ps(s0, mid))), inv_alpha), beams);
-    s = _mm_min_ps(_mm_max_ps(s, zero), top);  // max first: a NaN becomes 0
-    __m128i si = _mm_cvttps_epi32(s);
-    si = _mm_sub_epi32(si, _mm_and_si128(_mm_cmpgt_epi32(si, beams_i), beams_n));
-    si = _mm_sub_epi32(si, _mm_and_si128(_mm_cmpgt_epi32(si, beams_i), beams_n));
-    alignas(16) int32_t sec[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(sec), si);
-
-    // The verification, exact: the frames and edges of the guessed sectors.
-    __m128 bx = gxx, by = gyy;
-    if (kSweep) {
-      __m128 c = _mm_loadu_ps(&frames[sec[0]].c), sn = _mm_loadu_ps(&frames[sec[1]].c),
-             e = _mm_loadu_ps(&frames[sec[2]].c), f = _mm_loadu_ps(&frames[sec[3]].c);
-      _MM_TRANSPOSE4_PS(c, sn, e, f);
-      bx = _mm_add_ps(_mm_add_ps(_mm_mul_ps(c, px), _mm_mul_ps(sn, py)), e);
-      by = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_xor_ps(sn, sign), px), _mm_mul_ps(c, py)), f);
-    }
-    __m128 lc = _mm_loadu_ps(edges + 2 * sec[0]), ls = _mm_loadu_ps(edges + 2 * sec[1]),
-           hc = _mm_loadu_ps(edges + 2 * sec[2]), hs = _mm_loadu_ps(edges + 2 * sec[3]);
-    _MM_TRANSPOSE4_PS(lc, ls, hc, hs);
-    const __m128 inside = _mm_and_ps(_mm_cmpge_ps(_mm_sub_ps(_mm_mul_ps(lc, by), _mm_mul_ps(ls, bx)), zero),
-                                     _mm_cmplt_ps(_mm_sub_ps(_mm_mul_ps(hc, by), _mm_mul_ps(hs, bx)), zero));
-    const __m128 r2 = _mm_add_ps(_mm_mul_ps(bx, bx), _mm_mul_ps(by, by));
-    const __m128 in_range = _mm_and_ps(_mm_cmpge_ps(r2, min_r2), _mm_cmplt_ps(r2, max_r2));
-    const __m128 r = _mm_sqrt_ps(r2);
-    const __m128 bin = _mm_cvtepi32_ps(_mm_cvttps_epi32(_mm_min_ps(_mm_mul_ps(r, inv_bin), last_bin)));
-    const __m128i c = _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(_mm_cvtepi32_ps(si), stride), bin));
-    const __m128i keep = _mm_castps_si128(in_range);
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(cell + j),
-                     _mm_or_si128(_mm_and_si128(keep, c), _mm_andnot_si128(keep, outside)));
-    _mm_storeu_ps(range + j, _mm_and_ps(in_range, r));
-    int wrong = _mm_movemask_ps(inside) ^ 0xF;
-    while (wrong) {
-      const int lane = __builtin_ctz(static_cast<unsigned>(wrong));
-      wrong &= wrong - 1;
-      const size_t k = j + static_cast<size_t>(lane);
-      if (k < n) resolve(g, sl, x[k], y[k], sec[lane], cell[k], range[k]);
-    }
+// Four lanes of SSE2 for locate_kernel.h.
+struct V4 {
+  using F = __m128;
+  using I = __m128i;
+  static constexpr int kWidth = 4;
+  static F set1(float v) { return _mm_set1_ps(v); }
+  static I set1i(int32_t v) { return _mm_set1_epi32(v); }
+  static F load(const float* p) { return _mm_loadu_ps(p); }
+  static void store(float* p, F v) { _mm_storeu_ps(p, v); }
+  static void storei(int32_t* p, I v) { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), v); }
+  static F add(F a, F b) { return _mm_add_ps(a, b); }
+  static F sub(F a, F b) { return _mm_sub_ps(a, b); }
+  static F mul(F a, F b) { return _mm_mul_ps(a, b); }
+  static F div(F a, F b) { return _mm_div_ps(a, b); }
+  static F min(F a, F b) { return _mm_min_ps(a, b); }
+  static F max(F a, F b) { return _mm_max_ps(a, b); }
+  static F sqrt(F a) { return _mm_sqrt_ps(a); }
+  static F and_(F a, F b) { return _mm_and_ps(a, b); }
+  static F or_(F a, F b) { return _mm_or_ps(a, b); }
+  static F andnot(F a, F b) { return _mm_andnot_ps(a, b); }
+  static F xor_(F a, F b) { return _mm_xor_ps(a, b); }
+  static F cmplt(F a, F b) { return _mm_cmplt_ps(a, b); }
+  static F cmpgt(F a, F b) { return _mm_cmpgt_ps(a, b); }
+  static F cmpge(F a, F b) { return _mm_cmpge_ps(a, b); }
+  static int movemask(F a) { return _mm_movemask_ps(a); }
+  static I truncate(F a) { return _mm_cvttps_epi32(a); }
+  static F toFloat(I a) { return _mm_cvtepi32_ps(a); }
+  static I asInt(F a) { return _mm_castps_si128(a); }
+  static I andi(I a, I b) { return _mm_and_si128(a, b); }
+  static I ori(I a, I b) { return _mm_or_si128(a, b); }
+  static I andnoti(I a, I b) { return _mm_andnot_si128(a, b); }
+  static I subi(I a, I b) { return _mm_sub_epi32(a, b); }
+  static I cmpgti(I a, I b) { return _mm_cmpgt_epi32(a, b); }
+  // Four floats at base + stride * idx[k] for each lane k, transposed: lane k
+  // of out0..out3 holds the record of idx[k].
+  static void gather4(const float* base, int stride, const int32_t* idx, F& o0, F& o1, F& o2, F& o3) {
+    o0 = _mm_loadu_ps(base + stride * idx[0]);
+    o1 = _mm_loadu_ps(base + stride * idx[1]);
+    o2 = _mm_loadu_ps(base + stride * idx[2]);
+    o3 = _mm_loadu_ps(base + stride * idx[3]);
+    _MM_TRANSPOSE4_PS(o0, o1, o2, o3);
   }
-}
+};
 
 #endif
 
 }  // namespace
 
-void locateCells(const CellGrid& g, const SectorLookup& sectors, const float* x, const float* y, size_t n,
-                 int32_t* cell, float* range) {
-#if defined(__SSE2__)
-  g.sweep ? locateSse2<true>(g, sectors, x, y, n, cell, range) : locateSse2<false>(g, sectors, x, y, n, cell, range);
-#else
-  locateCellsScalar(g, sectors, x, y, n, cell, range);
+#if defined(RADAR_SLAM_AVX2_KERNEL)
+// cell_locator_avx2.cpp, built with -mavx2: entered only where the CPU has it.
+namespace detail {
+size_t locateAvx2(const CellGrid& g, const float* edges, const float* x, const float* y, size_t n, int32_t* cell,
+                  float* range, uint32_t* failed);
+}
 #endif
+
+bool locatorPathAvailable(LocatorPath path) {
+  switch (path) {
+    case LocatorPath::kFastest:
+    case LocatorPath::kScalar:
+      return true;
+    case LocatorPath::kSse2:
+#if defined(__SSE2__)
+      return true;
+#else
+      return false;
+#endif
+    case LocatorPath::kAvx2:
+#if defined(RADAR_SLAM_AVX2_KERNEL)
+      return __builtin_cpu_supports("avx2");
+#else
+      return false;
+#endif
+  }
+  return false;
 }
 
-void locateCellsScalar(const CellGrid& g, const SectorLookup& sectors, const float* x, const float* y, size_t n,
-                       int32_t* cell, float* range) {
-  for (size_t j = 0; j < n; ++j) resolve(g, sectors, x[j], y[j], guess(g, x[j], y[j]), cell[j], range[j]);
+void locateCells(const CellGrid& g, const SectorLookup& sectors, const float* x, const float* y, size_t n,
+                 int32_t* cell, float* range, LocatorPath path) {
+  static const LocatorPath fastest = locatorPathAvailable(LocatorPath::kAvx2)   ? LocatorPath::kAvx2
+                                     : locatorPathAvailable(LocatorPath::kSse2) ? LocatorPath::kSse2
+                                                                                : LocatorPath::kScalar;
+  if (path == LocatorPath::kFastest) path = fastest;
+  if (path == LocatorPath::kScalar || !locatorPathAvailable(path)) {
+    for (size_t j = 0; j < n; ++j) resolve(g, sectors, x[j], y[j], guess(g, x[j], y[j]), cell[j], range[j]);
+    return;
+  }
+  // Chunks, so that the indices of failed guesses fit a buffer on the stack.
+  constexpr size_t kChunk = 512;
+  uint32_t failed[kChunk];
+  for (size_t begin = 0; begin < n; begin += kChunk) {
+    const size_t len = n - begin < kChunk ? n - begin : kChunk;
+    const float* cx = x + begin;
+    const float* cy = y + begin;
+    int32_t* cc = cell + begin;
+    float* cr = range + begin;
+    size_t n_failed = 0;
+#if defined(RADAR_SLAM_AVX2_KERNEL)
+    if (path == LocatorPath::kAvx2) n_failed = detail::locateAvx2(g, sectors.edges(), cx, cy, len, cc, cr, failed);
+#endif
+#if defined(__SSE2__)
+    if (path == LocatorPath::kSse2)
+      n_failed = g.sweep ? locateKernel<V4, true>(g, sectors.edges(), cx, cy, len, cc, cr, failed)
+                         : locateKernel<V4, false>(g, sectors.edges(), cx, cy, len, cc, cr, failed);
+#endif
+    for (size_t k = 0; k < n_failed; ++k) {
+      const size_t i = failed[k];
+      resolve(g, sectors, cx[i], cy[i], -1 - cc[i], cc[i], cr[i]);
+    }
+  }
 }
 
 }  // namespace radar_slam

@@ -115,8 +115,8 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
     return false;
   }
   // Sized once and written by index (no push_back in the loop); x and y
-  // padded to a multiple of 4 with a harmless point for the vector loop.
-  const size_t cap = (cloud.points.size() + 3) / 4 * 4;
+  // padded to a multiple of 8 with a harmless point for the vector loop.
+  const size_t cap = (cloud.points.size() + 7) / 8 * 8;
   s.x.resize(cap);
   s.y.resize(cap);
   s.rcs.resize(cap);
@@ -154,7 +154,7 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
     ++n;
   }
   s.n = n;
-  for (size_t k = n; k < (n + 3) / 4 * 4; ++k) {
+  for (size_t k = n; k < cap; ++k) {
     s.x[k] = 1.0f;
     s.y[k] = 0.0f;
   }
@@ -358,8 +358,8 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
   const size_t n_slots = ddaf ? slots_used_ : 1;  // closest: only the latest cloud
   size_t total = 0;
   for (size_t k = 0; k < n_slots; ++k) total += slotAge(k).n;
-  point_cell_.resize(total + 4);  // the locator writes whole groups of 4
-  point_range_.resize(total + 4);
+  point_cell_.resize(total + 8);  // the locator writes whole groups of 8
+  point_range_.resize(total + 8);
   ddaf ? binDdaf(n_slots) : binClosest();
 
   Scan& sc = out.scan;

@@ -402,7 +402,7 @@ TEST(CellLocator, VectorPathMatchesTheScalarReference) {
   std::mt19937 rng(23);
   std::uniform_real_distribution<double> ang(-kPi, kPi), rr(0.0, 14.0);
   const size_t n = 4001;  // not a multiple of 4
-  std::vector<float> x(n + 3, 1.0f), y(n + 3, 0.0f);
+  std::vector<float> x(n + 7, 1.0f), y(n + 7, 0.0f);
   const Pose2D mid = [&] { Pose2D p; odom.at(1.025, p); return p; }();
   for (size_t j = 0; j < n; ++j) {
     const double a = ang(rng), r = j % 97 == 0 ? 0.0 : rr(rng);  // a few exactly at the vehicle
@@ -423,16 +423,21 @@ TEST(CellLocator, VectorPathMatchesTheScalarReference) {
     g.mid = N / 2;
     g.yaw_step = sweep ? static_cast<float>(0.05 / N) : 0.0f;
     g.vx = sweep ? static_cast<float>(6.0 * 0.05 / N) : 0.0f;
-    std::vector<int32_t> cv(n + 4), cs(n + 4);
-    std::vector<float> rv(n + 4), rs(n + 4);
-    locateCells(g, sectors, x.data(), y.data(), n, cv.data(), rv.data());
-    locateCellsScalar(g, sectors, x.data(), y.data(), n, cs.data(), rs.data());
+    std::vector<int32_t> cs(n + 8);
+    std::vector<float> rs(n + 8);
+    locateCells(g, sectors, x.data(), y.data(), n, cs.data(), rs.data(), LocatorPath::kScalar);
     int in_grid = 0;
-    for (size_t j = 0; j < n; ++j) {
-      ASSERT_EQ(cv[j], cs[j]) << j << (sweep ? " sweep" : " instant");
-      ASSERT_EQ(rv[j], rs[j]) << j;
-      in_grid += cv[j] != g.outside();
-    }
+    for (size_t j = 0; j < n; ++j) in_grid += cs[j] != g.outside();
     EXPECT_GT(in_grid, 3000);
+    for (LocatorPath path : {LocatorPath::kSse2, LocatorPath::kAvx2, LocatorPath::kFastest}) {
+      if (!locatorPathAvailable(path)) continue;
+      std::vector<int32_t> cv(n + 8);
+      std::vector<float> rv(n + 8);
+      locateCells(g, sectors, x.data(), y.data(), n, cv.data(), rv.data(), path);
+      for (size_t j = 0; j < n; ++j) {
+        ASSERT_EQ(cv[j], cs[j]) << j << (sweep ? " sweep" : " instant") << " path " << static_cast<int>(path);
+        ASSERT_EQ(rv[j], rs[j]) << j;
+      }
+    }
   }
 }

@@ -47,16 +47,16 @@ struct CellGrid {
   int32_t outside() const { return beams * row_stride; }
 };
 
+// Implementations, all giving the same results bit for bit (tested):
+// scalar (the reference, and where SSE2 is missing), SSE2 (4 lanes, the
+// x86-64 baseline), AVX2 (8 lanes, chosen at run time where the CPU has it).
+enum class LocatorPath { kFastest, kScalar, kSse2, kAvx2 };
+bool locatorPathAvailable(LocatorPath path);
+
 // For each of n detections (odom x, y): its cell and its range at its beam's
 // time. x and y must be readable, and cell and range writable, up to n
-// rounded up to a multiple of 4.
+// rounded up to a multiple of 8.
 void locateCells(const CellGrid& g, const SectorLookup& sectors, const float* x, const float* y, size_t n,
-                 int32_t* cell, float* range);
-
-// The same, one detection at a time with the same float operations: the
-// path where SSE2 is missing, and the reference the vector path must match
-// bit for bit (tested).
-void locateCellsScalar(const CellGrid& g, const SectorLookup& sectors, const float* x, const float* y, size_t n,
-                       int32_t* cell, float* range);
+                 int32_t* cell, float* range, LocatorPath path = LocatorPath::kFastest);
 
 }  // namespace radar_slam

@@ -78,7 +78,7 @@ class ScanConverter {
 
  private:
   struct Slot {  // one buffered cloud, in odom (structure of arrays)
-    std::vector<float> x, y;  // padded to a multiple of 4 for the vector loop
+    std::vector<float> x, y;  // padded to a multiple of 8 for the vector loop
     std::vector<float> rcs;
     std::vector<uint32_t> tag;
     size_t n = 0;  // detections

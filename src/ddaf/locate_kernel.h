@@ -1,0 +1,100 @@
+// The vector kernel of locateCells (cell_locator.cpp), written once over a
+// SIMD width: V provides the float/int vector type of W lanes and a dozen
+// operations. Included, inside an anonymous namespace, by
+// cell_locator.cpp (SSE2, W = 4) and cell_locator_avx2.cpp (AVX2, W = 8,
+// a file built with -mavx2 and entered only after a CPU check). Every
+// operation is an IEEE one (no FMA, no reciprocal estimate), so all widths
+// give the scalar reference's results bit for bit. Lanes whose guess fails
+// verification are not resolved here: their index is appended to `failed`
+// and their cell is -1 - guess, for the caller's scalar retry.
+#pragma once
+
+constexpr float kPiF = 3.14159265358979f;
+constexpr float kHalfPiF = 1.57079632679490f;
+// atan on [0, 1] to 1e-5 rad (Abramowitz & Stegun 4.4.49): only the guess uses it.
+constexpr float kA1 = 0.9998660f, kA3 = -0.3302995f, kA5 = 0.1801410f, kA7 = -0.0851330f, kA9 = 0.0208351f;
+
+template <class V>
+inline typename V::F select(typename V::F mask, typename V::F a, typename V::F b) {
+  return V::or_(V::and_(mask, a), V::andnot(mask, b));
+}
+
+template <class V, bool kSweep>
+inline size_t locateKernel(const CellGrid& g, const float* edges, const float* x, const float* y, size_t n,
+                           int32_t* cell, float* range, uint32_t* failed) {
+  using F = typename V::F;
+  using I = typename V::I;
+  constexpr int W = V::kWidth;
+  const BeamFrame& m = g.frames[kSweep ? g.mid : 0];
+  const F mc = V::set1(m.c), ms = V::set1(m.s), mns = V::set1(-m.s), me = V::set1(m.e), mf = V::set1(m.f);
+  const F zero = V::set1(0.0f), one = V::set1(1.0f), sign = V::set1(-0.0f);
+  const F pi = V::set1(kPiF), half_pi = V::set1(kHalfPiF);
+  const F a1 = V::set1(kA1), a3 = V::set1(kA3), a5 = V::set1(kA5), a7 = V::set1(kA7), a9 = V::set1(kA9);
+  const F vx = V::set1(g.vx), vy = V::set1(g.vy), yaw_step = V::set1(g.yaw_step);
+  const float nf = static_cast<float>(g.beams);
+  const F beams = V::set1(nf), inv_alpha = V::set1(nf / (2.0f * kPiF)), mid = V::set1(static_cast<float>(g.mid)),
+          top = V::set1(3.0f * nf - 1.0f);
+  const I beams_m1 = V::set1i(g.beams - 1), beams_i = V::set1i(g.beams);
+  const F min_r2 = V::set1(g.min_r2), max_r2 = V::set1(g.max_r2), inv_bin = V::set1(g.inv_bin),
+          last_bin = V::set1(static_cast<float>(g.bins - 1)), stride = V::set1(static_cast<float>(g.row_stride));
+  const I outside = V::set1i(g.outside());
+  size_t n_failed = 0;
+
+  for (size_t j = 0; j < n; j += W) {
+    const F px = V::load(x + j), py = V::load(y + j);
+    // The guess: the bearing in the mid-scan frame, moved to the beam it predicts.
+    const F gx = V::add(V::add(V::mul(mc, px), V::mul(ms, py)), me);
+    const F gy = V::add(V::add(V::mul(mns, px), V::mul(mc, py)), mf);
+    const F ax = V::andnot(sign, gx), ay = V::andnot(sign, gy);
+    const F lo = V::min(ax, ay), hi = V::max(ax, ay);
+    const F r2g = V::add(V::mul(gx, gx), V::mul(gy, gy));
+    const F q = V::div(one, V::mul(hi, r2g));  // one division for both tan and 1 / r^2
+    const F t = V::mul(V::mul(lo, r2g), q), inv_r2 = V::mul(hi, q);
+    const F t2 = V::mul(t, t);
+    F a = V::mul(t, V::add(V::mul(t2, V::add(V::mul(t2, V::add(V::mul(t2, V::add(V::mul(t2, a9), a7)), a5)), a3)), a1));
+    a = select<V>(V::cmpgt(ay, ax), V::sub(half_pi, a), a);
+    a = select<V>(V::cmplt(gx, zero), V::sub(pi, a), a);
+    a = V::xor_(a, V::and_(V::cmplt(gy, zero), sign));
+    const F rate = V::sub(V::mul(V::sub(V::mul(gy, vx), V::mul(gx, vy)), inv_r2), yaw_step);
+    const F u = V::add(a, pi);
+    const F s0 = V::toFloat(V::truncate(V::mul(u, inv_alpha)));
+    F s = V::add(V::mul(V::add(u, V::mul(rate, V::sub(s0, mid))), inv_alpha), beams);
+    s = V::min(V::max(s, zero), top);  // max first: a NaN (a detection at the vehicle) becomes 0
+    I si = V::truncate(s);
+    si = V::subi(si, V::andi(V::cmpgti(si, beams_m1), beams_i));
+    si = V::subi(si, V::andi(V::cmpgti(si, beams_m1), beams_i));
+    alignas(32) int32_t sec[W];
+    V::storei(sec, si);
+
+    // The verification, exact: the frames and edges of the guessed sectors.
+    F bx = gx, by = gy;
+    if (kSweep) {
+      F c, sn, e, f;
+      V::gather4(&g.frames[0].c, 4, sec, c, sn, e, f);
+      bx = V::add(V::add(V::mul(c, px), V::mul(sn, py)), e);
+      by = V::add(V::add(V::mul(V::xor_(sn, sign), px), V::mul(c, py)), f);
+    }
+    F lc, ls, hc, hs;
+    V::gather4(edges, 2, sec, lc, ls, hc, hs);
+    const F inside = V::and_(V::cmpge(V::sub(V::mul(lc, by), V::mul(ls, bx)), zero),
+                             V::cmplt(V::sub(V::mul(hc, by), V::mul(hs, bx)), zero));
+    const F r2 = V::add(V::mul(bx, bx), V::mul(by, by));
+    const F in_range = V::and_(V::cmpge(r2, min_r2), V::cmplt(r2, max_r2));
+    const F r = V::sqrt(r2);
+    const F bin = V::toFloat(V::truncate(V::min(V::mul(r, inv_bin), last_bin)));
+    const I c = V::truncate(V::add(V::mul(V::toFloat(si), stride), bin));
+    const I keep = V::asInt(in_range);
+    V::storei(cell + j, V::ori(V::andi(keep, c), V::andnoti(keep, outside)));
+    V::store(range + j, V::and_(in_range, r));
+    unsigned wrong = static_cast<unsigned>(V::movemask(inside)) ^ ((1u << W) - 1u);
+    while (wrong) {
+      const unsigned lane = static_cast<unsigned>(__builtin_ctz(wrong));
+      wrong &= wrong - 1;
+      const size_t k = j + lane;
+      if (k >= n) break;
+      cell[k] = -1 - sec[lane];
+      failed[n_failed++] = static_cast<uint32_t>(k);
+    }
+  }
+  return n_failed;
+}

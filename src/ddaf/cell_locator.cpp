@@ -82,6 +82,12 @@ struct V4 {
   static F load(const float* p) { return _mm_loadu_ps(p); }
   static void store(float* p, F v) { _mm_storeu_ps(p, v); }
   static void storei(int32_t* p, I v) { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), v); }
+  static I loadi(const uint32_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
+  static float reduceMax(F a) {
+    a = _mm_max_ps(a, _mm_shuffle_ps(a, a, _MM_SHUFFLE(1, 0, 3, 2)));
+    a = _mm_max_ps(a, _mm_shuffle_ps(a, a, _MM_SHUFFLE(2, 3, 0, 1)));
+    return _mm_cvtss_f32(a);
+  }
   static F add(F a, F b) { return _mm_add_ps(a, b); }
   static F sub(F a, F b) { return _mm_sub_ps(a, b); }
   static F mul(F a, F b) { return _mm_mul_ps(a, b); }
@@ -125,6 +131,7 @@ struct V4 {
 namespace detail {
 size_t locateAvx2(const CellGrid& g, const float* edges, const float* x, const float* y, size_t n, int32_t* cell,
                   float* range, uint32_t* failed);
+void densestBinsAvx2(const uint32_t* counts, size_t rows, int row_stride, int* best);
 }
 #endif
 
@@ -149,12 +156,18 @@ bool locatorPathAvailable(LocatorPath path) {
   return false;
 }
 
-void locateCells(const CellGrid& g, const SectorLookup& sectors, const float* x, const float* y, size_t n,
-                 int32_t* cell, float* range, LocatorPath path) {
+namespace {
+LocatorPath fastestPath() {
   static const LocatorPath fastest = locatorPathAvailable(LocatorPath::kAvx2)   ? LocatorPath::kAvx2
                                      : locatorPathAvailable(LocatorPath::kSse2) ? LocatorPath::kSse2
                                                                                 : LocatorPath::kScalar;
-  if (path == LocatorPath::kFastest) path = fastest;
+  return fastest;
+}
+}  // namespace
+
+void locateCells(const CellGrid& g, const SectorLookup& sectors, const float* x, const float* y, size_t n,
+                 int32_t* cell, float* range, LocatorPath path) {
+  if (path == LocatorPath::kFastest) path = fastestPath();
   if (path == LocatorPath::kScalar || !locatorPathAvailable(path)) {
     for (size_t j = 0; j < n; ++j) resolve(g, sectors, x[j], y[j], guess(g, x[j], y[j]), cell[j], range[j]);
     return;
@@ -181,6 +194,33 @@ void locateCells(const CellGrid& g, const SectorLookup& sectors, const float* x,
       const size_t i = failed[k];
       resolve(g, sectors, cx[i], cy[i], -1 - cc[i], cc[i], cr[i]);
     }
+  }
+}
+
+void densestBins(const uint32_t* counts, size_t rows, int row_stride, int* best, LocatorPath path) {
+  if (path == LocatorPath::kFastest) path = fastestPath();
+#if defined(RADAR_SLAM_AVX2_KERNEL)
+  if (path == LocatorPath::kAvx2 && locatorPathAvailable(path)) return detail::densestBinsAvx2(counts, rows, row_stride, best);
+#endif
+#if defined(__SSE2__)
+  if (path == LocatorPath::kSse2 || path == LocatorPath::kAvx2) return densestBinsKernel<V4>(counts, rows, row_stride, best);
+#endif
+  for (size_t r = 0; r < rows; ++r) {
+    const uint32_t* cnt = counts + r * static_cast<size_t>(row_stride);
+    float key[32];
+    float top = 0.0f;
+    for (int j = 0; j < row_stride; ++j) {
+      key[j] = static_cast<float>(static_cast<int32_t>(cnt[j])) * (1.0f / static_cast<float>(2 * j + 1));
+      top = key[j] > top ? key[j] : top;
+    }
+    if (top == 0.0f) {
+      best[r] = -1;
+      continue;
+    }
+    const float threshold = top * kCandidateShrink;
+    uint32_t candidates = 0;
+    for (int j = 0; j < row_stride; ++j) candidates |= (key[j] >= threshold ? 1u : 0u) << j;
+    best[r] = exactDensest(cnt, candidates);
   }
 }
 

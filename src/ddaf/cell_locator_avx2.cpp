@@ -1,5 +1,5 @@
-// The AVX2 instance of the cell locator's kernel (locate_kernel.h), eight
-// detections at a time. This file alone is built with -mavx2 (no FMA: the
+// The AVX2 instances of the cell locator's kernels (locate_kernel.h): eight
+// detections, or eight bins of a row, at a time. This file alone is built with -mavx2 (no FMA: the
 // results stay those of the SSE2 and scalar paths, bit for bit), and
 // locateCells enters it only after checking the CPU. Everything but the one
 // entry point has internal linkage, so no AVX2 code can stand in for a
@@ -22,6 +22,13 @@ struct V8 {
   static F load(const float* p) { return _mm256_loadu_ps(p); }
   static void store(float* p, F v) { _mm256_storeu_ps(p, v); }
   static void storei(int32_t* p, I v) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), v); }
+  static I loadi(const uint32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
+  static float reduceMax(F a) {
+    __m128 h = _mm_max_ps(_mm256_castps256_ps128(a), _mm256_extractf128_ps(a, 1));
+    h = _mm_max_ps(h, _mm_shuffle_ps(h, h, _MM_SHUFFLE(1, 0, 3, 2)));
+    h = _mm_max_ps(h, _mm_shuffle_ps(h, h, _MM_SHUFFLE(2, 3, 0, 1)));
+    return _mm_cvtss_f32(h);
+  }
   static F add(F a, F b) { return _mm256_add_ps(a, b); }
   static F sub(F a, F b) { return _mm256_sub_ps(a, b); }
   static F mul(F a, F b) { return _mm256_mul_ps(a, b); }
@@ -70,6 +77,10 @@ size_t locateAvx2(const CellGrid& g, const float* edges, const float* x, const f
                   float* range, uint32_t* failed) {
   return g.sweep ? locateKernel<V8, true>(g, edges, x, y, n, cell, range, failed)
                  : locateKernel<V8, false>(g, edges, x, y, n, cell, range, failed);
+}
+
+void densestBinsAvx2(const uint32_t* counts, size_t rows, int row_stride, int* best) {
+  densestBinsKernel<V8>(counts, rows, row_stride, best);
 }
 }  // namespace detail
 

@@ -1,5 +1,5 @@
-// The vector kernel of locateCells (cell_locator.cpp), written once over a
-// SIMD width: V provides the float/int vector type of W lanes and a dozen
+// The vector kernels of locateCells and densestBins (cell_locator.cpp),
+// written once over a SIMD width: V provides the float/int vector type of W lanes and a dozen
 // operations. Included, inside an anonymous namespace, by
 // cell_locator.cpp (SSE2, W = 4) and cell_locator_avx2.cpp (AVX2, W = 8,
 // a file built with -mavx2 and entered only after a CPU check). Every
@@ -97,4 +97,50 @@ inline size_t locateKernel(const CellGrid& g, const float* edges, const float* x
     }
   }
   return n_failed;
+}
+
+// The exact decision among the candidate bins of a row (a bit mask): the
+// highest count / (2j + 1) by integer cross products; ties: the nearer bin.
+inline int exactDensest(const uint32_t* cnt, uint32_t candidates) {
+  int best = __builtin_ctz(candidates);
+  candidates &= candidates - 1;
+  while (candidates) {
+    const int j = __builtin_ctz(candidates);
+    candidates &= candidates - 1;
+    if (static_cast<uint64_t>(cnt[j]) * static_cast<uint64_t>(2 * best + 1) >
+        static_cast<uint64_t>(cnt[best]) * static_cast<uint64_t>(2 * j + 1))
+      best = j;
+  }
+  return best;
+}
+
+// 1 - 2^-20: float densities within this factor of a row's largest are candidates.
+constexpr float kCandidateShrink = 1.0f - 1.0f / 1048576.0f;
+
+template <class V>
+inline void densestBinsKernel(const uint32_t* counts, size_t rows, int stride, int* best) {
+  using F = typename V::F;
+  constexpr int W = V::kWidth;
+  alignas(32) float w[32];
+  for (int j = 0; j < 32; ++j) w[j] = 1.0f / static_cast<float>(2 * j + 1);
+  const int groups = stride / W;
+  for (size_t r = 0; r < rows; ++r) {
+    const uint32_t* cnt = counts + r * static_cast<size_t>(stride);
+    F key[32 / W];
+    F top = V::set1(0.0f);
+    for (int k = 0; k < groups; ++k) {
+      key[k] = V::mul(V::toFloat(V::loadi(cnt + k * W)), V::load(w + k * W));
+      top = V::max(top, key[k]);
+    }
+    const float m = V::reduceMax(top);
+    if (m == 0.0f) {
+      best[r] = -1;
+      continue;
+    }
+    const F threshold = V::set1(m * kCandidateShrink);
+    uint32_t candidates = 0;
+    for (int k = 0; k < groups; ++k)
+      candidates |= static_cast<uint32_t>(V::movemask(V::cmpge(key[k], threshold))) << (k * W);
+    best[r] = exactDensest(cnt, candidates);
+  }
 }

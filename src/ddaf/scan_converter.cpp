@@ -41,7 +41,7 @@ ScanConverter::ScanConverter(const ConverterOptions& options)
     : o_(options),
       n_beams_(validatedBeams(options)),
       n_bins_(static_cast<int>(std::ceil(options.max_range / options.bin_length - 1e-9))),
-      row_stride_((n_bins_ + 3) / 4 * 4),
+      row_stride_((n_bins_ + 7) / 8 * 8),
       alpha_(deg2rad(options.angular_resolution)),
       sectors_(n_beams_) {
   slots_.resize(o_.ddaf() ? static_cast<size_t>(o_.buffer_size) : 1u);
@@ -59,15 +59,12 @@ ScanConverter::ScanConverter(const ConverterOptions& options)
     beam_cos_.push_back(static_cast<float>(std::cos(th)));
     beam_sin_.push_back(static_cast<float>(std::sin(th)));
   }
-  inv_c_.resize(n);
-  inv_s_.resize(n);
-  inv_x_.resize(n);
-  inv_y_.resize(n);
-  const size_t cells = (n + 1) * static_cast<size_t>(row_stride_);
+  beam_x_.resize(n);
+  beam_y_.resize(n);
+  const size_t cells = (n + 1) * static_cast<size_t>(row_stride_);  // + the row of detections out of range
   cell_count_.assign(cells, 0u);
   cell_sum_.assign(cells, 0.0f);
   cell_max_.assign(cells, -std::numeric_limits<float>::infinity());
-  for (int j = 0; j < row_stride_; ++j) inv_area_.push_back(1.0f / static_cast<float>(2 * j + 1));
   closest_r_.assign(n, std::numeric_limits<float>::infinity());
   closest_rcs_.assign(n, 0.0f);
   closest_idx_.assign(n, 0u);
@@ -199,12 +196,14 @@ void ScanConverter::beamFrames(const PoseLookup& odom, Time stamp, double dt) {
     for (int i = 1; i < N; ++i) beam_pose_[static_cast<size_t>(i)] = beam_pose_[0];
   }
   double c = std::cos(beam_pose_[0].yaw), sn = std::sin(beam_pose_[0].yaw);
-  for (int i = 0; i < N; ++i) {
-    const Pose2D& p = beam_pose_[static_cast<size_t>(i)];
-    if (i > 0) {
-      // Consecutive beams differ by a tiny rotation: rotate (c, s) by it
-      // (Taylor terms to 5th order: exact to double rounding for |d| < 0.01).
-      const double d = wrapAngleNear(p.yaw - beam_pose_[static_cast<size_t>(i - 1)].yaw);
+  double prev_yaw = beam_pose_[0].yaw;
+  for (size_t i = 0; i < static_cast<size_t>(N); ++i) {
+    const Pose2D& p = beam_pose_[i];
+    // Consecutive beams differ by a tiny rotation: rotate (c, s) by it
+    // (Taylor terms to 5th order: exact to double rounding for |d| < 0.01).
+    const double d = wrapAngleNear(p.yaw - prev_yaw);
+    prev_yaw = p.yaw;
+    if (d != 0.0) {
       if (std::fabs(d) < 0.01) {
         const double d2 = d * d;
         const double cd = 1.0 - d2 * (0.5 - d2 / 24.0), sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 / 120.0));
@@ -216,16 +215,15 @@ void ScanConverter::beamFrames(const PoseLookup& odom, Time stamp, double dt) {
         sn = std::sin(p.yaw);
       }
     }
-    inv_c_[static_cast<size_t>(i)] = static_cast<float>(c);
-    inv_s_[static_cast<size_t>(i)] = static_cast<float>(sn);
-    inv_x_[static_cast<size_t>(i)] = static_cast<float>(p.x);
-    inv_y_[static_cast<size_t>(i)] = static_cast<float>(p.y);
-    // odom -> base_link at this beam: b = R(-yaw) (q - t) = (c qx + s qy + e, -s qx + c qy + f)
-    BeamFrame& bfr = beam_frame_[static_cast<size_t>(i)];
-    bfr.c = static_cast<float>(c);
-    bfr.s = static_cast<float>(sn);
-    bfr.e = static_cast<float>(-(c * p.x + sn * p.y));
-    bfr.f = static_cast<float>(sn * p.x - c * p.y);
+    // odom -> base_link at this beam: b = R(-yaw) (q - t) = (c qx + s qy + e, -s qx + c qy + f);
+    // its inverse for the output point is (c, s) and the position.
+    BeamFrame& f = beam_frame_[i];
+    f.c = static_cast<float>(c);
+    f.s = static_cast<float>(sn);
+    f.e = static_cast<float>(-(c * p.x + sn * p.y));
+    f.f = static_cast<float>(sn * p.x - c * p.y);
+    beam_x_[i] = static_cast<float>(p.x);
+    beam_y_[i] = static_cast<float>(p.y);
   }
   // The guess model of the locator: yaw step and translation per beam, the
   // latter in base_link at the middle beam.
@@ -279,75 +277,6 @@ void ScanConverter::binClosest() {
   }
 }
 
-// The bin of highest density (count / (2j + 1), the annulus-sector area;
-// ties: the nearer bin) in a sector's row; -1 if the row is empty. Float
-// densities (count * 1/(2j+1), relative error < 2^-22) leave as candidates
-// the bins within 2^-20 of the largest, which always include the best;
-// integer cross products decide among those, exactly.
-int ScanConverter::bestBin(size_t row) const {
-  const uint32_t* cnt = cell_count_.data() + row;
-  const float* w = inv_area_.data();
-  uint32_t candidates = 0;
-#if defined(__SSE2__)
-  __m128 key[8];  // row_stride_ <= 32
-  __m128 top = _mm_setzero_ps();
-  const int groups = row_stride_ / 4;
-  for (int k = 0; k < groups; ++k) {
-    const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cnt + 4 * k));
-    key[k] = _mm_mul_ps(_mm_cvtepi32_ps(c), _mm_loadu_ps(w + 4 * k));
-    top = _mm_max_ps(top, key[k]);
-  }
-  top = _mm_max_ps(top, _mm_shuffle_ps(top, top, _MM_SHUFFLE(1, 0, 3, 2)));
-  top = _mm_max_ps(top, _mm_shuffle_ps(top, top, _MM_SHUFFLE(2, 3, 0, 1)));
-  if (_mm_cvtss_f32(top) == 0.0f) return -1;
-  const __m128 threshold = _mm_mul_ps(top, _mm_set1_ps(1.0f - 1.0f / 1048576.0f));
-  for (int k = 0; k < groups; ++k)
-    candidates |= static_cast<uint32_t>(_mm_movemask_ps(_mm_cmpge_ps(key[k], threshold))) << (4 * k);
-#else
-  float key[32];
-  float top = 0.0f;
-  for (int j = 0; j < row_stride_; ++j) {
-    key[j] = static_cast<float>(static_cast<int32_t>(cnt[j])) * w[j];
-    top = key[j] > top ? key[j] : top;
-  }
-  if (top == 0.0f) return -1;
-  const float threshold = top * (1.0f - 1.0f / 1048576.0f);
-  for (int j = 0; j < row_stride_; ++j) candidates |= (key[j] >= threshold ? 1u : 0u) << j;
-#endif
-  int best = __builtin_ctz(candidates);
-  candidates &= candidates - 1;
-  while (candidates) {
-    const int j = __builtin_ctz(candidates);
-    candidates &= candidates - 1;
-    if (static_cast<uint64_t>(cnt[j]) * static_cast<uint64_t>(2 * best + 1) >
-        static_cast<uint64_t>(cnt[best]) * static_cast<uint64_t>(2 * j + 1))
-      best = j;
-  }
-  return best;
-}
-
-// Back to zero counts and sums and -inf maxima, for the next scan.
-void ScanConverter::clearRow(size_t row) {
-  uint32_t* cnt = cell_count_.data() + row;
-  float* sum = cell_sum_.data() + row;
-  float* mx = cell_max_.data() + row;
-  const float inf = std::numeric_limits<float>::infinity();
-#if defined(__SSE2__)
-  const __m128 zero = _mm_setzero_ps(), minus_inf = _mm_set1_ps(-inf);
-  for (int j = 0; j < row_stride_; j += 4) {
-    _mm_storeu_ps(reinterpret_cast<float*>(cnt + j), zero);
-    _mm_storeu_ps(sum + j, zero);
-    _mm_storeu_ps(mx + j, minus_inf);
-  }
-#else
-  for (int j = 0; j < row_stride_; ++j) {
-    cnt[j] = 0;
-    sum[j] = 0.0f;
-    mx[j] = -inf;
-  }
-#endif
-}
-
 void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& out, bool want_tags) {
   const int N = n_beams_;
   const double dt = o_.sweep() ? o_.scan_time / N : 0.0;
@@ -360,7 +289,12 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
   for (size_t k = 0; k < n_slots; ++k) total += slotAge(k).n;
   point_cell_.resize(total + 8);  // the locator writes whole groups of 8
   point_range_.resize(total + 8);
-  ddaf ? binDdaf(n_slots) : binClosest();
+  if (ddaf) {
+    binDdaf(n_slots);
+    densestBins(cell_count_.data(), static_cast<size_t>(N), row_stride_, best_bin_.data());
+  } else {
+    binClosest();
+  }
 
   Scan& sc = out.scan;
   sc.stamp = stamp;
@@ -379,31 +313,31 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
   const float inf = std::numeric_limits<float>::infinity();
   for (int i = 0; i < N; ++i) {
     const size_t si = static_cast<size_t>(i);
-    best_bin_[si] = -1;
     float range, rcs;
     if (ddaf) {
-      const size_t row = si * static_cast<size_t>(row_stride_);
-      const int best = bestBin(row);
+      const int best = best_bin_[si];
       if (best < 0) continue;
-      const uint32_t count = cell_count_[row + static_cast<size_t>(best)];
-      range = cell_sum_[row + static_cast<size_t>(best)] / static_cast<float>(count);
-      rcs = cell_max_[row + static_cast<size_t>(best)];
-      clearRow(row);
-      if (static_cast<int64_t>(count) < o_.lnib) continue;
-      best_bin_[si] = best;
+      const size_t ci = si * static_cast<size_t>(row_stride_) + static_cast<size_t>(best);
+      const uint32_t count = cell_count_[ci];
+      if (static_cast<int64_t>(count) < o_.lnib) {
+        best_bin_[si] = -1;
+        continue;
+      }
+      range = cell_sum_[ci] / static_cast<float>(count);
+      rcs = cell_max_[ci];
     } else {
       range = closest_r_[si];
       if (range == inf) continue;
       rcs = closest_rcs_[si];
-      best_bin_[si] = 0;
     }
     sc.ranges[si] = range;
     sc.intensities[si] = rcs;
     // The beam's point in odom: its range at its angle, with the pose at its time.
     const float lx = range * beam_cos_[si], ly = range * beam_sin_[si];
+    const BeamFrame& f = beam_frame_[si];
     BeamPoint bp;
-    bp.x = inv_x_[si] + inv_c_[si] * lx - inv_s_[si] * ly;
-    bp.y = inv_y_[si] + inv_s_[si] * lx + inv_c_[si] * ly;
+    bp.x = beam_x_[si] + f.c * lx - f.s * ly;
+    bp.y = beam_y_[si] + f.s * lx + f.c * ly;
     bp.rcs = rcs;
     bp.t = static_cast<float>(i * dt);
     out.points.push_back(bp);
@@ -420,12 +354,20 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
         const int32_t ci = point_cell_[p];
         if (ci == outside) continue;
         const size_t sec = static_cast<size_t>(ci / row_stride_);
-        if (ddaf ? best_bin_[sec] != ci % row_stride_ : closest_idx_[sec] != p) continue;  // closest: only the chosen one
+        if (ddaf ? best_bin_[sec] != ci % row_stride_ : closest_idx_[sec] != p || closest_r_[sec] == inf)
+          continue;  // closest: only the chosen detection
         out.used_tags.push_back(s.tag[j]);
       }
     }
   }
-  if (!ddaf) std::fill(closest_r_.begin(), closest_r_.end(), inf);
+  // Cleared for the next scan.
+  if (ddaf) {
+    std::fill(cell_count_.begin(), cell_count_.end(), 0u);
+    std::fill(cell_sum_.begin(), cell_sum_.end(), 0.0f);
+    std::fill(cell_max_.begin(), cell_max_.end(), -inf);
+  } else {
+    std::fill(closest_r_.begin(), closest_r_.end(), inf);
+  }
 }
 
 }  // namespace radar_slam

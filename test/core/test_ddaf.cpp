@@ -441,3 +441,42 @@ TEST(CellLocator, VectorPathMatchesTheScalarReference) {
     }
   }
 }
+
+// densestBins against the definition (integer cross products over every
+// bin), on every available path: random rows, exact ties (counts
+// proportional to the bin areas) and large counts.
+TEST(CellLocator, DensestBinsIsExactOnEveryPath) {
+  const int stride = 24;
+  std::mt19937 rng(29);
+  std::vector<uint32_t> counts;
+  for (int r = 0; r < 3000; ++r) {
+    std::vector<uint32_t> row(stride, 0u);
+    const int kind = r % 4;
+    for (int j = 0; j < stride; ++j) {
+      if (kind == 0) row[j] = rng() % 3 == 0 ? rng() % 4 : 0;             // sparse, small
+      if (kind == 1) row[j] = rng() % 2 == 0 ? (rng() % 3 + 1) * (2 * j + 1) : 0;  // many exact ties
+      if (kind == 2) row[j] = rng() % 2 == 0 ? 1000000u + rng() % 1000 : 0;  // large, near-equal
+      if (kind == 3) row[j] = r % 8 == 3 ? 0 : rng() % 50;
+    }
+    counts.insert(counts.end(), row.begin(), row.end());
+  }
+  const size_t rows = counts.size() / stride;
+  std::vector<int> expected(rows);
+  for (size_t r = 0; r < rows; ++r) {
+    int best = -1;
+    for (int j = 0; j < stride; ++j) {
+      const uint64_t c = counts[r * stride + j];
+      if (c == 0) continue;
+      if (best < 0 || c * static_cast<uint64_t>(2 * best + 1) >
+                          static_cast<uint64_t>(counts[r * stride + best]) * static_cast<uint64_t>(2 * j + 1))
+        best = j;
+    }
+    expected[r] = best;
+  }
+  for (LocatorPath path : {LocatorPath::kScalar, LocatorPath::kSse2, LocatorPath::kAvx2, LocatorPath::kFastest}) {
+    if (!locatorPathAvailable(path)) continue;
+    std::vector<int> got(rows, -2);
+    densestBins(counts.data(), rows, stride, got.data(), path);
+    for (size_t r = 0; r < rows; ++r) ASSERT_EQ(got[r], expected[r]) << "row " << r << " path " << static_cast<int>(path);
+  }
+}

@@ -90,14 +90,12 @@ class ScanConverter {
   void beamFrames(const PoseLookup& odom, Time stamp, double dt);
   void binDdaf(size_t n_slots);
   void binClosest();
-  int bestBin(size_t row) const;
-  void clearRow(size_t row);
   const Slot& slotAge(size_t k) const { return slots_[(head_ + slots_.size() - 1 - k) % slots_.size()]; }
 
   ConverterOptions o_;
   int n_beams_;
   int n_bins_;
-  int row_stride_;  // cells per sector row: n_bins_ rounded up to 4 (vector rows)
+  int row_stride_;  // cells per sector row: n_bins_ rounded up to 8 (vector rows)
   double alpha_;
   SectorLookup sectors_;
   std::vector<Slot> slots_;
@@ -111,20 +109,18 @@ class ScanConverter {
   std::vector<Pose2D> beam_pose_;
   std::vector<BeamFrame> beam_frame_;
   std::vector<float> beam_cos_, beam_sin_;            // beam centre directions in base_link
-  std::vector<float> inv_c_, inv_s_, inv_x_, inv_y_;  // base_link -> odom at each beam time
+  std::vector<float> beam_x_, beam_y_;                // base_link's position in odom at each beam time
   std::vector<int32_t> point_cell_;                   // per buffered point: its cell (grid_.outside() if none)
   std::vector<float> point_range_;                    // per buffered point: its range at its beam's time
   // DDAF cells ((n_beams + 1) rows of row_stride_, the last for detections
-  // out of range), structure of arrays. Zero (max: -inf) between scans: the
-  // output pass clears the rows it reads.
+  // out of range), structure of arrays. Zero (max: -inf) between scans.
   std::vector<uint32_t> cell_count_;
   std::vector<float> cell_sum_;  // sum of ranges
   std::vector<float> cell_max_;  // maximum RCS
-  std::vector<float> inv_area_;  // per bin: 1 / (2j + 1), for the approximate densities
   // Closest: per sector the nearest range, its RCS and the point's index.
   std::vector<float> closest_r_, closest_rcs_;
   std::vector<uint32_t> closest_idx_;
-  std::vector<int> best_bin_;
+  std::vector<int> best_bin_;  // per sector: the chosen bin, -1 if none
 };
 
 }  // namespace radar_slam

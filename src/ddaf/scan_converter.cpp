@@ -35,6 +35,17 @@ inline int validatedBeams(const ConverterOptions& o) {
   o.validate();
   return o.beams();
 }
+// std::fill of a non-zero float is a scalar loop here; 4 per store instead.
+void fillMinusInf(float* p, size_t n) {
+  const float v = -std::numeric_limits<float>::infinity();
+  size_t i = 0;
+#if defined(__SSE2__)
+  const __m128 vv = _mm_set1_ps(v);
+  for (; i + 4 <= n; i += 4) _mm_storeu_ps(p + i, vv);
+#endif
+  for (; i < n; ++i) p[i] = v;
+}
+
 }  // namespace
 
 ScanConverter::ScanConverter(const ConverterOptions& options)
@@ -187,33 +198,32 @@ ScanConverter::Status ScanConverter::addCloud(const Cloud& cloud, const PoseLook
 }
 
 void ScanConverter::beamFrames(const PoseLookup& odom, Time stamp, double dt) {
-  const int N = n_beams_;
+  const size_t N = static_cast<size_t>(n_beams_);
   // Beam poses (odom <- base_link at each beam time), their rotation as cos/sin.
   if (o_.sweep()) {
-    odom.atTimes(stamp, dt, static_cast<size_t>(N), beam_pose_.data());
+    odom.atTimes(stamp, dt, N, beam_pose_.data());
   } else {
     odom.at(stamp, beam_pose_[0]);
-    for (int i = 1; i < N; ++i) beam_pose_[static_cast<size_t>(i)] = beam_pose_[0];
+    std::fill(beam_pose_.begin() + 1, beam_pose_.end(), beam_pose_[0]);
   }
   double c = std::cos(beam_pose_[0].yaw), sn = std::sin(beam_pose_[0].yaw);
   double prev_yaw = beam_pose_[0].yaw;
-  for (size_t i = 0; i < static_cast<size_t>(N); ++i) {
+  for (size_t i = 0; i < N; ++i) {
     const Pose2D& p = beam_pose_[i];
-    // Consecutive beams differ by a tiny rotation: rotate (c, s) by it
-    // (Taylor terms to 5th order: exact to double rounding for |d| < 0.01).
+    // Consecutive beams differ by a tiny rotation d: rotate (c, s) by it
+    // (Taylor terms to 5th order: exact to double rounding for |d| < 0.01;
+    // d = 0 in instant mode leaves (c, s) exactly as they are).
     const double d = wrapAngleNear(p.yaw - prev_yaw);
     prev_yaw = p.yaw;
-    if (d != 0.0) {
-      if (std::fabs(d) < 0.01) {
-        const double d2 = d * d;
-        const double cd = 1.0 - d2 * (0.5 - d2 / 24.0), sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 / 120.0));
-        const double nc = c * cd - sn * sd, ns = sn * cd + c * sd;
-        c = nc;
-        sn = ns;
-      } else {
-        c = std::cos(p.yaw);
-        sn = std::sin(p.yaw);
-      }
+    if (std::fabs(d) < 0.01) {
+      const double d2 = d * d;
+      const double cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0)), sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0)));
+      const double nc = c * cd - sn * sd, ns = sn * cd + c * sd;
+      c = nc;
+      sn = ns;
+    } else {
+      c = std::cos(p.yaw);
+      sn = std::sin(p.yaw);
     }
     // odom -> base_link at this beam: b = R(-yaw) (q - t) = (c qx + s qy + e, -s qx + c qy + f);
     // its inverse for the output point is (c, s) and the position.
@@ -364,7 +374,7 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
   if (ddaf) {
     std::fill(cell_count_.begin(), cell_count_.end(), 0u);
     std::fill(cell_sum_.begin(), cell_sum_.end(), 0.0f);
-    std::fill(cell_max_.begin(), cell_max_.end(), -inf);
+    fillMinusInf(cell_max_.data(), cell_max_.size());
   } else {
     std::fill(closest_r_.begin(), closest_r_.end(), inf);
   }

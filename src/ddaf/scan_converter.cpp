@@ -208,16 +208,23 @@ void ScanConverter::beamFrames(const PoseLookup& odom, Time stamp, double dt) {
   }
   double c = std::cos(beam_pose_[0].yaw), sn = std::sin(beam_pose_[0].yaw);
   double prev_yaw = beam_pose_[0].yaw;
+  double step = 0.0, cd = 1.0, sd = 0.0;  // the last rotation step and its cos, sin
   for (size_t i = 0; i < N; ++i) {
     const Pose2D& p = beam_pose_[i];
     // Consecutive beams differ by a tiny rotation d: rotate (c, s) by it
     // (Taylor terms to 5th order: exact to double rounding for |d| < 0.01;
-    // d = 0 in instant mode leaves (c, s) exactly as they are).
+    // d = 0 in instant mode leaves (c, s) exactly as they are). Within an
+    // odometry segment d is the same up to rounding (1e-15 rad): its cos and
+    // sin are reused, an error far below float precision even after 180 beams.
     const double d = wrapAngleNear(p.yaw - prev_yaw);
     prev_yaw = p.yaw;
     if (std::fabs(d) < 0.01) {
-      const double d2 = d * d;
-      const double cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0)), sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0)));
+      if (std::fabs(d - step) > 1e-14) {
+        step = d;
+        const double d2 = d * d;
+        cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0));
+        sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0)));
+      }
       const double nc = c * cd - sn * sd, ns = sn * cd + c * sd;
       c = nc;
       sn = ns;
@@ -260,6 +267,7 @@ void ScanConverter::binDdaf(size_t n_slots) {
     locateCells(grid_, sectors_, s.x.data(), s.y.data(), s.n, cell, range);
     // No branch: detections out of range go to the extra row.
     const float* rcs = s.rcs.data();
+#pragma GCC unroll 4
     for (size_t j = 0; j < s.n; ++j) {
       const size_t ci = static_cast<size_t>(cell[j]);
       ++cnt[ci];

@@ -35,15 +35,19 @@ inline int validatedBeams(const ConverterOptions& o) {
   o.validate();
   return o.beams();
 }
-// std::fill of a non-zero float is a scalar loop here; 4 per store instead.
-void fillMinusInf(float* p, size_t n) {
-  const float v = -std::numeric_limits<float>::infinity();
+// Every cell's sum to 0 and maximum to -inf: pairs {0, -inf}, two per
+// vector store (std::fill of a non-zero pattern is a scalar loop here).
+void resetSums(float* p, size_t n_floats) {
+  const float inf = std::numeric_limits<float>::infinity();
   size_t i = 0;
 #if defined(__SSE2__)
-  const __m128 vv = _mm_set1_ps(v);
-  for (; i + 4 <= n; i += 4) _mm_storeu_ps(p + i, vv);
+  const __m128 pattern = _mm_setr_ps(0.0f, -inf, 0.0f, -inf);
+  for (; i + 4 <= n_floats; i += 4) _mm_storeu_ps(p + i, pattern);
 #endif
-  for (; i < n; ++i) p[i] = v;
+  for (; i + 2 <= n_floats; i += 2) {
+    p[i] = 0.0f;
+    p[i + 1] = -inf;
+  }
 }
 
 }  // namespace
@@ -74,8 +78,8 @@ ScanConverter::ScanConverter(const ConverterOptions& options)
   beam_y_.resize(n);
   const size_t cells = (n + 1) * static_cast<size_t>(row_stride_);  // + the row of detections out of range
   cell_count_.assign(cells, 0u);
-  cell_sum_.assign(cells, 0.0f);
-  cell_max_.assign(cells, -std::numeric_limits<float>::infinity());
+  cell_acc_.resize(2 * cells);
+  resetSums(cell_acc_.data(), cell_acc_.size());
   closest_r_.assign(n, std::numeric_limits<float>::infinity());
   closest_rcs_.assign(n, 0.0f);
   closest_idx_.assign(n, 0u);
@@ -257,8 +261,7 @@ void ScanConverter::beamFrames(const PoseLookup& odom, Time stamp, double dt) {
 
 void ScanConverter::binDdaf(size_t n_slots) {
   uint32_t* cnt = cell_count_.data();
-  float* sum = cell_sum_.data();
-  float* mx = cell_max_.data();
+  float* acc = cell_acc_.data();
   size_t p = 0;
   for (size_t k = 0; k < n_slots; ++k) {
     const Slot& s = slotAge(k);
@@ -271,8 +274,9 @@ void ScanConverter::binDdaf(size_t n_slots) {
     for (size_t j = 0; j < s.n; ++j) {
       const size_t ci = static_cast<size_t>(cell[j]);
       ++cnt[ci];
-      sum[ci] += range[j];
-      mx[ci] = rcs[j] > mx[ci] ? rcs[j] : mx[ci];
+      float* a = acc + 2 * ci;
+      a[0] += range[j];
+      a[1] = rcs[j] > a[1] ? rcs[j] : a[1];
     }
     p += s.n;
   }
@@ -341,8 +345,8 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
         best_bin_[si] = -1;
         continue;
       }
-      range = cell_sum_[ci] / static_cast<float>(count);
-      rcs = cell_max_[ci];
+      range = cell_acc_[2 * ci] / static_cast<float>(count);
+      rcs = cell_acc_[2 * ci + 1];
     } else {
       range = closest_r_[si];
       if (range == inf) continue;
@@ -381,8 +385,7 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
   // Cleared for the next scan.
   if (ddaf) {
     std::fill(cell_count_.begin(), cell_count_.end(), 0u);
-    std::fill(cell_sum_.begin(), cell_sum_.end(), 0.0f);
-    fillMinusInf(cell_max_.data(), cell_max_.size());
+    resetSums(cell_acc_.data(), cell_acc_.size());
   } else {
     std::fill(closest_r_.begin(), closest_r_.end(), inf);
   }

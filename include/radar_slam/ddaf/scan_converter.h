@@ -113,10 +113,11 @@ class ScanConverter {
   std::vector<int32_t> point_cell_;                   // per buffered point: its cell (grid_.outside() if none)
   std::vector<float> point_range_;                    // per buffered point: its range at its beam's time
   // DDAF cells ((n_beams + 1) rows of row_stride_, the last for detections
-  // out of range), structure of arrays. Zero (max: -inf) between scans.
+  // out of range): the counts alone (densestBins reads them as vectors), and
+  // per cell {sum of ranges, maximum RCS} side by side (one cache line per
+  // update). Zero (maximum: -inf) between scans.
   std::vector<uint32_t> cell_count_;
-  std::vector<float> cell_sum_;  // sum of ranges
-  std::vector<float> cell_max_;  // maximum RCS
+  std::vector<float> cell_acc_;
   // Closest: per sector the nearest range, its RCS and the point's index.
   std::vector<float> closest_r_, closest_rcs_;
   std::vector<uint32_t> closest_idx_;

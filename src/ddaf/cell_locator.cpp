@@ -1,5 +1,6 @@
 #include "radar_slam/ddaf/cell_locator.h"
 
+#include <algorithm>
 #include <cmath>
 
 #if defined(__SSE2__)
@@ -131,7 +132,7 @@ struct V4 {
 namespace detail {
 size_t locateAvx2(const CellGrid& g, const float* edges, const float* x, const float* y, size_t n, int32_t* cell,
                   float* range, uint32_t* failed);
-void densestBinsAvx2(const uint32_t* counts, size_t rows, int row_stride, int* best);
+void densestBinsAvx2(uint32_t* counts, size_t rows, int row_stride, int* best, uint32_t* best_count);
 }
 #endif
 
@@ -197,16 +198,18 @@ void locateCells(const CellGrid& g, const SectorLookup& sectors, const float* x,
   }
 }
 
-void densestBins(const uint32_t* counts, size_t rows, int row_stride, int* best, LocatorPath path) {
+void densestBins(uint32_t* counts, size_t rows, int row_stride, int* best, uint32_t* best_count, LocatorPath path) {
   if (path == LocatorPath::kFastest) path = fastestPath();
 #if defined(RADAR_SLAM_AVX2_KERNEL)
-  if (path == LocatorPath::kAvx2 && locatorPathAvailable(path)) return detail::densestBinsAvx2(counts, rows, row_stride, best);
+  if (path == LocatorPath::kAvx2 && locatorPathAvailable(path))
+    return detail::densestBinsAvx2(counts, rows, row_stride, best, best_count);
 #endif
 #if defined(__SSE2__)
-  if (path == LocatorPath::kSse2 || path == LocatorPath::kAvx2) return densestBinsKernel<V4>(counts, rows, row_stride, best);
+  if (path == LocatorPath::kSse2 || path == LocatorPath::kAvx2)
+    return densestBinsKernel<V4>(counts, rows, row_stride, best, best_count);
 #endif
   for (size_t r = 0; r < rows; ++r) {
-    const uint32_t* cnt = counts + r * static_cast<size_t>(row_stride);
+    uint32_t* cnt = counts + r * static_cast<size_t>(row_stride);
     float key[32];
     float top = 0.0f;
     for (int j = 0; j < row_stride; ++j) {
@@ -215,12 +218,15 @@ void densestBins(const uint32_t* counts, size_t rows, int row_stride, int* best,
     }
     if (top == 0.0f) {
       best[r] = -1;
+      best_count[r] = 0;
       continue;
     }
     const float threshold = top * kCandidateShrink;
     uint32_t candidates = 0;
     for (int j = 0; j < row_stride; ++j) candidates |= (key[j] >= threshold ? 1u : 0u) << j;
     best[r] = exactDensest(cnt, candidates);
+    best_count[r] = cnt[best[r]];
+    std::fill(cnt, cnt + row_stride, 0u);
   }
 }
 

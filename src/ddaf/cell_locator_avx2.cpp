@@ -79,8 +79,8 @@ size_t locateAvx2(const CellGrid& g, const float* edges, const float* x, const f
                  : locateKernel<V8, false>(g, edges, x, y, n, cell, range, failed);
 }
 
-void densestBinsAvx2(const uint32_t* counts, size_t rows, int row_stride, int* best) {
-  densestBinsKernel<V8>(counts, rows, row_stride, best);
+void densestBinsAvx2(uint32_t* counts, size_t rows, int row_stride, int* best, uint32_t* best_count) {
+  densestBinsKernel<V8>(counts, rows, row_stride, best, best_count);
 }
 }  // namespace detail
 

@@ -118,14 +118,14 @@ inline int exactDensest(const uint32_t* cnt, uint32_t candidates) {
 constexpr float kCandidateShrink = 1.0f - 1.0f / 1048576.0f;
 
 template <class V>
-inline void densestBinsKernel(const uint32_t* counts, size_t rows, int stride, int* best) {
+inline void densestBinsKernel(uint32_t* counts, size_t rows, int stride, int* best, uint32_t* best_count) {
   using F = typename V::F;
   constexpr int W = V::kWidth;
   alignas(32) float w[32];
   for (int j = 0; j < 32; ++j) w[j] = 1.0f / static_cast<float>(2 * j + 1);
   const int groups = stride / W;
   for (size_t r = 0; r < rows; ++r) {
-    const uint32_t* cnt = counts + r * static_cast<size_t>(stride);
+    uint32_t* cnt = counts + r * static_cast<size_t>(stride);
     F key[32 / W];
     F top = V::set1(0.0f);
     for (int k = 0; k < groups; ++k) {
@@ -133,14 +133,18 @@ inline void densestBinsKernel(const uint32_t* counts, size_t rows, int stride, i
       top = V::max(top, key[k]);
     }
     const float m = V::reduceMax(top);
-    if (m == 0.0f) {
+    if (m == 0.0f) {  // an empty row: nothing to choose, nothing to clear
       best[r] = -1;
+      best_count[r] = 0;
       continue;
     }
     const F threshold = V::set1(m * kCandidateShrink);
     uint32_t candidates = 0;
     for (int k = 0; k < groups; ++k)
       candidates |= static_cast<uint32_t>(V::movemask(V::cmpge(key[k], threshold))) << (k * W);
-    best[r] = exactDensest(cnt, candidates);
+    const int b = exactDensest(cnt, candidates);
+    best[r] = b;
+    best_count[r] = cnt[b];
+    for (int k = 0; k < groups; ++k) V::storei(reinterpret_cast<int32_t*>(cnt + k * W), V::set1i(0));
   }
 }

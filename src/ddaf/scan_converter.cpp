@@ -84,6 +84,7 @@ ScanConverter::ScanConverter(const ConverterOptions& options)
   closest_rcs_.assign(n, 0.0f);
   closest_idx_.assign(n, 0u);
   best_bin_.resize(n);
+  best_count_.resize(n);
   point_cell_.reserve(static_cast<size_t>(o_.buffer_size) * 256);
   point_range_.reserve(static_cast<size_t>(o_.buffer_size) * 256);
 
@@ -313,7 +314,7 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
   point_range_.resize(total + 8);
   if (ddaf) {
     binDdaf(n_slots);
-    densestBins(cell_count_.data(), static_cast<size_t>(N), row_stride_, best_bin_.data());
+    densestBins(cell_count_.data(), static_cast<size_t>(N), row_stride_, best_bin_.data(), best_count_.data());
   } else {
     binClosest();
   }
@@ -340,7 +341,7 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
       const int best = best_bin_[si];
       if (best < 0) continue;
       const size_t ci = si * static_cast<size_t>(row_stride_) + static_cast<size_t>(best);
-      const uint32_t count = cell_count_[ci];
+      const uint32_t count = best_count_[si];
       if (static_cast<int64_t>(count) < o_.lnib) {
         best_bin_[si] = -1;
         continue;
@@ -384,7 +385,6 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
   }
   // Cleared for the next scan.
   if (ddaf) {
-    std::fill(cell_count_.begin(), cell_count_.end(), 0u);
     resetSums(cell_acc_.data(), cell_acc_.size());
   } else {
     std::fill(closest_r_.begin(), closest_r_.end(), inf);

@@ -1,6 +1,7 @@
 // DDAF and the closest converter on synthetic scenes with known answers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -476,7 +477,12 @@ TEST(CellLocator, DensestBinsIsExactOnEveryPath) {
   for (LocatorPath path : {LocatorPath::kScalar, LocatorPath::kSse2, LocatorPath::kAvx2, LocatorPath::kFastest}) {
     if (!locatorPathAvailable(path)) continue;
     std::vector<int> got(rows, -2);
-    densestBins(counts.data(), rows, stride, got.data(), path);
-    for (size_t r = 0; r < rows; ++r) ASSERT_EQ(got[r], expected[r]) << "row " << r << " path " << static_cast<int>(path);
+    std::vector<uint32_t> got_count(rows, 7u), taken = counts;
+    densestBins(taken.data(), rows, stride, got.data(), got_count.data(), path);
+    for (size_t r = 0; r < rows; ++r) {
+      ASSERT_EQ(got[r], expected[r]) << "row " << r << " path " << static_cast<int>(path);
+      ASSERT_EQ(got_count[r], expected[r] < 0 ? 0u : counts[r * stride + expected[r]]) << "row " << r;
+    }
+    EXPECT_EQ(std::count(taken.begin(), taken.end(), 0u), static_cast<long>(taken.size())) << "counts left zero";
   }
 }

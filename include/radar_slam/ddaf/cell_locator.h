@@ -61,11 +61,12 @@ void locateCells(const CellGrid& g, const SectorLookup& sectors, const float* x,
 
 // DDAF's choice in each of `rows` sector rows of `row_stride` counts (a
 // multiple of 8, at most 32): the bin of highest density, count / (2j + 1)
-// (the annulus-sector area), ties to the nearer bin; -1 for an empty row.
-// Float densities (relative error < 2^-22) leave as candidates the bins
-// within 2^-20 of the largest, which always include the best; integer cross
-// products decide among those, exactly.
-void densestBins(const uint32_t* counts, size_t rows, int row_stride, int* best,
+// (the annulus-sector area), ties to the nearer bin, and its count; -1 and 0
+// for an empty row. Float densities (relative error < 2^-22) leave as
+// candidates the bins within 2^-20 of the largest, which always include the
+// best; integer cross products decide among those, exactly. The counts are
+// left zero (read once, cleared while in cache, for the next scan).
+void densestBins(uint32_t* counts, size_t rows, int row_stride, int* best, uint32_t* best_count,
                  LocatorPath path = LocatorPath::kFastest);
 
 }  // namespace radar_slam

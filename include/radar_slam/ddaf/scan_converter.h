@@ -115,13 +115,15 @@ class ScanConverter {
   // DDAF cells ((n_beams + 1) rows of row_stride_, the last for detections
   // out of range): the counts alone (densestBins reads them as vectors), and
   // per cell {sum of ranges, maximum RCS} side by side (one cache line per
-  // update). Zero (maximum: -inf) between scans.
+  // update). Zero (maximum: -inf) between scans: densestBins clears the
+  // counts it reads, the sums are reset after the output.
   std::vector<uint32_t> cell_count_;
   std::vector<float> cell_acc_;
   // Closest: per sector the nearest range, its RCS and the point's index.
   std::vector<float> closest_r_, closest_rcs_;
   std::vector<uint32_t> closest_idx_;
-  std::vector<int> best_bin_;  // per sector: the chosen bin, -1 if none
+  std::vector<int> best_bin_;         // per sector: the chosen bin, -1 if none
+  std::vector<uint32_t> best_count_;  // its detections
 };
 
 }  // namespace radar_slam

@@ -20,12 +20,12 @@ namespace {
 // stays in the beam it was last expressed at). Instant mode: one frame, one lookup.
 inline void resolve(const CellGrid& g, const SectorLookup& sl, float x, float y, int sec, int32_t& cell,
                     float& range) {
-  const BeamFrame* f = &g.frames[g.sweep ? sec : 0];
+  const BeamFrame* f = &g.records[g.sweep ? sec : 0].frame;
   float bx = f->toX(x, y), by = f->toY(x, y);
   for (int tries = 0; tries < 2 && !sl.contains(sec, bx, by); ++tries) {
     sec = sl.sector(bx, by);
     if (!g.sweep) break;
-    f = &g.frames[sec];
+    f = &g.records[sec].frame;
     bx = f->toX(x, y);
     by = f->toY(x, y);
   }
@@ -44,7 +44,7 @@ inline void resolve(const CellGrid& g, const SectorLookup& sl, float x, float y,
 // The guess, one detection at a time, with the same float operations as the
 // vector path (so both guess alike).
 inline int guess(const CellGrid& g, float x, float y) {
-  const BeamFrame& m = g.frames[g.sweep ? g.mid : 0];
+  const BeamFrame& m = g.records[g.sweep ? g.mid : 0].frame;
   const float mx = m.toX(x, y), my = m.toY(x, y);
   const float ax = std::fabs(mx), ay = std::fabs(my);
   const float lo = ax < ay ? ax : ay, hi = ax < ay ? ay : ax;
@@ -112,14 +112,19 @@ struct V4 {
   static I andnoti(I a, I b) { return _mm_andnot_si128(a, b); }
   static I subi(I a, I b) { return _mm_sub_epi32(a, b); }
   static I cmpgti(I a, I b) { return _mm_cmpgt_epi32(a, b); }
-  // Four floats at base + stride * idx[k] for each lane k, transposed: lane k
-  // of out0..out3 holds the record of idx[k].
-  static void gather4(const float* base, int stride, const int32_t* idx, F& o0, F& o1, F& o2, F& o3) {
-    o0 = _mm_loadu_ps(base + stride * idx[0]);
-    o1 = _mm_loadu_ps(base + stride * idx[1]);
-    o2 = _mm_loadu_ps(base + stride * idx[2]);
-    o3 = _mm_loadu_ps(base + stride * idx[3]);
+  // Four floats at base + 8 * idx[k] for each lane k, transposed: lane k of
+  // o0..o3 holds the four floats of record idx[k].
+  static void gather4(const float* base, const int32_t* idx, F& o0, F& o1, F& o2, F& o3) {
+    o0 = _mm_loadu_ps(base + 8 * idx[0]);
+    o1 = _mm_loadu_ps(base + 8 * idx[1]);
+    o2 = _mm_loadu_ps(base + 8 * idx[2]);
+    o3 = _mm_loadu_ps(base + 8 * idx[3]);
     _MM_TRANSPOSE4_PS(o0, o1, o2, o3);
+  }
+  // All eight floats of each lane's record.
+  static void gather8(const float* base, const int32_t* idx, F* o) {
+    gather4(base, idx, o[0], o[1], o[2], o[3]);
+    gather4(base + 4, idx, o[4], o[5], o[6], o[7]);
   }
 };
 
@@ -130,11 +135,17 @@ struct V4 {
 #if defined(RADAR_SLAM_AVX2_KERNEL)
 // cell_locator_avx2.cpp, built with -mavx2: entered only where the CPU has it.
 namespace detail {
-size_t locateAvx2(const CellGrid& g, const float* edges, const float* x, const float* y, size_t n, int32_t* cell,
-                  float* range, uint32_t* failed);
+size_t locateAvx2(const CellGrid& g, const float* x, const float* y, size_t n, int32_t* cell, float* range,
+                  uint32_t* failed);
 void densestBinsAvx2(uint32_t* counts, size_t rows, int row_stride, int* best, uint32_t* best_count);
 }
 #endif
+
+void copyEdges(const SectorLookup& sectors, BeamRecord* records) {
+  const float* e = sectors.edges();
+  for (int i = 0; i < sectors.sectors(); ++i)
+    for (int k = 0; k < 4; ++k) records[i].edge[k] = e[2 * i + k];
+}
 
 bool locatorPathAvailable(LocatorPath path) {
   switch (path) {
@@ -184,12 +195,12 @@ void locateCells(const CellGrid& g, const SectorLookup& sectors, const float* x,
     float* cr = range + begin;
     size_t n_failed = 0;
 #if defined(RADAR_SLAM_AVX2_KERNEL)
-    if (path == LocatorPath::kAvx2) n_failed = detail::locateAvx2(g, sectors.edges(), cx, cy, len, cc, cr, failed);
+    if (path == LocatorPath::kAvx2) n_failed = detail::locateAvx2(g, cx, cy, len, cc, cr, failed);
 #endif
 #if defined(__SSE2__)
     if (path == LocatorPath::kSse2)
-      n_failed = g.sweep ? locateKernel<V4, true>(g, sectors.edges(), cx, cy, len, cc, cr, failed)
-                         : locateKernel<V4, false>(g, sectors.edges(), cx, cy, len, cc, cr, failed);
+      n_failed = g.sweep ? locateKernel<V4, true>(g, cx, cy, len, cc, cr, failed)
+                         : locateKernel<V4, false>(g, cx, cy, len, cc, cr, failed);
 #endif
     for (size_t k = 0; k < n_failed; ++k) {
       const size_t i = failed[k];

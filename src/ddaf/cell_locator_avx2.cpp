@@ -52,13 +52,13 @@ struct V8 {
   static I andnoti(I a, I b) { return _mm256_andnot_si256(a, b); }
   static I subi(I a, I b) { return _mm256_sub_epi32(a, b); }
   static I cmpgti(I a, I b) { return _mm256_cmpgt_epi32(a, b); }
-  // Four floats at base + stride * idx[k] for each lane k, transposed (two
-  // 4 x 4 transposes side by side; no vgather, which is slow on CPUs with the
+  // Four floats at base + 8 * idx[k] for each lane k, transposed (two 4 x 4
+  // transposes side by side; no vgather, which is slow on CPUs with the
   // gather-data-sampling mitigation).
-  static void gather4(const float* base, int stride, const int32_t* idx, F& o0, F& o1, F& o2, F& o3) {
+  static void gather4(const float* base, const int32_t* idx, F& o0, F& o1, F& o2, F& o3) {
     auto rows = [&](int a, int b) {
-      return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + stride * idx[a])),
-                                  _mm_loadu_ps(base + stride * idx[b]), 1);
+      return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base + 8 * idx[a])),
+                                  _mm_loadu_ps(base + 8 * idx[b]), 1);
     };
     const F r0 = rows(0, 4), r1 = rows(1, 5), r2 = rows(2, 6), r3 = rows(3, 7);
     const F t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);
@@ -68,15 +68,38 @@ struct V8 {
     o2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
     o3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
   }
+  // All eight floats of each lane's 32-byte record: one load per lane, an
+  // 8 x 8 transpose.
+  static void gather8(const float* base, const int32_t* idx, F* o) {
+    F r[8];
+    for (int k = 0; k < 8; ++k) r[k] = _mm256_loadu_ps(base + 8 * idx[k]);
+    F t[8], u[8];
+    for (int k = 0; k < 4; ++k) {
+      t[2 * k] = _mm256_unpacklo_ps(r[2 * k], r[2 * k + 1]);
+      t[2 * k + 1] = _mm256_unpackhi_ps(r[2 * k], r[2 * k + 1]);
+    }
+    for (int k = 0; k < 2; ++k) {
+      u[4 * k + 0] = _mm256_shuffle_ps(t[4 * k], t[4 * k + 2], _MM_SHUFFLE(1, 0, 1, 0));
+      u[4 * k + 1] = _mm256_shuffle_ps(t[4 * k], t[4 * k + 2], _MM_SHUFFLE(3, 2, 3, 2));
+      u[4 * k + 2] = _mm256_shuffle_ps(t[4 * k + 1], t[4 * k + 3], _MM_SHUFFLE(1, 0, 1, 0));
+      u[4 * k + 3] = _mm256_shuffle_ps(t[4 * k + 1], t[4 * k + 3], _MM_SHUFFLE(3, 2, 3, 2));
+    }
+    // u[f] holds field f of lanes 0-3 in its low half and field f + 4 in its
+    // high half; u[4 + f] the same for lanes 4-7.
+    for (int f = 0; f < 4; ++f) {
+      o[f] = _mm256_permute2f128_ps(u[f], u[4 + f], 0x20);
+      o[f + 4] = _mm256_permute2f128_ps(u[f], u[4 + f], 0x31);
+    }
+  }
 };
 
 }  // namespace
 
 namespace detail {
-size_t locateAvx2(const CellGrid& g, const float* edges, const float* x, const float* y, size_t n, int32_t* cell,
-                  float* range, uint32_t* failed) {
-  return g.sweep ? locateKernel<V8, true>(g, edges, x, y, n, cell, range, failed)
-                 : locateKernel<V8, false>(g, edges, x, y, n, cell, range, failed);
+size_t locateAvx2(const CellGrid& g, const float* x, const float* y, size_t n, int32_t* cell, float* range,
+                  uint32_t* failed) {
+  return g.sweep ? locateKernel<V8, true>(g, x, y, n, cell, range, failed)
+                 : locateKernel<V8, false>(g, x, y, n, cell, range, failed);
 }
 
 void densestBinsAvx2(uint32_t* counts, size_t rows, int row_stride, int* best, uint32_t* best_count) {

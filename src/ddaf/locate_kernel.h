@@ -20,12 +20,12 @@ inline typename V::F select(typename V::F mask, typename V::F a, typename V::F b
 }
 
 template <class V, bool kSweep>
-inline size_t locateKernel(const CellGrid& g, const float* edges, const float* x, const float* y, size_t n,
-                           int32_t* cell, float* range, uint32_t* failed) {
+inline size_t locateKernel(const CellGrid& g, const float* x, const float* y, size_t n, int32_t* cell, float* range,
+                           uint32_t* failed) {
   using F = typename V::F;
   using I = typename V::I;
   constexpr int W = V::kWidth;
-  const BeamFrame& m = g.frames[kSweep ? g.mid : 0];
+  const BeamFrame& m = g.records[kSweep ? g.mid : 0].frame;
   const F mc = V::set1(m.c), ms = V::set1(m.s), mns = V::set1(-m.s), me = V::set1(m.e), mf = V::set1(m.f);
   const F zero = V::set1(0.0f), one = V::set1(1.0f), sign = V::set1(-0.0f);
   const F pi = V::set1(kPiF), half_pi = V::set1(kHalfPiF);
@@ -68,14 +68,15 @@ inline size_t locateKernel(const CellGrid& g, const float* edges, const float* x
 
     // The verification, exact: the frames and edges of the guessed sectors.
     F bx = gx, by = gy;
+    F rec[8];  // c, s, e, f, then the edges: lower cos, sin, upper cos, sin
     if (kSweep) {
-      F c, sn, e, f;
-      V::gather4(&g.frames[0].c, 4, sec, c, sn, e, f);
-      bx = V::add(V::add(V::mul(c, px), V::mul(sn, py)), e);
-      by = V::add(V::add(V::mul(V::xor_(sn, sign), px), V::mul(c, py)), f);
+      V::gather8(&g.records[0].frame.c, sec, rec);
+      bx = V::add(V::add(V::mul(rec[0], px), V::mul(rec[1], py)), rec[2]);
+      by = V::add(V::add(V::mul(V::xor_(rec[1], sign), px), V::mul(rec[0], py)), rec[3]);
+    } else {
+      V::gather4(&g.records[0].edge[0], sec, rec[4], rec[5], rec[6], rec[7]);
     }
-    F lc, ls, hc, hs;
-    V::gather4(edges, 2, sec, lc, ls, hc, hs);
+    const F lc = rec[4], ls = rec[5], hc = rec[6], hs = rec[7];
     const F inside = V::and_(V::cmpge(V::sub(V::mul(lc, by), V::mul(ls, bx)), zero),
                              V::cmplt(V::sub(V::mul(hc, by), V::mul(hs, bx)), zero));
     const F r2 = V::add(V::mul(bx, bx), V::mul(by, by));

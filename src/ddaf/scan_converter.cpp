@@ -68,7 +68,8 @@ ScanConverter::ScanConverter(const ConverterOptions& options)
   }
   const size_t n = static_cast<size_t>(n_beams_);
   beam_pose_.resize(n);
-  beam_frame_.resize(n);
+  beam_rec_.resize(n);
+  copyEdges(sectors_, beam_rec_.data());
   for (int i = 0; i < n_beams_; ++i) {
     const double th = -kPi + (i + 0.5) * alpha_;
     beam_cos_.push_back(static_cast<float>(std::cos(th)));
@@ -239,7 +240,7 @@ void ScanConverter::beamFrames(const PoseLookup& odom, Time stamp, double dt) {
     }
     // odom -> base_link at this beam: b = R(-yaw) (q - t) = (c qx + s qy + e, -s qx + c qy + f);
     // its inverse for the output point is (c, s) and the position.
-    BeamFrame& f = beam_frame_[i];
+    BeamFrame& f = beam_rec_[i].frame;
     f.c = static_cast<float>(c);
     f.s = static_cast<float>(sn);
     f.e = static_cast<float>(-(c * p.x + sn * p.y));
@@ -253,8 +254,8 @@ void ScanConverter::beamFrames(const PoseLookup& odom, Time stamp, double dt) {
   const Pose2D& last = beam_pose_.back();
   const double steps = N > 1 ? N - 1 : 1;
   const double dx = (last.x - first.x) / steps, dy = (last.y - first.y) / steps;
-  const BeamFrame& m = beam_frame_[static_cast<size_t>(grid_.mid)];
-  grid_.frames = beam_frame_.data();
+  const BeamFrame& m = beam_rec_[static_cast<size_t>(grid_.mid)].frame;
+  grid_.records = beam_rec_.data();
   grid_.yaw_step = static_cast<float>(wrapAngleNear(last.yaw - first.yaw) / steps);
   grid_.vx = static_cast<float>(m.c * dx + m.s * dy);
   grid_.vy = static_cast<float>(-m.s * dx + m.c * dy);
@@ -357,7 +358,7 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
     sc.intensities[si] = rcs;
     // The beam's point in odom: its range at its angle, with the pose at its time.
     const float lx = range * beam_cos_[si], ly = range * beam_sin_[si];
-    const BeamFrame& f = beam_frame_[si];
+    const BeamFrame& f = beam_rec_[si].frame;
     BeamPoint bp;
     bp.x = beam_x_[si] + f.c * lx - f.s * ly;
     bp.y = beam_y_[si] + f.s * lx + f.c * ly;

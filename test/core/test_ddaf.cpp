@@ -392,13 +392,14 @@ TEST(CellLocator, VectorPathMatchesTheScalarReference) {
   const PoseHistory odom = trajectory(6.0, 1.0, -0.5, 3.0, 0.005);
   const int N = 180;
   SectorLookup sectors(N);
-  std::vector<BeamFrame> frames(N);
+  std::vector<BeamRecord> records(N);
+  copyEdges(sectors, records.data());
   for (int i = 0; i < N; ++i) {
     Pose2D p;
     ASSERT_TRUE(odom.at(1.0 + i * 0.05 / N, p));
     const double c = std::cos(p.yaw), s = std::sin(p.yaw);
-    frames[i] = {static_cast<float>(c), static_cast<float>(s), static_cast<float>(-(c * p.x + s * p.y)),
-                 static_cast<float>(s * p.x - c * p.y)};
+    records[i].frame = {static_cast<float>(c), static_cast<float>(s), static_cast<float>(-(c * p.x + s * p.y)),
+                        static_cast<float>(s * p.x - c * p.y)};
   }
   std::mt19937 rng(23);
   std::uniform_real_distribution<double> ang(-kPi, kPi), rr(0.0, 14.0);
@@ -420,7 +421,7 @@ TEST(CellLocator, VectorPathMatchesTheScalarReference) {
     g.max_r2 = 144.0f;
     g.inv_bin = 2.0f;
     g.sweep = sweep;
-    g.frames = frames.data();
+    g.records = records.data();
     g.mid = N / 2;
     g.yaw_step = sweep ? static_cast<float>(0.05 / N) : 0.0f;
     g.vx = sweep ? static_cast<float>(6.0 * 0.05 / N) : 0.0f;

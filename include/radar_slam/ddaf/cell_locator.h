@@ -29,14 +29,25 @@ struct BeamFrame {
   float toY(float x, float y) const { return -s * x + c * y + f; }
 };
 
+// One beam as the locator reads it: its frame at its time and its sector's
+// edges (cos, sin of the lower, then of the upper boundary), 32 bytes: one
+// record, one load per lane in the vector kernel.
+struct alignas(32) BeamRecord {
+  BeamFrame frame;
+  float edge[4];
+};
+
+// The edges of every sector, once (they do not move): records[i].edge for i < sectors.
+void copyEdges(const SectorLookup& sectors, BeamRecord* records);
+
 // One scan's grid and how its beam frames move.
 struct CellGrid {
   int beams = 0;
   int bins = 0;        // radial bins per sector
   int row_stride = 0;  // cells per sector row (>= bins): cell = sector * row_stride + bin
   float min_r2 = 0, max_r2 = 0, inv_bin = 0;
-  bool sweep = true;                 // false: every beam has frames[0]
-  const BeamFrame* frames = nullptr;  // one per beam (sweep) or one (instant)
+  bool sweep = true;                    // false: every beam has records[0].frame
+  const BeamRecord* records = nullptr;  // one per beam
   // Bearing model for the guess: at beam i a detection's bearing is about
   // theta_mid + (i - mid) * (-yaw_step + (by vx - bx vy) / r^2), with (bx, by)
   // its coordinates at beam `mid` and (vx, vy) the translation per beam there.

@@ -107,7 +107,7 @@ class ScanConverter {
   // Scratch, reused every scan: no allocation in the hot loop.
   CellGrid grid_;
   std::vector<Pose2D> beam_pose_;
-  std::vector<BeamFrame> beam_frame_;
+  std::vector<BeamRecord> beam_rec_;  // per beam: frame at its time (per scan), sector edges (fixed)
   std::vector<float> beam_cos_, beam_sin_;            // beam centre directions in base_link
   std::vector<float> beam_x_, beam_y_;                // base_link's position in odom at each beam time
   std::vector<int32_t> point_cell_;                   // per buffered point: its cell (grid_.outside() if none)

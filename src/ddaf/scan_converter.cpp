@@ -60,12 +60,7 @@ ScanConverter::ScanConverter(const ConverterOptions& options)
       alpha_(deg2rad(options.angular_resolution)),
       sectors_(n_beams_) {
   slots_.resize(o_.ddaf() ? static_cast<size_t>(o_.buffer_size) : 1u);
-  for (auto& s : slots_) {
-    s.x.reserve(256);
-    s.y.reserve(256);
-    s.rcs.reserve(256);
-    s.tag.reserve(256);
-  }
+  reservePoints(2 * slots_.size() * 128 + kPad);
   const size_t n = static_cast<size_t>(n_beams_);
   beam_pose_.resize(n);
   beam_rec_.resize(n);
@@ -100,18 +95,44 @@ ScanConverter::ScanConverter(const ConverterOptions& options)
 }
 
 void ScanConverter::clear() {
-  for (auto& s : slots_) {
-    s.x.clear();
-    s.y.clear();
-    s.rcs.clear();
-    s.tag.clear();
-    s.n = 0;
-  }
+  for (auto& s : slots_) s = Slot{};
   head_ = 0;
   slots_used_ = 0;
+  first_ = end_ = 0;
 }
 
-bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std::vector<uint32_t>* tags, Slot& s,
+void ScanConverter::reservePoints(size_t n) {
+  if (x_.size() >= n) return;
+  x_.resize(n);
+  y_.resize(n);
+  rcs_.resize(n);
+  tag_.resize(n);
+}
+
+size_t ScanConverter::makeRoom(size_t m) {
+  // The cloud at head_ leaves when this one comes in (once the ring is full).
+  const size_t leaving = slots_used_ == slots_.size() ? slots_[head_].n : 0;
+  if (end_ + m + kPad > x_.size()) {
+    // Move the points that stay to the front: each point moves about once
+    // per pass through a buffer twice the live size.
+    const size_t keep_from = first_ + leaving, live = end_ - keep_from;
+    if (keep_from > 0) {
+      std::copy(x_.begin() + static_cast<ptrdiff_t>(keep_from), x_.begin() + static_cast<ptrdiff_t>(end_), x_.begin());
+    std::copy(y_.begin() + static_cast<ptrdiff_t>(keep_from), y_.begin() + static_cast<ptrdiff_t>(end_), y_.begin());
+    std::copy(rcs_.begin() + static_cast<ptrdiff_t>(keep_from), rcs_.begin() + static_cast<ptrdiff_t>(end_),
+              rcs_.begin());
+    std::copy(tag_.begin() + static_cast<ptrdiff_t>(keep_from), tag_.begin() + static_cast<ptrdiff_t>(end_),
+              tag_.begin());
+    }
+    first_ = 0;
+    end_ = live;
+    reservePoints(2 * (live + m) + kPad);
+    return live;  // the new cloud goes after them; nothing left to drop
+  }
+  return end_;
+}
+
+bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std::vector<uint32_t>* tags,
                            Time& newest, Status& why) {
   // Odometry must cover every detection time before anything is changed.
   Time t_min = cloud.stamp, t_max = cloud.stamp;
@@ -128,13 +149,14 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
     why = Status::kNoOdometry;
     return false;
   }
-  // Sized once and written by index (no push_back in the loop); x and y
-  // padded to a multiple of 8 with a harmless point for the vector loop.
-  const size_t cap = (cloud.points.size() + 7) / 8 * 8;
-  s.x.resize(cap);
-  s.y.resize(cap);
-  s.rcs.resize(cap);
-  s.tag.resize(cap);
+  // Written by index after the live points; committed only once the whole
+  // cloud is in (a failure below leaves the buffer as it was).
+  const bool compacted = end_ + cloud.points.size() + kPad > x_.size();
+  const size_t at = makeRoom(cloud.points.size());
+  float* xs = x_.data() + at;
+  float* ys = y_.data() + at;
+  float* rs = rcs_.data() + at;
+  uint32_t* ts = tag_.data() + at;
   size_t n = 0;
   Time cached_t = std::numeric_limits<double>::quiet_NaN();
   double c = 1, sn = 0, tx = 0, ty = 0;
@@ -150,9 +172,7 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
       Pose2D pose;
       if (!odom.at(t, pose)) {
         why = Status::kNoOdometry;
-        s.n = 0;
-        s.x.clear();
-        s.y.clear();
+        if (compacted) dropOldest();  // makeRoom already let the oldest cloud go
         return false;
       }
       cached_t = t;
@@ -161,21 +181,30 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
       tx = pose.x;
       ty = pose.y;
     }
-    s.x[n] = static_cast<float>(tx + c * p.x - sn * p.y);
-    s.y[n] = static_cast<float>(ty + sn * p.x + c * p.y);
-    s.rcs[n] = p.rcs;
-    s.tag[n] = tags && k < tags->size() ? (*tags)[k] : 0u;
+    xs[n] = static_cast<float>(tx + c * p.x - sn * p.y);
+    ys[n] = static_cast<float>(ty + sn * p.x + c * p.y);
+    rs[n] = p.rcs;
+    ts[n] = tags && k < tags->size() ? (*tags)[k] : 0u;
     ++n;
   }
+  // A harmless point after the end, for the vector loop's last group.
+  std::fill(xs + n, xs + n + kPad, 1.0f);
+  std::fill(ys + n, ys + n + kPad, 0.0f);
+  if (!compacted && slots_used_ == slots_.size()) first_ += slots_[head_].n;  // the oldest cloud leaves
+  end_ = at + n;
+  Slot& s = slots_[head_];
   s.n = n;
-  for (size_t k = n; k < cap; ++k) {
-    s.x[k] = 1.0f;
-    s.y[k] = 0.0f;
-  }
+  s.newest = t_max;
   stats_.detections += n;
   newest = t_max;
-  s.newest = t_max;
   return true;
+}
+
+void ScanConverter::dropOldest() {
+  // After a compaction the oldest cloud's points are gone: forget the cloud
+  // too (head_, the next slot to write, was its slot).
+  slots_[head_] = Slot{};
+  --slots_used_;
 }
 
 ScanConverter::Status ScanConverter::addCloud(const Cloud& cloud, const PoseLookup& odom, ScanOutput& out,
@@ -186,10 +215,9 @@ ScanConverter::Status ScanConverter::addCloud(const Cloud& cloud, const PoseLook
     ++stats_.resets;
     result = Status::kTimeBackwards;
   }
-  Slot& slot = slots_[head_];
   Time newest = cloud.stamp;
   Status why = Status::kNeedOdometry;
-  if (!insert(cloud, odom, tags, slot, newest, why)) {
+  if (!insert(cloud, odom, tags, newest, why)) {
     if (why == Status::kNoOdometry) ++stats_.dropped_no_odom;
     return why;
   }
@@ -261,41 +289,37 @@ void ScanConverter::beamFrames(const PoseLookup& odom, Time stamp, double dt) {
   grid_.vy = static_cast<float>(-m.s * dx + m.c * dy);
 }
 
-void ScanConverter::binDdaf(size_t n_slots) {
+void ScanConverter::binDdaf() {
+  const size_t n = end_ - first_;
+  int32_t* cell = point_cell_.data();
+  float* range = point_range_.data();
+  locateCells(grid_, sectors_, x_.data() + first_, y_.data() + first_, n, cell, range);
   uint32_t* cnt = cell_count_.data();
   float* acc = cell_acc_.data();
-  size_t p = 0;
-  for (size_t k = 0; k < n_slots; ++k) {
-    const Slot& s = slotAge(k);
-    int32_t* cell = point_cell_.data() + p;
-    float* range = point_range_.data() + p;
-    locateCells(grid_, sectors_, s.x.data(), s.y.data(), s.n, cell, range);
-    // No branch: detections out of range go to the extra row.
-    const float* rcs = s.rcs.data();
+  const float* rcs = rcs_.data() + first_;
+  // No branch: detections out of range go to the extra row.
 #pragma GCC unroll 4
-    for (size_t j = 0; j < s.n; ++j) {
-      const size_t ci = static_cast<size_t>(cell[j]);
-      ++cnt[ci];
-      float* a = acc + 2 * ci;
-      a[0] += range[j];
-      a[1] = rcs[j] > a[1] ? rcs[j] : a[1];
-    }
-    p += s.n;
+  for (size_t j = 0; j < n; ++j) {
+    const size_t ci = static_cast<size_t>(cell[j]);
+    ++cnt[ci];
+    float* a = acc + 2 * ci;
+    a[0] += range[j];
+    a[1] = rcs[j] > a[1] ? rcs[j] : a[1];
   }
 }
 
 void ScanConverter::binClosest() {
-  const Slot& s = slotAge(0);  // only the latest cloud
+  const size_t n = slotAge(0).n, begin = end_ - n;  // only the latest cloud
   int32_t* cell = point_cell_.data();
   float* range = point_range_.data();
-  locateCells(grid_, sectors_, s.x.data(), s.y.data(), s.n, cell, range);
+  locateCells(grid_, sectors_, x_.data() + begin, y_.data() + begin, n, cell, range);
   const int32_t outside = grid_.outside();
-  for (size_t j = 0; j < s.n; ++j) {
+  for (size_t j = 0; j < n; ++j) {
     if (cell[j] == outside) continue;
     const size_t sec = static_cast<size_t>(cell[j] / row_stride_);
     if (range[j] < closest_r_[sec]) {  // ties: the first detection stays
       closest_r_[sec] = range[j];
-      closest_rcs_[sec] = s.rcs[j];
+      closest_rcs_[sec] = rcs_[begin + j];
       closest_idx_[sec] = static_cast<uint32_t>(j);
     }
   }
@@ -308,13 +332,12 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
   beamFrames(odom, stamp, dt);
 
   const bool ddaf = o_.ddaf();
-  const size_t n_slots = ddaf ? slots_used_ : 1;  // closest: only the latest cloud
-  size_t total = 0;
-  for (size_t k = 0; k < n_slots; ++k) total += slotAge(k).n;
-  point_cell_.resize(total + 8);  // the locator writes whole groups of 8
-  point_range_.resize(total + 8);
+  const size_t n_points = ddaf ? end_ - first_ : slotAge(0).n;  // closest: only the latest cloud
+  const size_t begin = end_ - n_points;
+  point_cell_.resize(n_points + kPad);  // the locator writes whole groups of 8
+  point_range_.resize(n_points + kPad);
   if (ddaf) {
-    binDdaf(n_slots);
+    binDdaf();
     densestBins(cell_count_.data(), static_cast<size_t>(N), row_stride_, best_bin_.data(), best_count_.data());
   } else {
     binClosest();
@@ -371,17 +394,13 @@ void ScanConverter::makeScan(const PoseLookup& odom, Time newest, ScanOutput& ou
 
   if (want_tags) {
     const int32_t outside = grid_.outside();
-    size_t p = 0;
-    for (size_t k = 0; k < n_slots; ++k) {
-      const Slot& s = slotAge(k);
-      for (size_t j = 0; j < s.n; ++j, ++p) {
-        const int32_t ci = point_cell_[p];
-        if (ci == outside) continue;
-        const size_t sec = static_cast<size_t>(ci / row_stride_);
-        if (ddaf ? best_bin_[sec] != ci % row_stride_ : closest_idx_[sec] != p || closest_r_[sec] == inf)
-          continue;  // closest: only the chosen detection
-        out.used_tags.push_back(s.tag[j]);
-      }
+    for (size_t p = 0; p < n_points; ++p) {
+      const int32_t ci = point_cell_[p];
+      if (ci == outside) continue;
+      const size_t sec = static_cast<size_t>(ci / row_stride_);
+      if (ddaf ? best_bin_[sec] != ci % row_stride_ : closest_idx_[sec] != p || closest_r_[sec] == inf)
+        continue;  // closest: only the chosen detection
+      out.used_tags.push_back(tag_[begin + p]);
     }
   }
   // Cleared for the next scan.

@@ -487,3 +487,40 @@ TEST(CellLocator, DensestBinsIsExactOnEveryPath) {
     EXPECT_EQ(std::count(taken.begin(), taken.end(), 0u), static_cast<long>(taken.size())) << "counts left zero";
   }
 }
+
+// The buffer holds exactly the last buffer_size clouds, whatever their sizes
+// (clouds of 1 to 181 detections force the point store to wrap and compact
+// many times): each cloud's detections sit in a sector of its own, and the
+// scan shows exactly the sectors, and returns exactly the tags, of the last
+// three clouds.
+TEST(Ddaf, BufferHoldsExactlyTheLastCloudsOfAnySize) {
+  const PoseHistory odom = trajectory(0.0, 0.0, -1.0, 30.0);
+  ConverterOptions o = ddafOptions();
+  o.buffer_size = 3;
+  o.lnib = 1;
+  ScanConverter c(o);
+  ScanOutput out;
+  auto sectorOfCloud = [](int k) { return (7 * k) % 180; };
+  auto sizeOfCloud = [](int k) { return 1 + (k * 37) % 181; };
+  for (int k = 0; k < 200; ++k) {
+    const double th = -kPi + (sectorOfCloud(k) + 0.5) * deg2rad(2.0);
+    std::vector<Obs> obs(static_cast<size_t>(sizeOfCloud(k)), {5.0 * std::cos(th), 5.0 * std::sin(th), 1.0f, 0});
+    const std::vector<uint32_t> tags(obs.size(), static_cast<uint32_t>(k));
+    const auto st = c.addCloud(cloudOf(0.05 * k, obs, 0, 0), odom, out, &tags);
+    if (k < 2) {
+      EXPECT_EQ(st, ScanConverter::Status::kBuffering);
+      continue;
+    }
+    ASSERT_EQ(st, ScanConverter::Status::kScan);
+    std::vector<int> want = {sectorOfCloud(k - 2), sectorOfCloud(k - 1), sectorOfCloud(k)};
+    std::sort(want.begin(), want.end());
+    std::vector<int> got;
+    for (size_t i = 0; i < out.scan.size(); ++i)
+      if (std::isfinite(out.scan.ranges[i])) got.push_back(static_cast<int>(i));
+    ASSERT_EQ(got, want) << "scan after cloud " << k;
+    size_t want_tags = 0;
+    for (int j = k - 2; j <= k; ++j) want_tags += static_cast<size_t>(sizeOfCloud(j));
+    ASSERT_EQ(out.used_tags.size(), want_tags);
+    for (uint32_t t : out.used_tags) ASSERT_TRUE(t + 2 >= static_cast<uint32_t>(k) && t <= static_cast<uint32_t>(k));
+  }
+}

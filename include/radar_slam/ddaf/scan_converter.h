@@ -77,18 +77,19 @@ class ScanConverter {
   Time lastCloudStamp() const { return last_stamp_; }
 
  private:
-  struct Slot {  // one buffered cloud, in odom (structure of arrays)
-    std::vector<float> x, y;  // padded to a multiple of 8 for the vector loop
-    std::vector<float> rcs;
-    std::vector<uint32_t> tag;
-    size_t n = 0;  // detections
+  struct Slot {  // one buffered cloud: its detections are the next n after the older clouds'
+    size_t n = 0;
     Time newest = 0.0;
   };
-  bool insert(const Cloud& cloud, const PoseLookup& odom, const std::vector<uint32_t>* tags, Slot& s, Time& newest,
+  static constexpr size_t kPad = 8;  // harmless points after the last: the vector loop reads whole groups
+  bool insert(const Cloud& cloud, const PoseLookup& odom, const std::vector<uint32_t>* tags, Time& newest,
               Status& why);
+  void reservePoints(size_t n);
+  size_t makeRoom(size_t m);
+  void dropOldest();
   void makeScan(const PoseLookup& odom, Time newest, ScanOutput& out, bool want_tags);
   void beamFrames(const PoseLookup& odom, Time stamp, double dt);
-  void binDdaf(size_t n_slots);
+  void binDdaf();
   void binClosest();
   const Slot& slotAge(size_t k) const { return slots_[(head_ + slots_.size() - 1 - k) % slots_.size()]; }
 
@@ -98,9 +99,16 @@ class ScanConverter {
   int row_stride_;  // cells per sector row: n_bins_ rounded up to 8 (vector rows)
   double alpha_;
   SectorLookup sectors_;
-  std::vector<Slot> slots_;
-  size_t head_ = 0;        // next slot to write
+  std::vector<Slot> slots_;  // ring of the buffered clouds
+  size_t head_ = 0;          // next slot to write (the oldest, once the ring is full)
   size_t slots_used_ = 0;
+  // The buffered detections in odom, oldest cloud first, contiguous in
+  // [first_, end_) (structure of arrays): one pass of the vector loop over
+  // all of them. A new cloud is written at end_, the oldest leaves by moving
+  // first_; when the end is reached the live points move to the front.
+  std::vector<float> x_, y_, rcs_;
+  std::vector<uint32_t> tag_;
+  size_t first_ = 0, end_ = 0;
   Time last_stamp_ = -1.0;
   ConverterStats stats_;
 

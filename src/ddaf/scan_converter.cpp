@@ -110,24 +110,20 @@ void ScanConverter::reservePoints(size_t n) {
 }
 
 size_t ScanConverter::makeRoom(size_t m) {
-  // The cloud at head_ leaves when this one comes in (once the ring is full).
-  const size_t leaving = slots_used_ == slots_.size() ? slots_[head_].n : 0;
   if (end_ + m + kPad > x_.size()) {
-    // Move the points that stay to the front: each point moves about once
-    // per pass through a buffer twice the live size.
-    const size_t keep_from = first_ + leaving, live = end_ - keep_from;
-    if (keep_from > 0) {
-      std::copy(x_.begin() + static_cast<ptrdiff_t>(keep_from), x_.begin() + static_cast<ptrdiff_t>(end_), x_.begin());
-    std::copy(y_.begin() + static_cast<ptrdiff_t>(keep_from), y_.begin() + static_cast<ptrdiff_t>(end_), y_.begin());
-    std::copy(rcs_.begin() + static_cast<ptrdiff_t>(keep_from), rcs_.begin() + static_cast<ptrdiff_t>(end_),
-              rcs_.begin());
-    std::copy(tag_.begin() + static_cast<ptrdiff_t>(keep_from), tag_.begin() + static_cast<ptrdiff_t>(end_),
-              tag_.begin());
+    // Move the live points to the front (each point moves about once per
+    // pass through a store twice the live size), then grow if needed.
+    const size_t live = end_ - first_;
+    if (first_ > 0) {
+      const auto from = static_cast<ptrdiff_t>(first_), to = static_cast<ptrdiff_t>(end_);
+      std::copy(x_.begin() + from, x_.begin() + to, x_.begin());
+      std::copy(y_.begin() + from, y_.begin() + to, y_.begin());
+      std::copy(rcs_.begin() + from, rcs_.begin() + to, rcs_.begin());
+      std::copy(tag_.begin() + from, tag_.begin() + to, tag_.begin());
     }
     first_ = 0;
     end_ = live;
     reservePoints(2 * (live + m) + kPad);
-    return live;  // the new cloud goes after them; nothing left to drop
   }
   return end_;
 }
@@ -151,7 +147,6 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
   }
   // Written by index after the live points; committed only once the whole
   // cloud is in (a failure below leaves the buffer as it was).
-  const bool compacted = end_ + cloud.points.size() + kPad > x_.size();
   const size_t at = makeRoom(cloud.points.size());
   float* xs = x_.data() + at;
   float* ys = y_.data() + at;
@@ -172,7 +167,6 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
       Pose2D pose;
       if (!odom.at(t, pose)) {
         why = Status::kNoOdometry;
-        if (compacted) dropOldest();  // makeRoom already let the oldest cloud go
         return false;
       }
       cached_t = t;
@@ -190,7 +184,7 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
   // A harmless point after the end, for the vector loop's last group.
   std::fill(xs + n, xs + n + kPad, 1.0f);
   std::fill(ys + n, ys + n + kPad, 0.0f);
-  if (!compacted && slots_used_ == slots_.size()) first_ += slots_[head_].n;  // the oldest cloud leaves
+  if (slots_used_ == slots_.size()) first_ += slots_[head_].n;  // the oldest cloud leaves
   end_ = at + n;
   Slot& s = slots_[head_];
   s.n = n;
@@ -198,13 +192,6 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
   stats_.detections += n;
   newest = t_max;
   return true;
-}
-
-void ScanConverter::dropOldest() {
-  // After a compaction the oldest cloud's points are gone: forget the cloud
-  // too (head_, the next slot to write, was its slot).
-  slots_[head_] = Slot{};
-  --slots_used_;
 }
 
 ScanConverter::Status ScanConverter::addCloud(const Cloud& cloud, const PoseLookup& odom, ScanOutput& out,

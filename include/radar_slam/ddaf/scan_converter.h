@@ -86,7 +86,6 @@ class ScanConverter {
               Status& why);
   void reservePoints(size_t n);
   size_t makeRoom(size_t m);
-  void dropOldest();
   void makeScan(const PoseLookup& odom, Time newest, ScanOutput& out, bool want_tags);
   void beamFrames(const PoseLookup& odom, Time stamp, double dt);
   void binDdaf();

@@ -131,12 +131,13 @@ size_t ScanConverter::makeRoom(size_t m) {
 bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std::vector<uint32_t>* tags,
                            Time& newest, Status& why) {
   // Odometry must cover every detection time before anything is changed.
-  Time t_min = cloud.stamp, t_max = cloud.stamp;
+  // stamp + t is monotonic in t: the extremes of t give those of the times.
+  float dt_min = 0.0f, dt_max = 0.0f;
   for (const auto& p : cloud.points) {
-    const Time t = cloud.stamp + p.t;
-    if (t < t_min) t_min = t;
-    if (t > t_max) t_max = t;
+    dt_min = p.t < dt_min ? p.t : dt_min;
+    dt_max = p.t > dt_max ? p.t : dt_max;
   }
+  const Time t_min = cloud.stamp + dt_min, t_max = cloud.stamp + dt_max;
   if (odom.empty() || t_max > odom.latest()) {
     why = t_max < odom.earliest() ? Status::kNoOdometry : Status::kNeedOdometry;
     return false;
@@ -153,7 +154,8 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
   float* rs = rcs_.data() + at;
   uint32_t* ts = tag_.data() + at;
   size_t n = 0;
-  Time cached_t = std::numeric_limits<double>::quiet_NaN();
+  float cached_dt = std::numeric_limits<float>::quiet_NaN();
+  const size_t n_tags = tags ? tags->size() : 0;
   double c = 1, sn = 0, tx = 0, ty = 0;
   for (size_t k = 0; k < cloud.points.size(); ++k) {
     const RadarPoint& p = cloud.points[k];
@@ -162,14 +164,14 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
       ++stats_.non_finite;
       continue;
     }
-    const Time t = cloud.stamp + p.t;
-    if (t != cached_t) {  // points come grouped by unit: one lookup per unit time
+    if (p.t != cached_dt) {  // points come grouped by unit: one lookup per unit time
+      const Time t = cloud.stamp + p.t;
       Pose2D pose;
       if (!odom.at(t, pose)) {
         why = Status::kNoOdometry;
         return false;
       }
-      cached_t = t;
+      cached_dt = p.t;
       c = std::cos(pose.yaw);
       sn = std::sin(pose.yaw);
       tx = pose.x;
@@ -178,7 +180,7 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
     xs[n] = static_cast<float>(tx + c * p.x - sn * p.y);
     ys[n] = static_cast<float>(ty + sn * p.x + c * p.y);
     rs[n] = p.rcs;
-    ts[n] = tags && k < tags->size() ? (*tags)[k] : 0u;
+    ts[n] = k < n_tags ? (*tags)[k] : 0u;
     ++n;
   }
   // A harmless point after the end, for the vector loop's last group.

@@ -59,7 +59,8 @@ inline int guess(const CellGrid& g, float x, float y) {
   if (my < 0.0f) a = -a;
   const float rate = (my * g.vx - mx * g.vy) * inv_r2 - g.yaw_step;  // bearing change per beam
   const float n = static_cast<float>(g.beams), inv_alpha = n / (2.0f * kPiF);
-  const float u = a + kPiF;                                      // from -pi, in [0, 2 pi]
+  const float u = a + kPiF;    // from -pi, in [0, 2 pi]
+  if (!(u >= 0.0f)) return 0;  // NaN: within ~1e-13 m of the vehicle (the vector path gives 0 too)
   const float s0 = static_cast<float>(static_cast<int>(u * inv_alpha));  // sector at mid-scan
   // Sector at the bearing predicted for beam s0, shifted by one turn to stay positive.
   float s = (u + rate * (s0 - static_cast<float>(g.mid))) * inv_alpha + n;

@@ -1,5 +1,6 @@
 #include "radar_slam/ddaf/scan_converter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>

@@ -10,9 +10,11 @@
 // the guessed beam, two cross products with that sector's edges), so the
 // guess only decides the speed. Verified points never take the slow path;
 // the few that fail (within ~1e-4 rad of a sector edge, or very near the
-// vehicle) do the lookup-and-retry of the scalar path. The SSE2 path (the
-// x86-64 baseline) does four detections at a time; other targets use the
-// same arithmetic one at a time.
+// vehicle) do the lookup-and-retry of the scalar path. The vector kernel
+// (src/ddaf/locate_kernel.h) does four detections at a time with SSE2 (the
+// x86-64 baseline) or eight with AVX2 where the CPU has it (chosen at run
+// time); other targets use the same arithmetic one at a time. All paths give
+// the same cells and ranges, bit for bit.
 #pragma once
 
 #include <cstddef>

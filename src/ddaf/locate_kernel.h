@@ -7,6 +7,14 @@
 // give the scalar reference's results bit for bit. Lanes whose guess fails
 // verification are not resolved here: their index is appended to `failed`
 // and their cell is -1 - guess, for the caller's scalar retry.
+//
+// Two passes, guesses then verification, rather than one: in one pass each
+// group is a single ~120-cycle dependency chain (division, polynomial,
+// then loads indexed by its result) too long for out-of-order execution to
+// overlap more than one or two groups, and the indices went through a
+// vector store read back lane by lane. Split, each pass has short chains
+// and the second reads the indices from memory: the locator takes about
+// half the time for the same number of instructions.
 #pragma once
 
 constexpr float kPiF = 3.14159265358979f;
@@ -40,9 +48,10 @@ inline size_t locateKernel(const CellGrid& g, const float* x, const float* y, si
   const I outside = V::set1i(g.outside());
   size_t n_failed = 0;
 
+  // Pass 1, the guesses, into `cell`: short dependency chains, no loads but x and y.
   for (size_t j = 0; j < n; j += W) {
     const F px = V::load(x + j), py = V::load(y + j);
-    // The guess: the bearing in the mid-scan frame, moved to the beam it predicts.
+    // The bearing in the mid-scan frame, moved to the beam it predicts.
     const F gx = V::add(V::add(V::mul(mc, px), V::mul(ms, py)), me);
     const F gy = V::add(V::add(V::mul(mns, px), V::mul(mc, py)), mf);
     const F ax = V::andnot(sign, gx), ay = V::andnot(sign, gy);
@@ -63,11 +72,18 @@ inline size_t locateKernel(const CellGrid& g, const float* x, const float* y, si
     I si = V::truncate(s);
     si = V::subi(si, V::andi(V::cmpgti(si, beams_m1), beams_i));
     si = V::subi(si, V::andi(V::cmpgti(si, beams_m1), beams_i));
-    alignas(32) int32_t sec[W];
-    V::storei(sec, si);
+    V::storei(cell + j, si);
+  }
 
-    // The verification, exact: the frames and edges of the guessed sectors.
-    F bx = gx, by = gy;
+  // Pass 2, the verification, exact: the frames and edges of the guessed
+  // sectors (read back from `cell`), then the cell and range.
+  const BeamFrame& f0 = g.records[0].frame;  // instant: every beam's frame
+  const F c0 = V::set1(f0.c), s0f = V::set1(f0.s), ns0 = V::set1(-f0.s), e0 = V::set1(f0.e), h0 = V::set1(f0.f);
+  for (size_t j = 0; j < n; j += W) {
+    const F px = V::load(x + j), py = V::load(y + j);
+    const int32_t* sec = cell + j;
+    const I si = V::loadi(reinterpret_cast<const uint32_t*>(sec));
+    F bx, by;
     F rec[8];  // c, s, e, f, then the edges: lower cos, sin, upper cos, sin
     if (kSweep) {
       V::gather8(&g.records[0].frame.c, sec, rec);
@@ -75,6 +91,8 @@ inline size_t locateKernel(const CellGrid& g, const float* x, const float* y, si
       by = V::add(V::add(V::mul(V::xor_(rec[1], sign), px), V::mul(rec[0], py)), rec[3]);
     } else {
       V::gather4(&g.records[0].edge[0], sec, rec[4], rec[5], rec[6], rec[7]);
+      bx = V::add(V::add(V::mul(c0, px), V::mul(s0f, py)), e0);
+      by = V::add(V::add(V::mul(ns0, px), V::mul(c0, py)), h0);
     }
     const F lc = rec[4], ls = rec[5], hc = rec[6], hs = rec[7];
     const F inside = V::and_(V::cmpge(V::sub(V::mul(lc, by), V::mul(ls, bx)), zero),
@@ -85,15 +103,17 @@ inline size_t locateKernel(const CellGrid& g, const float* x, const float* y, si
     const F bin = V::toFloat(V::truncate(V::min(V::mul(r, inv_bin), last_bin)));
     const I c = V::truncate(V::add(V::mul(V::toFloat(si), stride), bin));
     const I keep = V::asInt(in_range);
+    unsigned wrong = static_cast<unsigned>(V::movemask(inside)) ^ ((1u << W) - 1u);
+    alignas(32) int32_t guessed[W];
+    if (wrong) V::storei(guessed, si);  // rare: kept for the retry
     V::storei(cell + j, V::ori(V::andi(keep, c), V::andnoti(keep, outside)));
     V::store(range + j, V::and_(in_range, r));
-    unsigned wrong = static_cast<unsigned>(V::movemask(inside)) ^ ((1u << W) - 1u);
     while (wrong) {
       const unsigned lane = static_cast<unsigned>(__builtin_ctz(wrong));
       wrong &= wrong - 1;
       const size_t k = j + lane;
       if (k >= n) break;
-      cell[k] = -1 - sec[lane];
+      cell[k] = -1 - guessed[lane];
       failed[n_failed++] = static_cast<uint32_t>(k);
     }
   }

@@ -47,11 +47,20 @@ add_library(radar_slam_core
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp
   src/ddaf/sector_lookup.cpp
+  src/ddaf/cell_locator.cpp
   src/ddaf/scan_converter.cpp
 )
 target_compile_definitions(radar_slam_core PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 # No errno from math functions: sqrt stays one instruction in the DDAF hot loop.
 target_compile_options(radar_slam_core PRIVATE -fno-math-errno)
+# x86-64: the cell locator's AVX2 kernel is one file built with -mavx2 (no
+# -mfma, no -march) and chosen at run time only where the CPU has AVX2; the
+# rest of the build stays at the baseline (SSE2).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(radar_slam_core PRIVATE src/ddaf/cell_locator_avx2.cpp)
+  set_source_files_properties(src/ddaf/cell_locator_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  target_compile_definitions(radar_slam_core PRIVATE RADAR_SLAM_AVX2_KERNEL)
+endif()
 find_package(ZLIB REQUIRED)
 target_link_libraries(radar_slam_core yaml-cpp ZLIB::ZLIB)
 
@@ -121,6 +130,10 @@ if(benchmark_FOUND)
   target_compile_definitions(bench_sim PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   add_dependencies(radar_slam_benchmarks bench_sim)
 endif()
+# Deterministic instruction counts of the converters under callgrind (see the file).
+add_executable(profile_ddaf EXCLUDE_FROM_ALL test/bench/profile_ddaf.cpp)
+target_link_libraries(profile_ddaf radar_slam_core)
+add_dependencies(radar_slam_benchmarks profile_ddaf)
 
 # --------------------------------------------------------------- tests
 if(CATKIN_ENABLE_TESTING)

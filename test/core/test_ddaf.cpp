@@ -1,6 +1,7 @@
 // DDAF and the closest converter on synthetic scenes with known answers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -329,4 +330,197 @@ TEST(Ddaf, TagsOfTheChosenBinComeBack) {
   ScanConverter cc(oc);
   ASSERT_EQ(cc.addCloud(cl, odom, out, &tags), ScanConverter::Status::kScan);
   EXPECT_EQ(out.used_tags, (std::vector<uint32_t>{10}));
+}
+
+// The sweep fixed point, checked against the definition in double precision:
+// while turning at 1 rad/s (a detection's bearing moves by 1.4 sectors over
+// the 50 ms sweep) each lone detection must come out in the one sector s
+// whose beam, at stamp + s * time_increment, sees it inside sector s, at the
+// range it has at that time.
+TEST(Ddaf, SweepPutsEachDetectionInTheSectorOfItsOwnBeamTime) {
+  const double v = 6.0, w = 1.0;
+  const PoseHistory odom = trajectory(v, w, -0.5, 3.0, 0.005);
+  ConverterOptions o;
+  o.buffer_size = 1;
+  o.lnib = 1;
+  ScanConverter c(o);
+  ScanOutput out;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> rr(1.0, 11.0);
+  const int N = o.beams();
+  const double alpha = deg2rad(o.angular_resolution);
+  int checked = 0;
+  for (int k = 0; k < 20; ++k) {
+    const double stamp = 0.05 * k;
+    // One detection every 9 sectors, none sharing a sector.
+    std::vector<Obs> obs;
+    const Pose2D p0 = truePose(stamp, v, w);
+    for (int i = 0; i < N; i += 9) {
+      const double th = -kPi + (i + 0.5 + 0.37 * (k % 3)) * alpha, r = rr(rng);
+      const Point2D q = transform(p0, r * std::cos(th), r * std::sin(th));
+      obs.push_back({q.x, q.y, 1.0f, static_cast<uint8_t>(i % 4)});
+    }
+    const Cloud cl = cloudOf(stamp, obs, v, w);
+    std::vector<uint32_t> tags(obs.size());
+    for (size_t i = 0; i < tags.size(); ++i) tags[i] = static_cast<uint32_t>(i);
+    ASSERT_EQ(c.addCloud(cl, odom, out, &tags), ScanConverter::Status::kScan);
+    for (size_t i = 0; i < obs.size(); ++i) {
+      // The definition: the sectors s in which the detection lies at beam s's time.
+      std::vector<int> fixed;
+      double range = 0.0, margin = 0.0;
+      for (int s = 0; s < N; ++s) {
+        const Point2D b = transform(inverse(truePose(out.scan.beamTime(static_cast<size_t>(s)), v, w)), obs[i].x, obs[i].y);
+        const double u = (std::atan2(b.y, b.x) + kPi) / alpha;
+        if (static_cast<int>(std::floor(u)) != s) continue;
+        fixed.push_back(s);
+        range = std::hypot(b.x, b.y);
+        margin = std::min(u - s, s + 1 - u) * alpha;
+      }
+      if (fixed.size() != 1 || margin < 1e-4) continue;  // on an edge: either answer is right
+      const size_t s = static_cast<size_t>(fixed[0]);
+      EXPECT_NEAR(out.scan.ranges[s], range, 2e-4) << "detection " << i << " scan " << k;
+      ++checked;
+    }
+    EXPECT_EQ(out.used_tags.size(), out.points.size());
+  }
+  EXPECT_GT(checked, 300);
+}
+
+// The vector path of the cell locator matches the scalar reference bit for
+// bit, in both timing modes, over random detections and a turning sweep.
+TEST(CellLocator, VectorPathMatchesTheScalarReference) {
+  const PoseHistory odom = trajectory(6.0, 1.0, -0.5, 3.0, 0.005);
+  const int N = 180;
+  SectorLookup sectors(N);
+  std::vector<BeamRecord> records(N);
+  copyEdges(sectors, records.data());
+  for (int i = 0; i < N; ++i) {
+    Pose2D p;
+    ASSERT_TRUE(odom.at(1.0 + i * 0.05 / N, p));
+    const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+    records[i].frame = {static_cast<float>(c), static_cast<float>(s), static_cast<float>(-(c * p.x + s * p.y)),
+                        static_cast<float>(s * p.x - c * p.y)};
+  }
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> ang(-kPi, kPi), rr(0.0, 14.0);
+  const size_t n = 4001;  // not a multiple of 4
+  std::vector<float> x(n + 7, 1.0f), y(n + 7, 0.0f);
+  const Pose2D mid = [&] { Pose2D p; odom.at(1.025, p); return p; }();
+  for (size_t j = 0; j < n; ++j) {
+    const double a = ang(rng), r = j % 97 == 0 ? 0.0 : rr(rng);  // a few exactly at the vehicle
+    const Point2D q = transform(mid, r * std::cos(a), r * std::sin(a));
+    x[j] = static_cast<float>(q.x);
+    y[j] = static_cast<float>(q.y);
+  }
+  for (bool sweep : {true, false}) {
+    CellGrid g;
+    g.beams = N;
+    g.bins = 24;
+    g.row_stride = 24;
+    g.min_r2 = 0.01f;
+    g.max_r2 = 144.0f;
+    g.inv_bin = 2.0f;
+    g.sweep = sweep;
+    g.records = records.data();
+    g.mid = N / 2;
+    g.yaw_step = sweep ? static_cast<float>(0.05 / N) : 0.0f;
+    g.vx = sweep ? static_cast<float>(6.0 * 0.05 / N) : 0.0f;
+    std::vector<int32_t> cs(n + 8);
+    std::vector<float> rs(n + 8);
+    locateCells(g, sectors, x.data(), y.data(), n, cs.data(), rs.data(), LocatorPath::kScalar);
+    int in_grid = 0;
+    for (size_t j = 0; j < n; ++j) in_grid += cs[j] != g.outside();
+    EXPECT_GT(in_grid, 3000);
+    for (LocatorPath path : {LocatorPath::kSse2, LocatorPath::kAvx2, LocatorPath::kFastest}) {
+      if (!locatorPathAvailable(path)) continue;
+      std::vector<int32_t> cv(n + 8);
+      std::vector<float> rv(n + 8);
+      locateCells(g, sectors, x.data(), y.data(), n, cv.data(), rv.data(), path);
+      for (size_t j = 0; j < n; ++j) {
+        ASSERT_EQ(cv[j], cs[j]) << j << (sweep ? " sweep" : " instant") << " path " << static_cast<int>(path);
+        ASSERT_EQ(rv[j], rs[j]) << j;
+      }
+    }
+  }
+}
+
+// densestBins against the definition (integer cross products over every
+// bin), on every available path: random rows, exact ties (counts
+// proportional to the bin areas) and large counts.
+TEST(CellLocator, DensestBinsIsExactOnEveryPath) {
+  const int stride = 24;
+  std::mt19937 rng(29);
+  std::vector<uint32_t> counts;
+  for (int r = 0; r < 3000; ++r) {
+    std::vector<uint32_t> row(stride, 0u);
+    const int kind = r % 4;
+    for (int j = 0; j < stride; ++j) {
+      if (kind == 0) row[j] = rng() % 3 == 0 ? rng() % 4 : 0;             // sparse, small
+      if (kind == 1) row[j] = rng() % 2 == 0 ? (rng() % 3 + 1) * (2 * j + 1) : 0;  // many exact ties
+      if (kind == 2) row[j] = rng() % 2 == 0 ? 1000000u + rng() % 1000 : 0;  // large, near-equal
+      if (kind == 3) row[j] = r % 8 == 3 ? 0 : rng() % 50;
+    }
+    counts.insert(counts.end(), row.begin(), row.end());
+  }
+  const size_t rows = counts.size() / stride;
+  std::vector<int> expected(rows);
+  for (size_t r = 0; r < rows; ++r) {
+    int best = -1;
+    for (int j = 0; j < stride; ++j) {
+      const uint64_t c = counts[r * stride + j];
+      if (c == 0) continue;
+      if (best < 0 || c * static_cast<uint64_t>(2 * best + 1) >
+                          static_cast<uint64_t>(counts[r * stride + best]) * static_cast<uint64_t>(2 * j + 1))
+        best = j;
+    }
+    expected[r] = best;
+  }
+  for (LocatorPath path : {LocatorPath::kScalar, LocatorPath::kSse2, LocatorPath::kAvx2, LocatorPath::kFastest}) {
+    if (!locatorPathAvailable(path)) continue;
+    std::vector<int> got(rows, -2);
+    std::vector<uint32_t> got_count(rows, 7u), taken = counts;
+    densestBins(taken.data(), rows, stride, got.data(), got_count.data(), path);
+    for (size_t r = 0; r < rows; ++r) {
+      ASSERT_EQ(got[r], expected[r]) << "row " << r << " path " << static_cast<int>(path);
+      ASSERT_EQ(got_count[r], expected[r] < 0 ? 0u : counts[r * stride + expected[r]]) << "row " << r;
+    }
+    EXPECT_EQ(std::count(taken.begin(), taken.end(), 0u), static_cast<long>(taken.size())) << "counts left zero";
+  }
+}
+
+// The buffer holds exactly the last buffer_size clouds, whatever their sizes
+// (clouds of 1 to 181 detections force the point store to wrap and compact
+// many times): each cloud's detections sit in a sector of its own, and the
+// scan shows exactly the sectors, and returns exactly the tags, of the last
+// three clouds.
+TEST(Ddaf, BufferHoldsExactlyTheLastCloudsOfAnySize) {
+  const PoseHistory odom = trajectory(0.0, 0.0, -1.0, 30.0);
+  ConverterOptions o = ddafOptions();
+  o.buffer_size = 3;
+  o.lnib = 1;
+  ScanConverter c(o);
+  ScanOutput out;
+  auto sectorOfCloud = [](int k) { return (7 * k) % 180; };
+  auto sizeOfCloud = [](int k) { return 1 + (k * 37) % 181; };
+  for (int k = 0; k < 200; ++k) {
+    const double th = -kPi + (sectorOfCloud(k) + 0.5) * deg2rad(2.0);
+    std::vector<Obs> obs(static_cast<size_t>(sizeOfCloud(k)), {5.0 * std::cos(th), 5.0 * std::sin(th), 1.0f, 0});
+    const std::vector<uint32_t> tags(obs.size(), static_cast<uint32_t>(k));
+    const auto st = c.addCloud(cloudOf(0.05 * k, obs, 0, 0), odom, out, &tags);
+    if (k < 2) {
+      EXPECT_EQ(st, ScanConverter::Status::kBuffering);
+      continue;
+    }
+    ASSERT_EQ(st, ScanConverter::Status::kScan);
+    std::vector<int> want = {sectorOfCloud(k - 2), sectorOfCloud(k - 1), sectorOfCloud(k)};
+    std::sort(want.begin(), want.end());
+    std::vector<int> got;
+    for (size_t i = 0; i < out.scan.size(); ++i)
+      if (std::isfinite(out.scan.ranges[i])) got.push_back(static_cast<int>(i));
+    ASSERT_EQ(got, want) << "scan after cloud " << k;
+    size_t want_tags = 0;
+    for (int j = k - 2; j <= k; ++j) want_tags += static_cast<size_t>(sizeOfCloud(j));
+    ASSERT_EQ(out.used_tags.size(), want_tags);
+    for (uint32_t t : out.used_tags) ASSERT_TRUE(t + 2 >= static_cast<uint32_t>(k) && t <= static_cast<uint32_t>(k));
+  }
 }

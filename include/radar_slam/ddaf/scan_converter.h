@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "radar_slam/aggregator/types.h"
+#include "radar_slam/ddaf/cell_locator.h"
 #include "radar_slam/ddaf/options.h"
 #include "radar_slam/ddaf/sector_lookup.h"
 #include "radar_slam/geometry.h"
@@ -76,46 +77,60 @@ class ScanConverter {
   Time lastCloudStamp() const { return last_stamp_; }
 
  private:
-  struct Slot {  // one buffered cloud, in odom (structure of arrays)
-    std::vector<float> x, y, rcs;
-    std::vector<uint32_t> tag;
-    std::vector<int16_t> sector;  // the sector it fell in last scan: the first guess next time
+  struct Slot {  // one buffered cloud: its detections are the next n after the older clouds'
+    size_t n = 0;
     Time newest = 0.0;
   };
-  bool insert(const Cloud& cloud, const PoseLookup& odom, const std::vector<uint32_t>* tags, Slot& s, Time& newest,
+  static constexpr size_t kPad = 8;  // harmless points after the last: the vector loop reads whole groups
+  bool insert(const Cloud& cloud, const PoseLookup& odom, const std::vector<uint32_t>* tags, Time& newest,
               Status& why);
+  void reservePoints(size_t n);
+  size_t makeRoom(size_t m);
   void makeScan(const PoseLookup& odom, Time newest, ScanOutput& out, bool want_tags);
-  template <bool kDdaf, bool kSweep, bool kTags>
-  void binPoints(size_t n_slots);
+  void beamFrames(const PoseLookup& odom, Time stamp, double dt);
+  void binDdaf();
+  void binClosest();
+  const Slot& slotAge(size_t k) const { return slots_[(head_ + slots_.size() - 1 - k) % slots_.size()]; }
 
   ConverterOptions o_;
   int n_beams_;
   int n_bins_;
+  int row_stride_;  // cells per sector row: n_bins_ rounded up to 8 (vector rows)
   double alpha_;
   SectorLookup sectors_;
-  std::vector<Slot> slots_;
-  size_t head_ = 0;        // next slot to write
+  std::vector<Slot> slots_;  // ring of the buffered clouds
+  size_t head_ = 0;          // next slot to write (the oldest, once the ring is full)
   size_t slots_used_ = 0;
+  // The buffered detections in odom, oldest cloud first, contiguous in
+  // [first_, end_) (structure of arrays): one pass of the vector loop over
+  // all of them. A new cloud is written at end_, the oldest leaves by moving
+  // first_; when the end is reached the live points move to the front.
+  std::vector<float> x_, y_, rcs_;
+  std::vector<uint32_t> tag_;
+  size_t first_ = 0, end_ = 0;
   Time last_stamp_ = -1.0;
   ConverterStats stats_;
 
   // Scratch, reused every scan: no allocation in the hot loop.
-  struct BeamFrame {  // odom -> base_link at one beam's time
-    float c, s, e, f;
-    float toX(float x, float y) const { return c * x + s * y + e; }
-    float toY(float x, float y) const { return -s * x + c * y + f; }
-  };
+  CellGrid grid_;
   std::vector<Pose2D> beam_pose_;
-  std::vector<BeamFrame> beam_frame_;
+  std::vector<BeamRecord> beam_rec_;  // per beam: frame at its time (per scan), sector edges (fixed)
   std::vector<float> beam_cos_, beam_sin_;            // beam centre directions in base_link
-  std::vector<float> inv_c_, inv_s_, inv_x_, inv_y_;  // odom -> base_link at each beam time
-  // Cells (n_beams x n_bins), structure of arrays; valid where `touched_` says so.
-  std::vector<uint32_t> cell_count_;  // DDAF: detections; closest: 1 + index of the chosen point
-  std::vector<float> cell_sum_;       // DDAF: sum of ranges; closest: the range
-  std::vector<float> cell_max_;       // maximum RCS
-  std::vector<uint32_t> touched_;                     // bitmask of touched bins per sector
-  std::vector<int32_t> point_cell_;                   // per buffered point: cell index or -1
-  std::vector<int> best_bin_;
+  std::vector<float> beam_x_, beam_y_;                // base_link's position in odom at each beam time
+  std::vector<int32_t> point_cell_;                   // per buffered point: its cell (grid_.outside() if none)
+  std::vector<float> point_range_;                    // per buffered point: its range at its beam's time
+  // DDAF cells ((n_beams + 1) rows of row_stride_, the last for detections
+  // out of range): the counts alone (densestBins reads them as vectors), and
+  // per cell {sum of ranges, maximum RCS} side by side (one cache line per
+  // update). Zero (maximum: -inf) between scans: densestBins clears the
+  // counts it reads, the sums are reset after the output.
+  std::vector<uint32_t> cell_count_;
+  std::vector<float> cell_acc_;
+  // Closest: per sector the nearest range, its RCS and the point's index.
+  std::vector<float> closest_r_, closest_rcs_;
+  std::vector<uint32_t> closest_idx_;
+  std::vector<int> best_bin_;         // per sector: the chosen bin, -1 if none
+  std::vector<uint32_t> best_count_;  // its detections
 };
 
 }  // namespace radar_slam

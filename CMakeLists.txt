@@ -24,7 +24,7 @@ generate_dynamic_reconfigure_options(cfg/Ddaf.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES radar_slam_core radar_slam_ros radar_slam_nodelets
+  LIBRARIES radar_slam_core radar_slam_ros radar_slam_nodelets radar_slam_slam_nodelet
   CATKIN_DEPENDS roscpp nodelet sensor_msgs geometry_msgs nav_msgs std_msgs message_runtime
 )
 
@@ -242,8 +242,9 @@ add_executable(radar_slam_offline src/nodes/radar_slam_offline_main.cpp src/offl
 target_link_libraries(radar_slam_offline radar_slam_slam radar_slam_ros)
 add_executable(mrpt_graphslam src/nodes/mrpt_graphslam_main.cpp)
 target_link_libraries(mrpt_graphslam radar_slam_slam_ros)
-target_sources(radar_slam_nodelets PRIVATE src/ros/slam_nodelet.cpp)
-target_link_libraries(radar_slam_nodelets radar_slam_slam_ros)
+# A library of its own, so that the other nodelets do not load MRPT.
+add_library(radar_slam_slam_nodelet src/ros/slam_nodelet.cpp)
+target_link_libraries(radar_slam_slam_nodelet radar_slam_slam_ros)
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_slam_deskew test/slam/test_deskew.cpp)
@@ -262,7 +263,7 @@ if(CATKIN_ENABLE_TESTING)
   # The product end to end on the bundled lap: replay.launch as nodes and as nodelets.
   add_rostest_gtest(test_replay_e2e test/launch/replay_e2e_nodes.test test/ros/test_replay_e2e.cpp)
   target_link_libraries(test_replay_e2e ${catkin_LIBRARIES})
-  add_dependencies(test_replay_e2e ddaf mrpt_graphslam radar_slam_nodelets)
+  add_dependencies(test_replay_e2e ddaf mrpt_graphslam radar_slam_nodelets radar_slam_slam_nodelet)
   add_rostest(test/launch/replay_e2e_nodelets.test DEPENDENCIES test_replay_e2e)
   add_rostest(test/launch/replay_hz_nodes.test DEPENDENCIES ddaf)
   add_rostest(test/launch/replay_hz_nodelets.test DEPENDENCIES radar_slam_nodelets)

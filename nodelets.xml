@@ -1,3 +1,4 @@
+<class_libraries>
 <library path="lib/libradar_slam_nodelets">
   <class name="radar_slam/CanAggregatorNodelet" type="radar_slam::CanAggregatorNodelet" base_class_type="nodelet::Nodelet">
     <description>CAN-to-PointCloud aggregator for the four corner radars (SocketCAN or candump replay).</description>
@@ -8,7 +9,10 @@
   <class name="radar_slam/DdafNodelet" type="radar_slam::DdafNodelet" base_class_type="nodelet::Nodelet">
     <description>DDAF (or the closest-point converter): radar/points to LaserScan with a truthful time_increment.</description>
   </class>
+</library>
+<library path="lib/libradar_slam_slam_nodelet">
   <class name="radar_slam/MrptGraphslamNodelet" type="radar_slam::MrptGraphslamNodelet" base_class_type="nodelet::Nodelet">
     <description>Patched MRPT graph SLAM with per-beam deskew: scan + odometry to map, robot_trajectory, tf map->odom.</description>
   </class>
 </library>
+</class_libraries>

@@ -2,12 +2,13 @@
 # make experiments: the measurements behind the README's results tables.
 #
 #   A. the timing defect and its fix: garage_cars1_reflectors_low, five laps at
-#      1, 2.5, 5 and 8 m/s, SLAM with deskew on and off (+ the two maps at 8 m/s)
+#      1, 2.5, 5 and 8 m/s, seeds 1-3, SLAM with deskew on and off (+ the two
+#      maps at 8 m/s, seed 1)
 #   B. every scenario (six garage settings and the snowy parking lot), five laps
 #      at 2.5 m/s: odometry alone, SLAM on the standard LaserScan, SLAM on DDAF
 #
 #   usage: scripts/run_experiments.sh WORKSPACE [OUT_DIR] [--quick]
-#          (default OUT_DIR: out/experiments; --quick: A only, at 1 and 8 m/s)
+#          (default OUT_DIR: out/experiments; --quick: A only, at 1 and 8 m/s, seed 1)
 set -eo pipefail
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 ws="${1:?usage: run_experiments.sh WORKSPACE [OUT_DIR] [--quick]}"
@@ -31,15 +32,18 @@ run_slam() {  # sim_prefix run_dir [offline options...]
 }
 
 speeds="1 2.5 5 8"
-[ "$quick" = "--quick" ] && speeds="1 8"
+seeds="1 2 3"
+[ "$quick" = "--quick" ] && speeds="1 8" && seeds="1"
 for v in $speeds; do
-  d="$out/speed_$v"
-  say "A: five laps at $v m/s"
-  mkdir -p "$d/sim"
-  "$bin/simulate_garage" --scenario garage_cars1_reflectors_low --laps 5 --speed "$v" --seed 1 --out "$d/sim" > /dev/null
-  run_slam "$d/sim/garage_cars1_reflectors_low" "$d/deskew"
-  run_slam "$d/sim/garage_cars1_reflectors_low" "$d/no_deskew" --no-deskew
-  rm -f "$d/sim/"*.candump "$d/sim/"*.labels.csv  # keep the bag, GT and floor plan
+  for seed in $seeds; do
+    d="$out/speed_${v}_seed_$seed"
+    say "A: five laps at $v m/s, seed $seed"
+    mkdir -p "$d/sim"
+    "$bin/simulate_garage" --scenario garage_cars1_reflectors_low --laps 5 --speed "$v" --seed "$seed" --out "$d/sim" > /dev/null
+    run_slam "$d/sim/garage_cars1_reflectors_low" "$d/deskew"
+    run_slam "$d/sim/garage_cars1_reflectors_low" "$d/no_deskew" --no-deskew
+    rm -f "$d/sim/"*.candump "$d/sim/"*.labels.csv "$d/sim/"*.bag  # keep GT and floor plan
+  done
 done
 
 if [ "$quick" != "--quick" ]; then
@@ -50,7 +54,7 @@ if [ "$quick" != "--quick" ]; then
     "$bin/simulate_garage" --scenario "$s" --laps 5 --speed 2.5 --seed 1 --out "$d/sim" > /dev/null
     run_slam "$d/sim/$s" "$d/ddaf" --labels "$d/sim/$s.labels.csv"
     run_slam "$d/sim/$s" "$d/standard" --converter closest
-    rm -f "$d/sim/"*.candump "$d/sim/"*.labels.csv
+    rm -f "$d/sim/"*.candump "$d/sim/"*.labels.csv "$d/sim/"*.bag
   done
 fi
 

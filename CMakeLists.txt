@@ -43,6 +43,7 @@ add_library(radar_slam_core
   src/core/config.cpp
   src/core/geometry.cpp
   src/core/cli.cpp
+  src/core/package_paths.cpp
   src/core/text_input.cpp
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp
@@ -50,7 +51,6 @@ add_library(radar_slam_core
   src/ddaf/cell_locator.cpp
   src/ddaf/scan_converter.cpp
 )
-target_compile_definitions(radar_slam_core PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 # No errno from math functions: sqrt stays one instruction in the DDAF hot loop.
 target_compile_options(radar_slam_core PRIVATE -fno-math-errno)
 # x86-64: the cell locator's AVX2 kernel is one file built with -mavx2 (no
@@ -108,7 +108,6 @@ add_library(radar_slam_sim
   src/sim/simulator.cpp
   src/sim/outputs.cpp
 )
-target_compile_definitions(radar_slam_sim PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 target_link_libraries(radar_slam_sim radar_slam_core)
 add_executable(simulate_garage src/nodes/simulate_garage_main.cpp)
 target_link_libraries(simulate_garage radar_slam_sim radar_slam_ros)
@@ -156,6 +155,10 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
+  # The install space on its own (scripts/run_tests.sh runs `catkin_make install` first).
+  set(xml "${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-install.xml")
+  catkin_run_tests_target("pytest" install "pytest-install.xml"
+    COMMAND "env RADAR_SLAM_INSTALL=${CMAKE_INSTALL_PREFIX} RADAR_SLAM_SRC=${PROJECT_SOURCE_DIR} ${RADAR_SLAM_VENV}/bin/python -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/test/python/test_install.py --junitxml=${xml}")
 
   catkin_add_gtest(test_can test/core/test_candump.cpp test/core/test_dbc.cpp test/core/test_socketcan.cpp)
   target_link_libraries(test_can radar_slam_core ZLIB::ZLIB ${GTEST_MAIN_LIBRARIES})
@@ -169,6 +172,9 @@ if(CATKIN_ENABLE_TESTING)
 
   find_package(roslaunch REQUIRED)
   roslaunch_add_file_check(launch)
+
+  catkin_add_gtest(test_package_paths test/core/test_package_paths.cpp)
+  target_link_libraries(test_package_paths radar_slam_core ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_ddaf test/core/test_ddaf.cpp)
   target_link_libraries(test_ddaf radar_slam_core ${GTEST_MAIN_LIBRARIES})
@@ -229,11 +235,9 @@ target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam)
 # DESIGN.md: CLoopCloserERD segfaults when its headers are compiled at -O2
 # (GCC's SLP vectoriser); test_slam_engine runs it.
 set_source_files_properties(src/slam/loop_closer_erd.cpp PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)
-target_compile_definitions(radar_slam_slam PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
 add_executable(slam_synthetic_bench src/nodes/slam_synthetic_bench_main.cpp)
 target_link_libraries(slam_synthetic_bench radar_slam_slam)
-target_compile_definitions(slam_synthetic_bench PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
 # ROS glue: the node mrpt_graphslam and the nodelet (added to the package's
 # nodelet library, listed in nodelets.xml).
@@ -280,3 +284,47 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_slam_garage radar_slam_slam ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_slam_garage PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 endif()
+
+# ============================================================== install
+# `catkin_make install` gives a working install space: libraries, nodes and
+# tools in lib/radar_slam (where rosrun looks), and launch files, config,
+# the bundled recording and the plugin list in share/radar_slam, found at run
+# time through the package path (radar_slam::packageDir(), $(find radar_slam)),
+# never through a source path baked in at build time. The workspace's package
+# folder is a folder of links (scripts/link_workspace.sh), and install() copies
+# a link as a link: install from the real paths behind them.
+get_filename_component(RADAR_SLAM_REPO "${PROJECT_SOURCE_DIR}/package.xml" REALPATH)
+get_filename_component(RADAR_SLAM_REPO "${RADAR_SLAM_REPO}" DIRECTORY)
+install(TARGETS
+    radar_slam_core radar_slam_ros radar_slam_nodelets radar_slam_sim
+    radar_slam_slam radar_slam_slam_ros radar_slam_slam_nodelet
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS
+    can_aggregator odometry_ekf ddaf candump_to_bag simulate_garage
+    mrpt_graphslam radar_slam_offline slam_synthetic_bench
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY ${RADAR_SLAM_REPO}/include/radar_slam/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY ${RADAR_SLAM_REPO}/launch ${RADAR_SLAM_REPO}/config
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES ${RADAR_SLAM_REPO}/nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# The bundled lap (replay.launch's default), not bags/generated/.
+install(DIRECTORY ${RADAR_SLAM_REPO}/bags/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/bags
+  PATTERN "generated" EXCLUDE PATTERN "figures" EXCLUDE)
+# Python tools with the module folder they import from (scripts/lib).
+install(PROGRAMS
+    ${RADAR_SLAM_REPO}/scripts/evaluate ${RADAR_SLAM_REPO}/scripts/validate_bag
+    ${RADAR_SLAM_REPO}/scripts/plot_detections ${RADAR_SLAM_REPO}/scripts/plot_report
+    ${RADAR_SLAM_REPO}/scripts/write_report ${RADAR_SLAM_REPO}/scripts/experiment_tables
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY ${RADAR_SLAM_REPO}/scripts/lib DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
+  PATTERN "__pycache__" EXCLUDE)
+# catkin_package() installed package.xml from the package folder, i.e. the link:
+# replace it by the file.
+install(CODE "
+  set(_pkg_xml \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/package.xml\")
+  if(IS_SYMLINK \"\${_pkg_xml}\")
+    file(REMOVE \"\${_pkg_xml}\")
+    file(COPY \"${RADAR_SLAM_REPO}/package.xml\" DESTINATION \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}\")
+  endif()")

@@ -1,6 +1,7 @@
 # radar_slam: the two commands are `make demo` (run the pipeline on the
 # bundled recording and write the report) and `make test` (build and run every
-# test). Everything else is a step of those.
+# test). Everything else is a step of those. The workspace .ws/ holds links to
+# the repository's entries (scripts/link_workspace.sh), never a link to the repository itself.
 #
 #   make setup   install Debian packages and the test virtualenv (idempotent)
 #   make build   build the package in the workspace .ws/ (catkin_make)
@@ -21,7 +22,7 @@ ROS_ENV := source $(WS)/devel/setup.bash
 .PHONY: setup build test bench demo bags experiments clean help
 
 help:
-	@sed -n '1,12p' Makefile
+	@sed -n '1,13p' Makefile
 
 $(SETUP_STAMP): scripts/setup.sh scripts/requirements-test.txt
 	bash scripts/setup.sh
@@ -31,11 +32,8 @@ setup:
 	bash scripts/setup.sh
 	mkdir -p $(WS)/src && touch $(SETUP_STAMP)
 
-$(WS)/src/radar_slam:
-	mkdir -p $(WS)/src
-	ln -sfn $(PKG_DIR) $(WS)/src/radar_slam
-
-build: $(SETUP_STAMP) $(WS)/src/radar_slam
+build: $(SETUP_STAMP)
+	bash scripts/link_workspace.sh $(WS)
 	cd $(WS) && catkin_make -DCMAKE_BUILD_TYPE=Release -DRADAR_SLAM_VENV=$(CURDIR)/.venv -j$(JOBS) 2>&1 | \
 	  grep -vE '^(\[ *[0-9]+%\] (Built|Generating|Building|Linking)|make\[[0-9]\]: )' ; test $${PIPESTATUS[0]} -eq 0
 

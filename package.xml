@@ -35,18 +35,30 @@
   <depend>tf2_geometry_msgs</depend>
   <depend>message_filters</depend>
   <depend>laser_geometry</depend>
+  <!-- System libraries, by rosdep key (on Debian bookworm: libmrpt-graphslam-dev and
+       libmrpt-ros1bridge-dev for mrpt2, libeigen3-dev, libyaml-cpp-dev, zlib1g-dev;
+       scripts/setup.sh installs them). -->
+  <depend>mrpt2</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
+  <depend>zlib</depend>
+  <depend>boost</depend>
 
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>roslaunch</test_depend>
   <test_depend>rosunit</test_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>gmock</test_depend>
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>can-utils</test_depend>
+  <test_depend>xvfb</test_depend>
+  <test_depend>imagemagick</test_depend>
 
   <export>
     <nodelet plugin="${prefix}/nodelets.xml"/>

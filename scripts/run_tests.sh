@@ -14,6 +14,11 @@ cd "$ws"
 # shellcheck disable=SC1091
 source devel/setup.bash
 echo "running tests (log: $log)"
+# The install space, for test_install.py (roslaunch from install/).
+if ! catkin_make install -j"$(nproc)" > "$ws/install.log" 2>&1; then
+  echo "catkin_make install failed; the end of $ws/install.log:"
+  tail -n 40 "$ws/install.log"
+fi
 catkin_make run_tests -j"$(nproc)" > "$log" 2>&1
 rc=$?
 if [ $rc -ne 0 ]; then

@@ -36,7 +36,7 @@ packages=(
   # CAN tools (log2asc, canplayer: an independent reader of our candump files)
   can-utils
   # Python tools, plots, the virtual display for rviz screenshots
-  python3-numpy python3-matplotlib python3-yaml python3-venv
+  python3-numpy python3-scipy python3-matplotlib python3-yaml python3-venv
   xvfb imagemagick
 )
 

@@ -54,7 +54,4 @@ VehicleConfig loadVehicleConfig(const std::string& path);
 VehicleConfig parseVehicleConfig(const std::string& yaml_text, const std::string& source,
                                  const std::string& base_dir);
 
-// The package's own config directory (set at build time), for defaults.
-std::string defaultConfigDir();
-
 }  // namespace radar_slam

@@ -6,10 +6,6 @@
 #include <set>
 #include <sstream>
 
-#ifndef RADAR_SLAM_CONFIG_DIR
-#define RADAR_SLAM_CONFIG_DIR "config"
-#endif
-
 namespace radar_slam {
 
 namespace {
@@ -136,7 +132,5 @@ VehicleConfig loadVehicleConfig(const std::string& path) {
   ss << f.rdbuf();
   return parseVehicleConfig(ss.str(), path, dirOf(path));
 }
-
-std::string defaultConfigDir() { return RADAR_SLAM_CONFIG_DIR; }
 
 }  // namespace radar_slam

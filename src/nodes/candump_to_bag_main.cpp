@@ -1,5 +1,5 @@
 // candump_to_bag [--config FILE] IN.candump OUT.bag
-#include <ros/package.h>
+#include "radar_slam/package_paths.h"
 #include <unistd.h>
 
 #include <cstdio>
@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
     }
     if (cli.positional().size() != 2) throw radar_slam::CliError("expected IN.candump and OUT.bag (see --help)");
     radar_slam::CandumpToBagOptions o;
-    o.config = cli.get("config", ros::package::getPath("radar_slam") + "/config/tuktuk.yaml");
+    o.config = cli.get("config", radar_slam::configDir() + "/tuktuk.yaml");
     o.write_detections = !cli.flag("no-detections");
     const bool tty = ::isatty(STDERR_FILENO);
     o.progress = [tty](double f) {

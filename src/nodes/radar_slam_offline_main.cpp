@@ -1,6 +1,6 @@
 // radar_slam_offline --bag IN.bag --out DIR [--config FILE] [--set key=value ...]
 //                    [--converter ddaf|closest] [--no-deskew] [--scans-bag FILE] [--labels CSV]
-#include <ros/package.h>
+#include "radar_slam/package_paths.h"
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -53,12 +53,12 @@ int main(int argc, char** argv) {
     radar_slam::OfflineOptions o;
     o.bag = cli.require("bag");
     o.out_dir = cli.require("out");
-    o.config = cli.get("config", ros::package::getPath("radar_slam") + "/config/tuktuk.yaml");
+    o.config = cli.get("config", radar_slam::configDir() + "/tuktuk.yaml");
     o.converter.converter = cli.get("converter", "ddaf");
     o.scans_bag = cli.get("scans-bag");
     o.labels = cli.get("labels");
     radar_slam::slam::SlamOptions slam_options;
-    slam_options.engine.ini_file = ros::package::getPath("radar_slam") + "/config/graphslam.ini";
+    slam_options.engine.ini_file = radar_slam::configDir() + "/graphslam.ini";
     if (cli.flag("no-deskew")) slam_options.deskew.deskew = false;
     for (const auto& kv : cli.all("set")) {
       const auto eq = kv.find('=');

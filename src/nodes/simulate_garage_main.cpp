@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "radar_slam/cli.h"
+#include "radar_slam/package_paths.h"
 #include "radar_slam/offline/candump_to_bag.h"
 #include "radar_slam/ros/conversions.h"
 #include "radar_slam/sim/outputs.h"
@@ -125,7 +126,7 @@ int main(int argc, char** argv) {
     if (cli.has("speed") && !(so.speed > 0.0 && so.speed <= so.max_speed))
       throw CliError("option --speed must be in (0, 8] m/s");
 
-    const std::string config = cli.get("config", defaultConfigDir() + "/tuktuk.yaml");
+    const std::string config = cli.get("config", configDir() + "/tuktuk.yaml");
     const VehicleConfig vehicle = loadVehicleConfig(config);
     const can::RadarProtocol protocol = can::RadarProtocol::load(vehicle.dbc_file, vehicle.mapping_file);
     const sim::SimSetup setup = sim::loadSetup(worlds, name, vehicle, so.seed);

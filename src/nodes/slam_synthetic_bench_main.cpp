@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "radar_slam/cli.h"
+#include "radar_slam/package_paths.h"
 #include "radar_slam/slam/metrics.h"
 #include "radar_slam/slam/pipeline.h"
 #include "radar_slam/slam/synthetic_garage.h"
@@ -38,7 +39,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     slam::SlamOptions opt;
-    opt.engine.ini_file = cli.get("ini", RADAR_SLAM_CONFIG_DIR "/graphslam.ini");
+    opt.engine.ini_file = cli.get("ini", configDir() + "/graphslam.ini");
     opt.engine.nrd = cli.get("nrd", opt.engine.nrd);
     opt.engine.erd = cli.get("erd", opt.engine.erd);
     opt.engine.gso = cli.get("gso", opt.engine.gso);

@@ -1,6 +1,6 @@
 #include "radar_slam/ros/aggregator_ros.h"
 
-#include <ros/package.h>
+#include "radar_slam/package_paths.h"
 
 #include "radar_slam/can/candump_source.h"
 #include "radar_slam/can/socketcan_source.h"
@@ -10,7 +10,7 @@ namespace radar_slam {
 
 AggregatorRosOptions AggregatorRosOptions::fromParams(const ros::NodeHandle& pnh) {
   AggregatorRosOptions o;
-  o.config = ros::package::getPath("radar_slam") + "/config/tuktuk.yaml";
+  o.config = configDir() + "/tuktuk.yaml";
   pnh.param("config", o.config, o.config);
   pnh.param("candump_file", o.candump_file, o.candump_file);
   pnh.param("realtime", o.realtime, o.realtime);

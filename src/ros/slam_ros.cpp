@@ -1,6 +1,6 @@
 #include "radar_slam/ros/slam_ros.h"
 
-#include <ros/package.h>
+#include "radar_slam/package_paths.h"
 
 #include <chrono>
 #include <cmath>
@@ -22,7 +22,7 @@ SlamRosOptions SlamRosOptions::fromParams(const ros::NodeHandle& pnh) {
   pnh.param("map_update_period", o.map_update_period, o.map_update_period);
   pnh.param("output_dir", o.output_dir, o.output_dir);
   slam::SlamOptions& s = o.slam;
-  s.engine.ini_file = ros::package::getPath("radar_slam") + "/config/graphslam.ini";
+  s.engine.ini_file = configDir() + "/graphslam.ini";
   pnh.param("ini_file", s.engine.ini_file, s.engine.ini_file);
   pnh.param("deciders_optimizers/NRD", s.engine.nrd, s.engine.nrd);
   pnh.param("deciders_optimizers/ERD", s.engine.erd, s.engine.erd);

@@ -4,12 +4,9 @@
 #include <map>
 #include <set>
 
+#include "radar_slam/package_paths.h"
 #include "radar_slam/sim/trajectory.h"
 #include "radar_slam/yaml_reader.h"
-
-#ifndef RADAR_SLAM_CONFIG_DIR
-#define RADAR_SLAM_CONFIG_DIR "config"
-#endif
 
 namespace radar_slam {
 namespace sim {
@@ -284,7 +281,7 @@ void loadSensors(SimSetup& s, const std::string& path, const VehicleConfig& vehi
 
 }  // namespace
 
-std::string defaultWorldsDir() { return std::string(RADAR_SLAM_CONFIG_DIR) + "/worlds"; }
+std::string defaultWorldsDir() { return configDir() + "/worlds"; }
 
 std::vector<Scenario> loadScenarios(const std::string& dir) {
   const std::string path = dir + "/scenarios.yaml";

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "radar_slam/geometry.h"
-#include "radar_slam/aggregator/types.h"
+#include "radar_slam/cloud.h"
 
 namespace radar_slam {
 namespace bench {

@@ -20,7 +20,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "radar_slam/aggregator/types.h"
+#include "radar_slam/cloud.h"
 #include "radar_slam/ddaf/cell_locator.h"
 #include "radar_slam/ddaf/options.h"
 #include "radar_slam/ddaf/sector_lookup.h"

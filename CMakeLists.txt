@@ -49,6 +49,7 @@ add_library(radar_slam_core
   src/ekf/dead_reckoning_ekf.cpp
   src/ddaf/sector_lookup.cpp
   src/ddaf/cell_locator.cpp
+  src/ddaf/options.cpp
   src/ddaf/scan_converter.cpp
 )
 # No errno from math functions: sqrt stays one instruction in the DDAF hot loop.
@@ -183,6 +184,10 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_ekf radar_slam_core ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
   target_link_libraries(test_conversions radar_slam_ros ${GTEST_MAIN_LIBRARIES})
+
+  catkin_add_gtest(test_options test/ros/test_options.cpp)
+  target_link_libraries(test_options radar_slam_ros ${GTEST_MAIN_LIBRARIES})
+  add_dependencies(test_options ${PROJECT_NAME}_gencfg)
 
   catkin_add_gtest(test_timing_oracle test/ros/test_timing_oracle.cpp)
   target_link_libraries(test_timing_oracle radar_slam_ros ${GTEST_MAIN_LIBRARIES})

@@ -11,24 +11,6 @@
 
 namespace radar_slam {
 
-void ConverterOptions::validate() const {
-  auto bad = [](const std::string& name, const std::string& why) {
-    throw std::invalid_argument("parameter '" + name + "' " + why);
-  };
-  if (converter != "ddaf" && converter != "closest") bad("converter", "must be 'ddaf' or 'closest'");
-  if (scan_timing != "sweep" && scan_timing != "instant") bad("scan_timing", "must be 'sweep' or 'instant'");
-  if (buffer_size < 1 || buffer_size > 200) bad("buffer_size", "must be in [1, 200] clouds");
-  if (!(angular_resolution >= 0.25 && angular_resolution <= 45.0)) bad("angular_resolution", "must be in [0.25, 45] deg");
-  const double n = 360.0 / angular_resolution;
-  if (std::fabs(n - std::round(n)) > 1e-6) bad("angular_resolution", "must divide 360 deg evenly");
-  if (!(max_range > 0.0 && max_range <= 250.0)) bad("max_range", "must be in (0, 250] m");
-  if (!(min_range >= 0.0 && min_range < max_range)) bad("min_range", "must be in [0, max_range) m");
-  if (!(bin_length >= 0.05 && bin_length <= max_range)) bad("bin_length", "must be in [0.05 m, max_range]");
-  if (std::ceil(max_range / bin_length - 1e-9) > 32) bad("bin_length", "gives more than 32 bins up to max_range");
-  if (lnib < 1 || lnib > 10000) bad("lnib", "must be in [1, 10000] detections");
-  if (!(scan_time > 0.0 && scan_time <= 1.0)) bad("scan_time", "must be in (0, 1] s");
-}
-
 int ConverterOptions::beams() const { return static_cast<int>(std::lround(360.0 / angular_resolution)); }
 
 namespace {

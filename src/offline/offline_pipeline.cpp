@@ -21,30 +21,7 @@
 namespace radar_slam {
 
 void applyConverterSetting(ConverterOptions& c, const std::string& key, const std::string& value) {
-  auto num = [&](double& dst) {
-    char* e = nullptr;
-    dst = std::strtod(value.c_str(), &e);
-    if (e == value.c_str() || *e) throw std::invalid_argument("--set ddaf." + key + ": '" + value + "' is not a number");
-  };
-  auto integer = [&](int& dst) {
-    char* e = nullptr;
-    const long v = std::strtol(value.c_str(), &e, 10);
-    if (e == value.c_str() || *e) throw std::invalid_argument("--set ddaf." + key + ": '" + value + "' is not an integer");
-    dst = static_cast<int>(v);
-  };
-  if (key == "buffer_size") integer(c.buffer_size);
-  else if (key == "lnib") integer(c.lnib);
-  else if (key == "angular_resolution") num(c.angular_resolution);
-  else if (key == "bin_length") num(c.bin_length);
-  else if (key == "max_range") num(c.max_range);
-  else if (key == "min_range") num(c.min_range);
-  else if (key == "scan_time") num(c.scan_time);
-  else if (key == "scan_timing") c.scan_timing = value;
-  else if (key == "converter") c.converter = value;
-  else
-    throw std::invalid_argument("--set ddaf." + key +
-                                ": unknown key (buffer_size, lnib, angular_resolution, bin_length, max_range, "
-                                "min_range, scan_time, scan_timing, converter)");
+  ConverterOptions::table().set(c, key, value, "--set ddaf.");
 }
 
 namespace {

@@ -5,49 +5,77 @@
 
 namespace radar_slam {
 
+namespace {
+
+// rosparam through the key table: each key read as its own type, the value
+// left as it is when the parameter is not set.
+struct RosParamReader {
+  const ros::NodeHandle& pnh;
+  template <class V>
+  void operator()(const std::string& name, V& v) const { pnh.param(name, v, v); }
+};
+
+// The dynamic_reconfigure fields are keys of the converter's table of the same
+// name (test_options checks their bounds and defaults agree): copied by name.
+template <class V>
+const radar_slam::DdafConfig::ParamDescription<V>* described(
+    const radar_slam::DdafConfig::AbstractParamDescriptionConstPtr& d) {
+  return dynamic_cast<const radar_slam::DdafConfig::ParamDescription<V>*>(d.get());
+}
+
+const OptionTable<ConverterOptions>::Key& keyOf(const std::string& field) {
+  const auto* k = ConverterOptions::table().find(field);
+  if (!k) throw std::logic_error("cfg/Ddaf.cfg field '" + field + "' is not a converter option");
+  return *k;
+}
+
+}  // namespace
+
+void toReconfigure(const ConverterOptions& o, radar_slam::DdafConfig& cfg) {
+  ConverterOptions m = o;
+  for (const auto& d : radar_slam::DdafConfig::__getParamDescriptions__()) {
+    const auto& k = keyOf(d->name);
+    if (const auto* p = described<double>(d)) cfg.*(p->field) = k.real(m);
+    else if (const auto* p = described<int>(d)) cfg.*(p->field) = k.integer(m);
+    else throw std::logic_error("cfg/Ddaf.cfg field '" + d->name + "': only double and int fields are handled");
+  }
+}
+
+void fromReconfigure(const radar_slam::DdafConfig& cfg, ConverterOptions& o) {
+  for (const auto& d : radar_slam::DdafConfig::__getParamDescriptions__()) {
+    const auto& k = keyOf(d->name);
+    if (const auto* p = described<double>(d)) k.real(o) = cfg.*(p->field);
+    else if (const auto* p = described<int>(d)) k.integer(o) = cfg.*(p->field);
+    else throw std::logic_error("cfg/Ddaf.cfg field '" + d->name + "': only double and int fields are handled");
+  }
+}
+
+const OptionTable<DdafRosOptions>& DdafRosOptions::table() {
+  using O = DdafRosOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    t.include(ConverterOptions::table(), [](O& o) -> ConverterOptions& { return o.converter; });
+    t.text("odom_frame", [](O& o) -> std::string& { return o.odom_frame; }, "odometry frame");
+    t.text("base_frame", [](O& o) -> std::string& { return o.base_frame; }, "scan frame");
+    t.real("tf_tolerance", [](O& o) -> double& { return o.tf_tolerance; }, 0.0, 10.0, "s",
+           "how long a cloud waits for tf before it is dropped");
+    t.flag("lazy", [](O& o) -> bool& { return o.lazy; },
+           "subscribe to radar/points only while scan or ddaf/points has subscribers");
+    t.flag("publish_points", [](O& o) -> bool& { return o.publish_points; }, "publish ddaf/points");
+    return t;
+  }();
+  return t;
+}
+
 DdafRosOptions DdafRosOptions::fromParams(const ros::NodeHandle& pnh) {
   DdafRosOptions o;
-  auto& c = o.converter;
-  pnh.param("converter", c.converter, c.converter);
-  pnh.param("buffer_size", c.buffer_size, c.buffer_size);
-  pnh.param("angular_resolution", c.angular_resolution, c.angular_resolution);
-  pnh.param("bin_length", c.bin_length, c.bin_length);
-  pnh.param("max_range", c.max_range, c.max_range);
-  pnh.param("min_range", c.min_range, c.min_range);
-  pnh.param("lnib", c.lnib, c.lnib);
-  pnh.param("scan_timing", c.scan_timing, c.scan_timing);
-  pnh.param("scan_time", c.scan_time, c.scan_time);
-  pnh.param("odom_frame", o.odom_frame, o.odom_frame);
-  pnh.param("base_frame", o.base_frame, o.base_frame);
-  pnh.param("tf_tolerance", o.tf_tolerance, o.tf_tolerance);
-  pnh.param("lazy", o.lazy, o.lazy);
-  pnh.param("publish_points", o.publish_points, o.publish_points);
-  c.validate();
-  if (!(o.tf_tolerance >= 0.0 && o.tf_tolerance <= 10.0))
-    throw std::invalid_argument("parameter 'tf_tolerance' must be in [0, 10] s");
+  table().read(o, RosParamReader{pnh});
+  o.converter.validate();
+  table().checkBounds(o);
   return o;
 }
 
-std::vector<ParamDoc> DdafRosOptions::docs() {
-  const DdafRosOptions d;
-  const ConverterOptions& c = d.converter;
-  return {
-      {"converter", docValue(c.converter), "", "ddaf or closest"},
-      {"buffer_size", docValue(c.buffer_size), "clouds", "DDAF buffer (1 s at 20 Hz); dynamic_reconfigure"},
-      {"angular_resolution", docValue(c.angular_resolution), "deg", "sector width; must divide 360; dynamic_reconfigure"},
-      {"bin_length", docValue(c.bin_length), "m", "radial bin length; dynamic_reconfigure"},
-      {"max_range", docValue(c.max_range), "m", "farthest binned detection, range_max; dynamic_reconfigure"},
-      {"min_range", docValue(c.min_range), "m", "nearest binned detection, range_min"},
-      {"lnib", docValue(c.lnib), "detections", "least number of detections in the chosen bin; dynamic_reconfigure"},
-      {"scan_timing", docValue(c.scan_timing), "", "sweep or instant"},
-      {"scan_time", docValue(c.scan_time), "s", "scan period (publish period)"},
-      {"odom_frame", docValue(d.odom_frame), "", "odometry frame"},
-      {"base_frame", docValue(d.base_frame), "", "scan frame"},
-      {"tf_tolerance", docValue(d.tf_tolerance), "s", "how long a cloud waits for tf before it is dropped"},
-      {"lazy", docValue(d.lazy), "", "subscribe to radar/points only while scan or ddaf/points has subscribers"},
-      {"publish_points", docValue(d.publish_points), "", "publish ddaf/points"},
-  };
-}
+std::vector<ParamDoc> DdafRosOptions::docs() { return table().docs(); }
 
 DdafRos::DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh),
@@ -63,11 +91,7 @@ DdafRos::DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("ddaf/points", 10, cb, cb);
   // Seed dynamic_reconfigure with the values in use, then listen.
   radar_slam::DdafConfig cfg;
-  cfg.max_range = options_.converter.max_range;
-  cfg.buffer_size = options_.converter.buffer_size;
-  cfg.angular_resolution = options_.converter.angular_resolution;
-  cfg.lnib = options_.converter.lnib;
-  cfg.bin_length = options_.converter.bin_length;
+  toReconfigure(options_.converter, cfg);
   {
     boost::recursive_mutex::scoped_lock lock(reconfigure_mutex_);
     reconfigure_.updateConfig(cfg);
@@ -97,11 +121,7 @@ void DdafRos::connectCb() {
 void DdafRos::onReconfigure(radar_slam::DdafConfig& cfg, uint32_t) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   ConverterOptions o = options_.converter;
-  o.max_range = cfg.max_range;
-  o.buffer_size = cfg.buffer_size;
-  o.angular_resolution = cfg.angular_resolution;
-  o.lnib = cfg.lnib;
-  o.bin_length = cfg.bin_length;
+  fromReconfigure(cfg, o);
   try {
     auto c = std::make_unique<ScanConverter>(o);
     converter_ = std::move(c);
@@ -111,11 +131,7 @@ void DdafRos::onReconfigure(radar_slam::DdafConfig& cfg, uint32_t) {
   } catch (const std::invalid_argument& e) {
     last_problem_ = std::string("reconfigure refused: ") + e.what();
     ROS_ERROR("ddaf: %s", last_problem_.c_str());
-    cfg.max_range = options_.converter.max_range;  // report what stays in use
-    cfg.buffer_size = options_.converter.buffer_size;
-    cfg.angular_resolution = options_.converter.angular_resolution;
-    cfg.lnib = options_.converter.lnib;
-    cfg.bin_length = options_.converter.bin_length;
+    toReconfigure(options_.converter, cfg);  // report what stays in use
   }
 }
 

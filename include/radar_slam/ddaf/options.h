@@ -6,6 +6,8 @@
 
 #include <string>
 
+#include "radar_slam/options_table.h"
+
 namespace radar_slam {
 
 struct ConverterOptions {
@@ -20,7 +22,13 @@ struct ConverterOptions {
   double scan_time = 0.05;          // s, the publish period (1 / aggregation rate)
   bool require_full_buffer = true;  // DDAF publishes once buffer_size clouds are in
 
-  // Throws std::invalid_argument naming the parameter that is out of range.
+  // Every key with its bounds, unit and meaning (src/ddaf/options.cpp); the
+  // defaults are the initialisers above. Keys marked reconfigurable are the
+  // fields of cfg/Ddaf.cfg, with the same bounds (test_ddaf checks).
+  static const OptionTable<ConverterOptions>& table();
+
+  // Throws OptionError (a std::invalid_argument) naming the parameter that is
+  // out of range: the table's bounds, then the checks across options.
   void validate() const;
   int beams() const;
   bool sweep() const { return scan_timing == "sweep"; }

@@ -7,7 +7,7 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
 
-#include "radar_slam/ros/param_doc.h"
+#include "radar_slam/param_doc.h"
 #include <tf2_ros/static_transform_broadcaster.h>
 
 #include <atomic>

@@ -10,7 +10,7 @@
 #include <dynamic_reconfigure/server.h>
 #include <ros/ros.h>
 
-#include "radar_slam/ros/param_doc.h"
+#include "radar_slam/param_doc.h"
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -35,9 +35,16 @@ struct DdafRosOptions {
   bool lazy = false;                    // ~lazy: subscribe to radar/points only while outputs have subscribers
   bool publish_points = true;           // ~publish_points: ddaf/points
 
+  // The converter's keys and the node's own, one table (src/ros/ddaf_ros.cpp).
+  static const OptionTable<DdafRosOptions>& table();
   static DdafRosOptions fromParams(const ros::NodeHandle& pnh);  // throws std::invalid_argument by name
   static std::vector<ParamDoc> docs();  // for --help and the README check
 };
+
+// The dynamic_reconfigure fields (cfg/Ddaf.cfg) to and from the converter's
+// options, by key name.
+void toReconfigure(const ConverterOptions& o, radar_slam::DdafConfig& cfg);
+void fromReconfigure(const radar_slam::DdafConfig& cfg, ConverterOptions& o);
 
 class DdafRos {
  public:

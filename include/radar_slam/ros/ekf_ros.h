@@ -6,7 +6,7 @@
 #include <geometry_msgs/TwistWithCovarianceStamped.h>
 #include <ros/ros.h>
 
-#include "radar_slam/ros/param_doc.h"
+#include "radar_slam/param_doc.h"
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <mutex>

@@ -22,7 +22,7 @@
 #include <mutex>
 #include <string>
 
-#include "radar_slam/ros/param_doc.h"
+#include "radar_slam/param_doc.h"
 #include "radar_slam/slam/pipeline.h"
 
 namespace radar_slam {

@@ -1,0 +1,256 @@
+// One key table per options struct: every option's name, kind, bounds, unit
+// and meaning, written once, and used by everything that reads or shows it:
+// rosparam (through a reader the ROS glue passes in), the offline tools'
+// `--set section.key=value`, dynamic_reconfigure (bounds checked against the
+// .cfg by a test), `--help` and the README table (ParamDoc). The defaults are
+// the struct's own member initialisers: docs() reads them from a
+// default-constructed struct, so there is one source per default and per limit.
+// ROS-free.
+#pragma once
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "radar_slam/param_doc.h"
+
+namespace radar_slam {
+
+// The one-line error of a refused option value; what() names the option.
+class OptionError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+enum class OptionKind { Real, Integer, Flag, Choice, Text };
+
+template <class T>
+class OptionTable {
+ public:
+  using Kind = OptionKind;
+
+  struct Key {
+    std::string name;
+    Kind kind = Kind::Real;
+    double min = 0.0, max = 0.0;  // Real and Integer, inclusive
+    bool min_open = false;        // Real: min itself excluded
+    std::vector<std::string> choices;
+    std::string unit, meaning;
+    bool reconfigurable = false;  // also a dynamic_reconfigure field of the same name and bounds
+    std::function<double&(T&)> real;
+    std::function<int&(T&)> integer;
+    std::function<bool&(T&)> flag;
+    std::function<std::string&(T&)> text;
+  };
+
+  OptionTable& real(const std::string& name, std::function<double&(T&)> f, double min, double max,
+                    const std::string& unit, const std::string& meaning, bool reconfigurable = false,
+                    bool min_open = false) {
+    Key k = base(name, Kind::Real, unit, meaning, reconfigurable);
+    k.min = min;
+    k.max = max;
+    k.min_open = min_open;
+    k.real = std::move(f);
+    keys_.push_back(std::move(k));
+    return *this;
+  }
+  OptionTable& integer(const std::string& name, std::function<int&(T&)> f, int min, int max, const std::string& unit,
+                       const std::string& meaning, bool reconfigurable = false) {
+    Key k = base(name, Kind::Integer, unit, meaning, reconfigurable);
+    k.min = min;
+    k.max = max;
+    k.integer = std::move(f);
+    keys_.push_back(std::move(k));
+    return *this;
+  }
+  OptionTable& flag(const std::string& name, std::function<bool&(T&)> f, const std::string& meaning) {
+    Key k = base(name, Kind::Flag, "", meaning, false);
+    k.flag = std::move(f);
+    keys_.push_back(std::move(k));
+    return *this;
+  }
+  OptionTable& choice(const std::string& name, std::function<std::string&(T&)> f, std::vector<std::string> choices,
+                      const std::string& meaning) {
+    Key k = base(name, Kind::Choice, "", meaning, false);
+    k.choices = std::move(choices);
+    k.text = std::move(f);
+    keys_.push_back(std::move(k));
+    return *this;
+  }
+  OptionTable& text(const std::string& name, std::function<std::string&(T&)> f, const std::string& meaning) {
+    Key k = base(name, Kind::Text, "", meaning, false);
+    k.text = std::move(f);
+    keys_.push_back(std::move(k));
+    return *this;
+  }
+
+  // Every key of a member's own table, under the same names (a node's options
+  // that hold a component's options struct).
+  template <class U, class Member>
+  OptionTable& include(const OptionTable<U>& sub, Member member_of) {
+    const std::function<U&(T&)> member = member_of;
+    for (const auto& s : sub.keys()) {
+      Key k = base(s.name, s.kind, s.unit, s.meaning, s.reconfigurable);
+      k.min = s.min;
+      k.max = s.max;
+      k.min_open = s.min_open;
+      k.choices = s.choices;
+      if (s.real) k.real = [member, f = s.real](T& o) -> double& { return f(member(o)); };
+      if (s.integer) k.integer = [member, f = s.integer](T& o) -> int& { return f(member(o)); };
+      if (s.flag) k.flag = [member, f = s.flag](T& o) -> bool& { return f(member(o)); };
+      if (s.text) k.text = [member, f = s.text](T& o) -> std::string& { return f(member(o)); };
+      keys_.push_back(std::move(k));
+    }
+    return *this;
+  }
+
+  const std::vector<Key>& keys() const { return keys_; }
+  const Key* find(const std::string& name) const {
+    for (const auto& k : keys_)
+      if (k.name == name) return &k;
+    return nullptr;
+  }
+  std::string names() const {
+    std::string s;
+    for (const auto& k : keys_) s += (s.empty() ? "" : ", ") + k.name;
+    return s;
+  }
+
+  // Parses `value` strictly (the whole text, no overflow, finite) and checks
+  // its bounds; throws OptionError("<prefix><key>: ...", or "parameter '<key>': ..."
+  // without a prefix).
+  void set(T& o, const std::string& key, const std::string& value, const std::string& prefix = "") const {
+    const Key* k = find(key);
+    if (!k) throw OptionError(prefix + key + ": unknown option (" + names() + ")");
+    const std::string who = label(*k, prefix);
+    switch (k->kind) {
+      case Kind::Real: {
+        errno = 0;
+        char* e = nullptr;
+        const double v = std::strtod(value.c_str(), &e);
+        if (value.empty() || e == value.c_str() || *e || errno == ERANGE)
+          throw OptionError(who + ": '" + value + "' is not a number");
+        check(*k, v, prefix);
+        k->real(o) = v;
+        break;
+      }
+      case Kind::Integer: {
+        errno = 0;
+        char* e = nullptr;
+        const long long v = std::strtoll(value.c_str(), &e, 10);
+        if (value.empty() || e == value.c_str() || *e || errno == ERANGE)
+          throw OptionError(who + ": '" + value + "' is not an integer");
+        check(*k, static_cast<double>(v), prefix);
+        k->integer(o) = static_cast<int>(v);
+        break;
+      }
+      case Kind::Flag:
+        if (value == "true" || value == "1") k->flag(o) = true;
+        else if (value == "false" || value == "0") k->flag(o) = false;
+        else throw OptionError(who + ": '" + value + "' is not true or false");
+        break;
+      case Kind::Choice:
+        checkChoice(*k, value, prefix);
+        k->text(o) = value;
+        break;
+      case Kind::Text:
+        k->text(o) = value;
+        break;
+    }
+  }
+
+  // Every option of `o` within its bounds; throws OptionError naming the first that is not.
+  void checkBounds(const T& o, const std::string& prefix = "") const {
+    T m = o;  // the accessors take a T&
+    for (const auto& k : keys_) {
+      if (k.kind == Kind::Real) check(k, k.real(m), prefix);
+      else if (k.kind == Kind::Integer) check(k, k.integer(m), prefix);
+      else if (k.kind == Kind::Choice) checkChoice(k, k.text(m), prefix);
+    }
+  }
+
+  // Reads every option through `reader`, which is called as
+  // reader(name, double&), (name, int&), (name, bool&), (name, std::string&)
+  // and leaves the value as it is when the option is not given (rosparam's
+  // param(name, v, v)). Bounds are checked afterwards by the caller's validate().
+  template <class Reader>
+  void read(T& o, Reader&& reader) const {
+    for (const auto& k : keys_) {
+      switch (k.kind) {
+        case Kind::Real: reader(k.name, k.real(o)); break;
+        case Kind::Integer: reader(k.name, k.integer(o)); break;
+        case Kind::Flag: reader(k.name, k.flag(o)); break;
+        case Kind::Choice:
+        case Kind::Text: reader(k.name, k.text(o)); break;
+      }
+    }
+  }
+
+  // --help and README rows, with the defaults of a default-constructed T.
+  std::vector<ParamDoc> docs() const {
+    T d;
+    std::vector<ParamDoc> out;
+    for (const auto& k : keys_) {
+      ParamDoc p;
+      p.name = k.name;
+      p.unit = k.unit;
+      p.meaning = k.meaning;
+      switch (k.kind) {
+        case Kind::Real: p.value = docValue(k.real(d)); break;
+        case Kind::Integer: p.value = docValue(k.integer(d)); break;
+        case Kind::Flag: p.value = docValue(k.flag(d)); break;
+        case Kind::Choice:
+        case Kind::Text: p.value = docValue(k.text(d)); break;
+      }
+      out.push_back(std::move(p));
+    }
+    return out;
+  }
+
+ private:
+  static Key base(const std::string& name, Kind kind, const std::string& unit, const std::string& meaning,
+                  bool reconfigurable) {
+    Key k;
+    k.name = name;
+    k.kind = kind;
+    k.unit = unit;
+    k.meaning = meaning;
+    k.reconfigurable = reconfigurable;
+    return k;
+  }
+  // "--set ddaf.lnib" with a prefix, "parameter 'lnib'" without.
+  static std::string label(const Key& k, const std::string& prefix) {
+    return prefix.empty() ? "parameter '" + k.name + "'" : prefix + k.name;
+  }
+  static std::string num(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  }
+  static void check(const Key& k, double v, const std::string& prefix) {
+    const bool low_ok = k.min_open ? v > k.min : v >= k.min;
+    if (!(std::isfinite(v) && low_ok && v <= k.max)) {
+      const std::string unit = k.unit.empty() ? "" : " " + k.unit;
+      throw OptionError(label(k, prefix) + ": " + num(v) + " is outside " + (k.min_open ? "(" : "[") + num(k.min) +
+                        ", " + num(k.max) + "]" + unit);
+    }
+  }
+  static void checkChoice(const Key& k, const std::string& v, const std::string& prefix) {
+    std::string list;
+    for (const auto& c : k.choices) {
+      if (c == v) return;
+      list += (list.empty() ? "" : ", ") + c;
+    }
+    throw OptionError(label(k, prefix) + ": '" + v + "' is not one of " + list);
+  }
+
+  std::vector<Key> keys_;
+};
+
+}  // namespace radar_slam

@@ -1,0 +1,136 @@
+// The key tables: one source per default and per limit. The converter's table
+// against dynamic_reconfigure's generated DdafConfig (names, defaults, bounds),
+// `--set` parsing (strict numbers, bounds, names in every error), and the
+// reconfigure copy both ways.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <string>
+
+#include "radar_slam/DdafConfig.h"
+#include "radar_slam/offline/offline_pipeline.h"
+#include "radar_slam/ros/ddaf_ros.h"
+
+using radar_slam::ConverterOptions;
+using radar_slam::DdafConfig;
+using radar_slam::OptionError;
+
+namespace {
+
+template <class V>
+const DdafConfig::ParamDescription<V>* described(const DdafConfig::AbstractParamDescriptionConstPtr& d) {
+  return dynamic_cast<const DdafConfig::ParamDescription<V>*>(d.get());
+}
+
+std::string refusal(const std::string& key, const std::string& value) {
+  ConverterOptions c;
+  try {
+    radar_slam::applyConverterSetting(c, key, value);
+  } catch (const OptionError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Options, ReconfigureFieldsAreConverterKeysWithTheSameBoundsAndDefaults) {
+  const auto& table = ConverterOptions::table();
+  const ConverterOptions defaults;
+  const DdafConfig& dmin = DdafConfig::__getMin__();
+  const DdafConfig& dmax = DdafConfig::__getMax__();
+  const DdafConfig& ddef = DdafConfig::__getDefault__();
+  int fields = 0;
+  for (const auto& d : DdafConfig::__getParamDescriptions__()) {
+    ++fields;
+    const auto* k = table.find(d->name);
+    ASSERT_NE(k, nullptr) << d->name;
+    EXPECT_TRUE(k->reconfigurable) << d->name;
+    ConverterOptions m = defaults;
+    if (const auto* p = described<double>(d)) {
+      EXPECT_EQ(dmin.*(p->field), k->min) << d->name;
+      EXPECT_EQ(dmax.*(p->field), k->max) << d->name;
+      EXPECT_EQ(ddef.*(p->field), k->real(m)) << d->name;
+    } else if (const auto* p = described<int>(d)) {
+      EXPECT_EQ(dmin.*(p->field), k->min) << d->name;
+      EXPECT_EQ(dmax.*(p->field), k->max) << d->name;
+      EXPECT_EQ(ddef.*(p->field), k->integer(m)) << d->name;
+    } else {
+      ADD_FAILURE() << d->name << ": neither double nor int";
+    }
+  }
+  int reconfigurable = 0;
+  for (const auto& k : table.keys()) reconfigurable += k.reconfigurable;
+  EXPECT_EQ(fields, reconfigurable);
+  EXPECT_EQ(fields, 5);
+}
+
+TEST(Options, ReconfigureCopiesEveryFieldBothWays) {
+  ConverterOptions o;
+  o.max_range = 20.0;
+  o.buffer_size = 7;
+  o.angular_resolution = 1.0;
+  o.lnib = 5;
+  o.bin_length = 0.75;
+  DdafConfig cfg;
+  radar_slam::toReconfigure(o, cfg);
+  EXPECT_EQ(cfg.max_range, 20.0);
+  EXPECT_EQ(cfg.buffer_size, 7);
+  EXPECT_EQ(cfg.angular_resolution, 1.0);
+  EXPECT_EQ(cfg.lnib, 5);
+  EXPECT_EQ(cfg.bin_length, 0.75);
+  ConverterOptions back;
+  radar_slam::fromReconfigure(cfg, back);
+  EXPECT_EQ(back.max_range, 20.0);
+  EXPECT_EQ(back.buffer_size, 7);
+  EXPECT_EQ(back.angular_resolution, 1.0);
+  EXPECT_EQ(back.lnib, 5);
+  EXPECT_EQ(back.bin_length, 0.75);
+}
+
+TEST(Options, SetParsesStrictlyAndNamesTheOption) {
+  ConverterOptions c;
+  radar_slam::applyConverterSetting(c, "buffer_size", "12");
+  radar_slam::applyConverterSetting(c, "max_range", "15.5");
+  radar_slam::applyConverterSetting(c, "converter", "closest");
+  EXPECT_EQ(c.buffer_size, 12);
+  EXPECT_EQ(c.max_range, 15.5);
+  EXPECT_EQ(c.converter, "closest");
+  // Each refusal is one line naming the option.
+  for (const auto& kv : std::vector<std::pair<std::string, std::string>>{
+           {"buffer_size", "4294967297"},  // wrapped to 1 before the tables
+           {"buffer_size", "99999999999999999999"},
+           {"buffer_size", "0"},
+           {"buffer_size", "2.5"},
+           {"buffer_size", ""},
+           {"max_range", "nan"},
+           {"max_range", "inf"},
+           {"max_range", "1e400"},
+           {"max_range", "12m"},
+           {"lnib", "-1"},
+           {"scan_time", "0"},
+           {"converter", "median"},
+           {"scan_timing", "Sweep"}}) {
+    const std::string e = refusal(kv.first, kv.second);
+    EXPECT_NE(e.find("--set ddaf." + kv.first), std::string::npos) << kv.first << "=" << kv.second << ": " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+  const std::string unknown = refusal("lnbi", "3");
+  EXPECT_NE(unknown.find("--set ddaf.lnbi: unknown option"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("lnib"), std::string::npos) << unknown;  // the list of keys
+}
+
+TEST(Options, NodeTableHoldsTheConverterKeysAndItsOwn) {
+  const auto docs = radar_slam::DdafRosOptions::docs();
+  std::vector<std::string> names;
+  for (const auto& d : docs) names.push_back(d.name);
+  const std::vector<std::string> want = {"converter", "buffer_size", "angular_resolution", "bin_length",
+                                         "max_range", "min_range", "lnib", "scan_timing", "scan_time",
+                                         "odom_frame", "base_frame", "tf_tolerance", "lazy", "publish_points"};
+  EXPECT_EQ(names, want);
+  radar_slam::DdafRosOptions o;
+  o.tf_tolerance = -1.0;
+  EXPECT_THROW(radar_slam::DdafRosOptions::table().checkBounds(o), OptionError);
+  o.tf_tolerance = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(radar_slam::DdafRosOptions::table().checkBounds(o), OptionError);
+}

@@ -232,6 +232,7 @@ add_library(radar_slam_slam
   src/slam/engine.cpp
   src/slam/slam_engine.cpp
   src/slam/pipeline.cpp
+  src/slam/slam_options.cpp
   src/slam/trajectory_io.cpp
   src/slam/metrics.cpp
   src/slam/synthetic_garage.cpp
@@ -258,6 +259,9 @@ add_library(radar_slam_slam_nodelet src/ros/slam_nodelet.cpp)
 target_link_libraries(radar_slam_slam_nodelet radar_slam_slam_ros)
 
 if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_slam_options test/slam/test_slam_options.cpp src/offline/slam_sink.cpp)
+  target_link_libraries(test_slam_options radar_slam_slam radar_slam_ros ${GTEST_MAIN_LIBRARIES})
+
   catkin_add_gtest(test_slam_deskew test/slam/test_deskew.cpp)
   target_link_libraries(test_slam_deskew radar_slam_slam ${GTEST_MAIN_LIBRARIES})
 

@@ -43,6 +43,9 @@ class OptionTable {
     std::vector<std::string> choices;
     std::string unit, meaning;
     bool reconfigurable = false;  // also a dynamic_reconfigure field of the same name and bounds
+    std::string param;            // rosparam name, when it differs (mrpt_graphslam_2d's deciders_optimizers/NRD)
+    std::string doc_default;      // the default as --help shows it, when the struct's is filled in at run time
+    double scale = 1.0;           // Real: stored = given * scale (degrees given, radians stored)
     std::function<double&(T&)> real;
     std::function<int&(T&)> integer;
     std::function<bool&(T&)> flag;
@@ -90,6 +93,21 @@ class OptionTable {
     return *this;
   }
 
+  // Modifiers of the key added last.
+  OptionTable& param(const std::string& rosparam_name) {
+    keys_.back().param = rosparam_name;
+    return *this;
+  }
+  OptionTable& shownAs(const std::string& doc_default) {
+    keys_.back().doc_default = doc_default;
+    return *this;
+  }
+  // The value is given and shown in degrees and stored in radians (bounds in degrees).
+  OptionTable& degrees() {
+    keys_.back().scale = 3.14159265358979323846 / 180.0;
+    return *this;
+  }
+
   // Every key of a member's own table, under the same names (a node's options
   // that hold a component's options struct).
   template <class U, class Member>
@@ -101,6 +119,9 @@ class OptionTable {
       k.max = s.max;
       k.min_open = s.min_open;
       k.choices = s.choices;
+      k.param = s.param;
+      k.doc_default = s.doc_default;
+      k.scale = s.scale;
       if (s.real) k.real = [member, f = s.real](T& o) -> double& { return f(member(o)); };
       if (s.integer) k.integer = [member, f = s.integer](T& o) -> int& { return f(member(o)); };
       if (s.flag) k.flag = [member, f = s.flag](T& o) -> bool& { return f(member(o)); };
@@ -137,7 +158,7 @@ class OptionTable {
         if (value.empty() || e == value.c_str() || *e || errno == ERANGE)
           throw OptionError(who + ": '" + value + "' is not a number");
         check(*k, v, prefix);
-        k->real(o) = v;
+        k->real(o) = v * k->scale;
         break;
       }
       case Kind::Integer: {
@@ -169,7 +190,7 @@ class OptionTable {
   void checkBounds(const T& o, const std::string& prefix = "") const {
     T m = o;  // the accessors take a T&
     for (const auto& k : keys_) {
-      if (k.kind == Kind::Real) check(k, k.real(m), prefix);
+      if (k.kind == Kind::Real) check(k, k.real(m) / k.scale, prefix);
       else if (k.kind == Kind::Integer) check(k, k.integer(m), prefix);
       else if (k.kind == Kind::Choice) checkChoice(k, k.text(m), prefix);
     }
@@ -182,32 +203,44 @@ class OptionTable {
   template <class Reader>
   void read(T& o, Reader&& reader) const {
     for (const auto& k : keys_) {
+      const std::string& name = paramName(k);
       switch (k.kind) {
-        case Kind::Real: reader(k.name, k.real(o)); break;
-        case Kind::Integer: reader(k.name, k.integer(o)); break;
-        case Kind::Flag: reader(k.name, k.flag(o)); break;
+        case Kind::Real: {
+          const double given = k.real(o) / k.scale;
+          double v = given;
+          reader(name, v);
+          if (v != given) k.real(o) = v * k.scale;  // untouched when not given (no round trip through the scale)
+          break;
+        }
+        case Kind::Integer: reader(name, k.integer(o)); break;
+        case Kind::Flag: reader(name, k.flag(o)); break;
         case Kind::Choice:
-        case Kind::Text: reader(k.name, k.text(o)); break;
+        case Kind::Text: reader(name, k.text(o)); break;
       }
     }
   }
 
-  // --help and README rows, with the defaults of a default-constructed T.
-  std::vector<ParamDoc> docs() const {
+  // The rosparam name of a key (its own name unless the table gives another).
+  static const std::string& paramName(const Key& k) { return k.param.empty() ? k.name : k.param; }
+
+  // --help and README rows, with the defaults of a default-constructed T;
+  // rosparam names when `ros` (a node's --help), the keys' own otherwise (--set).
+  std::vector<ParamDoc> docs(bool ros = true) const {
     T d;
     std::vector<ParamDoc> out;
     for (const auto& k : keys_) {
       ParamDoc p;
-      p.name = k.name;
+      p.name = ros ? paramName(k) : k.name;
       p.unit = k.unit;
       p.meaning = k.meaning;
       switch (k.kind) {
-        case Kind::Real: p.value = docValue(k.real(d)); break;
+        case Kind::Real: p.value = docValue(k.real(d) / k.scale); break;
         case Kind::Integer: p.value = docValue(k.integer(d)); break;
         case Kind::Flag: p.value = docValue(k.flag(d)); break;
         case Kind::Choice:
         case Kind::Text: p.value = docValue(k.text(d)); break;
       }
+      if (!k.doc_default.empty()) p.value = k.doc_default;
       out.push_back(std::move(p));
     }
     return out;
@@ -224,9 +257,9 @@ class OptionTable {
     k.reconfigurable = reconfigurable;
     return k;
   }
-  // "--set ddaf.lnib" with a prefix, "parameter 'lnib'" without.
+  // "--set ddaf.lnib" with a prefix, "parameter 'lnib'" (its rosparam name) without.
   static std::string label(const Key& k, const std::string& prefix) {
-    return prefix.empty() ? "parameter '" + k.name + "'" : prefix + k.name;
+    return prefix.empty() ? "parameter '" + paramName(k) + "'" : prefix + k.name;
   }
   static std::string num(double v) {
     std::ostringstream s;

@@ -36,4 +36,11 @@ inline void printParams(std::ostream& os, const std::vector<ParamDoc>& docs) {
        << std::setw(11) << d.unit << " " << d.meaning << "\n";
 }
 
+// Keys of a tool's `--set PREFIX.KEY=VALUE`, one line each.
+inline void printKeys(std::ostream& os, const std::string& prefix, const std::vector<ParamDoc>& docs) {
+  for (const auto& d : docs)
+    os << "  " << std::left << std::setw(44) << (prefix + d.name) << " " << std::setw(22) << d.value << " "
+       << std::setw(11) << d.unit << " " << d.meaning << "\n";
+}
+
 }  // namespace radar_slam

@@ -12,6 +12,7 @@
 #include "radar_slam/cli.h"
 #include "radar_slam/offline/offline_pipeline.h"
 #include "radar_slam/offline/slam_sink.h"
+#include "radar_slam/slam/slam_options.h"
 
 namespace {
 const char* kHelp =
@@ -29,12 +30,8 @@ const char* kHelp =
     "options:\n"
     "  --config FILE            vehicle configuration (default: config/tuktuk.yaml)\n"
     "  --converter ddaf|closest the converter that feeds SLAM and --scans-bag (default ddaf)\n"
-    "  --set ddaf.KEY=VALUE     converter option: buffer_size, lnib, angular_resolution [deg],\n"
-    "                           bin_length [m], max_range [m], min_range [m], scan_timing\n"
-    "                           (sweep|instant), scan_time [s]\n"
-    "  --set slam.KEY=VALUE     SLAM option: nrd, erd, gso (deciders and optimiser by name),\n"
-    "                           ini_file, spanning_tree_rebuild, map_resolution [m],\n"
-    "                           map_scan_decimation, deskew, odom_wait_tolerance [s], ...\n"
+    "  --set ddaf.KEY=VALUE     converter option (keys below)\n"
+    "  --set slam.KEY=VALUE     SLAM option (keys below)\n"
     "  --no-slam                the converter stage only\n"
     "  --scans-bag FILE         also write scan, ddaf/points, radar/points, odometry and tf to a bag\n"
     "  --labels CSV             the simulator's detection labels: adds ghost survival to summary.json\n"
@@ -47,7 +44,9 @@ int main(int argc, char** argv) {
     radar_slam::Cli cli(argc, argv, {"bag", "out", "config", "converter", "scans-bag", "labels"},
                         {"no-deskew", "no-slam"}, {"set"});
     if (cli.help()) {
-      std::cout << kHelp;
+      std::cout << kHelp << "\n--set keys (default, unit):\n";
+      radar_slam::printKeys(std::cout, "ddaf.", radar_slam::ConverterOptions::table().docs(false));
+      radar_slam::printKeys(std::cout, "slam.", radar_slam::slam::slamOptionsTable().docs(false));
       return 0;
     }
     radar_slam::OfflineOptions o;
@@ -73,6 +72,7 @@ int main(int argc, char** argv) {
       }
     }
     o.converter.validate();
+    radar_slam::slam::validate(slam_options);
     ::mkdir(o.out_dir.c_str(), 0755);
     struct stat sb;
     if (::stat(o.out_dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode))

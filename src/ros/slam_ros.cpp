@@ -6,72 +6,66 @@
 #include <cmath>
 
 #include "radar_slam/ros/conversions.h"
+#include "radar_slam/slam/slam_options.h"
 #include "radar_slam/slam/trajectory_io.h"
 
 namespace radar_slam {
 
+namespace {
+
+// rosparam through the key table: each key read as its own type, the value
+// left as it is when the parameter is not set.
+struct RosParamReader {
+  const ros::NodeHandle& pnh;
+  template <class V>
+  void operator()(const std::string& name, V& v) const { pnh.param(name, v, v); }
+};
+
+}  // namespace
+
+const OptionTable<SlamRosOptions>& SlamRosOptions::table() {
+  using O = SlamRosOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    t.include(slam::slamOptionsTable(), [](O& o) -> slam::SlamOptions& { return o.slam; });
+    t.text("anchor_frame", [](O& o) -> std::string& { return o.anchor_frame; }, "the map frame")
+        .param("frame_IDs/anchor_frame");
+    t.text("odometry_frame", [](O& o) -> std::string& { return o.odometry_frame; }, "the odometry frame")
+        .param("frame_IDs/odometry_frame");
+    t.text("base_link_frame", [](O& o) -> std::string& { return o.base_link_frame; }, "the vehicle frame")
+        .param("frame_IDs/base_link_frame");
+    t.flag("odometry_from_tf", [](O& o) -> bool& { return o.odometry_from_tf; },
+           "take odometry from tf odom -> base_link instead of input/odom");
+    t.real("tf_odometry_rate", [](O& o) -> double& { return o.tf_odometry_rate; }, 0.0, 1000.0, "Hz",
+           "tf polling rate when odometry_from_tf", false, /*min_open=*/true);
+    t.flag("publish_map_odom_tf", [](O& o) -> bool& { return o.publish_map_odom_tf; }, "broadcast tf map -> odom");
+    t.real("tf_publish_rate", [](O& o) -> double& { return o.tf_publish_rate; }, 0.0, 1000.0, "Hz",
+           "map -> odom broadcast rate", false, /*min_open=*/true);
+    t.real("map_update_period", [](O& o) -> double& { return o.map_update_period; }, 0.0, 3600.0, "s",
+           "shortest map and robot_trajectory refresh period (stretched so that building the map takes at most "
+           "10 % of the time)",
+           false, /*min_open=*/true);
+    t.text("output_dir", [](O& o) -> std::string& { return o.output_dir; },
+           "on shutdown, write map, trajectory and graph here");
+    return t;
+  }();
+  return t;
+}
+
 SlamRosOptions SlamRosOptions::fromParams(const ros::NodeHandle& pnh) {
   SlamRosOptions o;
-  pnh.param("frame_IDs/anchor_frame", o.anchor_frame, o.anchor_frame);
-  pnh.param("frame_IDs/odometry_frame", o.odometry_frame, o.odometry_frame);
-  pnh.param("frame_IDs/base_link_frame", o.base_link_frame, o.base_link_frame);
-  pnh.param("odometry_from_tf", o.odometry_from_tf, o.odometry_from_tf);
-  pnh.param("tf_odometry_rate", o.tf_odometry_rate, o.tf_odometry_rate);
-  pnh.param("publish_map_odom_tf", o.publish_map_odom_tf, o.publish_map_odom_tf);
-  pnh.param("tf_publish_rate", o.tf_publish_rate, o.tf_publish_rate);
-  pnh.param("map_update_period", o.map_update_period, o.map_update_period);
-  pnh.param("output_dir", o.output_dir, o.output_dir);
-  slam::SlamOptions& s = o.slam;
-  s.engine.ini_file = configDir() + "/graphslam.ini";
-  pnh.param("ini_file", s.engine.ini_file, s.engine.ini_file);
-  pnh.param("deciders_optimizers/NRD", s.engine.nrd, s.engine.nrd);
-  pnh.param("deciders_optimizers/ERD", s.engine.erd, s.engine.erd);
-  pnh.param("deciders_optimizers/GSO", s.engine.gso, s.engine.gso);
-  pnh.param("spanning_tree_rebuild", s.engine.spanning_tree_rebuild, s.engine.spanning_tree_rebuild);
-  pnh.param("full_optimization_min_residual_xy", s.engine.full_optimization_min_residual_xy,
-            s.engine.full_optimization_min_residual_xy);
-  double yaw_deg = s.engine.full_optimization_min_residual_yaw * 180.0 / M_PI;
-  pnh.param("full_optimization_min_residual_yaw_deg", yaw_deg, yaw_deg);
-  s.engine.full_optimization_min_residual_yaw = yaw_deg * M_PI / 180.0;
-  pnh.param("map_resolution", s.engine.map_resolution, s.engine.map_resolution);
-  pnh.param("map_max_insertion_range", s.engine.map_max_insertion_range, s.engine.map_max_insertion_range);
-  pnh.param("deskew", s.deskew.deskew, s.deskew.deskew);
-  pnh.param("odom_wait_tolerance", s.pipeline.odom_wait_tolerance, s.pipeline.odom_wait_tolerance);
-  auto positive = [](const char* name, double v) {
-    if (!(v > 0)) throw slam::SlamConfigError(std::string("~") + name + ": must be > 0, got " + std::to_string(v));
-  };
-  positive("map_update_period", o.map_update_period);
-  positive("tf_publish_rate", o.tf_publish_rate);
-  positive("tf_odometry_rate", o.tf_odometry_rate);
-  positive("map_resolution", s.engine.map_resolution);
-  positive("odom_wait_tolerance", s.pipeline.odom_wait_tolerance);
+  o.slam.engine.ini_file = configDir() + "/graphslam.ini";
+  try {
+    table().read(o, RosParamReader{pnh});
+    table().checkBounds(o);
+    slam::validate(o.slam);
+  } catch (const OptionError& e) {
+    throw slam::SlamConfigError(e.what());
+  }
   return o;
 }
 
-std::vector<ParamDoc> SlamRosOptions::docs() {
-  const SlamRosOptions d;
-  const auto& e = d.slam.engine;
-  return {
-      {"ini_file", "config/graphslam.ini", "", "MRPT .ini of the engine, deciders and optimiser"},
-      {"deciders_optimizers/NRD", docValue(e.nrd), "", "node registration decider (CRadarNRD, CICPCriteriaNRD, CFixedIntervalsNRD, CEmptyNRD)"},
-      {"deciders_optimizers/ERD", docValue(e.erd), "", "edge registration decider (CRadarERD, CICPCriteriaERD, CLoopCloserERD, CEmptyERD)"},
-      {"deciders_optimizers/GSO", docValue(e.gso), "", "optimiser (CRadarGSO, CLevMarqGSO, CEmptyGSO)"},
-      {"frame_IDs/anchor_frame", docValue(d.anchor_frame), "", "the map frame"},
-      {"frame_IDs/odometry_frame", docValue(d.odometry_frame), "", "the odometry frame"},
-      {"frame_IDs/base_link_frame", docValue(d.base_link_frame), "", "the vehicle frame"},
-      {"deskew", docValue(d.slam.deskew.deskew), "", "per-beam deskew; false = the timing-blind mrpt ros1bridge conversion"},
-      {"odom_wait_tolerance", docValue(d.slam.pipeline.odom_wait_tolerance), "s", "how long a scan waits for odometry before it is dropped"},
-      {"odometry_from_tf", docValue(d.odometry_from_tf), "", "take odometry from tf odom -> base_link instead of input/odom"},
-      {"tf_odometry_rate", docValue(d.tf_odometry_rate), "Hz", "tf polling rate when odometry_from_tf"},
-      {"publish_map_odom_tf", docValue(d.publish_map_odom_tf), "", "broadcast tf map -> odom"},
-      {"tf_publish_rate", docValue(d.tf_publish_rate), "Hz", "map -> odom broadcast rate"},
-      {"map_update_period", docValue(d.map_update_period), "s", "shortest map and robot_trajectory refresh period (stretched so that building the map takes at most 10 % of the time)"},
-      {"map_resolution", docValue(e.map_resolution), "m", "occupancy grid cell size"},
-      {"map_max_insertion_range", docValue(e.map_max_insertion_range), "m", "longer beams are not inserted into the map"},
-      {"spanning_tree_rebuild", docValue(e.spanning_tree_rebuild), "", "true = stock MRPT 2.5.8 step (poses rebuilt from a spanning tree, #985)"},
-      {"output_dir", docValue(d.output_dir), "", "on shutdown, write map, trajectory and graph here"},
-  };
-}
+std::vector<ParamDoc> SlamRosOptions::docs() { return table().docs(); }
 
 SlamRos::SlamRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     : options_(SlamRosOptions::fromParams(pnh)),

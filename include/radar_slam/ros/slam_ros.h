@@ -22,12 +22,13 @@
 #include <mutex>
 #include <string>
 
+#include "radar_slam/options_table.h"
 #include "radar_slam/param_doc.h"
 #include "radar_slam/slam/pipeline.h"
 
 namespace radar_slam {
 
-// Every parameter of the node, read in one place (fromParams). Names follow
+// Every parameter of the node, in one key table (table(), read by fromParams). Names follow
 // mrpt_graphslam_2d where it has them (frame_IDs/*, deciders_optimizers/*, ini_file).
 struct SlamRosOptions {
   std::string anchor_frame = "map";          // ~frame_IDs/anchor_frame
@@ -39,10 +40,12 @@ struct SlamRosOptions {
   double tf_publish_rate = 20.0;             // ~tf_publish_rate (Hz) of map->odom
   double map_update_period = 2.0;            // ~map_update_period (s) of map and robot_trajectory
   std::string output_dir;                    // ~output_dir: on shutdown, map/trajectory/graph go here
-  slam::SlamOptions slam;                    // ~ini_file, ~deciders_optimizers/{NRD,ERD,GSO}, ~deskew,
-                                             // ~odom_wait_tolerance, ~map_resolution, ~spanning_tree_rebuild
+  slam::SlamOptions slam;                    // every key of slam::slamOptionsTable() (~ini_file,
+                                             // ~deciders_optimizers/{NRD,ERD,GSO}, ~deskew, ~map_*, ...)
 
   static SlamRosOptions fromParams(const ros::NodeHandle& pnh);
+  // The SLAM core's keys (slam::slamOptionsTable) and the node's own, one table.
+  static const OptionTable<SlamRosOptions>& table();
   static std::vector<ParamDoc> docs();  // for --help and the README check
 };
 

@@ -44,6 +44,7 @@ add_library(radar_slam_core
   src/core/geometry.cpp
   src/core/cli.cpp
   src/core/package_paths.cpp
+  src/core/tum.cpp
   src/core/text_input.cpp
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp

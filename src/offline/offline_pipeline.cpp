@@ -16,6 +16,7 @@
 
 #include "radar_slam/config.h"
 #include "radar_slam/text_input.h"
+#include "radar_slam/tum.h"
 #include "radar_slam/ros/conversions.h"
 
 namespace radar_slam {
@@ -83,10 +84,7 @@ Labels loadLabels(const std::string& path) {
 
 void writeTum(std::ofstream& f, const nav_msgs::Odometry& o) {
   const auto& p = o.pose.pose;
-  char buf[256];
-  std::snprintf(buf, sizeof(buf), "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", o.header.stamp.toSec(), p.position.x,
-                p.position.y, p.position.z, p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w);
-  f << buf;
+  writeTumLine(f, ros_conv::fromRos(o.header.stamp), {p.position.x, p.position.y, ros_conv::yawOf(p.orientation)});
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <vector>
 
+#include "radar_slam/tum.h"
+
 namespace radar_slam {
 namespace sim {
 
@@ -12,14 +14,10 @@ void writeTum(const Trajectory& traj, double start_time, double rate, std::ostre
   const int64_t t0_us = std::llround(start_time * 1e6);
   const double dur = traj.endTime();
   const int64_t n = static_cast<int64_t>(std::floor(dur * rate + 1e-9));
-  char line[160];
   for (int64_t i = 0; i <= n; ++i) {
     const int64_t us = std::llround(static_cast<double>(i) * 1e6 / rate);
     const Pose2D p = toGroundTruthFrame(traj, traj.at(static_cast<double>(us) * 1e-6).pose);
-    const long long abs_us = t0_us + us;
-    const int len = std::snprintf(line, sizeof(line), "%lld.%06lld %.6f %.6f 0 0 0 %.9f %.9f\n", abs_us / 1000000,
-                                  abs_us % 1000000, p.x, p.y, std::sin(0.5 * p.yaw), std::cos(0.5 * p.yaw));
-    out.write(line, len);
+    writeTumLine(out, static_cast<double>(t0_us + us) * 1e-6, p);  // exact: the line has microsecond digits
   }
 }
 

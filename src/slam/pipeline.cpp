@@ -68,7 +68,6 @@ size_t SlamPipeline::process(Time now) {
       drop(toString(r));
     } else {
       engine_->addScan(u, at_stamp);
-      last_converted_ = u;
       last_scan_stamp_ = p.scan.stamp;
       ++counters_.scans_used;
       ++fed;

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "radar_slam/tum.h"
+
 namespace radar_slam {
 namespace slam {
 
@@ -14,36 +16,8 @@ bool writeTum(const std::string& path, const std::vector<StampedPose>& poses, st
     if (error) *error = path + ": cannot write";
     return false;
   }
-  char line[256];
-  for (const StampedPose& p : poses) {
-    std::snprintf(line, sizeof line, "%.6f %.6f %.6f 0 0 0 %.9f %.9f\n", p.t, p.pose.x, p.pose.y,
-                  std::sin(0.5 * p.pose.yaw), std::cos(0.5 * p.pose.yaw));
-    f << line;
-  }
+  for (const StampedPose& p : poses) writeTumLine(f, p.t, p.pose);
   return bool(f);
-}
-
-bool readTum(const std::string& path, std::vector<StampedPose>* poses, std::string* error) {
-  std::ifstream f(path);
-  if (!f) {
-    if (error) *error = path + ": cannot read";
-    return false;
-  }
-  poses->clear();
-  std::string line;
-  int n = 0;
-  while (std::getline(f, line)) {
-    ++n;
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream is(line);
-    double t, x, y, z, qx, qy, qz, qw;
-    if (!(is >> t >> x >> y >> z >> qx >> qy >> qz >> qw)) {
-      if (error) *error = path + ":" + std::to_string(n) + ": expected 't x y z qx qy qz qw'";
-      return false;
-    }
-    poses->push_back({t, {x, y, 2.0 * std::atan2(qz, qw)}});
-  }
-  return true;
 }
 
 bool writeMap(const GridMap& m, const std::string& pgm_path, const std::string& yaml_path, std::string* error) {

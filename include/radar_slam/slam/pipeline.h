@@ -63,7 +63,6 @@ class SlamPipeline {
   const std::string& lastReset() const { return last_reset_; }
   const SlamOptions& options() const { return options_; }
   // The last scan fed to the engine, as converted.
-  const UniformScan& lastConverted() const { return last_converted_; }
 
  private:
   struct Pending {
@@ -78,7 +77,6 @@ class SlamPipeline {
   PipelineCounters counters_;
   Time last_scan_stamp_ = -1e300;
   std::string last_reset_;
-  UniformScan last_converted_;
 };
 
 }  // namespace slam

@@ -13,8 +13,6 @@ namespace radar_slam {
 namespace slam {
 
 bool writeTum(const std::string& path, const std::vector<StampedPose>& poses, std::string* error);
-// Reads a TUM file (yaw from the quaternion); false with `error` naming file and line.
-bool readTum(const std::string& path, std::vector<StampedPose>* poses, std::string* error);
 
 // map_server format: P5 PGM (254 free, 0 occupied, 205 unknown; row 0 is the
 // top of the map) and YAML with image, resolution, origin, negate,

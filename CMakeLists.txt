@@ -156,6 +156,7 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
+  radar_slam_add_pytest(batch_study test/python/test_batch_study.py simulate_garage radar_slam_offline)
 
   catkin_add_gtest(test_can test/core/test_candump.cpp test/core/test_dbc.cpp test/core/test_socketcan.cpp)
   target_link_libraries(test_can radar_slam_core ZLIB::ZLIB ${GTEST_MAIN_LIBRARIES})

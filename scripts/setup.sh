@@ -37,6 +37,9 @@ packages=(
   can-utils
   # Python tools, plots, the virtual display for rviz screenshots
   python3-numpy python3-matplotlib python3-yaml python3-venv
+  # radar_slam_batch / radar_slam_study: Dask distributed, Optuna (SQLite storage
+  # through SQLAlchemy), scikit-learn for Optuna's fANOVA parameter importances
+  python3-distributed python3-optuna python3-sklearn
   xvfb imagemagick
 )
 

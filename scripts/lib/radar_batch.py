@@ -261,6 +261,51 @@ def _last_line(path):
     return lines[-1].split("\r")[-1] if lines else ""
 
 
+def _evaluate_module(path):
+    """scripts/evaluate loaded as a module, once per process (kept in sys.modules,
+    which survives Dask pickling this module by value), with the bag's labelled
+    detections cached: a worker scores many runs of the same recording and
+    reading them from the bag is most of evaluate's time. The figures are the
+    same as the command's (tested)."""
+    import importlib.machinery
+    import importlib.util
+    name = "radar_slam_evaluate_tool"
+    mod = sys.modules.get(name)
+    if mod is not None and getattr(mod, "_batch_path", None) == path:
+        return mod
+    loader = importlib.machinery.SourceFileLoader(name, path)
+    spec = importlib.util.spec_from_loader(name, loader)
+    mod = importlib.util.module_from_spec(spec)
+    loader.exec_module(mod)
+    ev = mod.ev
+    read = ev.detections_with_labels
+    cache = {}
+
+    def cached(bag_path, labels_path):
+        key = (tuple(file_stamp(bag_path)), tuple(file_stamp(labels_path)))
+        if key not in cache:
+            if len(cache) >= 16:
+                cache.pop(next(iter(cache)))
+            cache[key] = read(bag_path, labels_path)
+        return cache[key]
+
+    ev.detections_with_labels = cached
+    mod._batch_path = path
+    sys.modules[name] = mod
+    return mod
+
+
+def evaluate_in_process(path, argv, log_path):
+    """evaluate's main(argv) in this process, its output to log_path; its exit status."""
+    import contextlib
+    mod = _evaluate_module(path)
+    with open(log_path, "w") as log, contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+        try:
+            return mod.main(argv)
+        except SystemExit as e:  # argparse
+            return e.code if isinstance(e.code, int) else 2
+
+
 def metrics_of(summary, report):
     """The flat figures of one run from summary.json (radar_slam_offline) and
     report.json (evaluate; None without ground truth)."""
@@ -341,13 +386,13 @@ def run_job(job):
             summary = json.load(f)
         report = None
         if job["gt"]:
-            cmd = [sys.executable, job["evaluate"], "--gt", job["gt"], "--est", os.path.join(job["out"], "trajectory.tum"),
-                   "--out", os.path.join(job["out"], "report.json")]
+            argv = ["--gt", job["gt"], "--est", os.path.join(job["out"], "trajectory.tum"),
+                    "--out", os.path.join(job["out"], "report.json")]
             if job["floorplan"]:
-                cmd += ["--map", os.path.join(job["out"], "map.yaml"), "--floorplan", job["floorplan"]]
+                argv += ["--map", os.path.join(job["out"], "map.yaml"), "--floorplan", job["floorplan"]]
                 if job["labels"]:
-                    cmd += ["--bag", job["bag"], "--labels", job["labels"]]
-            rc, _ = _run_tool(cmd, os.path.join(job["out"], "evaluate.log"), job.get("timeout"))
+                    argv += ["--bag", job["bag"], "--labels", job["labels"]]
+            rc = evaluate_in_process(job["evaluate"], argv, os.path.join(job["out"], "evaluate.log"))
             if rc != 0:
                 res["reason"] = _last_line(os.path.join(job["out"], "evaluate.log")) or "evaluate: exit status %d" % rc
                 return res
@@ -385,10 +430,13 @@ class Engine:
         elif workers:
             import logging
             from distributed import Client, LocalCluster
+            # the workers import this module and radar_eval from here
+            os.environ["PYTHONPATH"] = os.pathsep.join([HERE] + [p for p in os.environ.get("PYTHONPATH", "").split(
+                os.pathsep) if p])
             self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                         dashboard_address=None, silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
-        if self.client is not None:
+        if scheduler:
             try:  # workers of a remote cluster need not have this module on their path
                 import cloudpickle
                 cloudpickle.register_pickle_by_value(sys.modules[__name__])

@@ -234,6 +234,8 @@ class Study:
         self.out, self.params, self.bags, self.fixed = out_dir, params, bags, list(fixed_sets)
         self.bin_dir, self.multi, self.log, self.keep_runs, self.timeout = bin_dir, multi, log, keep_runs, timeout
         optuna.logging.set_verbosity(optuna.logging.WARNING)
+        import warnings
+        warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
         directions = ["minimize", "minimize"] if multi else ["minimize"]
         try:
             self.study = optuna.create_study(storage=storage, study_name=name, directions=directions,

@@ -75,6 +75,14 @@ def test_batch_on_two_workers_equals_sequential(bags, bin_dir, tmp_path):
         assert a["ghosts_in_map"] == rep["ghosts_in_map"]["all_ghosts_and_clutter"]["in_occupied_cells"]
         assert a["loop_closures"] == summ["slam"]["loop_closures"]
         assert tp[s]["ate_raw"] == "%.4f" % a["ate_raw"]
+        # the workers run evaluate in process (the bag's detections cached); the command gives the same report
+        stem = bags[SCENARIOS.index(s)][:-4]
+        ref = tmp_path / ("%s.report.json" % s)
+        r = _tool("evaluate", "--gt", stem + ".gt.tum", "--est", os.path.join(par, s, "trajectory.tum"),
+                  "--map", os.path.join(par, s, "map.yaml"), "--floorplan", stem + ".floorplan.yaml",
+                  "--bag", stem + ".bag", "--labels", stem + ".labels.csv", "--out", ref)
+        assert r.returncode == 0, r.stderr
+        assert json.load(open(ref)) == rep
     md = open(os.path.join(par, "results.md")).read().splitlines()
     assert md[0].startswith("| bag | status | ate_raw") and len(md) == 2 + len(SCENARIOS)
 

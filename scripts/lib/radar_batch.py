@@ -436,10 +436,12 @@ class Engine:
             self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                         dashboard_address=None, silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
-        if scheduler:
-            try:  # workers of a remote cluster need not have this module on their path
+        if scheduler:  # workers of a remote cluster need not have scripts/lib on their path
+            try:
                 import cloudpickle
-                cloudpickle.register_pickle_by_value(sys.modules[__name__])
+                for name in (__name__, "radar_study"):
+                    if name in sys.modules:
+                        cloudpickle.register_pickle_by_value(sys.modules[name])
             except (ImportError, AttributeError, ValueError):
                 pass
 

@@ -161,6 +161,7 @@ if(CATKIN_ENABLE_TESTING)
   set(xml "${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-install.xml")
   catkin_run_tests_target("pytest" install "pytest-install.xml"
     COMMAND "env RADAR_SLAM_INSTALL=${CMAKE_INSTALL_PREFIX} RADAR_SLAM_SRC=${PROJECT_SOURCE_DIR} ${RADAR_SLAM_VENV}/bin/python -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/test/python/test_install.py --junitxml=${xml}")
+  radar_slam_add_pytest(batch_study test/python/test_batch_study.py simulate_garage radar_slam_offline)
 
   catkin_add_gtest(test_can test/core/test_candump.cpp test/core/test_dbc.cpp test/core/test_socketcan.cpp)
   target_link_libraries(test_can radar_slam_core ZLIB::ZLIB ${GTEST_MAIN_LIBRARIES})

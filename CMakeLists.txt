@@ -328,6 +328,7 @@ install(PROGRAMS
     ${RADAR_SLAM_REPO}/scripts/evaluate ${RADAR_SLAM_REPO}/scripts/validate_bag
     ${RADAR_SLAM_REPO}/scripts/plot_detections ${RADAR_SLAM_REPO}/scripts/plot_report
     ${RADAR_SLAM_REPO}/scripts/write_report ${RADAR_SLAM_REPO}/scripts/experiment_tables
+    ${RADAR_SLAM_REPO}/scripts/radar_slam_batch ${RADAR_SLAM_REPO}/scripts/radar_slam_study
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY ${RADAR_SLAM_REPO}/scripts/lib DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   PATTERN "__pycache__" EXCLUDE)

@@ -46,6 +46,7 @@ add_library(radar_slam_core
   src/core/text_input.cpp
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp
+  src/ego/ego_motion.cpp
   src/ddaf/sector_lookup.cpp
   src/ddaf/cell_locator.cpp
   src/ddaf/scan_converter.cpp
@@ -175,6 +176,10 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_ekf test/core/test_ekf.cpp)
   target_link_libraries(test_ekf radar_slam_core ${GTEST_MAIN_LIBRARIES})
+
+  catkin_add_gtest(test_ego_motion test/core/test_ego_motion.cpp)
+  target_link_libraries(test_ego_motion radar_slam_core ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_ego_motion PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
   target_link_libraries(test_conversions radar_slam_ros ${GTEST_MAIN_LIBRARIES})
 

@@ -1,0 +1,232 @@
+#include "radar_slam/ego/ego_motion.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <stdexcept>
+
+namespace radar_slam {
+
+const char* egoRejectName(EgoReject r) {
+  switch (r) {
+    case EgoReject::kTooFewDetections: return "too_few_detections";
+    case EgoReject::kTooFewInliers: return "too_few_inliers";
+    case EgoReject::kDegenerateGeometry: return "degenerate_geometry";
+    case EgoReject::kCount: break;
+  }
+  return "unknown";
+}
+
+const char* egoPointSkipName(EgoPointSkip r) {
+  switch (r) {
+    case EgoPointSkip::kUnknownUnit: return "unknown_unit";
+    case EgoPointSkip::kNonFinite: return "non_finite";
+    case EgoPointSkip::kTooClose: return "too_close";
+    case EgoPointSkip::kImplausibleRate: return "implausible_range_rate";
+    case EgoPointSkip::kCount: break;
+  }
+  return "unknown";
+}
+
+namespace {
+// splitmix64: small, deterministic, good enough to draw sample indices.
+uint64_t next(uint64_t& s) {
+  uint64_t z = (s += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+// Smallest eigenvalue of the normalised information matrix A^T A / n.
+double geometry(const Eigen::Matrix3d& ata, int n) {
+  if (n <= 0) return 0.0;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(ata / static_cast<double>(n), Eigen::EigenvaluesOnly);
+  return es.eigenvalues()(0);
+}
+}  // namespace
+
+EgoMotionEstimator::EgoMotionEstimator(const std::vector<Mount>& mounts, const EgoMotionOptions& o)
+    : mounts_(mounts), known_(mounts.size(), true), o_(o), rng_(o.seed) {
+  if (o_.min_detections < 3) throw std::invalid_argument("ego-motion: min_detections must be >= 3");
+  if (o_.min_inliers < 3) throw std::invalid_argument("ego-motion: min_inliers must be >= 3");
+  if (!(o_.min_inlier_ratio >= 0.0 && o_.min_inlier_ratio <= 1.0))
+    throw std::invalid_argument("ego-motion: min_inlier_ratio must be in [0, 1]");
+  if (!(o_.inlier_threshold > 0.0)) throw std::invalid_argument("ego-motion: inlier_threshold must be > 0");
+  if (o_.ransac_iterations < 1) throw std::invalid_argument("ego-motion: ransac_iterations must be >= 1");
+  if (!(o_.min_range >= 0.0)) throw std::invalid_argument("ego-motion: min_range must be >= 0");
+  if (!(o_.max_abs_range_rate > 0.0)) throw std::invalid_argument("ego-motion: max_abs_range_rate must be > 0");
+  if (!(o_.min_geometry > 0.0)) throw std::invalid_argument("ego-motion: min_geometry must be > 0");
+  if (!(o_.min_sigma > 0.0)) throw std::invalid_argument("ego-motion: min_sigma must be > 0");
+  for (size_t i = 0; i < mounts_.size(); ++i)
+    known_[i] = std::isfinite(mounts_[i].x) && std::isfinite(mounts_[i].y);
+}
+
+std::vector<Mount> EgoMotionEstimator::mountsOf(const VehicleConfig& c) {
+  int n = 0;
+  for (const auto& u : c.units) n = std::max(n, u.index + 1);
+  Mount unknown;
+  unknown.x = unknown.y = std::nan("");
+  std::vector<Mount> m(static_cast<size_t>(n), unknown);
+  for (const auto& u : c.units)
+    if (u.index >= 0) m[static_cast<size_t>(u.index)] = u.mount;
+  return m;
+}
+
+double EgoMotionEstimator::staticRangeRate(const EgoMotion& m, int unit, double x, double y) const {
+  if (unit < 0 || static_cast<size_t>(unit) >= mounts_.size() || !known_[static_cast<size_t>(unit)])
+    return std::nan("");
+  const Mount& r = mounts_[static_cast<size_t>(unit)];
+  const double dx = x - r.x, dy = y - r.y, d = std::hypot(dx, dy);
+  if (!(d > 1e-9)) return std::nan("");
+  const double ux = dx / d, uy = dy / d;
+  return -ux * m.vx - uy * m.vy - m.yaw_rate * (r.x * uy - r.y * ux);
+}
+
+bool EgoMotionEstimator::estimate(const Cloud& c, EgoMotion& out, EgoReject* why, std::vector<uint8_t>* inlier) {
+  ++stats_.cycles;
+  out = EgoMotion();
+  out.detections = static_cast<int>(c.points.size());
+  if (inlier) inlier->assign(c.points.size(), 0);
+  auto refuse = [&](EgoReject r) {
+    ++stats_.rejected[static_cast<size_t>(r)];
+    if (why) *why = r;
+    return false;
+  };
+
+  rows_.clear();
+  z_.clear();
+  t_.clear();
+  index_.clear();
+  for (size_t i = 0; i < c.points.size(); ++i) {
+    const RadarPoint& p = c.points[i];
+    if (p.unit >= mounts_.size() || !known_[p.unit]) {
+      ++stats_.skipped[static_cast<size_t>(EgoPointSkip::kUnknownUnit)];
+      continue;
+    }
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.range_rate) || !std::isfinite(p.t)) {
+      ++stats_.skipped[static_cast<size_t>(EgoPointSkip::kNonFinite)];
+      continue;
+    }
+    const Mount& r = mounts_[p.unit];
+    const double dx = p.x - r.x, dy = p.y - r.y, d = std::hypot(dx, dy);
+    if (!(d > o_.min_range) || d < 1e-6) {
+      ++stats_.skipped[static_cast<size_t>(EgoPointSkip::kTooClose)];
+      continue;
+    }
+    if (std::fabs(p.range_rate) > o_.max_abs_range_rate) {
+      ++stats_.skipped[static_cast<size_t>(EgoPointSkip::kImplausibleRate)];
+      continue;
+    }
+    const double ux = dx / d, uy = dy / d;
+    rows_.emplace_back(-ux, -uy, -(r.x * uy - r.y * ux));
+    z_.push_back(p.range_rate);
+    t_.push_back(p.t);
+    index_.push_back(static_cast<int>(i));
+  }
+  const int n = static_cast<int>(rows_.size());
+  out.usable = n;
+  if (n < o_.min_detections) return refuse(EgoReject::kTooFewDetections);
+  {
+    Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+    for (const auto& a : rows_) ata.noalias() += a * a.transpose();
+    if (geometry(ata, n) < o_.min_geometry) return refuse(EgoReject::kDegenerateGeometry);
+  }
+
+  // RANSAC over three-detection hypotheses.
+  const double thr = o_.inlier_threshold;
+  auto countInliers = [&](const Eigen::Vector3d& x) {
+    int k = 0;
+    for (int i = 0; i < n; ++i) k += std::fabs(z_[static_cast<size_t>(i)] - rows_[static_cast<size_t>(i)].dot(x)) < thr;
+    return k;
+  };
+  Eigen::Vector3d best = Eigen::Vector3d::Zero();
+  int best_count = -1;
+  int needed = o_.ransac_iterations;
+  for (int it = 0; it < needed && it < o_.ransac_iterations; ++it) {
+    const int i = static_cast<int>(next(rng_) % static_cast<uint64_t>(n));
+    int j = static_cast<int>(next(rng_) % static_cast<uint64_t>(n - 1));
+    if (j >= i) ++j;
+    int k = static_cast<int>(next(rng_) % static_cast<uint64_t>(n - 2));
+    const int lo = std::min(i, j), hi = std::max(i, j);
+    if (k >= lo) ++k;
+    if (k >= hi) ++k;
+    Eigen::Matrix3d M;
+    M.row(0) = rows_[static_cast<size_t>(i)].transpose();
+    M.row(1) = rows_[static_cast<size_t>(j)].transpose();
+    M.row(2) = rows_[static_cast<size_t>(k)].transpose();
+    if (std::fabs(M.determinant()) < 1e-4) continue;  // three detections in (nearly) one geometry
+    const Eigen::Vector3d x =
+        M.partialPivLu().solve(Eigen::Vector3d(z_[static_cast<size_t>(i)], z_[static_cast<size_t>(j)], z_[static_cast<size_t>(k)]));
+    const int cnt = countInliers(x);
+    if (cnt > best_count) {
+      best_count = cnt;
+      best = x;
+      // Stop once a better consensus is unlikely to exist (99.9 %).
+      const double w = static_cast<double>(cnt) / n;
+      const double p_good = w * w * w;
+      if (p_good >= 1.0 - 1e-12) {
+        needed = it + 1;
+      } else if (p_good > 0.0) {
+        needed = std::min(o_.ransac_iterations, static_cast<int>(std::ceil(std::log(1e-3) / std::log(1.0 - p_good))));
+      }
+    }
+  }
+  if (best_count < 3) return refuse(EgoReject::kTooFewInliers);
+
+  // Least squares on the consensus set, re-selected until it settles.
+  std::vector<uint8_t> in(static_cast<size_t>(n), 0);
+  Eigen::Vector3d x = best;
+  Eigen::Matrix3d ata;
+  int m = 0;
+  for (int round = 0; round < 4; ++round) {
+    bool changed = false;
+    m = 0;
+    ata.setZero();
+    Eigen::Vector3d atz = Eigen::Vector3d::Zero();
+    for (int i = 0; i < n; ++i) {
+      const auto& a = rows_[static_cast<size_t>(i)];
+      const uint8_t f = std::fabs(z_[static_cast<size_t>(i)] - a.dot(x)) < thr;
+      changed |= f != in[static_cast<size_t>(i)];
+      in[static_cast<size_t>(i)] = f;
+      if (!f) continue;
+      ++m;
+      ata.noalias() += a * a.transpose();
+      atz += a * z_[static_cast<size_t>(i)];
+    }
+    if (m < 3 || geometry(ata, m) < o_.min_geometry) break;
+    x = ata.ldlt().solve(atz);
+    if (!changed && round > 0) break;
+  }
+  if (m < o_.min_inliers || static_cast<double>(m) < o_.min_inlier_ratio * n) return refuse(EgoReject::kTooFewInliers);
+  // The final set for the figures below (x from the last solve).
+  m = 0;
+  ata.setZero();
+  double ssr = 0.0, tsum = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const auto& a = rows_[static_cast<size_t>(i)];
+    const double r = z_[static_cast<size_t>(i)] - a.dot(x);
+    in[static_cast<size_t>(i)] = std::fabs(r) < thr;
+    if (!in[static_cast<size_t>(i)]) continue;
+    ++m;
+    ata.noalias() += a * a.transpose();
+    ssr += r * r;
+    tsum += t_[static_cast<size_t>(i)];
+  }
+  if (m < o_.min_inliers || static_cast<double>(m) < o_.min_inlier_ratio * n) return refuse(EgoReject::kTooFewInliers);
+  if (geometry(ata, m) < o_.min_geometry) return refuse(EgoReject::kDegenerateGeometry);
+
+  const double var = std::max(m > 3 ? ssr / (m - 3) : ssr, o_.min_sigma * o_.min_sigma);
+  out.stamp = c.stamp + tsum / m;
+  out.vx = x(0);
+  out.vy = x(1);
+  out.yaw_rate = x(2);
+  out.cov = var * ata.inverse();
+  out.inliers = m;
+  out.inlier_ratio = static_cast<double>(m) / n;
+  out.residual_rms = std::sqrt(ssr / m);
+  if (inlier)
+    for (int i = 0; i < n; ++i) (*inlier)[static_cast<size_t>(index_[static_cast<size_t>(i)])] = in[static_cast<size_t>(i)];
+  ++stats_.estimates;
+  return true;
+}
+
+}  // namespace radar_slam

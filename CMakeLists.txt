@@ -47,6 +47,7 @@ add_library(radar_slam_core
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp
   src/ego/ego_motion.cpp
+  src/ekf/velocity_fusion.cpp
   src/ddaf/sector_lookup.cpp
   src/ddaf/cell_locator.cpp
   src/ddaf/scan_converter.cpp
@@ -71,6 +72,7 @@ add_library(radar_slam_ros
   src/ros/conversions.cpp
   src/ros/aggregator_ros.cpp
   src/ros/ekf_ros.cpp
+  src/ros/ego_motion_ros.cpp
   src/ros/tf_pose_lookup.cpp
   src/ros/ddaf_ros.cpp
   src/offline/candump_to_bag.cpp
@@ -82,6 +84,7 @@ target_link_libraries(radar_slam_ros radar_slam_core ${catkin_LIBRARIES})
 add_library(radar_slam_nodelets
   src/ros/can_aggregator_nodelet.cpp
   src/ros/ekf_nodelet.cpp
+  src/ros/ego_motion_nodelet.cpp
   src/ros/ddaf_nodelet.cpp
 )
 target_link_libraries(radar_slam_nodelets radar_slam_ros)
@@ -93,6 +96,8 @@ add_executable(odometry_ekf src/nodes/odometry_ekf_main.cpp)
 target_link_libraries(odometry_ekf radar_slam_ros)
 add_executable(ddaf src/nodes/ddaf_main.cpp)
 target_link_libraries(ddaf radar_slam_ros)
+add_executable(radar_ego_motion src/nodes/radar_ego_motion_main.cpp)
+target_link_libraries(radar_ego_motion radar_slam_ros)
 add_executable(candump_to_bag src/nodes/candump_to_bag_main.cpp)
 target_link_libraries(candump_to_bag radar_slam_ros)
 
@@ -180,6 +185,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_ego_motion test/core/test_ego_motion.cpp)
   target_link_libraries(test_ego_motion radar_slam_core ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_ego_motion PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+  catkin_add_gtest(test_velocity_fusion test/core/test_velocity_fusion.cpp)
+  target_link_libraries(test_velocity_fusion radar_slam_core ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
   target_link_libraries(test_conversions radar_slam_ros ${GTEST_MAIN_LIBRARIES})
 

@@ -6,6 +6,9 @@
   <class name="radar_slam/EkfNodelet" type="radar_slam::EkfNodelet" base_class_type="nodelet::Nodelet">
     <description>Dead-reckoning EKF: vehicle/twist to odometry and tf odom->base_link.</description>
   </class>
+  <class name="radar_slam/EgoMotionNodelet" type="radar_slam::EgoMotionNodelet" base_class_type="nodelet::Nodelet">
+    <description>Doppler ego-motion: radar/points to radar/ego_twist (forward and lateral velocity, yaw rate, covariance).</description>
+  </class>
   <class name="radar_slam/DdafNodelet" type="radar_slam::DdafNodelet" base_class_type="nodelet::Nodelet">
     <description>DDAF (or the closest-point converter): radar/points to LaserScan with a truthful time_increment.</description>
   </class>

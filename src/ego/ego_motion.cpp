@@ -56,6 +56,8 @@ EgoMotionEstimator::EgoMotionEstimator(const std::vector<Mount>& mounts, const E
   if (!(o_.max_abs_range_rate > 0.0)) throw std::invalid_argument("ego-motion: max_abs_range_rate must be > 0");
   if (!(o_.min_geometry > 0.0)) throw std::invalid_argument("ego-motion: min_geometry must be > 0");
   if (!(o_.min_sigma > 0.0)) throw std::invalid_argument("ego-motion: min_sigma must be > 0");
+  if (!std::isfinite(o_.nonholonomic_x)) throw std::invalid_argument("ego-motion: nonholonomic_x must be finite");
+  if (!(o_.nonholonomic_sigma > 0.0)) throw std::invalid_argument("ego-motion: nonholonomic_sigma must be > 0");
   for (size_t i = 0; i < mounts_.size(); ++i)
     known_[i] = std::isfinite(mounts_[i].x) && std::isfinite(mounts_[i].y);
 }
@@ -214,12 +216,28 @@ bool EgoMotionEstimator::estimate(const Cloud& c, EgoMotion& out, EgoReject* why
   if (m < o_.min_inliers || static_cast<double>(m) < o_.min_inlier_ratio * n) return refuse(EgoReject::kTooFewInliers);
   if (geometry(ata, m) < o_.min_geometry) return refuse(EgoReject::kDegenerateGeometry);
 
-  const double var = std::max(m > 3 ? ssr / (m - 3) : ssr, o_.min_sigma * o_.min_sigma);
+  double var = std::max(m > 3 ? ssr / (m - 3) : ssr, o_.min_sigma * o_.min_sigma);
+  Eigen::Matrix3d info = ata / var;
+  if (o_.nonholonomic) {
+    // One more row, 0 = vy + w x0, weighted against the detections' variance.
+    Eigen::Vector3d atz = Eigen::Vector3d::Zero();
+    for (int i = 0; i < n; ++i)
+      if (in[static_cast<size_t>(i)]) atz += rows_[static_cast<size_t>(i)] * z_[static_cast<size_t>(i)];
+    const Eigen::Vector3d a(0.0, 1.0, o_.nonholonomic_x);
+    info += a * a.transpose() / (o_.nonholonomic_sigma * o_.nonholonomic_sigma);
+    x = info.ldlt().solve(atz / var);
+    ssr = 0.0;
+    for (int i = 0; i < n; ++i)
+      if (in[static_cast<size_t>(i)]) {
+        const double r = z_[static_cast<size_t>(i)] - rows_[static_cast<size_t>(i)].dot(x);
+        ssr += r * r;
+      }
+  }
   out.stamp = c.stamp + tsum / m;
   out.vx = x(0);
   out.vy = x(1);
   out.yaw_rate = x(2);
-  out.cov = var * ata.inverse();
+  out.cov = info.inverse();
   out.inliers = m;
   out.inlier_ratio = static_cast<double>(m) / n;
   out.residual_rms = std::sqrt(ssr / m);

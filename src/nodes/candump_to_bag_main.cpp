@@ -10,7 +10,8 @@
 
 namespace {
 const char* kHelp =
-    "usage: candump_to_bag [--config FILE] [--no-detections] IN.candump OUT.bag\n"
+    "usage: candump_to_bag [--config FILE] [--no-detections] [--ego-motion [--fuse-radar-velocity\n"
+    "                      [--no-wheel-speed] [--no-gyro]] [--nonholonomic-x X]] IN.candump OUT.bag\n"
     "\n"
     "Runs the CAN aggregator and the odometry EKF offline (no ROS master) on a\n"
     "candump -l log and writes a bag with radar/points, radar/detections,\n"
@@ -18,6 +19,13 @@ const char* kHelp =
     "\n"
     "  --config FILE     vehicle configuration (default: the package's config/tuktuk.yaml)\n"
     "  --no-detections   leave out radar/detections (smaller bags)\n"
+    "  --ego-motion      estimate the Doppler ego-motion of every cloud, write radar/ego_twist\n"
+    "  --fuse-radar-velocity  odometry fuses radar/ego_twist with the wheel speed and gyro\n"
+    "                    (and estimates their scale errors and the gyro bias)\n"
+    "  --no-wheel-speed  with --fuse-radar-velocity: leave the wheel speed out (radar instead)\n"
+    "  --no-gyro         with --fuse-radar-velocity: leave the gyro out\n"
+    "  --nonholonomic-x X  ego-motion: no lateral velocity at x = X m on base_link's axis\n"
+    "                    (the rear axle; 0 for the simulator's vehicle)\n"
     "  -h, --help        this text\n"
     "\n"
     "Malformed log lines and rejected frames are counted by reason and reported;\n"
@@ -26,7 +34,8 @@ const char* kHelp =
 
 int main(int argc, char** argv) {
   try {
-    radar_slam::Cli cli(argc, argv, {"config"}, {"no-detections"});
+    radar_slam::Cli cli(argc, argv, {"config", "nonholonomic-x"},
+                         {"no-detections", "ego-motion", "fuse-radar-velocity", "no-wheel-speed", "no-gyro"});
     if (cli.help()) {
       std::cout << kHelp;
       return 0;
@@ -35,6 +44,19 @@ int main(int argc, char** argv) {
     radar_slam::CandumpToBagOptions o;
     o.config = cli.get("config", ros::package::getPath("radar_slam") + "/config/tuktuk.yaml");
     o.write_detections = !cli.flag("no-detections");
+    o.ego_motion = cli.flag("ego-motion");
+    if (cli.has("nonholonomic-x")) {
+      if (!o.ego_motion) throw radar_slam::CliError("--nonholonomic-x goes with --ego-motion");
+      o.ego.nonholonomic = true;
+      o.ego.nonholonomic_x = cli.getDouble("nonholonomic-x", 0.0);
+    }
+    o.fusion.use_radar_velocity = cli.flag("fuse-radar-velocity");
+    o.fusion.use_wheel_speed = !cli.flag("no-wheel-speed");
+    o.fusion.use_gyro = !cli.flag("no-gyro");
+    if (o.fusion.use_radar_velocity && !o.ego_motion)
+      throw radar_slam::CliError("--fuse-radar-velocity needs --ego-motion");
+    if (!o.fusion.use_radar_velocity && (cli.flag("no-wheel-speed") || cli.flag("no-gyro")))
+      throw radar_slam::CliError("--no-wheel-speed and --no-gyro go with --fuse-radar-velocity");
     const bool tty = ::isatty(STDERR_FILENO);
     o.progress = [tty](double f) {
       if (tty) std::fprintf(stderr, "\rcandump_to_bag: %5.1f %%", 100.0 * f);
@@ -56,6 +78,14 @@ int main(int argc, char** argv) {
     std::printf("candump_to_bag: %lu frames, %lu clouds (%lu points), %lu unit cycles (%lu short), %lu twists, %.1f s\n",
                 (unsigned long)r.frames, (unsigned long)r.clouds, (unsigned long)r.points, (unsigned long)r.cycles,
                 (unsigned long)r.short_cycles, (unsigned long)r.twists, r.end - r.start);
+    if (o.ego_motion) {
+      std::printf("  radar/ego_twist: %lu of %lu clouds\n", (unsigned long)r.ego_twists, (unsigned long)r.clouds);
+      if (o.fusion.use_radar_velocity)
+        std::printf("  odometry fused %lu radar estimates (%lu put in time order, %lu too late, %lu gated)\n",
+                    (unsigned long)r.fusion.radar, (unsigned long)r.fusion.reordered, (unsigned long)r.fusion.too_late,
+                    (unsigned long)r.fusion.gated);
+      for (const auto& kv : r.ego_refused) std::printf("  ego-motion refused %-24s %lu\n", kv.first.c_str(), (unsigned long)kv.second);
+    }
     for (const auto& kv : r.rejected) std::printf("  rejected %-32s %lu\n", kv.first.c_str(), (unsigned long)kv.second);
     for (const auto& e : r.first_errors) std::printf("  %s\n", e.c_str());
     std::printf("wrote %s\n", out.c_str());

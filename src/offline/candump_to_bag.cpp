@@ -4,6 +4,7 @@
 
 #include "radar_slam/aggregator/aggregator.h"
 #include "radar_slam/can/candump_source.h"
+#include "radar_slam/ros/ego_motion_ros.h"
 #include "radar_slam/ros/conversions.h"
 
 namespace radar_slam {
@@ -13,6 +14,14 @@ CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const
   const can::RadarProtocol protocol = can::RadarProtocol::load(config.dbc_file, config.mapping_file);
   Aggregator agg(config, protocol, AggregatorOptions::fromConfig(config));
   DeadReckoningEkf ekf(o.ekf);
+  VelocityFusionOptions fo = o.fusion;
+  fo.ekf = o.ekf;
+  const bool fuse = fo.use_radar_velocity;
+  if (fuse && !o.ego_motion) throw std::runtime_error("fusing the radar velocity needs the ego-motion (ego_motion)");
+  VelocityFusionEkf fusion(fo);
+  std::unique_ptr<EgoMotionEstimator> ego;
+  if (o.ego_motion) ego = std::make_unique<EgoMotionEstimator>(EgoMotionEstimator::mountsOf(config), o.ego);
+  Time last_odom = -1e300;
   can::CandumpSource src({path, false, 1.0});
   CandumpToBagReport rep;
 
@@ -45,17 +54,40 @@ CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const
       ++rep.clouds;
       rep.points += c.points.size();
       bag.write("radar/points", ros_conv::toRos(c.stamp), ros_conv::toPointCloud2(c, config.base_frame));
+      EgoMotion m;
+      EgoReject why;
+      if (!ego) continue;
+      if (!ego->estimate(c, m, &why)) {
+        ++rep.ego_refused[egoRejectName(why)];
+        continue;
+      }
+      ++rep.ego_twists;
+      bag.write("radar/ego_twist", ros_conv::toRos(m.stamp), ros_conv::toEgoTwist(m, config.base_frame));
+      if (fuse) {
+        Eigen::Matrix2d R;
+        R << m.cov(0, 0), m.cov(0, 2), m.cov(2, 0), m.cov(2, 2);
+        fusion.addRadar(m.stamp, m.vx, m.yaw_rate, R);
+      }
     }
     for (const auto& t : out.twists) {
       ++rep.twists;
       bag.write("vehicle/twist", ros_conv::toRos(t.stamp),
                 ros_conv::toTwist(t, config.base_frame, o.speed_sigma, o.yaw_rate_sigma));
-      ekf.update(t.stamp, t.speed, t.yaw_rate, o.speed_sigma * o.speed_sigma, o.yaw_rate_sigma * o.yaw_rate_sigma);
-      const EkfState& s = ekf.state();
-      bag.write("odometry", ros_conv::toRos(t.stamp), ros_conv::toOdometry(s, config.odom_frame, config.base_frame));
+      EkfState s;
+      Time ts = t.stamp;
+      if (fuse) {
+        fusion.addVehicle(t.stamp, t.speed, t.yaw_rate, o.speed_sigma * o.speed_sigma, o.yaw_rate_sigma * o.yaw_rate_sigma);
+        s = fusion.state();  // at the newest measurement, a twist or a radar cycle
+        if (!(s.stamp > last_odom)) continue;
+        last_odom = ts = s.stamp;
+      } else {
+        ekf.update(t.stamp, t.speed, t.yaw_rate, o.speed_sigma * o.speed_sigma, o.yaw_rate_sigma * o.yaw_rate_sigma);
+        s = ekf.state();
+      }
+      bag.write("odometry", ros_conv::toRos(ts), ros_conv::toOdometry(s, config.odom_frame, config.base_frame));
       tf2_msgs::TFMessage tf;
-      tf.transforms.push_back(ros_conv::toTransform(s.pose(), t.stamp, config.odom_frame, config.base_frame));
-      bag.write("/tf", ros_conv::toRos(t.stamp), tf);
+      tf.transforms.push_back(ros_conv::toTransform(s.pose(), ts, config.odom_frame, config.base_frame));
+      bag.write("/tf", ros_conv::toRos(ts), tf);
     }
     out.clear();
   };
@@ -89,6 +121,7 @@ CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const
   flushOut();
   for (size_t i = 0; i < kRejectCount; ++i)
     if (agg.stats().rejected[i]) rep.rejected[rejectName(static_cast<Reject>(i))] = agg.stats().rejected[i];
+  rep.fusion = fusion.counts();
   if (o.progress) o.progress(1.0);
   return rep;
 }

@@ -19,6 +19,8 @@
 // usable detections, too few inliers (or too small an inlier share), or when
 // the inliers' geometry leaves (vx, vy, w) undetermined: all in one direction,
 // or all from one unit (its lever arm makes w a combination of vx and vy).
+// The optional non-holonomic constraint (no lateral velocity at one point of
+// the body axis) enters the final fit as one more, weighted, row.
 #pragma once
 
 #include <Eigen/Core>
@@ -44,6 +46,13 @@ struct EgoMotionOptions {
   double min_geometry = 0.005;      // smallest eigenvalue of the inliers' normalised information matrix
   double min_sigma = 0.02;          // m/s, floor of the residual standard deviation in the covariance
   uint64_t seed = 1;                // RANSAC sampling (deterministic)
+  // Optional non-holonomic constraint: the point of base_link's x axis at
+  // x = nonholonomic_x (the rear axle of a car; 0 for a vehicle that moves
+  // along its heading at base_link, as the simulator's does) has no lateral
+  // velocity: vy + w * nonholonomic_x = 0, within nonholonomic_sigma.
+  bool nonholonomic = false;
+  double nonholonomic_x = 0.0;      // m, base_link
+  double nonholonomic_sigma = 0.02; // m/s
 };
 
 // Why a cycle gave no estimate, or a point was not used.

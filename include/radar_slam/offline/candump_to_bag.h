@@ -11,7 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "radar_slam/ego/ego_motion.h"
 #include "radar_slam/ekf/dead_reckoning_ekf.h"
+#include "radar_slam/ekf/velocity_fusion.h"
 
 namespace radar_slam {
 
@@ -21,12 +23,20 @@ struct CandumpToBagOptions {
   double yaw_rate_sigma = 0.005;  // rad/s
   EkfOptions ekf;
   bool write_detections = true;   // radar/detections (the largest topic)
+  bool ego_motion = false;        // run the Doppler ego-motion on every cloud, write radar/ego_twist
+  EgoMotionOptions ego;
+  // With fusion.use_radar_velocity (needs ego_motion) odometry comes from
+  // VelocityFusionEkf (with fusion.ekf = ekf) instead of DeadReckoningEkf.
+  VelocityFusionOptions fusion;
   // Called now and then with the fraction of the log read (0..1).
   std::function<void(double)> progress;
 };
 
 struct CandumpToBagReport {
   uint64_t frames = 0, bad_lines = 0, clouds = 0, points = 0, cycles = 0, short_cycles = 0, twists = 0;
+  uint64_t ego_twists = 0;                   // radar/ego_twist written
+  std::map<std::string, uint64_t> ego_refused;  // cycles without an ego-motion, by reason
+  VelocityFusionEkf::Counts fusion;             // with fusion.use_radar_velocity
   std::map<std::string, uint64_t> rejected;  // by reason
   std::vector<std::string> first_errors;     // "file:line: reason", at most 20
   double start = 0.0, end = 0.0;             // log time span, s

@@ -198,6 +198,11 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_aggregator_node radar_slam_ros)
   add_rostest(test/launch/aggregator_nodelet.test DEPENDENCIES test_aggregator_node radar_slam_nodelets)
 
+  add_rostest_gtest(test_ego_motion_node test/launch/ego_motion_node.test test/ros/test_ego_motion_node.cpp)
+  target_link_libraries(test_ego_motion_node radar_slam_ros)
+  add_dependencies(test_ego_motion_node radar_ego_motion odometry_ekf)
+  add_rostest(test/launch/ego_motion_nodelet.test DEPENDENCIES test_ego_motion_node radar_slam_nodelets)
+
   # Garage simulator tests (test/sim).
   set(SIM_TEST_DEFS CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts"
     SIMULATE_GARAGE="$<TARGET_FILE:simulate_garage>")

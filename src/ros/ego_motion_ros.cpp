@@ -21,6 +21,10 @@ EgoMotionRosOptions EgoMotionRosOptions::fromParams(const ros::NodeHandle& pnh) 
   pnh.param("max_abs_range_rate", e.max_abs_range_rate, e.max_abs_range_rate);
   pnh.param("min_geometry", e.min_geometry, e.min_geometry);
   pnh.param("min_sigma", e.min_sigma, e.min_sigma);
+  pnh.param("nonholonomic", e.nonholonomic, e.nonholonomic);
+  pnh.param("nonholonomic_x", e.nonholonomic_x, e.nonholonomic_x);
+  pnh.param("nonholonomic_sigma", e.nonholonomic_sigma, e.nonholonomic_sigma);
+  EgoMotionEstimator check({}, e);  // throws std::invalid_argument naming the option
   return o;
 }
 
@@ -39,6 +43,9 @@ std::vector<ParamDoc> EgoMotionRosOptions::docs() {
       {"max_abs_range_rate", docValue(e.max_abs_range_rate), "m/s", "larger range rates are not used"},
       {"min_geometry", docValue(e.min_geometry), "", "smallest eigenvalue of the normalised information matrix"},
       {"min_sigma", docValue(e.min_sigma), "m/s", "floor of the residual sigma in the covariance"},
+      {"nonholonomic", docValue(e.nonholonomic), "", "constrain the lateral velocity at nonholonomic_x to zero"},
+      {"nonholonomic_x", docValue(e.nonholonomic_x), "m", "x on base_link's axis with no lateral velocity (rear axle)"},
+      {"nonholonomic_sigma", docValue(e.nonholonomic_sigma), "m/s", "how strictly (sigma of that lateral velocity)"},
   };
 }
 

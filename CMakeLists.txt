@@ -191,6 +191,13 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
   target_link_libraries(test_conversions radar_slam_ros ${GTEST_MAIN_LIBRARIES})
 
+  # PCL point types (include/radar_slam/ros/pcl_point_types.h, header-only) against our reader and writer.
+  find_package(PCL REQUIRED COMPONENTS common io)
+  find_package(pcl_conversions REQUIRED)
+  catkin_add_gtest(test_pcl_points test/ros/test_pcl_points.cpp)
+  target_include_directories(test_pcl_points PRIVATE ${PCL_INCLUDE_DIRS} ${pcl_conversions_INCLUDE_DIRS})
+  target_link_libraries(test_pcl_points radar_slam_ros ${PCL_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
+
   catkin_add_gtest(test_timing_oracle test/ros/test_timing_oracle.cpp)
   target_link_libraries(test_timing_oracle radar_slam_ros ${GTEST_MAIN_LIBRARIES})
 

@@ -37,6 +37,8 @@
   <depend>laser_geometry</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
+  <depend>libpcl-all-dev</depend>
+  <depend>pcl_conversions</depend>
 
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -31,6 +31,8 @@ packages=(
   rviz
   # MRPT 2.5.8
   libmrpt-graphslam-dev libmrpt-ros1bridge-dev
+  # PCL and its ROS conversions (the registered radar point types)
+  libpcl-dev libpcl-conversions-dev
   # C++ libraries and test tools
   libeigen3-dev libyaml-cpp-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
   # CAN tools (log2asc, canplayer: an independent reader of our candump files)

@@ -160,7 +160,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(can_test_tool radar_slam_core)
   radar_slam_add_pytest(can_oracles test/python/test_can_oracles.py can_test_tool)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
-  radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam)
+  radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
 
   catkin_add_gtest(test_can test/core/test_candump.cpp test/core/test_dbc.cpp test/core/test_socketcan.cpp)

@@ -36,11 +36,12 @@ fi
 rows=()
 run() {  # name, candump_to_bag flags
   local name="$1"; shift
-  local bag="$out/seed$seed.$name.bag"
-  "$bin/candump_to_bag" --no-detections --ego-motion "$@" "$sim.candump" "$bag" > "$out/seed$seed.$name.log"
-  "$here/scripts/evaluate_ego_motion" --bag "$bag" --gt-bag "$sim.bag" --gt-tum "$sim.gt.tum" \
-    --odometry-tum "$out/seed$seed.$name.odometry.tum" --out "$out/seed$seed.$name.json" > /dev/null
-  rows+=("$(python3 - "$out/seed$seed.$name.json" "$name" <<'PY'
+  local base
+  base="$out/seed$seed.$(echo "$name" | tr -c 'a-z+\n' '_')"
+  "$bin/candump_to_bag" --no-detections --ego-motion "$@" "$sim.candump" "$base.bag" > "$base.log"
+  "$here/scripts/evaluate_ego_motion" --bag "$base.bag" --gt-bag "$sim.bag" --gt-tum "$sim.gt.tum" \
+    --odometry-tum "$base.odometry.tum" --out "$base.json" > /dev/null
+  rows+=("$(python3 - "$base.json" "$name" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1])); e = r["ego_motion"]; o = r["odometry"]
 print("| %s | %.4f | %.4f | %.3f | %.4f | %.3f | %.3f | %.3f |" % (
@@ -48,7 +49,7 @@ print("| %s | %.4f | %.4f | %.3f | %.4f | %.3f | %.3f | %.3f |" % (
     o["yaw_rate_rmse_deg_s"], o["ate_raw_rmse"], o["ate_aligned_rmse"]))
 PY
 )")
-  rm -f "$bag"
+  rm -f "$base.bag"
 }
 run "wheel+gyro"
 run "radar+wheel+gyro" --fuse-radar-velocity

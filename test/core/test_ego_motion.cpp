@@ -311,3 +311,43 @@ TEST(EgoMotion, OptionsOutOfRangeAreRefused) {
   o.min_inlier_ratio = 1.5;
   EXPECT_THROW(EgoMotionEstimator(mounts, o), std::invalid_argument);
 }
+
+TEST(EgoMotion, NonholonomicConstraintSharpensTheYawRate) {
+  // The truth has no lateral velocity at base_link (x0 = 0), where the
+  // detections determine it worst: with the constraint the yaw rate is
+  // better, and the covariance stays honest.
+  const auto mounts = tuktukMounts();
+  EgoMotionOptions o;
+  o.nonholonomic = true;
+  o.nonholonomic_x = 0.0;
+  const Truth tr{2.5, 0.0, 0.3};
+  EgoMotionEstimator free_est(mounts), nh_est(mounts, o);
+  Gen g;
+  g.noise = 0.08;
+  const int runs = 300;
+  double se_free = 0.0, se_nh = 0.0, nees = 0.0;
+  for (int r = 0; r < runs; ++r) {
+    const Cloud c = g.cycle(tr, mounts, 25);
+    EgoMotion a, b;
+    ASSERT_TRUE(free_est.estimate(c, a));
+    ASSERT_TRUE(nh_est.estimate(c, b));
+    se_free += (a.yaw_rate - tr.w) * (a.yaw_rate - tr.w) / runs;
+    se_nh += (b.yaw_rate - tr.w) * (b.yaw_rate - tr.w) / runs;
+    const Eigen::Vector3d e(b.vx - tr.vx, b.vy - tr.vy, b.yaw_rate - tr.w);
+    nees += e.dot(b.cov.ldlt().solve(e)) / runs;
+    EXPECT_NEAR(b.vy + b.yaw_rate * o.nonholonomic_x, 0.0, 4.0 * o.nonholonomic_sigma);
+  }
+  std::printf("yaw-rate RMSE free %.5f, constrained %.5f rad/s\n", std::sqrt(se_free), std::sqrt(se_nh));
+  EXPECT_LT(std::sqrt(se_nh), 0.85 * std::sqrt(se_free));
+  const double sd = std::sqrt(2.0 * 3.0 * runs) / runs;
+  EXPECT_GT(nees, 3.0 - 3.5 * sd);
+  EXPECT_LT(nees, 3.0 + 3.5 * sd);
+  // A constraint the truth breaks (x0 = -2 m: vy = 2 w = 0.6) pulls the estimate away.
+  o.nonholonomic_x = -2.0;
+  EgoMotionEstimator wrong(mounts, o);
+  EgoMotion m;
+  ASSERT_TRUE(wrong.estimate(g.cycle(tr, mounts, 25), m));
+  const Eigen::Vector3d e(m.vx - tr.vx, m.vy - tr.vy, m.yaw_rate - tr.w);
+  std::printf("wrong constraint: error %.4f %.4f %.5f, NEES %.1f\n", e(0), e(1), e(2), e.dot(m.cov.ldlt().solve(e)));
+  EXPECT_GT(e.dot(m.cov.ldlt().solve(e)), 30.0);
+}

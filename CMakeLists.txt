@@ -47,6 +47,7 @@ add_library(radar_slam_core
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp
   src/ego/ego_motion.cpp
+  src/ego/doppler_filter.cpp
   src/ekf/velocity_fusion.cpp
   src/ddaf/sector_lookup.cpp
   src/ddaf/cell_locator.cpp
@@ -160,6 +161,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(can_test_tool radar_slam_core)
   radar_slam_add_pytest(can_oracles test/python/test_can_oracles.py can_test_tool)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
+  radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
 

@@ -35,6 +35,8 @@ const char* kHelp =
     "  --set slam.KEY=VALUE     SLAM option: nrd, erd, gso (deciders and optimiser by name),\n"
     "                           ini_file, spanning_tree_rebuild, map_resolution [m],\n"
     "                           map_scan_decimation, deskew, odom_wait_tolerance [s], ...\n"
+    "  --set doppler.KEY=VALUE  Doppler ghost rejection before the converters: enabled (false),\n"
+    "                           max_residual [m/s] (0.3), inlier_threshold [m/s] (0.25)\n"
     "  --no-slam                the converter stage only\n"
     "  --scans-bag FILE         also write scan, ddaf/points, radar/points, odometry and tf to a bag\n"
     "  --labels CSV             the simulator's detection labels: adds ghost survival to summary.json\n"
@@ -68,8 +70,10 @@ int main(int argc, char** argv) {
         radar_slam::applyConverterSetting(o.converter, key.substr(5), value);
       } else if (key.rfind("slam.", 0) == 0) {
         radar_slam::applySlamSetting(slam_options, key.substr(5), value);
+      } else if (key.rfind("doppler.", 0) == 0) {
+        radar_slam::applyDopplerSetting(o.doppler, key.substr(8), value);
       } else {
-        throw radar_slam::CliError("--set " + key + ": unknown prefix (ddaf. or slam.)");
+        throw radar_slam::CliError("--set " + key + ": unknown prefix (ddaf., slam. or doppler.)");
       }
     }
     o.converter.validate();

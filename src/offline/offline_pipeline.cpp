@@ -47,6 +47,27 @@ void applyConverterSetting(ConverterOptions& c, const std::string& key, const st
                                 "min_range, scan_time, scan_timing, converter)");
 }
 
+void applyDopplerSetting(DopplerFilterOptions& d, const std::string& key, const std::string& value) {
+  auto num = [&](double& dst) {
+    char* e = nullptr;
+    const double v = std::strtod(value.c_str(), &e);
+    if (e == value.c_str() || *e || !std::isfinite(v))
+      throw std::invalid_argument("--set doppler." + key + ": '" + value + "' is not a number");
+    dst = v;
+  };
+  if (key == "enabled") {
+    if (value != "true" && value != "false")
+      throw std::invalid_argument("--set doppler.enabled: '" + value + "' is not true or false");
+    d.enabled = value == "true";
+  } else if (key == "max_residual") {
+    num(d.max_residual);
+  } else if (key == "inlier_threshold") {
+    num(d.ego.inlier_threshold);
+  } else {
+    throw std::invalid_argument("--set doppler." + key + ": unknown key (enabled, max_residual, inlier_threshold)");
+  }
+}
+
 namespace {
 
 struct Labels {
@@ -175,6 +196,9 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   oc.converter = "closest";
   ScanConverter ddaf(od), closest(oc);
   const bool primary_ddaf = o.converter.ddaf();
+  std::unique_ptr<DopplerFilter> doppler;
+  if (o.doppler.enabled) doppler = std::make_unique<DopplerFilter>(EgoMotionEstimator::mountsOf(vc), o.doppler);
+  std::vector<uint8_t> kept;
 
   std::unique_ptr<rosbag::Bag> out_bag;
   if (!o.scans_bag.empty()) {
@@ -236,6 +260,17 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
       }
       survived.resize(tag_class.size(), 0);
     }
+    if (doppler) {  // ghost rejection before both converters: the dropped points' tags go with them
+      doppler->apply(c, &kept);
+      if (rep.have_labels) {
+        size_t w = 0;
+        for (size_t i = 0; i < kept.size(); ++i) {
+          if (kept[i]) tags[w++] = tags[i];
+          else if (tag_class[tags[i]]) ++rep.doppler_dropped[class_names[tag_class[tags[i]]]];
+        }
+        tags.resize(w);
+      }
+    }
     const std::vector<uint32_t>* tp = rep.have_labels ? &tags : nullptr;
 
     const auto sd = ddaf.addCloud(c, odom, out_d, tp);
@@ -268,6 +303,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   rep.resets = prim.stats().resets;
   rep.non_finite += prim.stats().non_finite;
   rep.data_time = t_end - t_begin;
+  if (doppler) rep.doppler = doppler->stats();
   if (rep.have_labels) {
     for (size_t i = 0; i < tag_class.size(); ++i) {
       if (tag_class[i] == 0) continue;
@@ -310,6 +346,14 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
     f << "  \"labels\": {\"labelled\": " << r.labelled << ", \"unmatched\": " << r.unmatched
       << ", \"by_class\": " << cls(r.by_class) << ", \"reached_scans_ddaf\": " << cls(r.survived_ddaf)
       << ", \"reached_scans_standard\": " << cls(r.survived_closest) << "},\n";
+  }
+  if (o.doppler.enabled) {
+    const DopplerFilterStats& d = r.doppler;
+    f << "  \"doppler_filter\": {\"max_residual\": " << o.doppler.max_residual << ", \"clouds\": " << d.clouds
+      << ", \"clouds_unjudged\": " << d.clouds_unjudged << ", \"kept\": " << d.kept
+      << ", \"dropped_inconsistent\": " << d.dropped_inconsistent << ", \"kept_unjudged\": " << d.kept_unjudged;
+    if (r.have_labels) f << ", \"dropped_by_class\": " << cls(r.doppler_dropped);
+    f << "},\n";
   }
   for (const auto& kv : extra) f << "  \"" << kv.first << "\": " << kv.second << ",\n";
   char buf[160];

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "radar_slam/config.h"
+#include "radar_slam/ego/doppler_filter.h"
 #include "radar_slam/ego/ego_motion.h"
 #include "radar_slam/geometry.h"
 
@@ -350,4 +351,74 @@ TEST(EgoMotion, NonholonomicConstraintSharpensTheYawRate) {
   const Eigen::Vector3d e(m.vx - tr.vx, m.vy - tr.vy, m.yaw_rate - tr.w);
   std::printf("wrong constraint: error %.4f %.4f %.5f, NEES %.1f\n", e(0), e(1), e(2), e.dot(m.cov.ldlt().solve(e)));
   EXPECT_GT(e.dot(m.cov.ldlt().solve(e)), 30.0);
+}
+
+TEST(DopplerFilter, DropsMultibounceAndMovingTargetsKeepsTheStaticWorld) {
+  const auto mounts = tuktukMounts();
+  Gen g;
+  g.noise = 0.05;
+  const Truth tr{2.5, 0.0, 0.4};
+  DopplerFilterOptions o;
+  o.enabled = true;
+  DopplerFilter f(mounts, o);
+  uint64_t direct = 0, direct_kept = 0, ghosts = 0, ghosts_dropped = 0;
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (int r = 0; r < 40; ++r) {
+    Cloud c = g.cycle(tr, mounts, 25);
+    std::vector<int> ghost(c.points.size(), 0);
+    for (size_t i = 0; i < c.points.size(); ++i) {
+      if (u01(g.rng) >= 0.25) continue;
+      // A second-order bounce (2x the range rate) or a target moving at 1-3 m/s along the line of sight.
+      const float rr = c.points[i].range_rate;
+      const float moved = u01(g.rng) < 0.5 ? rr : static_cast<float>(rr + (u01(g.rng) < 0.5 ? -1 : 1) * (1.0 + 2.0 * u01(g.rng)));
+      c.points[i].range_rate = moved == rr ? 2.0f * rr : moved;
+      // A bounce whose doubled range rate stays within the residual is not a detectable ghost.
+      ghost[i] = std::fabs(c.points[i].range_rate - rr) > 2.0 * o.max_residual ? 1 : 2;
+    }
+    const Cloud before = c;
+    std::vector<uint8_t> kept;
+    f.apply(c, &kept);
+    ASSERT_EQ(kept.size(), before.points.size());
+    size_t n_kept = 0;
+    for (size_t i = 0; i < kept.size(); ++i) {
+      n_kept += kept[i];
+      if (ghost[i] == 0) {
+        ++direct;
+        direct_kept += kept[i];
+      } else if (ghost[i] == 1) {
+        ++ghosts;
+        ghosts_dropped += !kept[i];
+      }
+    }
+    ASSERT_EQ(c.points.size(), n_kept);
+    // The survivors keep their order and values.
+    size_t w = 0;
+    for (size_t i = 0; i < kept.size(); ++i)
+      if (kept[i]) EXPECT_EQ(c.points[w++].range_rate, before.points[i].range_rate);
+  }
+  ASSERT_GT(ghosts, 300u);
+  EXPECT_EQ(ghosts_dropped, ghosts);
+  EXPECT_GT(static_cast<double>(direct_kept) / direct, 0.99);
+  const auto& s = f.stats();
+  EXPECT_EQ(s.clouds, 40u);
+  EXPECT_EQ(s.kept + s.dropped_inconsistent + s.kept_unjudged, 40u * 100u);
+  EXPECT_EQ(s.clouds_unjudged, 0u);
+}
+
+TEST(DopplerFilter, ACloudWithoutEgoMotionIsKeptAndCounted) {
+  const auto mounts = tuktukMounts();
+  Gen g;
+  DopplerFilterOptions o;
+  o.enabled = true;
+  DopplerFilter f(mounts, o);
+  Cloud c = g.cycle({2, 0, 0}, mounts, 2);  // 8 detections: too few for an estimate
+  std::vector<uint8_t> kept;
+  f.apply(c, &kept);
+  EXPECT_EQ(c.points.size(), 8u);
+  EXPECT_EQ(f.stats().clouds_unjudged, 1u);
+  EXPECT_EQ(f.stats().kept_unjudged, 8u);
+  EXPECT_EQ(f.egoStats().rejected[static_cast<size_t>(EgoReject::kTooFewDetections)], 1u);
+  for (uint8_t k : kept) EXPECT_EQ(k, 1);
+  o.max_residual = 0.0;
+  EXPECT_THROW(DopplerFilter(mounts, o), std::invalid_argument);
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "radar_slam/ddaf/scan_converter.h"
+#include "radar_slam/ego/doppler_filter.h"
 #include "radar_slam/geometry.h"
 
 namespace radar_slam {
@@ -31,6 +32,7 @@ struct OfflineOptions {
   ConverterOptions converter;      // --converter, --set ddaf.KEY=VALUE
   std::string scans_bag;           // --scans-bag: write scan, ddaf/points, radar/points, tf
   std::string labels;              // --labels: the simulator's labels CSV, for ghost survival
+  DopplerFilterOptions doppler;    // --set doppler.KEY=VALUE: ghost rejection before both converters
   std::string points_topic = "radar/points";
   std::string odom_topic = "odometry";
   std::function<void(double)> progress;  // fraction of the bag's time span processed
@@ -45,6 +47,8 @@ struct OfflineReport {
   bool have_labels = false;
   uint64_t labelled = 0, unmatched = 0;
   std::map<std::string, uint64_t> by_class, survived_ddaf, survived_closest;
+  DopplerFilterStats doppler;                      // with doppler.enabled
+  std::map<std::string, uint64_t> doppler_dropped;  // with labels: dropped detections per class
 };
 
 // Throws std::runtime_error with a one-line reason (unreadable bag, missing topics, bad options).
@@ -52,6 +56,8 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink);
 
 // Applies `--set ddaf.KEY=VALUE` to converter options; throws naming the key.
 void applyConverterSetting(ConverterOptions& c, const std::string& key, const std::string& value);
+// Applies `--set doppler.KEY=VALUE` (enabled, max_residual, inlier_threshold); throws naming the key.
+void applyDopplerSetting(DopplerFilterOptions& d, const std::string& key, const std::string& value);
 
 // Writes summary.json from the report plus the sink's members.
 void writeSummary(const std::string& path, const OfflineOptions& o, const OfflineReport& r,

@@ -1,0 +1,41 @@
+#include "radar_slam/ego/doppler_filter.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace radar_slam {
+
+DopplerFilter::DopplerFilter(const std::vector<Mount>& mounts, const DopplerFilterOptions& o)
+    : o_(o), est_(mounts, o.ego) {
+  if (!(o_.max_residual > 0.0)) throw std::invalid_argument("doppler filter: max_residual must be > 0");
+}
+
+void DopplerFilter::apply(Cloud& c, std::vector<uint8_t>* kept) {
+  ++stats_.clouds;
+  if (kept) kept->assign(c.points.size(), 1);
+  EgoMotion m;
+  if (!est_.estimate(c, m)) {
+    ++stats_.clouds_unjudged;
+    stats_.kept_unjudged += c.points.size();
+    return;
+  }
+  size_t w = 0;
+  for (size_t i = 0; i < c.points.size(); ++i) {
+    const RadarPoint& p = c.points[i];
+    const double pred = est_.staticRangeRate(m, p.unit, p.x, p.y);
+    bool keep = true;
+    if (!std::isfinite(pred) || !std::isfinite(p.range_rate)) {
+      ++stats_.kept_unjudged;
+    } else if (std::fabs(p.range_rate - pred) > o_.max_residual) {
+      keep = false;
+      ++stats_.dropped_inconsistent;
+    } else {
+      ++stats_.kept;
+    }
+    if (kept) (*kept)[i] = keep;
+    if (keep) c.points[w++] = p;
+  }
+  c.points.resize(w);
+}
+
+}  // namespace radar_slam

@@ -12,6 +12,7 @@
   <arg name="manager" default="radar_manager" doc="nodelet manager name"/>
   <arg name="start_manager" default="true" doc="start the nodelet manager here (nodelet:=true)"/>
   <arg name="with_ekf" default="true" doc="also run the odometry EKF (vehicle/twist -> odometry, tf odom->base_link)"/>
+  <arg name="radar_velocity" default="false" doc="also run radar_ego_motion (radar/points -> radar/ego_twist) and fuse it in the EKF"/>
 
   <group unless="$(arg nodelet)">
     <node pkg="radar_slam" type="can_aggregator" name="can_aggregator" output="screen">
@@ -21,7 +22,12 @@
       <param name="replay_rate" value="$(arg replay_rate)"/>
       <param name="loop" value="$(arg loop)"/>
     </node>
-    <node if="$(arg with_ekf)" pkg="radar_slam" type="odometry_ekf" name="odometry_ekf" output="screen"/>
+    <node if="$(arg with_ekf)" pkg="radar_slam" type="odometry_ekf" name="odometry_ekf" output="screen">
+      <param name="use_radar_velocity" value="$(arg radar_velocity)"/>
+    </node>
+    <node if="$(arg radar_velocity)" pkg="radar_slam" type="radar_ego_motion" name="radar_ego_motion" output="screen">
+      <param name="config" value="$(arg config)"/>
+    </node>
   </group>
 
   <group if="$(arg nodelet)">
@@ -33,6 +39,11 @@
       <param name="replay_rate" value="$(arg replay_rate)"/>
       <param name="loop" value="$(arg loop)"/>
     </node>
-    <node if="$(arg with_ekf)" pkg="nodelet" type="nodelet" name="odometry_ekf" args="load radar_slam/EkfNodelet $(arg manager)" output="screen"/>
+    <node if="$(arg with_ekf)" pkg="nodelet" type="nodelet" name="odometry_ekf" args="load radar_slam/EkfNodelet $(arg manager)" output="screen">
+      <param name="use_radar_velocity" value="$(arg radar_velocity)"/>
+    </node>
+    <node if="$(arg radar_velocity)" pkg="nodelet" type="nodelet" name="radar_ego_motion" args="load radar_slam/EgoMotionNodelet $(arg manager)" output="screen">
+      <param name="config" value="$(arg config)"/>
+    </node>
   </group>
 </launch>

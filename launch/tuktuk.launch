@@ -13,6 +13,7 @@
   <arg name="slam" default="true" doc="run the SLAM"/>
   <arg name="output_dir" default="" doc="SLAM: write map, trajectory and graph here on shutdown"/>
   <arg name="rviz" default="false" doc="start rviz with config/radar_slam.rviz"/>
+  <arg name="radar_velocity" default="false" doc="Doppler ego-motion (radar_ego_motion) fused in the odometry EKF"/>
 
   <param name="use_sim_time" value="false"/>
   <node if="$(arg nodelet)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
@@ -23,6 +24,7 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="start_manager" value="false"/>
     <arg name="with_ekf" value="true"/>
+    <arg name="radar_velocity" value="$(arg radar_velocity)"/>
   </include>
   <include file="$(find radar_slam)/launch/ddaf.launch">
     <arg name="converter" value="$(arg converter)"/>

@@ -126,7 +126,13 @@ VelocityFusionEkf::Result VelocityFusionEkf::apply(const Meas& m, bool count) {
     if (count) ++n_.gated;
     return Result::kGated;
   }
-  const Eigen::MatrixXd K = P_ * Hr.transpose() * Sd.solve(Eigen::MatrixXd::Identity(rows, rows));
+  Eigen::MatrixXd K = P_ * Hr.transpose() * Sd.solve(Eigen::MatrixXd::Identity(rows, rows));
+  // With the radar, the pose is only ever integrated from the filtered velocity,
+  // never corrected: a late radar estimate that refines the wheel scale or the
+  // gyro bias would otherwise move the pose by distance x correction, a jump
+  // in odom (REP-105 wants it continuous). The Joseph form below keeps P
+  // right for this (sub-optimal) gain.
+  if (o_.use_radar_velocity) K.topRows<3>().setZero();
   x_ += K * y;
   x_(2) = wrapAngle(x_(2));
   const Mat IKH = Mat::Identity() - K * Hr;

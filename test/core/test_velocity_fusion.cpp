@@ -218,3 +218,35 @@ TEST(VelocityFusion, OutlyingRadarIsGatedAndBadInputRefused) {
   bad.gyro_bias_sigma = 0.0;
   EXPECT_THROW(VelocityFusionEkf{bad}, std::invalid_argument);
 }
+
+TEST(VelocityFusion, LateRadarMovesThePublishedPoseSmoothly) {
+  // What a node publishes after each vehicle message: consecutive poses must
+  // not jump when a late radar estimate revises the recent past.
+  const auto ms = drive(120.0, 0.08, 17);
+  VelocityFusionOptions o;
+  o.use_radar_velocity = true;
+  VelocityFusionEkf f(o);
+  double worst = 0.0, worst_t = 0.0;
+  bool have = false;
+  double px = 0, py = 0, pt = 0;
+  for (const Meas& m : ms) {
+    if (m.radar) {
+      f.addRadar(m.t, m.v, m.w, radarCov());
+      continue;
+    }
+    f.addVehicle(m.t, m.v, m.w, 0.05 * 0.05, 0.005 * 0.005);
+    const double x = f.x()(0), y = f.x()(1);
+    if (have) {
+      const double step = std::hypot(x - px, y - py), expect = 2.5 * (f.stamp() - pt);
+      if (std::fabs(step - expect) > worst) {
+        worst = std::fabs(step - expect);
+        worst_t = f.stamp();
+      }
+    }
+    have = true;
+    px = x;
+    py = y;
+    pt = f.stamp();
+  }
+  EXPECT_LT(worst, 0.01) << "at t = " << worst_t;
+}

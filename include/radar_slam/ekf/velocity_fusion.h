@@ -11,7 +11,10 @@
 //     radar        z = [v, w]          (covariance from the ego-motion fit)
 //
 // Without radar the error states are unobservable; they are then held at
-// zero with zero variance and the filter is DeadReckoningEkf exactly.
+// zero with zero variance and the filter is DeadReckoningEkf exactly. With
+// radar the measurement updates leave the pose alone (its gain rows are
+// zero): the pose is integrated from the filtered velocity only, so that a
+// refined wheel scale or gyro bias never makes odom jump.
 //
 // Radar estimates arrive late (a cycle is published after its last unit, and
 // is stamped at the mean measurement time). A measurement older than the

@@ -48,6 +48,9 @@ add_library(radar_slam_core
   src/core/text_input.cpp
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp
+  src/ego/ego_motion.cpp
+  src/ego/doppler_filter.cpp
+  src/ekf/velocity_fusion.cpp
   src/ddaf/sector_lookup.cpp
   src/ddaf/cell_locator.cpp
   src/ddaf/options.cpp
@@ -72,6 +75,7 @@ add_library(radar_slam_ros
   src/ros/conversions.cpp
   src/ros/aggregator_ros.cpp
   src/ros/ekf_ros.cpp
+  src/ros/ego_motion_ros.cpp
   src/ros/tf_pose_lookup.cpp
   src/ros/ddaf_ros.cpp
   src/offline/candump_to_bag.cpp
@@ -83,6 +87,7 @@ target_link_libraries(radar_slam_ros radar_slam_core ${catkin_LIBRARIES})
 add_library(radar_slam_nodelets
   src/ros/can_aggregator_nodelet.cpp
   src/ros/ekf_nodelet.cpp
+  src/ros/ego_motion_nodelet.cpp
   src/ros/ddaf_nodelet.cpp
 )
 target_link_libraries(radar_slam_nodelets radar_slam_ros)
@@ -94,6 +99,8 @@ add_executable(odometry_ekf src/nodes/odometry_ekf_main.cpp)
 target_link_libraries(odometry_ekf radar_slam_ros)
 add_executable(ddaf src/nodes/ddaf_main.cpp)
 target_link_libraries(ddaf radar_slam_ros)
+add_executable(radar_ego_motion src/nodes/radar_ego_motion_main.cpp)
+target_link_libraries(radar_ego_motion radar_slam_ros)
 add_executable(candump_to_bag src/nodes/candump_to_bag_main.cpp)
 target_link_libraries(candump_to_bag radar_slam_ros)
 
@@ -155,7 +162,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(can_test_tool radar_slam_core)
   radar_slam_add_pytest(can_oracles test/python/test_can_oracles.py can_test_tool)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
-  radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam)
+  radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
+  radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
   # The install space on its own (scripts/run_tests.sh runs `catkin_make install` first).
   set(xml "${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-install.xml")
@@ -184,12 +192,25 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_ekf test/core/test_ekf.cpp)
   target_link_libraries(test_ekf radar_slam_core ${GTEST_MAIN_LIBRARIES})
+
+  catkin_add_gtest(test_ego_motion test/core/test_ego_motion.cpp)
+  target_link_libraries(test_ego_motion radar_slam_core ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_ego_motion PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+  catkin_add_gtest(test_velocity_fusion test/core/test_velocity_fusion.cpp)
+  target_link_libraries(test_velocity_fusion radar_slam_core ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
   target_link_libraries(test_conversions radar_slam_ros ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_options test/ros/test_options.cpp)
   target_link_libraries(test_options radar_slam_ros ${GTEST_MAIN_LIBRARIES})
   add_dependencies(test_options ${PROJECT_NAME}_gencfg)
+  # PCL point types (include/radar_slam/ros/pcl_point_types.h, header-only) against our reader and writer.
+  find_package(PCL REQUIRED COMPONENTS common io)
+  find_package(pcl_conversions REQUIRED)
+  catkin_add_gtest(test_pcl_points test/ros/test_pcl_points.cpp)
+  target_include_directories(test_pcl_points PRIVATE ${PCL_INCLUDE_DIRS} ${pcl_conversions_INCLUDE_DIRS})
+  target_link_libraries(test_pcl_points radar_slam_ros ${PCL_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_timing_oracle test/ros/test_timing_oracle.cpp)
   target_link_libraries(test_timing_oracle radar_slam_ros ${GTEST_MAIN_LIBRARIES})
@@ -197,6 +218,11 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_aggregator_node test/launch/aggregator_node.test test/ros/test_aggregator_node.cpp)
   target_link_libraries(test_aggregator_node radar_slam_ros)
   add_rostest(test/launch/aggregator_nodelet.test DEPENDENCIES test_aggregator_node radar_slam_nodelets)
+
+  add_rostest_gtest(test_ego_motion_node test/launch/ego_motion_node.test test/ros/test_ego_motion_node.cpp)
+  target_link_libraries(test_ego_motion_node radar_slam_ros)
+  add_dependencies(test_ego_motion_node radar_ego_motion odometry_ekf)
+  add_rostest(test/launch/ego_motion_nodelet.test DEPENDENCIES test_ego_motion_node radar_slam_nodelets)
 
   # Garage simulator tests (test/sim).
   set(SIM_TEST_DEFS CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts"
@@ -313,7 +339,7 @@ install(TARGETS
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(TARGETS
-    can_aggregator odometry_ekf ddaf candump_to_bag simulate_garage
+    can_aggregator odometry_ekf ddaf radar_ego_motion candump_to_bag simulate_garage
     mrpt_graphslam radar_slam_offline slam_synthetic_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY ${RADAR_SLAM_REPO}/include/radar_slam/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
@@ -329,6 +355,7 @@ install(PROGRAMS
     ${RADAR_SLAM_REPO}/scripts/plot_detections ${RADAR_SLAM_REPO}/scripts/plot_report
     ${RADAR_SLAM_REPO}/scripts/write_report ${RADAR_SLAM_REPO}/scripts/experiment_tables
     ${RADAR_SLAM_REPO}/scripts/radar_slam_batch ${RADAR_SLAM_REPO}/scripts/radar_slam_study
+    ${RADAR_SLAM_REPO}/scripts/evaluate_ego_motion
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY ${RADAR_SLAM_REPO}/scripts/lib DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   PATTERN "__pycache__" EXCLUDE)

@@ -43,6 +43,8 @@
   <depend>yaml-cpp</depend>
   <depend>zlib</depend>
   <depend>boost</depend>
+  <depend>libpcl-all-dev</depend>
+  <depend>pcl_conversions</depend>
 
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

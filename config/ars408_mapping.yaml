@@ -28,12 +28,17 @@ detection:
   rcs: Cluster_RCS             # dBsm
   dyn_prop: Cluster_DynProp
 
-# Optional per-detection quality frame. When `per_cycle` is true a cycle also
-# waits for one quality frame per detection before it closes.
+# Optional per-detection quality frame, sent after all detection frames of the
+# cycle by a unit whose SendQuality is on (either order is accepted). `expect`:
+#   auto    learned per unit: from RadarState's send_quality when the unit sends
+#           it, else from whether its last cycle carried quality frames; a
+#           cycle of a unit that sends quality waits for one per detection
+#   always  every cycle waits for its quality frames (closes short at timeout)
+#   never   a cycle closes at its last detection (later quality is rejected)
 quality:
   message: Cluster_2_Quality
   id_signal: Cluster_ID
-  per_cycle: false
+  expect: auto
   dist_long_rms: Cluster_DistLong_rms
   dist_lat_rms: Cluster_DistLat_rms
   vrel_long_rms: Cluster_VrelLong_rms
@@ -42,8 +47,75 @@ quality:
   ambig_state: Cluster_AmbigState
   invalid_state: Cluster_InvalidState
 
-# Vehicle motion frames on the same bus (not per sensor).
+# The unit's state, about once a second: its output type (the value that
+# means "clusters" is cluster_output_type; any other is reported as an ERROR),
+# SendQuality, faults. Optional; decoded per unit onto /diagnostics.
+radar_state:
+  message: RadarState
+  cluster_output_type: 2
+  signals:
+    output_type: RadarState_OutputTypeCfg
+    send_quality: RadarState_SendQualityCfg
+    send_ext_info: RadarState_SendExtInfoCfg
+    max_distance: RadarState_MaxDistanceCfg
+    sensor_id: RadarState_SensorID
+    motion_rx: RadarState_MotionRxState
+    sort_index: RadarState_SortIndex
+    radar_power: RadarState_RadarPowerCfg
+    rcs_threshold: RadarState_RCS_Threshold
+    ctrl_relay: RadarState_CtrlRelayCfg
+    nvm_read: RadarState_NVMReadStatus
+    nvm_write: RadarState_NVMwriteStatus
+    persistent_error: RadarState_Persistent_Error
+    interference: RadarState_Interference
+    temperature_error: RadarState_Temperature_Error
+    temporary_error: RadarState_Temporary_Error
+    voltage_error: RadarState_Voltage_Error
+
+version:
+  message: VersionID
+  signals:
+    major: Version_MajorRelease
+    minor: Version_MinorRelease
+    patch: Version_PatchLevel
+    extended_range: Version_ExtendedRange
+    country_code: Version_CountryCode
+
+# Sent TO a unit by radar_configure (never by the nodes): each field with its
+# _valid bit.
+configuration:
+  message: RadarConfiguration
+  signals:
+    sensor_id: RadarCfg_SensorID
+    sensor_id_valid: RadarCfg_SensorID_valid
+    output_type: RadarCfg_OutputType
+    output_type_valid: RadarCfg_OutputType_valid
+    send_quality: RadarCfg_SendQuality
+    send_quality_valid: RadarCfg_SendQuality_valid
+    send_ext_info: RadarCfg_SendExtInfo
+    send_ext_info_valid: RadarCfg_SendExtInfo_valid
+    max_distance: RadarCfg_MaxDistance
+    max_distance_valid: RadarCfg_MaxDistance_valid
+    rcs_threshold: RadarCfg_RCS_Threshold
+    rcs_threshold_valid: RadarCfg_RCS_Threshold_valid
+    radar_power: RadarCfg_RadarPower
+    radar_power_valid: RadarCfg_RadarPower_valid
+    sort_index: RadarCfg_SortIndex
+    sort_index_valid: RadarCfg_SortIndex_valid
+    store_in_nvm: RadarCfg_StoreInNVM
+    store_in_nvm_valid: RadarCfg_StoreInNVM_valid
+
+# Messages of the other output type: frames at these ids mean the unit is in
+# object mode; they are counted (object_list_frame), not decoded.
+object_list:
+  messages: [Obj_0_Status, Obj_1_General, Obj_2_Quality, Obj_3_Extended]
+
+# Vehicle motion frames: the units' inputs. With per_sensor the vehicle sends
+# one copy per sensor id (base + 0x10 * id), all describing the same motion;
+# the aggregator reads one copy (aggregation.vehicle_sensor_id in the vehicle
+# configuration) and counts the others as vehicle_copy_ignored.
 vehicle:
+  per_sensor: true
   speed:
     message: SpeedInformation
     signal: RadarDevice_Speed          # m/s

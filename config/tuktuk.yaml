@@ -22,9 +22,11 @@ protocol:
 
 aggregation:
   rate: 20.0            # Hz, one radar/points cloud per cycle of all units
-  cycle_timeout: 0.030  # s, a unit cycle not complete this long after its status frame is closed short
+  cycle_timeout: 0.060  # s, a unit cycle still open this long after its status frame is closed (short if detections are missing); below the ~72 ms ARS408 cycle
   silent_after: 0.5     # s without a cycle before a unit is reported silent
   vehicle_speed_timeout: 0.2   # s, a yaw-rate frame pairs with a speed frame at most this old
+  quality_wait: 0.010   # s, until it is known whether a unit sends quality frames, a cycle whose detections are in waits this long for the first one
+  vehicle_sensor_id: auto      # which copy of the per-sensor vehicle frames (0x300/0x301 + 0x10*id) to read: auto (the first seen, while it keeps coming) or 0..7
 
 units:
   #     Table 4.1:  x [m]   y [m]   z [m]   Pitch  Roll  Yaw

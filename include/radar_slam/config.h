@@ -30,9 +30,11 @@ struct UnitConfig {
 
 struct AggregationConfig {
   double rate = 20.0;                  // Hz
-  double cycle_timeout = 0.030;        // s
+  double cycle_timeout = 0.060;        // s
   double silent_after = 0.5;           // s
   double vehicle_speed_timeout = 0.2;  // s
+  int vehicle_sensor_id = -1;          // which per-sensor copy of the vehicle frames to read; -1: auto
+  double quality_wait = 0.010;         // s, see AggregatorOptions::quality_wait
 };
 
 struct VehicleConfig {

@@ -19,16 +19,26 @@ const char* rejectName(Reject r) {
     case Reject::kYawWithoutSpeed: return "yaw_rate_without_speed";
     case Reject::kTimeBackwards: return "time_backwards";
     case Reject::kCanFrameType: return "wrong_frame_type";
+    case Reject::kDuplicateFrame: return "duplicate_frame";
+    case Reject::kObjectList: return "object_list_frame";
+    case Reject::kVehicleCopyIgnored: return "vehicle_copy_ignored";
+    case Reject::kLateQuality: return "quality_after_cycle_closed";
     case Reject::kCount: break;
   }
   return "unknown";
 }
+
+bool isError(Reject r) { return r != Reject::kUnknownId && r != Reject::kVehicleCopyIgnored; }
+
+bool isFrameReject(Reject r) { return r != Reject::kTimeBackwards; }
 
 AggregatorOptions AggregatorOptions::fromConfig(const VehicleConfig& c) {
   AggregatorOptions o;
   o.rate = c.aggregation.rate;
   o.cycle_timeout = c.aggregation.cycle_timeout;
   o.vehicle_speed_timeout = c.aggregation.vehicle_speed_timeout;
+  o.vehicle_sensor_id = c.aggregation.vehicle_sensor_id;
+  o.quality_wait = c.aggregation.quality_wait;
   return o;
 }
 
@@ -87,7 +97,22 @@ void Aggregator::reset() {
   pending_has_unit_.assign(config_.units.size(), false);
   pending_first_ = -1.0;
   last_speed_stamp_ = -1.0;
+  vehicle_copy_ = -1;
+  same_time_us_ = -1;
+  same_time_.clear();
   ++stats_.resets;
+}
+
+bool Aggregator::duplicateFrame(const can::Received& r) {
+  if (r.stamp_us != same_time_us_) {
+    same_time_us_ = r.stamp_us;
+    same_time_.clear();
+  }
+  for (const auto& o : same_time_) {
+    if (o.iface == r.iface && o.frame == r.frame) return true;
+  }
+  same_time_.push_back(r);
+  return false;
 }
 
 void Aggregator::push(const can::Received& r, Output& out) {
@@ -118,55 +143,58 @@ void Aggregator::push(const can::Received& r, Output& out) {
     reject(Reject::kUnknownId, -1, r, "");
     return;
   }
-  std::string bad;
-  switch (cls.kind) {
-    case can::FrameKind::kSpeed: {
-      double v = 0.0;
-      const auto st = protocol_.decodeSpeed(r.frame, v, &bad);
-      if (st != can::DecodeStatus::kOk) {
-        reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, -1, r, bad);
-        return;
-      }
-      last_speed_ = v;
-      last_speed_stamp_ = t;
-      return;
-    }
-    case can::FrameKind::kYawRate: {
-      double w = 0.0;
-      const auto st = protocol_.decodeYawRate(r.frame, w, &bad);
-      if (st != can::DecodeStatus::kOk) {
-        reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, -1, r, bad);
-        return;
-      }
-      if (last_speed_stamp_ < 0.0 || t - last_speed_stamp_ > options_.vehicle_speed_timeout) {
-        reject(Reject::kYawWithoutSpeed, -1, r, "no speed frame in the last " +
-                                                   std::to_string(options_.vehicle_speed_timeout) + " s");
-        return;
-      }
-      out.twists.push_back({t, last_speed_, w});
-      ++stats_.twists;
-      return;
-    }
-    default:
-      break;
+  if (duplicateFrame(r)) {
+    char id[16];
+    std::snprintf(id, sizeof(id), "0x%03X", r.frame.id);
+    reject(Reject::kDuplicateFrame, -1, r,
+           std::string("CAN id ") + id + " on " + r.iface + ": same payload at the same time again");
+    return;
+  }
+  if (cls.kind == can::FrameKind::kSpeed || cls.kind == can::FrameKind::kYawRate) {
+    pushVehicle(cls, r, t, out);
+    return;
   }
 
   const int pos = unitPosition(r, cls.sensor_id);
   if (pos < 0) return;
   OpenCycle& oc = open_[static_cast<size_t>(pos)];
   const UnitConfig& unit = config_.units[static_cast<size_t>(pos)];
+  UnitStats& us = stats_.units[static_cast<size_t>(pos)];
+  std::string bad;
+  auto failed = [&](can::DecodeStatus st) {
+    reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, pos, r, bad);
+  };
+  auto accepted = [&]() {
+    ++stats_.used;
+    if (r.frame.len > protocol_.dbcLength(cls.kind)) {
+      ++stats_.padded;
+      ++us.padded_frames;
+    }
+  };
+
+  switch (cls.kind) {
+    case can::FrameKind::kRadarState:
+    case can::FrameKind::kVersion:
+    case can::FrameKind::kObjectList:
+      pushUnitInfo(cls, pos, r, t);
+      return;
+    default:
+      break;
+  }
 
   if (cls.kind == can::FrameKind::kCycleStart) {
     can::StatusFields sf;
     const auto st = protocol_.decodeStatus(r.frame, sf, &bad);
-    if (st != can::DecodeStatus::kOk) {
-      reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, pos, r, bad);
-      return;
-    }
-    if (oc.open) closeCycle(pos, true, out);  // the next status came first: short
+    if (st != can::DecodeStatus::kOk) return failed(st);
+    accepted();
+    if (oc.open) closeCycle(pos, false, out);  // the next status came first (short if detections are missing)
     oc.open = true;
     oc.last_id = -1;
     oc.seen.fill(0);
+    oc.with_quality = 0;
+    oc.last_detection = t;
+    oc.early_quality.clear();
+    oc.early_frames.clear();
     oc.cycle = UnitCycle();
     oc.cycle.unit = unit.index;
     oc.cycle.status_stamp = t;
@@ -174,17 +202,14 @@ void Aggregator::push(const can::Received& r, Output& out) {
     oc.cycle.announced = sf.count;
     oc.cycle.counter = sf.counter;
     oc.cycle.detections.reserve(sf.count);
-    if (sf.count == 0 && !protocol_.qualityPerCycle()) closeCycle(pos, false, out);
+    maybeClose(pos, out);
     return;
   }
 
   if (cls.kind == can::FrameKind::kDetection) {
     can::DetectionFields df;
     const auto st = protocol_.decodeDetection(r.frame, df, &bad);
-    if (st != can::DecodeStatus::kOk) {
-      reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, pos, r, bad);
-      return;
-    }
+    if (st != can::DecodeStatus::kOk) return failed(st);
     if (!oc.open) {
       const bool extra = oc.last_closed_complete && t - oc.last_closed_status <= options_.cycle_timeout;
       reject(extra ? Reject::kExtraDetection : Reject::kNoCycle, pos, r,
@@ -201,38 +226,201 @@ void Aggregator::push(const can::Received& r, Output& out) {
              unit.name + " detection id " + std::to_string(df.id) + " after " + std::to_string(oc.last_id));
       return;
     }
+    if (oc.cycle.detections.size() >= oc.cycle.announced) {
+      reject(Reject::kExtraDetection, pos, r, unit.name + " detection id " + std::to_string(df.id));
+      return;
+    }
+    accepted();
     oc.seen[id / 64] |= 1ull << (id % 64);
     oc.last_id = static_cast<int>(df.id);
     Detection d;
     d.fields = df;
+    for (size_t k = 0; k < oc.early_quality.size(); ++k) {
+      if (oc.early_quality[k].id == df.id) {
+        d.has_quality = true;
+        d.quality = oc.early_quality[k];
+        ++oc.with_quality;
+        ++us.quality_frames;
+        ++stats_.used;  // the held quality frame is used now
+        oc.early_quality.erase(oc.early_quality.begin() + static_cast<long>(k));
+        oc.early_frames.erase(oc.early_frames.begin() + static_cast<long>(k));
+        break;
+      }
+    }
     oc.cycle.detections.push_back(d);
-    if (oc.cycle.detections.size() >= oc.cycle.announced && !protocol_.qualityPerCycle()) closeCycle(pos, false, out);
+    oc.last_detection = t;
+    maybeClose(pos, out);
     return;
   }
 
   if (cls.kind == can::FrameKind::kQuality) {
     can::QualityFields q;
     const auto st = protocol_.decodeQuality(r.frame, q, &bad);
-    if (st != can::DecodeStatus::kOk) {
-      reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, pos, r, bad);
-      return;
-    }
+    if (st != can::DecodeStatus::kOk) return failed(st);
     if (oc.open) {
       for (auto& d : oc.cycle.detections) {
-        if (d.fields.id == q.id && !d.has_quality) {
-          d.has_quality = true;
-          d.quality = q;
-          if (protocol_.qualityPerCycle()) {
-            size_t with_q = 0;
-            for (const auto& e : oc.cycle.detections) with_q += e.has_quality ? 1 : 0;
-            if (with_q >= oc.cycle.announced) closeCycle(pos, false, out);
-          }
+        if (d.fields.id != q.id) continue;
+        if (d.has_quality) {
+          reject(Reject::kQualityWithoutDetection, pos, r,
+                 unit.name + " second quality frame for detection id " + std::to_string(q.id));
           return;
         }
+        accepted();
+        d.has_quality = true;
+        d.quality = q;
+        ++oc.with_quality;
+        ++us.quality_frames;
+        maybeClose(pos, out);
+        return;
+      }
+      if (oc.cycle.detections.size() < oc.cycle.announced) {
+        // Its detection may still come: hold it (counted when matched or rejected at close).
+        if (r.frame.len > protocol_.dbcLength(cls.kind)) {
+          ++stats_.padded;
+          ++us.padded_frames;
+        }
+        oc.early_quality.push_back(q);
+        oc.early_frames.push_back(r);
+        return;
+      }
+    } else {
+      const unsigned id = q.id & 0xFFu;
+      const bool of_last = (oc.last_closed_ids[id / 64] >> (id % 64)) & 1u;
+      if (of_last && t - oc.last_closed_status <= options_.cycle_timeout) {
+        us.sends_quality = 1;  // learned: the next cycle waits for its quality frames
+        reject(Reject::kLateQuality, pos, r,
+               unit.name + " quality for detection id " + std::to_string(q.id) + " after its cycle closed");
+        return;
       }
     }
     reject(Reject::kQualityWithoutDetection, pos, r, unit.name + " quality for detection id " + std::to_string(q.id));
   }
+}
+
+void Aggregator::pushVehicle(const can::Classified& cls, const can::Received& r, Time t, Output& out) {
+  std::string bad;
+  const bool speed = cls.kind == can::FrameKind::kSpeed;
+  if (cls.sensor_id >= 0) {
+    // One copy per sensor id: read one of them.
+    int want = options_.vehicle_sensor_id;
+    if (want < 0) {
+      const bool trusted_alive =
+          vehicle_copy_ >= 0 && last_speed_stamp_ >= 0.0 && t - last_speed_stamp_ <= options_.vehicle_speed_timeout;
+      if (!trusted_alive && (speed || vehicle_copy_ < 0)) vehicle_copy_ = cls.sensor_id;  // auto: take this copy
+      want = vehicle_copy_;
+    }
+    if (cls.sensor_id != want) {
+      char id[16];
+      std::snprintf(id, sizeof(id), "0x%03X", r.frame.id);
+      reject(Reject::kVehicleCopyIgnored, -1, r,
+             std::string("CAN id ") + id + ": the copy for sensor " + std::to_string(cls.sensor_id) +
+                 (want >= 0 ? "; reading sensor " + std::to_string(want) + "'s" : "; no speed frame yet"));
+      return;
+    }
+  }
+  auto accepted = [&]() {
+    ++stats_.used;
+    if (r.frame.len > protocol_.dbcLength(cls.kind)) ++stats_.padded;
+  };
+  if (speed) {
+    double v = 0.0;
+    const auto st = protocol_.decodeSpeed(r.frame, v, &bad);
+    if (st != can::DecodeStatus::kOk) {
+      reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, -1, r, bad);
+      return;
+    }
+    accepted();
+    last_speed_ = v;
+    last_speed_stamp_ = t;
+    return;
+  }
+  double w = 0.0;
+  const auto st = protocol_.decodeYawRate(r.frame, w, &bad);
+  if (st != can::DecodeStatus::kOk) {
+    reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, -1, r, bad);
+    return;
+  }
+  if (last_speed_stamp_ < 0.0 || t - last_speed_stamp_ > options_.vehicle_speed_timeout) {
+    reject(Reject::kYawWithoutSpeed, -1, r,
+           "no speed frame in the last " + std::to_string(options_.vehicle_speed_timeout) + " s");
+    return;
+  }
+  accepted();
+  out.twists.push_back({t, last_speed_, w});
+  ++stats_.twists;
+}
+
+void Aggregator::pushUnitInfo(const can::Classified& cls, int pos, const can::Received& r, Time t) {
+  UnitStats& us = stats_.units[static_cast<size_t>(pos)];
+  const UnitConfig& unit = config_.units[static_cast<size_t>(pos)];
+  std::string bad;
+  auto accepted = [&]() {
+    ++stats_.used;
+    if (r.frame.len > protocol_.dbcLength(cls.kind)) {
+      ++stats_.padded;
+      ++us.padded_frames;
+    }
+  };
+  if (cls.kind == can::FrameKind::kObjectList) {
+    reject(Reject::kObjectList, pos, r,
+           unit.name + " sends its object list, not clusters: set its output type to clusters "
+                       "(radar_configure --unit " + unit.name + " --output-type clusters)");
+    return;
+  }
+  if (cls.kind == can::FrameKind::kRadarState) {
+    can::RadarStateFields f;
+    const auto st = protocol_.decodeRadarState(r.frame, f, &bad);
+    if (st != can::DecodeStatus::kOk) {
+      reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, pos, r, bad);
+      return;
+    }
+    accepted();
+    us.state = f;
+    us.state_stamp = t;
+    ++us.state_frames;
+    return;
+  }
+  can::VersionFields v;
+  const auto st = protocol_.decodeVersion(r.frame, v, &bad);
+  if (st != can::DecodeStatus::kOk) {
+    reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, pos, r, bad);
+    return;
+  }
+  accepted();
+  us.version = v;
+  ++us.version_frames;
+}
+
+bool Aggregator::qualityUnknown(int pos) const {
+  if (!protocol_.hasQuality() || protocol_.qualityExpect() != can::RadarProtocol::QualityExpect::kAuto) return false;
+  const OpenCycle& oc = open_[static_cast<size_t>(pos)];
+  const UnitStats& us = stats_.units[static_cast<size_t>(pos)];
+  return oc.with_quality == 0 && oc.early_quality.empty() && us.sends_quality < 0 &&
+         !(us.state_frames > 0 && us.state.send_quality >= 0);
+}
+
+bool Aggregator::expectQuality(int pos) const {
+  if (!protocol_.hasQuality()) return false;
+  switch (protocol_.qualityExpect()) {
+    case can::RadarProtocol::QualityExpect::kAlways: return true;
+    case can::RadarProtocol::QualityExpect::kNever: return false;
+    case can::RadarProtocol::QualityExpect::kAuto: break;
+  }
+  const OpenCycle& oc = open_[static_cast<size_t>(pos)];
+  if (oc.with_quality > 0 || !oc.early_quality.empty()) return true;  // this cycle carries quality
+  const UnitStats& us = stats_.units[static_cast<size_t>(pos)];
+  if (us.sends_quality == 1) return true;
+  if (us.state_frames > 0 && us.state.send_quality >= 0) return us.state.send_quality == 1;
+  return us.sends_quality < 0;  // not known yet: wait to find out
+}
+
+void Aggregator::maybeClose(int pos, Output& out) {
+  OpenCycle& oc = open_[static_cast<size_t>(pos)];
+  if (!oc.open) return;
+  const size_t n = oc.cycle.detections.size();
+  if (n < oc.cycle.announced) return;
+  if (n > 0 && expectQuality(pos) && oc.with_quality < n) return;
+  closeCycle(pos, false, out);
 }
 
 void Aggregator::closeCycle(int pos, bool short_cycle, Output& out) {
@@ -242,12 +430,24 @@ void Aggregator::closeCycle(int pos, bool short_cycle, Output& out) {
   UnitCycle& c = oc.cycle;
   c.short_cycle = short_cycle || c.detections.size() < c.announced;
   UnitStats& us = stats_.units[static_cast<size_t>(pos)];
+  for (size_t k = 0; k < oc.early_quality.size(); ++k)
+    reject(Reject::kQualityWithoutDetection, pos, oc.early_frames[k],
+           config_.units[static_cast<size_t>(pos)].name + " quality for detection id " +
+               std::to_string(oc.early_quality[k].id) + " (no such detection in the cycle)");
+  const bool carried = oc.with_quality > 0 || !oc.early_quality.empty();
+  oc.early_quality.clear();
+  oc.early_frames.clear();
+  if (!c.detections.empty()) {
+    if (carried && oc.with_quality < c.detections.size() && !c.short_cycle) ++us.cycles_missing_quality;
+    if (!c.short_cycle || carried) us.sends_quality = carried ? 1 : 0;
+  }
   ++us.cycles;
   if (c.short_cycle) ++us.short_cycles;
   us.detections += c.detections.size();
   us.last_cycle = c.meas_time;
   oc.last_closed_complete = !c.short_cycle;
   oc.last_closed_status = c.status_stamp;
+  oc.last_closed_ids = oc.seen;
   addToCloud(pos, c, out);
   out.cycles.push_back(std::move(c));
   oc.cycle = UnitCycle();
@@ -297,8 +497,12 @@ void Aggregator::publishPending(Output& out) {
 
 void Aggregator::expire(Time now, Output& out) {
   for (size_t i = 0; i < open_.size(); ++i) {
-    if (open_[i].open && now - open_[i].cycle.status_stamp > options_.cycle_timeout)
-      closeCycle(static_cast<int>(i), true, out);
+    const OpenCycle& oc = open_[i];
+    if (!oc.open) continue;
+    const bool whole = oc.cycle.detections.size() >= oc.cycle.announced;
+    if (now - oc.cycle.status_stamp > options_.cycle_timeout ||
+        (whole && now - oc.last_detection > options_.quality_wait && qualityUnknown(static_cast<int>(i))))
+      closeCycle(static_cast<int>(i), false, out);
   }
   if (pending_first_ >= 0.0 && now - pending_first_ > 1.0 / options_.rate + options_.cycle_timeout) {
     // Do not cut off a unit whose cycle is still arriving.
@@ -318,7 +522,7 @@ void Aggregator::flush(Time now, Output& out) { expire(now, out); }
 
 void Aggregator::finish(Output& out) {
   for (size_t i = 0; i < open_.size(); ++i)
-    if (open_[i].open) closeCycle(static_cast<int>(i), true, out);
+    if (open_[i].open) closeCycle(static_cast<int>(i), false, out);
   publishPending(out);
 }
 

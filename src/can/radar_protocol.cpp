@@ -1,6 +1,8 @@
 #include "radar_slam/can/radar_protocol.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -27,6 +29,7 @@ RadarProtocol::Msg RadarProtocol::bindMessage(const Database& db, const std::str
   out.base_id = m->id;
   out.extended = m->extended;
   out.dlc = m->length;
+  for (const Signal& sig : m->signals) out.need = std::max(out.need, SignalCodec(sig).needBytes());
   out.name = name;
   return out;
 }
@@ -111,7 +114,14 @@ RadarProtocol::RadarProtocol(const Database& db, const std::string& mapping_yaml
   if (q) {
     quality_ = bindMessage(db, r.get<std::string>(q, "message", "quality.message"), "quality.message", source);
     q_id_ = bind(db, quality_, r.get<std::string>(q, "id_signal", "quality.id_signal"), "quality.id_signal", source, true);
-    quality_per_cycle_ = r.getOr<bool>(q, "per_cycle", "quality.per_cycle", false);
+    const std::string expect = r.getOr<std::string>(q, "expect", "quality.expect", "auto");
+    if (expect == "auto") quality_expect_ = QualityExpect::kAuto;
+    else if (expect == "always") quality_expect_ = QualityExpect::kAlways;
+    else if (expect == "never") quality_expect_ = QualityExpect::kNever;
+    else throw ConfigError(source, "quality.expect", "must be auto, always or never (got '" + expect + "')");
+    if (q["per_cycle"])
+      throw ConfigError(source, "quality.per_cycle",
+                        "replaced by quality.expect (auto: learned per unit from the bus and RadarState)");
     auto opt = [&](const char* key) {
       return bind(db, quality_, r.getOr<std::string>(q, key, std::string("quality.") + key, ""),
                   std::string("quality.") + key, source, false);
@@ -127,6 +137,7 @@ RadarProtocol::RadarProtocol(const Database& db, const std::string& mapping_yaml
 
   const YAML::Node v = root["vehicle"];
   if (v) {
+    vehicle_per_sensor_ = r.getOr<bool>(v, "per_sensor", "vehicle.per_sensor", false);
     const YAML::Node sp = v["speed"];
     if (sp) {
       speed_msg_ = bindMessage(db, r.get<std::string>(sp, "message", "vehicle.speed.message"), "vehicle.speed.message", source);
@@ -144,10 +155,59 @@ RadarProtocol::RadarProtocol(const Database& db, const std::string& mapping_yaml
     }
   }
 
-  // The id table: radar messages once per possible sensor id, vehicle messages once.
+  // RadarState, VersionID, RadarConfiguration: signals by field name.
+  auto bindFields = [&](const char* section, Msg& msg, std::vector<std::pair<std::string, Sig>>& out,
+                        const std::vector<std::string>& known) {
+    const YAML::Node n = root[section];
+    if (!n) return;
+    const std::string sec(section);
+    msg = bindMessage(db, r.get<std::string>(n, "message", sec + ".message"), sec + ".message", source);
+    const YAML::Node sigs = n["signals"];
+    if (!sigs || !sigs.IsMap()) throw ConfigError(source, sec + ".signals", "missing (a map of field: DBC signal)");
+    for (const auto& kv : sigs) {
+      const std::string key = kv.first.as<std::string>();
+      if (std::find(known.begin(), known.end(), key) == known.end()) {
+        std::string list;
+        for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+        throw ConfigError(source, sec + ".signals." + key, "unknown field (known: " + list + ")");
+      }
+      out.push_back({key, bind(db, msg, kv.second.as<std::string>(), sec + ".signals." + key, source, true)});
+    }
+  };
+  bindFields("radar_state", state_, state_sigs_,
+             {"output_type", "send_quality", "send_ext_info", "max_distance", "sensor_id", "motion_rx", "sort_index",
+              "radar_power", "rcs_threshold", "ctrl_relay", "nvm_read", "nvm_write", "persistent_error", "interference",
+              "temperature_error", "temporary_error", "voltage_error"});
+  if (root["radar_state"])
+    cluster_output_type_ = r.getOr<int>(root["radar_state"], "cluster_output_type", "radar_state.cluster_output_type", 2);
+  bindFields("version", version_, version_sigs_, {"major", "minor", "patch", "extended_range", "country_code"});
+  {
+    std::vector<std::string> known;
+    for (const char* k : {"sensor_id", "output_type", "send_quality", "send_ext_info", "max_distance", "rcs_threshold",
+                          "radar_power", "sort_index", "store_in_nvm"}) {
+      known.push_back(k);
+      known.push_back(std::string(k) + "_valid");
+    }
+    bindFields("configuration", config_msg_, config_sigs_, known);
+  }
+  if (const YAML::Node ol = root["object_list"]) {
+    const YAML::Node ms = ol["messages"];
+    if (!ms || !ms.IsSequence()) throw ConfigError(source, "object_list.messages", "missing (a list of DBC messages)");
+    for (size_t i = 0; i < ms.size(); ++i)
+      object_msgs_.push_back(bindMessage(db, ms[i].as<std::string>(), "object_list.messages", source));
+  }
+
+  // The id table: radar messages once per possible sensor id, vehicle messages
+  // once (or per sensor id too when `vehicle.per_sensor`).
   const unsigned n_sensors = 1u << sensor_bits_;
   const uint32_t sensor_mask = (n_sensors - 1u) << sensor_shift_;
-  for (const Msg* m : {&status_, &detection_, &quality_}) {
+  std::vector<const Msg*> radar_msgs = {&status_, &detection_, &quality_, &state_, &version_, &config_msg_};
+  for (const Msg& m : object_msgs_) radar_msgs.push_back(&m);
+  if (vehicle_per_sensor_) {
+    radar_msgs.push_back(&speed_msg_);
+    radar_msgs.push_back(&yaw_msg_);
+  }
+  for (const Msg* m : radar_msgs) {
     if (!m->present) continue;
     if (m->base_id & sensor_mask)
       throw ConfigError(source, "sensor_id_shift", "message '" + m->name + "' already has bits in the sensor-id field");
@@ -156,14 +216,55 @@ RadarProtocol::RadarProtocol(const Database& db, const std::string& mapping_yaml
     const uint32_t off = static_cast<uint32_t>(s) << sensor_shift_;
     addId(status_.base_id + off, status_.extended, {FrameKind::kCycleStart, static_cast<int>(s)}, source);
     addId(detection_.base_id + off, detection_.extended, {FrameKind::kDetection, static_cast<int>(s)}, source);
-    if (quality_.present) addId(quality_.base_id + off, quality_.extended, {FrameKind::kQuality, static_cast<int>(s)}, source);
+    const int sid = static_cast<int>(s);
+    if (quality_.present) addId(quality_.base_id + off, quality_.extended, {FrameKind::kQuality, sid}, source);
+    if (state_.present) addId(state_.base_id + off, state_.extended, {FrameKind::kRadarState, sid}, source);
+    if (version_.present) addId(version_.base_id + off, version_.extended, {FrameKind::kVersion, sid}, source);
+    for (const Msg& m : object_msgs_) addId(m.base_id + off, m.extended, {FrameKind::kObjectList, sid}, source);
+    if (vehicle_per_sensor_) {
+      if (speed_msg_.present) addId(speed_msg_.base_id + off, speed_msg_.extended, {FrameKind::kSpeed, sid}, source);
+      if (yaw_msg_.present) addId(yaw_msg_.base_id + off, yaw_msg_.extended, {FrameKind::kYawRate, sid}, source);
+    }
   }
-  if (speed_msg_.present) addId(speed_msg_.base_id, speed_msg_.extended, {FrameKind::kSpeed, -1}, source);
-  if (yaw_msg_.present) addId(yaw_msg_.base_id, yaw_msg_.extended, {FrameKind::kYawRate, -1}, source);
+  if (!vehicle_per_sensor_) {
+    if (speed_msg_.present) addId(speed_msg_.base_id, speed_msg_.extended, {FrameKind::kSpeed, -1}, source);
+    if (yaw_msg_.present) addId(yaw_msg_.base_id, yaw_msg_.extended, {FrameKind::kYawRate, -1}, source);
+  }
+  // RadarConfiguration is sent to the units, never read: it is not in the id
+  // table (a frame at its id is an unknown id, like any other message we send).
+  by_kind_[static_cast<size_t>(FrameKind::kCycleStart)] = &status_;
+  by_kind_[static_cast<size_t>(FrameKind::kDetection)] = &detection_;
+  by_kind_[static_cast<size_t>(FrameKind::kQuality)] = &quality_;
+  by_kind_[static_cast<size_t>(FrameKind::kSpeed)] = &speed_msg_;
+  by_kind_[static_cast<size_t>(FrameKind::kYawRate)] = &yaw_msg_;
+  by_kind_[static_cast<size_t>(FrameKind::kRadarState)] = &state_;
+  by_kind_[static_cast<size_t>(FrameKind::kVersion)] = &version_;
+}
+
+unsigned RadarProtocol::dbcLength(FrameKind k) const {
+  const Msg* m = by_kind_[static_cast<size_t>(k)];
+  return m && m->present ? m->dlc : 0u;
+}
+
+unsigned RadarProtocol::neededLength(FrameKind k) const {
+  const Msg* m = by_kind_[static_cast<size_t>(k)];
+  return m && m->present ? m->need : 0u;
+}
+
+const RadarProtocol::Sig* RadarProtocol::field(const std::vector<std::pair<std::string, Sig>>& v,
+                                               const char* name) const {
+  for (const auto& kv : v)
+    if (kv.first == name) return &kv.second;
+  return nullptr;
 }
 
 uint32_t RadarProtocol::radarId(const std::string& kind, int sensor_id) const {
-  const Msg& m = kind == "status" ? status_ : kind == "quality" ? quality_ : detection_;
+  const Msg& m = kind == "status"          ? status_
+                 : kind == "quality"       ? quality_
+                 : kind == "state"         ? state_
+                 : kind == "version"       ? version_
+                 : kind == "configuration" ? config_msg_
+                                           : detection_;
   return m.base_id + (static_cast<uint32_t>(sensor_id) << sensor_shift_);
 }
 
@@ -173,8 +274,13 @@ double RadarProtocol::positionStep() const {
 }
 
 DecodeStatus RadarProtocol::check(const Msg& m, const Frame& f, std::string* bad) const {
-  if (f.len != m.dlc) {
-    if (bad) *bad = m.name + " DLC " + std::to_string(f.len) + " (expected " + std::to_string(m.dlc) + ")";
+  if (f.len < m.need) {
+    if (bad) {
+      char id[16];
+      std::snprintf(id, sizeof(id), "0x%03X", f.id);
+      *bad = std::string("CAN id ") + id + " " + m.name + " DLC " + std::to_string(f.len) + " (its signals need " +
+             std::to_string(m.need) + " bytes)";
+    }
     return DecodeStatus::kWrongDlc;
   }
   return DecodeStatus::kOk;
@@ -287,6 +393,53 @@ DecodeStatus RadarProtocol::decodeYawRate(const Frame& f, double& yaw_rate, std:
   return ok ? DecodeStatus::kOk : DecodeStatus::kOutOfRange;
 }
 
+DecodeStatus RadarProtocol::decodeRadarState(const Frame& f, RadarStateFields& out, std::string* bad) const {
+  if (check(state_, f, bad) != DecodeStatus::kOk) return DecodeStatus::kWrongDlc;
+  bool ok = true;
+  out = RadarStateFields();
+  for (const auto& kv : state_sigs_) {
+    double v = 0.0;
+    value(kv.second, f, v, bad, ok);
+    const int i = static_cast<int>(std::lround(v));
+    const std::string& k = kv.first;
+    if (k == "output_type") out.output_type = i;
+    else if (k == "send_quality") out.send_quality = i;
+    else if (k == "send_ext_info") out.send_ext_info = i;
+    else if (k == "max_distance") out.max_distance = v;
+    else if (k == "sensor_id") out.sensor_id = i;
+    else if (k == "motion_rx") out.motion_rx = i;
+    else if (k == "sort_index") out.sort_index = i;
+    else if (k == "radar_power") out.radar_power = i;
+    else if (k == "rcs_threshold") out.rcs_threshold = i;
+    else if (k == "ctrl_relay") out.ctrl_relay = i;
+    else if (k == "nvm_read") out.nvm_read = i;
+    else if (k == "nvm_write") out.nvm_write = i;
+    else if (k == "persistent_error") out.persistent_error = i;
+    else if (k == "interference") out.interference = i;
+    else if (k == "temperature_error") out.temperature_error = i;
+    else if (k == "temporary_error") out.temporary_error = i;
+    else if (k == "voltage_error") out.voltage_error = i;
+  }
+  return ok ? DecodeStatus::kOk : DecodeStatus::kOutOfRange;
+}
+
+DecodeStatus RadarProtocol::decodeVersion(const Frame& f, VersionFields& out, std::string* bad) const {
+  if (check(version_, f, bad) != DecodeStatus::kOk) return DecodeStatus::kWrongDlc;
+  bool ok = true;
+  out = VersionFields();
+  for (const auto& kv : version_sigs_) {
+    double v = 0.0;
+    value(kv.second, f, v, bad, ok);
+    const int i = static_cast<int>(std::lround(v));
+    if (kv.first == "major") out.major = i;
+    else if (kv.first == "minor") out.minor = i;
+    else if (kv.first == "patch") out.patch = i;
+    else if (kv.first == "extended_range") out.extended_range = i;
+    else if (kv.first == "country_code") out.country_code = i;
+  }
+  return ok ? DecodeStatus::kOk : DecodeStatus::kOutOfRange;
+}
+
 namespace {
 Frame blank(uint32_t id, bool extended, unsigned dlc) {
   Frame f;
@@ -335,8 +488,9 @@ bool RadarProtocol::encodeDetection(int sensor_id, const DetectionFields& d, Fra
   return ok;
 }
 
-bool RadarProtocol::encodeSpeed(double speed, Frame& out) const {
-  out = blank(speed_msg_.base_id, speed_msg_.extended, speed_msg_.dlc);
+bool RadarProtocol::encodeSpeed(double speed, Frame& out, int sensor_id) const {
+  const uint32_t off = vehicle_per_sensor_ ? static_cast<uint32_t>(sensor_id) << sensor_shift_ : 0u;
+  out = blank(speed_msg_.base_id + off, speed_msg_.extended, speed_msg_.dlc);
   bool ok = speed_.codec.encode(std::fabs(speed) / speed_scale_, out.data.data(), out.len);
   if (speed_dir_.present) {
     const int dir = speed < 0.0 ? backward_value_ : (std::fabs(speed) < 1e-9 ? 0 : 1);
@@ -345,9 +499,82 @@ bool RadarProtocol::encodeSpeed(double speed, Frame& out) const {
   return ok;
 }
 
-bool RadarProtocol::encodeYawRate(double yaw_rate, Frame& out) const {
-  out = blank(yaw_msg_.base_id, yaw_msg_.extended, yaw_msg_.dlc);
+bool RadarProtocol::encodeYawRate(double yaw_rate, Frame& out, int sensor_id) const {
+  const uint32_t off = vehicle_per_sensor_ ? static_cast<uint32_t>(sensor_id) << sensor_shift_ : 0u;
+  out = blank(yaw_msg_.base_id + off, yaw_msg_.extended, yaw_msg_.dlc);
   return yaw_.codec.encode(yaw_rate / yaw_scale_, out.data.data(), out.len);
+}
+
+bool RadarProtocol::encodeRadarState(int sensor_id, const RadarStateFields& st, Frame& out) const {
+  if (!state_.present) return false;
+  out = blank(radarId("state", sensor_id), state_.extended, state_.dlc);
+  bool ok = true;
+  auto put = [&](const char* name, double v) {
+    const Sig* s = field(state_sigs_, name);
+    if (s && v >= 0.0) ok = ok && s->codec.encode(v, out.data.data(), out.len);
+  };
+  put("output_type", st.output_type);
+  put("send_quality", st.send_quality);
+  put("send_ext_info", st.send_ext_info);
+  put("max_distance", st.max_distance);
+  put("sensor_id", st.sensor_id);
+  put("motion_rx", st.motion_rx);
+  put("sort_index", st.sort_index);
+  put("radar_power", st.radar_power);
+  put("rcs_threshold", st.rcs_threshold);
+  put("ctrl_relay", st.ctrl_relay);
+  put("nvm_read", st.nvm_read);
+  put("nvm_write", st.nvm_write);
+  put("persistent_error", st.persistent_error);
+  put("interference", st.interference);
+  put("temperature_error", st.temperature_error);
+  put("temporary_error", st.temporary_error);
+  put("voltage_error", st.voltage_error);
+  return ok;
+}
+
+bool RadarProtocol::encodeVersion(int sensor_id, const VersionFields& vf, Frame& out) const {
+  if (!version_.present) return false;
+  out = blank(radarId("version", sensor_id), version_.extended, version_.dlc);
+  bool ok = true;
+  auto put = [&](const char* name, int v) {
+    const Sig* s = field(version_sigs_, name);
+    if (s && v >= 0) ok = ok && s->codec.encode(v, out.data.data(), out.len);
+  };
+  put("major", vf.major);
+  put("minor", vf.minor);
+  put("patch", vf.patch);
+  put("extended_range", vf.extended_range);
+  put("country_code", vf.country_code);
+  return ok;
+}
+
+bool RadarProtocol::encodeConfiguration(int sensor_id, const RadarConfigRequest& rq, Frame& out,
+                                        std::string* why) const {
+  if (!config_msg_.present) {
+    if (why) *why = "the protocol mapping has no configuration message";
+    return false;
+  }
+  out = blank(radarId("configuration", sensor_id), config_msg_.extended, config_msg_.dlc);
+  auto put = [&](const char* name, double v) {
+    if (v < 0.0) return true;
+    const Sig* s = field(config_sigs_, name);
+    const Sig* valid = field(config_sigs_, (std::string(name) + "_valid").c_str());
+    if (!s) {
+      if (why) *why = std::string("the configuration mapping has no signal for ") + name;
+      return false;
+    }
+    if (!s->codec.inRange(v) || !s->codec.encode(v, out.data.data(), out.len)) {
+      if (why) *why = std::string(name) + " = " + std::to_string(v) + " does not fit " + s->codec.name();
+      return false;
+    }
+    if (valid && !valid->codec.encode(1.0, out.data.data(), out.len)) return false;
+    return true;
+  };
+  return put("sensor_id", rq.sensor_id) && put("output_type", rq.output_type) && put("send_quality", rq.send_quality) &&
+         put("send_ext_info", rq.send_ext_info) && put("max_distance", rq.max_distance) &&
+         put("rcs_threshold", rq.rcs_threshold) && put("radar_power", rq.radar_power) &&
+         put("sort_index", rq.sort_index) && put("store_in_nvm", rq.store_in_nvm);
 }
 
 }  // namespace can

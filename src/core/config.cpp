@@ -80,6 +80,19 @@ VehicleConfig parseVehicleConfig(const std::string& yaml_text, const std::string
   a.silent_after = r.getOr<double>(agg, "silent_after", "aggregation.silent_after", a.silent_after);
   a.vehicle_speed_timeout =
       r.getOr<double>(agg, "vehicle_speed_timeout", "aggregation.vehicle_speed_timeout", a.vehicle_speed_timeout);
+  a.quality_wait = r.getOr<double>(agg, "quality_wait", "aggregation.quality_wait", a.quality_wait);
+  if (!(a.quality_wait > 0.0 && a.quality_wait < a.cycle_timeout))
+    throw ConfigError(source, "aggregation.quality_wait", "must be > 0 and below cycle_timeout");
+  if (agg && agg["vehicle_sensor_id"]) {
+    const std::string v = r.get<std::string>(agg, "vehicle_sensor_id", "aggregation.vehicle_sensor_id");
+    if (v == "auto") {
+      a.vehicle_sensor_id = -1;
+    } else {
+      a.vehicle_sensor_id = r.get<int>(agg, "vehicle_sensor_id", "aggregation.vehicle_sensor_id");
+      if (a.vehicle_sensor_id < 0 || a.vehicle_sensor_id > 7)
+        throw ConfigError(source, "aggregation.vehicle_sensor_id", "must be auto or 0..7");
+    }
+  }
   if (!(a.rate > 0.0 && a.rate <= 1000.0)) throw ConfigError(source, "aggregation.rate", "must be in (0, 1000] Hz");
   if (!(a.cycle_timeout > 0.0 && a.cycle_timeout < 1.0))
     throw ConfigError(source, "aggregation.cycle_timeout", "must be in (0, 1) s");

@@ -56,6 +56,15 @@ int main(int argc, char** argv) {
     std::printf("candump_to_bag: %lu frames, %lu clouds (%lu points), %lu unit cycles (%lu short), %lu twists, %.1f s\n",
                 (unsigned long)r.frames, (unsigned long)r.clouds, (unsigned long)r.points, (unsigned long)r.cycles,
                 (unsigned long)r.short_cycles, (unsigned long)r.twists, r.end - r.start);
+    // The books: every log line is a frame used, or rejected by a named reason.
+    uint64_t rejected = 0;
+    for (const auto& kv : r.rejected)
+      if (kv.first != "time_backwards") rejected += kv.second;
+    std::printf("books: %lu lines = %lu frames used (%lu padded beyond the DBC length) + %lu rejected by reason "
+                "(%lu of them ignored by design)%s\n",
+                (unsigned long)(r.frames + r.bad_lines), (unsigned long)r.used, (unsigned long)r.padded,
+                (unsigned long)rejected, (unsigned long)r.ignored,
+                r.used + rejected == r.frames + r.bad_lines ? "" : "  -- DO NOT BALANCE");
     for (const auto& kv : r.rejected) std::printf("  rejected %-32s %lu\n", kv.first.c_str(), (unsigned long)kv.second);
     for (const auto& e : r.first_errors) std::printf("  %s\n", e.c_str());
     std::printf("wrote %s\n", out.c_str());

@@ -87,8 +87,14 @@ CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const
   }
   agg.finish(out);
   flushOut();
-  for (size_t i = 0; i < kRejectCount; ++i)
-    if (agg.stats().rejected[i]) rep.rejected[rejectName(static_cast<Reject>(i))] = agg.stats().rejected[i];
+  for (size_t i = 0; i < kRejectCount; ++i) {
+    const Reject why = static_cast<Reject>(i);
+    if (!agg.stats().rejected[i]) continue;
+    rep.rejected[rejectName(why)] = agg.stats().rejected[i];
+    if (!isError(why)) rep.ignored += agg.stats().rejected[i];
+  }
+  rep.used = agg.stats().used;
+  rep.padded = agg.stats().padded;
   if (o.progress) o.progress(1.0);
   return rep;
 }

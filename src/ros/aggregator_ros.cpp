@@ -56,7 +56,7 @@ AggregatorRos::AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     if (auto* f = dynamic_cast<can::CandumpSource*>(source_.get()))
       where = options_.candump_file + ":" + std::to_string(f->lineNumber());
     last_reject_ = where + ": " + rejectName(why) + (detail.empty() ? "" : " (" + detail + ")");
-    if (why != Reject::kUnknownId) ROS_WARN_THROTTLE(5.0, "radar frame rejected: %s", last_reject_.c_str());
+    if (isError(why)) ROS_WARN_THROTTLE(5.0, "radar frame rejected: %s", last_reject_.c_str());
   });
 
   if (!options_.candump_file.empty()) {
@@ -89,6 +89,9 @@ AggregatorRos::AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   }
   last_cycles_.assign(config_.units.size(), 0);
   unit_rate_.assign(config_.units.size(), 0.0);
+  last_unit_diag_.assign(config_.units.size(), ros::WallTime::now());
+  last_object_frames_.assign(config_.units.size(), 0);
+  object_mode_recent_.assign(config_.units.size(), false);
   last_diag_ = ros::WallTime::now();
   diag_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
 
@@ -188,35 +191,73 @@ void AggregatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   for (const auto& kv : source_->counters()) s.add("source " + kv.first, kv.second);
   s.add("source errors", source_errors_);
   s.add("frames", st.frames);
+  s.add("frames used", st.used);
+  s.add("frames padded beyond the DBC length (accepted)", st.padded);
   s.add("clouds", st.clouds);
   s.add("twists", st.twists);
   s.add("resets (time jumped back)", st.resets);
-  uint64_t rejected = 0;
+  uint64_t errors = 0;
   for (size_t i = 0; i < kRejectCount; ++i) {
-    s.add(std::string("rejected ") + rejectName(static_cast<Reject>(i)), st.rejected[i]);
-    if (static_cast<Reject>(i) != Reject::kUnknownId) rejected += st.rejected[i];
+    const Reject why = static_cast<Reject>(i);
+    s.add(std::string("rejected ") + rejectName(why), st.rejected[i]);
+    if (isError(why)) errors += st.rejected[i];
   }
   s.add("last rejection", last_reject_);
+  // The warning covers the last window only, so it clears once the bus is clean again.
+  const ros::WallTime now = ros::WallTime::now();
+  const double dt = (now - last_diag_).toSec();
+  if (dt > 0.5) {
+    window_errors_ = errors - last_errors_;
+    window_source_errors_ = source_errors_ - last_source_errors_;
+    window_s_ = dt;
+    last_errors_ = errors;
+    last_source_errors_ = source_errors_;
+    last_diag_ = now;
+  }
   if (ended_) {
     s.summary(diagnostic_msgs::DiagnosticStatus::OK, "replay finished");
   } else if (st.frames == 0) {
     s.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no CAN frames yet");
-  } else if (rejected > 0 || source_errors_ > 0) {
-    s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%lu frames rejected", static_cast<unsigned long>(rejected));
+  } else if (window_errors_ > 0 || window_source_errors_ > 0) {
+    s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%lu frames rejected, %lu source errors in the last %.1f s",
+               static_cast<unsigned long>(window_errors_), static_cast<unsigned long>(window_source_errors_),
+               window_s_);
   } else {
     s.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
   }
 }
 
+namespace {
+const char* outputTypeName(int v, int clusters) {
+  if (v < 0) return "unknown (no RadarState)";
+  if (v == clusters) return "clusters";
+  if (v == 1) return "objects";
+  if (v == 0) return "none";
+  return "other";
+}
+const char* motionName(int v) {
+  switch (v) {
+    case 0: return "input ok";
+    case 1: return "speed missing";
+    case 2: return "yaw rate missing";
+    case 3: return "speed and yaw rate missing";
+    default: return "unknown";
+  }
+}
+}  // namespace
+
 void AggregatorRos::diagnoseUnit(size_t i, diagnostic_updater::DiagnosticStatusWrapper& s) {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto& us = aggregator_->stats().units[i];
   const ros::WallTime now = ros::WallTime::now();
-  const double dt = (now - last_diag_).toSec();
-  if (dt > 0.5 && i == 0) last_diag_ = now;
-  if (dt > 0.5 || unit_rate_[i] == 0.0) {
-    unit_rate_[i] = dt > 0 ? static_cast<double>(us.cycles - last_cycles_[i]) / std::max(dt, 1e-3) : 0.0;
+  const double dt = (now - last_unit_diag_[i]).toSec();
+  const uint64_t objects = us.rejected[static_cast<size_t>(Reject::kObjectList)];
+  if (dt > 0.5) {
+    unit_rate_[i] = static_cast<double>(us.cycles - last_cycles_[i]) / dt;
     last_cycles_[i] = us.cycles;
+    object_mode_recent_[i] = objects > last_object_frames_[i];
+    last_object_frames_[i] = objects;
+    last_unit_diag_[i] = now;
   }
   const auto& u = config_.units[i];
   s.add("frame_id", u.frame_id);
@@ -227,14 +268,64 @@ void AggregatorRos::diagnoseUnit(size_t i, diagnostic_updater::DiagnosticStatusW
   s.add("short cycles", us.short_cycles);
   s.add("detections", us.detections);
   s.add("detections per cycle", us.cycles ? static_cast<double>(us.detections) / us.cycles : 0.0);
+  s.add("sends quality (learned from the bus)", us.sends_quality < 0 ? "not known yet" : us.sends_quality ? "yes" : "no");
+  s.add("quality frames", us.quality_frames);
+  s.add("cycles missing quality frames", us.cycles_missing_quality);
+  s.add("padded frames (accepted)", us.padded_frames);
   s.add("clouds without this unit", us.missing_in_cloud);
+  const auto& rs = us.state;
+  const bool have_state = us.state_frames > 0;
+  s.add("RadarState frames", us.state_frames);
+  s.add("output type", outputTypeName(rs.output_type, protocol_->clusterOutputType()));
+  if (have_state) {
+    s.add("RadarState age (s)", aggregator_->lastStamp() - us.state_stamp);
+    s.add("SendQuality", rs.send_quality);
+    s.add("SendExtInfo", rs.send_ext_info);
+    s.add("max distance (m)", rs.max_distance);
+    s.add("sensor id (RadarState)", rs.sensor_id);
+    s.add("motion input", motionName(rs.motion_rx));
+    s.add("RCS threshold", rs.rcs_threshold == 1 ? "high sensitivity" : rs.rcs_threshold == 0 ? "standard" : "unknown");
+  }
+  std::string faults;
+  auto fault = [&](int v, const char* name) {
+    if (v == 1) faults += (faults.empty() ? "" : ", ") + std::string(name);
+  };
+  fault(rs.persistent_error, "persistent error");
+  fault(rs.interference, "interference");
+  fault(rs.temperature_error, "temperature error");
+  fault(rs.temporary_error, "temporary error");
+  fault(rs.voltage_error, "voltage error");
+  if (have_state) s.add("faults", faults.empty() ? "none" : faults);
+  if (us.version_frames > 0) {
+    char v[48];
+    std::snprintf(v, sizeof(v), "%d.%d.%d", us.version.major, us.version.minor, us.version.patch);
+    s.add("firmware version", v);
+  }
+  s.add("object list frames", objects);
   for (size_t k = 0; k < kRejectCount; ++k)
     if (us.rejected[k]) s.add(std::string("rejected ") + rejectName(static_cast<Reject>(k)), us.rejected[k]);
   const double since = aggregator_->lastStamp() - us.last_cycle;
-  if (us.cycles == 0) {
+  const bool object_mode = (have_state && rs.output_type >= 0 && rs.output_type != protocol_->clusterOutputType()) ||
+                           object_mode_recent_[i] || (us.cycles == 0 && objects > 0);
+  if (object_mode) {
+    s.summaryf(diagnostic_msgs::DiagnosticStatus::ERROR,
+               "%s sends %s, not the cluster list: run radar_configure --unit %s --output-type clusters "
+               "--interface %s --yes (vehicle standing)",
+               u.name.c_str(), outputTypeName(rs.output_type, protocol_->clusterOutputType()), u.name.c_str(),
+               u.can_interface.c_str());
+  } else if (have_state && rs.sensor_id >= 0 && rs.sensor_id != u.sensor_id) {
+    s.summaryf(diagnostic_msgs::DiagnosticStatus::ERROR, "RadarState says sensor id %d, configured %d", rs.sensor_id,
+               u.sensor_id);
+  } else if (rs.persistent_error == 1) {
+    s.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "persistent error reported by the unit");
+  } else if (us.cycles == 0) {
     s.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "silent: no cycle received");
   } else if (!ended_ && since > config_.aggregation.silent_after) {
     s.summaryf(diagnostic_msgs::DiagnosticStatus::ERROR, "silent for %.1f s", since);
+  } else if (!faults.empty()) {
+    s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "unit reports: %s", faults.c_str());
+  } else if (have_state && rs.motion_rx > 0) {
+    s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "unit reports motion input: %s", motionName(rs.motion_rx));
   } else if (us.short_cycles > 0) {
     s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%lu short cycles",
                static_cast<unsigned long>(us.short_cycles));

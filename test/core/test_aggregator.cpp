@@ -18,6 +18,21 @@ struct Fixture : ::testing::Test {
 
   void SetUp() override {
     agg.setRejectHook([this](Reject r, const can::Received&, const std::string& d) { rejects.push_back({r, d}); });
+    // As on the documented bus, every unit has told its state (clusters,
+    // quality off) before the tests' cycles, so a cycle closes at its last
+    // detection. Tests of quality learning build their own aggregator.
+    for (int s = 0; s < 4; ++s) push(0.5, state(s, 0));
+  }
+  can::Frame state(int sensor, int send_quality, int output_type = 2) {
+    can::RadarStateFields st;
+    st.output_type = output_type;
+    st.send_quality = send_quality;
+    st.sensor_id = sensor;
+    st.max_distance = 196;
+    st.motion_rx = 0;
+    can::Frame f;
+    EXPECT_TRUE(protocol.encodeRadarState(sensor, st, f));
+    return f;
   }
 
   static int64_t us(double t) { return static_cast<int64_t>(std::llround(t * 1e6)); }
@@ -126,7 +141,7 @@ TEST_F(Fixture, MissingDetectionsCloseAShortCycleOnTimeout) {
   push(1.001, detection(0, 0, 5, 0));
   push(1.002, detection(0, 1, 5, 0));
   EXPECT_TRUE(out.cycles.empty());
-  push(1.040, status(1, 0));  // 40 ms later: past the 30 ms cycle timeout
+  push(1.070, status(1, 0));  // 70 ms later: past the 60 ms cycle timeout
   ASSERT_GE(out.cycles.size(), 1u);
   EXPECT_TRUE(out.cycles[0].short_cycle);
   EXPECT_EQ(out.cycles[0].detections.size(), 2u);
@@ -266,7 +281,7 @@ TEST_F(Fixture, RandomFramesNeverCrashAndAreAllAccountedFor) {
     if (i % 1000 == 0) cycle(static_cast<int>(rng() % 4), t + 0.001, 3);
   }
   agg.finish(out);
-  EXPECT_EQ(agg.stats().frames, pushed + 200 * 4);
+  EXPECT_EQ(agg.stats().frames, pushed + 200 * 4 + 4);  // + the four RadarState frames of SetUp
   uint64_t rejected = 0;
   for (auto n : agg.stats().rejected) rejected += n;
   EXPECT_GT(rejected, pushed / 2);
@@ -275,4 +290,216 @@ TEST_F(Fixture, RandomFramesNeverCrashAndAreAllAccountedFor) {
     for (const auto& p : c.points) {
       EXPECT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && p.t >= 0.0f);
     }
+}
+
+namespace {
+
+// An aggregator that has not been told the units' state (no RadarState yet).
+struct Bare : Fixture {
+  void SetUp() override {
+    agg.setRejectHook([this](Reject r, const can::Received&, const std::string& d) { rejects.push_back({r, d}); });
+  }
+  can::Frame quality(int sensor, unsigned id) {
+    // Cluster_2_Quality by hand (the protocol has no quality encoder): id in byte 0.
+    can::Frame f;
+    f.id = protocol.radarId("quality", sensor);
+    f.len = 5;
+    f.data[0] = static_cast<uint8_t>(id);
+    f.data[1] = 0x60;  // DistLong_rms 12
+    return f;
+  }
+  size_t unitCount(int pos, Reject r) const { return agg.stats().units[pos].rejected[static_cast<size_t>(r)]; }
+};
+
+}  // namespace
+
+TEST_F(Bare, QualityAfterAllGeneralFramesIsMatchedAndLearned) {
+  // Documented order: status, N general, N quality. Nothing known about the unit.
+  for (int k = 0; k < 3; ++k) {
+    const double t = 1.0 + 0.072 * k;
+    push(t, status(0, 2, k));
+    push(t + 0.0003, detection(0, 0, 5, 0));
+    push(t + 0.0006, detection(0, 1, 6, 0));
+    EXPECT_EQ(out.cycles.size(), static_cast<size_t>(k)) << "waits for the quality frames";
+    push(t + 0.0009, quality(0, 0));
+    push(t + 0.0012, quality(0, 1));
+    ASSERT_EQ(out.cycles.size(), static_cast<size_t>(k + 1));
+    EXPECT_FALSE(out.cycles.back().short_cycle);
+    ASSERT_EQ(out.cycles.back().detections.size(), 2u);
+    for (const auto& d : out.cycles.back().detections) {
+      EXPECT_TRUE(d.has_quality);
+      EXPECT_EQ(d.quality.dist_long_rms, 12.0);
+    }
+  }
+  EXPECT_EQ(agg.stats().units[0].sends_quality, 1);
+  EXPECT_EQ(agg.stats().units[0].quality_frames, 6u);
+  EXPECT_EQ(agg.stats().units[0].short_cycles, 0u);
+  EXPECT_EQ(agg.stats().used, agg.stats().frames);
+}
+
+TEST_F(Bare, QualityBeforeItsDetectionIsHeldAndMatched) {
+  push(1.0, status(0, 2));
+  push(1.0003, quality(0, 0));
+  push(1.0006, quality(0, 1));
+  push(1.0009, detection(0, 0, 5, 0));
+  EXPECT_TRUE(out.cycles.empty());
+  push(1.0012, detection(0, 1, 6, 0));
+  ASSERT_EQ(out.cycles.size(), 1u);
+  EXPECT_TRUE(out.cycles[0].detections[0].has_quality && out.cycles[0].detections[1].has_quality);
+  EXPECT_EQ(agg.stats().used, agg.stats().frames);
+}
+
+TEST_F(Bare, AUnitWithoutQualityWaitsOnlyForItsFirstCycle) {
+  push(1.0, status(0, 1, 0));
+  push(1.0003, detection(0, 0, 5, 0));
+  EXPECT_TRUE(out.cycles.empty()) << "not known yet whether quality follows";
+  push(1.072, status(0, 1, 1));  // the next status closes it, whole
+  ASSERT_EQ(out.cycles.size(), 1u);
+  EXPECT_FALSE(out.cycles[0].short_cycle);
+  EXPECT_EQ(agg.stats().units[0].sends_quality, 0);
+  push(1.0723, detection(0, 0, 5, 0));
+  ASSERT_EQ(out.cycles.size(), 2u) << "known now: closes at its last detection";
+  EXPECT_EQ(agg.stats().units[0].short_cycles, 0u);
+  EXPECT_EQ(agg.stats().units[0].cycles_missing_quality, 0u);
+}
+
+TEST_F(Bare, RadarStateSendQualityDecidesBeforeAnyCycle) {
+  push(0.9, state(0, 0));
+  push(1.0, status(0, 1));
+  push(1.0003, detection(0, 0, 5, 0));
+  EXPECT_EQ(out.cycles.size(), 1u);
+  push(0.9, state(1, 1));
+  push(1.01, status(1, 1));
+  push(1.0103, detection(1, 0, 5, 0));
+  EXPECT_EQ(out.cycles.size(), 1u) << "FR says SendQuality on: waits";
+  push(1.0106, quality(1, 0));
+  EXPECT_EQ(out.cycles.size(), 2u);
+}
+
+TEST_F(Bare, MissingQualityIsCountedNotShort) {
+  push(0.9, state(0, 1));
+  push(1.0, status(0, 2));
+  push(1.0003, detection(0, 0, 5, 0));
+  push(1.0006, detection(0, 1, 5, 0));
+  push(1.0009, quality(0, 0));  // the second quality frame never comes
+  push(1.072, status(0, 0));
+  ASSERT_GE(out.cycles.size(), 1u);
+  EXPECT_FALSE(out.cycles[0].short_cycle);
+  EXPECT_EQ(agg.stats().units[0].cycles_missing_quality, 1u);
+}
+
+TEST_F(Bare, PaddedFramesAreDecodedAndCountedShortOnesNamed) {
+  push(0.9, state(0, 0));
+  can::Frame st = status(0, 1);
+  st.len = 8;  // padded by a gateway
+  push(1.0, st);
+  can::Frame d = detection(0, 0, 5, 0);
+  push(1.0003, d);
+  ASSERT_EQ(out.cycles.size(), 1u);
+  EXPECT_EQ(agg.stats().padded, 1u);
+  EXPECT_EQ(agg.stats().units[0].padded_frames, 1u);
+  can::Frame q = quality(1, 0);
+  q.len = 4;  // too short for InvalidState (byte 4)
+  push(1.1, q);
+  EXPECT_EQ(count(Reject::kWrongDlc), 1u);
+  EXPECT_NE(rejects.back().second.find("CAN id 0x712 Cluster_2_Quality DLC 4"), std::string::npos)
+      << rejects.back().second;
+}
+
+TEST_F(Bare, ADuplicatedFrameIsCountedByName) {
+  push(0.9, state(0, 0));
+  push(1.0, status(0, 2));
+  push(1.0003, detection(0, 0, 5, 0));
+  push(1.0003, detection(0, 0, 5, 0));  // same id, payload and time: a logger or gateway duplicate
+  EXPECT_EQ(count(Reject::kDuplicateFrame), 1u);
+  EXPECT_EQ(count(Reject::kDuplicateDetection), 0u);
+  push(1.0006, detection(0, 1, 5, 0));
+  ASSERT_EQ(out.cycles.size(), 1u);
+  EXPECT_FALSE(out.cycles[0].short_cycle);
+  push(1.0006, detection(0, 1, 5, 0), "can1");  // another interface: not a duplicate
+  EXPECT_EQ(count(Reject::kDuplicateFrame), 1u);
+}
+
+TEST_F(Bare, FourVehicleCopiesMakeOneTwistPerUpdate) {
+  for (int k = 0; k < 10; ++k) {
+    const double t = 1.0 + 0.02 * k;
+    for (int s = 0; s < 4; ++s) {
+      can::Frame sp, yaw;
+      ASSERT_TRUE(protocol.encodeSpeed(2.0 + s, sp, s));  // copies differ: which one is read shows
+      ASSERT_TRUE(protocol.encodeYawRate(0.1, yaw, s));
+      EXPECT_EQ(sp.id, 0x300u + 0x10u * s);
+      push(t + 0.0005 * s, sp);
+      push(t + 0.0005 * s + 0.00025, yaw);
+    }
+  }
+  ASSERT_EQ(out.twists.size(), 10u);
+  for (const auto& tw : out.twists) EXPECT_NEAR(tw.speed, 2.0, 0.02);  // the first copy seen: sensor 0
+  EXPECT_EQ(count(Reject::kVehicleCopyIgnored), 60u);
+  EXPECT_FALSE(isError(Reject::kVehicleCopyIgnored));
+}
+
+TEST_F(Fixture, TheConfiguredVehicleCopyIsTheOneRead) {
+  AggregatorOptions o = AggregatorOptions::fromConfig(config);
+  o.vehicle_sensor_id = 2;
+  Aggregator a2(config, protocol, o);
+  Aggregator::Output o2;
+  for (int s = 0; s < 4; ++s) {
+    can::Frame sp, yaw;
+    ASSERT_TRUE(protocol.encodeSpeed(2.0 + s, sp, s));
+    ASSERT_TRUE(protocol.encodeYawRate(0.1, yaw, s));
+    can::Received r;
+    r.iface = "can0";
+    r.stamp_us = us(1.0 + 0.001 * s);
+    r.frame = sp;
+    a2.push(r, o2);
+    r.stamp_us += 250;
+    r.frame = yaw;
+    a2.push(r, o2);
+  }
+  ASSERT_EQ(o2.twists.size(), 1u);
+  EXPECT_NEAR(o2.twists[0].speed, 4.0, 0.02);
+}
+
+TEST_F(Bare, AUnitInObjectModeIsNamed) {
+  push(0.9, state(2, 0, 1));
+  EXPECT_EQ(agg.stats().units[2].state.output_type, 1);
+  can::Frame obj;
+  obj.id = 0x62A;  // Obj_0_Status of sensor 2
+  obj.len = 4;
+  push(1.0, obj);
+  EXPECT_EQ(count(Reject::kObjectList), 1u);
+  EXPECT_EQ(unitCount(2, Reject::kObjectList), 1u);
+  EXPECT_NE(rejects.back().second.find("RL sends its object list"), std::string::npos) << rejects.back().second;
+}
+
+TEST_F(Bare, RadarStateAndVersionAreDecodedPerUnit) {
+  can::RadarStateFields st;
+  st.output_type = 2;
+  st.send_quality = 1;
+  st.sensor_id = 1;
+  st.max_distance = 250;
+  st.motion_rx = 3;
+  st.persistent_error = 1;
+  st.voltage_error = 0;
+  can::Frame f;
+  ASSERT_TRUE(protocol.encodeRadarState(1, st, f));
+  EXPECT_EQ(f.id, 0x211u);
+  push(1.0, f);
+  can::VersionFields v;
+  v.major = 3;
+  v.minor = 1;
+  v.patch = 7;
+  ASSERT_TRUE(protocol.encodeVersion(1, v, f));
+  EXPECT_EQ(f.id, 0x710u);
+  push(1.0001, f);
+  const UnitStats& u = agg.stats().units[1];
+  EXPECT_EQ(u.state_frames, 1u);
+  EXPECT_EQ(u.state.max_distance, 250.0);
+  EXPECT_EQ(u.state.motion_rx, 3);
+  EXPECT_EQ(u.state.persistent_error, 1);
+  EXPECT_EQ(u.state.voltage_error, 0);
+  EXPECT_EQ(u.state.send_quality, 1);
+  EXPECT_EQ(u.version.major, 3);
+  EXPECT_EQ(u.version.patch, 7);
+  EXPECT_EQ(agg.stats().used, 2u);
 }

@@ -2,10 +2,27 @@
 // measurement times, the transform to base_link and one aggregated cloud per
 // cycle of all units; vehicle twist from the speed and yaw-rate frames.
 //
-// Cycle assembly: a unit's status frame opens a cycle and announces N
-// detections. The cycle closes when N detection frames have arrived, or
-// short when `cycle_timeout` passes or the unit's next status frame comes
-// first; a short cycle is published and counted, never dropped.
+// Cycle assembly (Continental ARS408 documentation): a unit's status frame
+// opens a cycle and announces N detections; the N detection frames follow,
+// then, when the unit's SendQuality is on, N quality frames (a quality frame
+// before its detection is held and matched, so either order is accepted).
+// Whether a unit sends quality is learned per unit: RadarState's SendQuality
+// when the unit sends RadarState, else whether its last cycle carried quality
+// (until that is known, a cycle whose detections are in waits `quality_wait`
+// for a first quality frame, which on the documented bus follows at once). The cycle closes when its N detections
+// and, for a unit that sends quality, their N quality frames are in; at the
+// unit's next status frame; or at `cycle_timeout`. It is short when
+// detections are missing; a short cycle is published and counted, never
+// dropped.
+//
+// Vehicle frames: with a per-sensor mapping the vehicle sends one copy of
+// speed and yaw rate per sensor id. One copy is read (`vehicle_sensor_id`, or
+// auto: the first copy seen, kept while it keeps coming), so four copies
+// make one twist per vehicle update; the other copies are counted as
+// vehicle_copy_ignored.
+//
+// Books: after finish(), stats().frames == used + the frames rejected by
+// reason (time_backwards is an event, not a frame rejection).
 //
 // Aggregation: closed unit cycles gather in a pending cloud, which is
 // published when every configured unit has contributed, when a unit comes
@@ -44,16 +61,26 @@ enum class Reject : uint8_t {
   kYawWithoutSpeed,       // a yaw-rate frame with no recent speed frame
   kTimeBackwards,         // a frame more than `backwards_tolerance` older than the last
   kCanFrameType,          // RTR, error or FD frame where a classic data frame is mapped
+  kDuplicateFrame,        // the same id and payload at the same time on the same interface again
+  kObjectList,            // the unit sends its object list (output type objects), not clusters
+  kVehicleCopyIgnored,    // a vehicle frame at another sensor id than the one read (ignored, counted)
+  kLateQuality,           // a quality frame after its cycle closed (the unit just turned quality on)
   kCount
 };
 const char* rejectName(Reject r);
+// Frames that are ignored by design (unknown_id, vehicle_copy_ignored) are not errors.
+bool isError(Reject r);
+// time_backwards is counted per event; the frame itself is still processed.
+bool isFrameReject(Reject r);
 constexpr size_t kRejectCount = static_cast<size_t>(Reject::kCount);
 
 struct AggregatorOptions {
   double rate = 20.0;                  // Hz, aggregation period = 1 / rate
-  double cycle_timeout = 0.030;        // s
+  double cycle_timeout = 0.060;        // s
   double vehicle_speed_timeout = 0.2;  // s
   double backwards_tolerance = 0.5;    // s; a larger step back resets assembly
+  int vehicle_sensor_id = -1;          // the vehicle-frame copy to read; -1: auto
+  double quality_wait = 0.010;         // s, wait for a first quality frame while not known whether a unit sends them
 
   static AggregatorOptions fromConfig(const VehicleConfig& c);
 };
@@ -62,13 +89,24 @@ struct UnitStats {
   uint64_t cycles = 0;
   uint64_t short_cycles = 0;
   uint64_t detections = 0;
+  uint64_t quality_frames = 0;           // matched to a detection
+  uint64_t cycles_missing_quality = 0;   // all detections in, but not all their quality frames
+  uint64_t padded_frames = 0;            // longer than the DBC message (decoded the same)
   uint64_t missing_in_cloud = 0;  // clouds published without this unit
   Time last_cycle = -1.0;
+  int sends_quality = -1;  // learned from the bus: -1 not yet known, 0 no, 1 yes
+  // The latest RadarState and VersionID of the unit.
+  uint64_t state_frames = 0, version_frames = 0;
+  Time state_stamp = -1.0;
+  can::RadarStateFields state;
+  can::VersionFields version;
   std::array<uint64_t, kRejectCount> rejected{};
 };
 
 struct AggregatorStats {
   uint64_t frames = 0;
+  uint64_t used = 0;    // decoded and used
+  uint64_t padded = 0;  // of which longer than the DBC message
   uint64_t clouds = 0;
   uint64_t twists = 0;
   uint64_t resets = 0;  // time jumped backwards
@@ -113,8 +151,13 @@ class Aggregator {
     UnitCycle cycle;
     int last_id = -1;
     std::array<uint64_t, 4> seen{};  // detection ids 0..255
+    unsigned with_quality = 0;       // detections with their quality frame
+    Time last_detection = -1.0;      // receive time of the last detection frame
+    std::vector<can::QualityFields> early_quality;  // quality before its detection
+    std::vector<can::Received> early_frames;        // (for the reject hook)
     bool last_closed_complete = false;
     Time last_closed_status = -1.0;
+    std::array<uint64_t, 4> last_closed_ids{};  // detection ids of the last closed cycle
   };
   struct UnitGeom {
     double c = 1, s = 0, x = 0, y = 0, z = 0;
@@ -122,6 +165,12 @@ class Aggregator {
 
   void reject(Reject why, int unit_pos, const can::Received& r, const std::string& detail);
   void closeCycle(int unit_pos, bool short_cycle, Output& out);
+  void maybeClose(int unit_pos, Output& out);
+  bool expectQuality(int unit_pos) const;
+  bool qualityUnknown(int unit_pos) const;
+  void pushVehicle(const can::Classified& cls, const can::Received& r, Time t, Output& out);
+  void pushUnitInfo(const can::Classified& cls, int pos, const can::Received& r, Time t);
+  bool duplicateFrame(const can::Received& r);
   void addToCloud(int unit_pos, const UnitCycle& c, Output& out);
   void publishPending(Output& out);
   void expire(Time now, Output& out);
@@ -145,6 +194,11 @@ class Aggregator {
   Time last_stamp_ = -1.0;
   Time last_speed_stamp_ = -1.0;
   double last_speed_ = 0.0;
+  int vehicle_copy_ = -1;  // the sensor id whose vehicle frames are read (-1: none yet)
+
+  // Frames seen at the current receive time (duplicate detection).
+  int64_t same_time_us_ = -1;
+  std::vector<can::Received> same_time_;
 };
 
 }  // namespace radar_slam

@@ -37,6 +37,8 @@ class SignalCodec {
   double factor() const { return factor_; }
   double offset() const { return offset_; }
   unsigned length() const { return length_; }
+  // Payload bytes the signal reaches: a shorter frame cannot carry it.
+  unsigned needBytes() const { return need_bytes_; }
 
  private:
   uint64_t extractBits(const uint8_t* data, unsigned len) const;

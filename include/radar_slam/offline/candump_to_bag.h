@@ -27,7 +27,9 @@ struct CandumpToBagOptions {
 
 struct CandumpToBagReport {
   uint64_t frames = 0, bad_lines = 0, clouds = 0, points = 0, cycles = 0, short_cycles = 0, twists = 0;
-  std::map<std::string, uint64_t> rejected;  // by reason
+  uint64_t used = 0, padded = 0;              // frames decoded and used (of which padded beyond the DBC length)
+  uint64_t ignored = 0;                        // rejected by design: unknown_id, vehicle_copy_ignored
+  std::map<std::string, uint64_t> rejected;  // by reason (incl. bad_log_line and the ignored ones)
   std::vector<std::string> first_errors;     // "file:line: reason", at most 20
   double start = 0.0, end = 0.0;             // log time span, s
 };

@@ -69,9 +69,17 @@ class AggregatorRos {
   bool offset_set_ = false;
   std::string last_reject_;
   uint64_t source_errors_ = 0;
+  // Per-unit rate windows (each unit its own, so one unit's update cannot
+  // shorten another's window) and the aggregator's rejection window.
   std::vector<uint64_t> last_cycles_;
-  ros::WallTime last_diag_;
+  std::vector<ros::WallTime> last_unit_diag_;
   std::vector<double> unit_rate_;
+  std::vector<uint64_t> last_object_frames_;
+  std::vector<bool> object_mode_recent_;
+  ros::WallTime last_diag_;
+  uint64_t last_errors_ = 0, last_source_errors_ = 0;
+  uint64_t window_errors_ = 0, window_source_errors_ = 0;
+  double window_s_ = 0.0;
 };
 
 }  // namespace radar_slam

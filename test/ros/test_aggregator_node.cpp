@@ -1,6 +1,8 @@
 // rostest: the can_aggregator node (or nodelet) replays a cantools-encoded
 // candump log (test/data/aggregator_synthetic.candump) and we check what it
-// publishes: radar/points rate, fields, per-point time, positions; twist; tf_static.
+// publishes: radar/points rate, fields, per-point time, positions; twist;
+// tf_static; /diagnostics (every unit's own cycle rate, a clean bus is OK).
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/TwistWithCovarianceStamped.h>
 #include <gtest/gtest.h>
 #include <ros/package.h>
@@ -9,6 +11,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include <cmath>
+#include <map>
 #include <mutex>
 
 #include "radar_slam/config.h"
@@ -117,6 +120,39 @@ TEST(AggregatorNode, PublishesTwistAndStaticTf) {
     EXPECT_NEAR(p.y, u.mount.y, 1e-9);
     EXPECT_NEAR(p.yaw, u.mount.yaw, 1e-9);
     EXPECT_NEAR(tf.transform.translation.z, u.mount.z, 1e-9);
+  }
+}
+
+TEST(AggregatorNode, DiagnosticsGiveEveryUnitItsOwnCycleRate) {
+  ros::NodeHandle nh;
+  std::mutex m;
+  std::vector<diagnostic_msgs::DiagnosticArray> diags;
+  auto sub = nh.subscribe<diagnostic_msgs::DiagnosticArray>("/diagnostics", 50,
+                                                            [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& d) {
+                                                              std::lock_guard<std::mutex> l(m);
+                                                              diags.push_back(*d);
+                                                            });
+  // Five updates (1 s apart): the first may predate the replay.
+  ASSERT_TRUE(waitFor([&] { std::lock_guard<std::mutex> l(m); return diags.size() >= 5; }, 20.0));
+  std::lock_guard<std::mutex> l(m);
+  for (size_t k = 2; k < diags.size(); ++k) {
+    int units = 0;
+    for (const auto& st : diags[k].status) {
+      std::map<std::string, std::string> kv;
+      for (const auto& v : st.values) kv[v.key] = v.value;
+      if (st.name.find("Radar ") != std::string::npos) {
+        ++units;
+        ASSERT_TRUE(kv.count("cycle rate (Hz)")) << st.name;
+        const double hz = std::stod(kv["cycle rate (Hz)"]);
+        EXPECT_NEAR(hz, 20.0, 3.0) << st.name << " in update " << k;  // the log's 20 Hz, not kHz
+        EXPECT_EQ(kv["output type"], "unknown (no RadarState)") << st.name;
+        EXPECT_EQ(kv["sends quality (learned from the bus)"], "no") << st.name;
+        EXPECT_EQ(st.level, diagnostic_msgs::DiagnosticStatus::OK) << st.name << ": " << st.message;
+      } else if (st.name.find("CAN aggregator") != std::string::npos) {
+        EXPECT_EQ(st.level, diagnostic_msgs::DiagnosticStatus::OK) << st.message;
+      }
+    }
+    EXPECT_EQ(units, 4);
   }
 }
 

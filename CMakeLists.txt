@@ -40,6 +40,7 @@ add_library(radar_slam_core
   src/can/candump_source.cpp
   src/can/socketcan_source.cpp
   src/can/radar_protocol.cpp
+  src/can/radar_configure.cpp
   src/core/config.cpp
   src/core/geometry.cpp
   src/core/cli.cpp
@@ -92,6 +93,8 @@ add_executable(odometry_ekf src/nodes/odometry_ekf_main.cpp)
 target_link_libraries(odometry_ekf radar_slam_ros)
 add_executable(ddaf src/nodes/ddaf_main.cpp)
 target_link_libraries(ddaf radar_slam_ros)
+add_executable(radar_configure src/nodes/radar_configure_main.cpp)
+target_link_libraries(radar_configure radar_slam_core)
 add_executable(candump_to_bag src/nodes/candump_to_bag_main.cpp)
 target_link_libraries(candump_to_bag radar_slam_ros)
 
@@ -154,6 +157,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(can_test_tool radar_slam_core)
   radar_slam_add_pytest(can_oracles test/python/test_can_oracles.py can_test_tool)
   radar_slam_add_pytest(documented_bus test/python/test_documented_bus.py can_test_tool candump_to_bag)
+  radar_slam_add_pytest(radar_configure test/python/test_radar_configure.py radar_configure)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)

@@ -488,6 +488,25 @@ bool RadarProtocol::encodeDetection(int sensor_id, const DetectionFields& d, Fra
   return ok;
 }
 
+bool RadarProtocol::encodeQuality(int sensor_id, const QualityFields& q, Frame& out) const {
+  if (!quality_.present) return false;
+  out = blank(radarId("quality", sensor_id), quality_.extended, quality_.dlc);
+  uint8_t* p = out.data.data();
+  const unsigned n = out.len;
+  bool ok = q_id_.codec.encode(q.id, p, n);
+  auto put = [&](const Sig& s, double v) {
+    if (s.present && v >= 0.0) ok = ok && s.codec.encode(v, p, n);
+  };
+  put(q_dlong_, q.dist_long_rms);
+  put(q_dlat_, q.dist_lat_rms);
+  put(q_vlong_, q.vrel_long_rms);
+  put(q_vlat_, q.vrel_lat_rms);
+  put(q_pdh0_, q.pdh0);
+  put(q_ambig_, q.ambig_state);
+  put(q_invalid_, q.invalid_state);
+  return ok;
+}
+
 bool RadarProtocol::encodeSpeed(double speed, Frame& out, int sensor_id) const {
   const uint32_t off = vehicle_per_sensor_ ? static_cast<uint32_t>(sensor_id) << sensor_shift_ : 0u;
   out = blank(speed_msg_.base_id + off, speed_msg_.extended, speed_msg_.dlc);

@@ -17,7 +17,7 @@ CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const
   CandumpToBagReport rep;
 
   agg.setRejectHook([&](Reject why, const can::Received&, const std::string& detail) {
-    if (rep.first_errors.size() < 20 && why != Reject::kUnknownId)
+    if (rep.first_errors.size() < 20 && isError(why))
       rep.first_errors.push_back(path + ":" + std::to_string(src.lineNumber()) + ": " + rejectName(why) +
                                  (detail.empty() ? "" : " (" + detail + ")"));
   });

@@ -214,6 +214,10 @@ void loadSensors(SimSetup& s, const std::string& path, const VehicleConfig& vehi
   s.cycle = g("cycle");
   s.frame_spacing = g("frame_spacing");
   s.burst_max = g("burst_max");
+  s.state_period = r.getOr<double>(rd, "state_period", "radar.state_period", 0.0);
+  s.pad_dlc8 = r.getOr<bool>(rd, "pad_dlc8", "radar.pad_dlc8", false);
+  const bool default_quality = r.getOr<bool>(rd, "send_quality", "radar.send_quality", false);
+  if (!(s.state_period >= 0.0)) throw ConfigError(path, "radar.state_period", "must be >= 0 s (0: no RadarState)");
   o.fov = deg2rad(g("fov_deg"));
   o.max_range = g("max_range");
   o.min_range = g("min_range");
@@ -249,6 +253,8 @@ void loadSensors(SimSetup& s, const std::string& path, const VehicleConfig& vehi
   const YAML::Node units = rd["units"];
   if (!units || !units.IsSequence()) throw ConfigError(path, "radar.units", "missing (name and phase_offset per unit)");
   s.phase_offset.assign(vehicle.units.size(), -1.0);
+  s.unit_cycle.assign(vehicle.units.size(), s.cycle);
+  s.send_quality.assign(vehicle.units.size(), default_quality ? 1 : 0);
   std::set<std::string> seen;
   for (size_t i = 0; i < units.size(); ++i) {
     const std::string f = "radar.units[" + std::to_string(i) + "]";
@@ -260,8 +266,12 @@ void loadSensors(SimSetup& s, const std::string& path, const VehicleConfig& vehi
     if (pos == vehicle.units.size())
       throw ConfigError(path, f + ".name", "unit '" + name + "' is not in the vehicle configuration " + vehicle.source);
     const double ph = r.get<double>(units[i], "phase_offset", f + ".phase_offset");
-    if (!(ph >= 0.0 && ph < s.cycle)) throw ConfigError(path, f + ".phase_offset", "must be in [0, cycle)");
+    const double cyc = r.getOr<double>(units[i], "cycle", f + ".cycle", s.cycle);
+    if (!(cyc > 0.0 && cyc <= 1.0)) throw ConfigError(path, f + ".cycle", "must be in (0, 1] s");
+    if (!(ph >= 0.0 && ph < cyc)) throw ConfigError(path, f + ".phase_offset", "must be in [0, cycle)");
     s.phase_offset[pos] = ph;
+    s.unit_cycle[pos] = cyc;
+    s.send_quality[pos] = r.getOr<bool>(units[i], "send_quality", f + ".send_quality", default_quality) ? 1 : 0;
   }
   for (size_t k = 0; k < vehicle.units.size(); ++k)
     if (s.phase_offset[k] < 0.0) throw ConfigError(path, "radar.units", "no entry for unit '" + vehicle.units[k].name + "'");

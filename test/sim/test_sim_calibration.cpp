@@ -6,7 +6,10 @@
 
 #include <cmath>
 #include <iostream>
+#include <sstream>
 
+#include "radar_slam/aggregator/aggregator.h"
+#include "radar_slam/can/candump.h"
 #include "radar_slam/can/radar_protocol.h"
 #include "radar_slam/ekf/dead_reckoning_ekf.h"
 #include "radar_slam/sim/outputs.h"
@@ -120,4 +123,73 @@ TEST(SimCalibration, HighSpeedKeepsRealisticYawRates) {
   EXPECT_LE(fast.maxYawRate(), std::sqrt(setup.world.route.speed.max_lateral_accel / 3.5) + 1e-6);
   EXPECT_GT(fast.maxYawRate(), slow.maxYawRate());
   EXPECT_LT(fast.maxYawRate(), deg2rad(60.0));
+}
+
+// The simulator's bus as the ARS408 documentation describes it (each unit on
+// its own 72 ms cycle, quality on for two units, RadarState + VersionID at
+// 1 Hz, vehicle frames at every sensor id, padded to DLC 8): the aggregator
+// assembles every unit cycle whole and rejects no valid frame.
+TEST(SimBus, TheDocumentedBusAssemblesWhole) {
+  const can::RadarProtocol protocol = can::RadarProtocol::load(vehicle().dbc_file, vehicle().mapping_file);
+  SimSetup setup = loadSetup(defaultWorldsDir(), "garage_cars1_reflectors_low", vehicle(), 1);
+  setup.unit_cycle = {0.072, 0.0715, 0.0725, 0.072};
+  setup.phase_offset = {0.0, 0.018, 0.036, 0.054};
+  setup.send_quality = {1, 0, 1, 0};
+  setup.state_period = 1.0;
+  setup.pad_dlc8 = true;
+  setup.burst_max = 0.040;
+  SimulatorOptions o;
+  o.laps = 1;
+  o.speed = 5.0;
+  Simulator sim(setup, vehicle(), protocol, o);
+  std::stringstream log;
+  std::vector<OdometrySample> odo;
+  const SimulationSummary sum = sim.run(&log, nullptr, &odo);
+  Aggregator agg(vehicle(), protocol, AggregatorOptions::fromConfig(vehicle()));
+  Aggregator::Output out;
+  can::CandumpReader rd(log);
+  can::Received r;
+  std::vector<uint64_t> with_q(4, 0), dets(4, 0);
+  uint64_t twists = 0, state_and_version = 0;
+  while (rd.next(r) == can::CandumpReader::Status::kFrame) {
+    EXPECT_EQ(r.frame.len, 8u);
+    const auto k = protocol.classify(r.frame).kind;
+    state_and_version += k == can::FrameKind::kRadarState || k == can::FrameKind::kVersion;
+    agg.push(r, out);
+    for (const auto& c : out.cycles)
+      for (const auto& d : c.detections) {
+        ++dets[static_cast<size_t>(c.unit)];
+        with_q[static_cast<size_t>(c.unit)] += d.has_quality;
+      }
+    twists += out.twists.size();
+    out.clear();
+  }
+  agg.finish(out);
+  for (const auto& c : out.cycles)
+    for (const auto& d : c.detections) {
+      ++dets[static_cast<size_t>(c.unit)];
+      with_q[static_cast<size_t>(c.unit)] += d.has_quality;
+    }
+  const AggregatorStats& st = agg.stats();
+  EXPECT_EQ(st.frames, sum.frames);
+  EXPECT_EQ(st.used + st.rejected[static_cast<size_t>(Reject::kVehicleCopyIgnored)], st.frames);
+  EXPECT_EQ(st.rejected[static_cast<size_t>(Reject::kVehicleCopyIgnored)], 3 * 2 * odo.size());
+  EXPECT_EQ(twists, odo.size());
+  EXPECT_GT(state_and_version, 0u);
+  uint64_t cycles = 0;
+  for (size_t u = 0; u < 4; ++u) {
+    const UnitStats& us = st.units[u];
+    cycles += us.cycles;
+    EXPECT_EQ(us.short_cycles, 0u) << u;
+    EXPECT_EQ(us.detections, sum.unit_detections[u]) << u;
+    EXPECT_EQ(dets[u], sum.unit_detections[u]) << u;
+    EXPECT_EQ(with_q[u], setup.send_quality[u] ? dets[u] : 0u) << u;
+    EXPECT_EQ(us.sends_quality, setup.send_quality[u]) << u;
+    EXPECT_EQ(us.state.send_quality, setup.send_quality[u]) << u;
+    EXPECT_EQ(us.version.major, 1) << u;
+    EXPECT_GT(us.padded_frames, 0u) << u;
+    // Each unit on its own cycle.
+    EXPECT_NEAR(static_cast<double>(us.cycles), (sum.end - sum.start) / setup.unit_cycle[u], 2.0) << u;
+  }
+  EXPECT_EQ(cycles, sum.unit_cycles);
 }

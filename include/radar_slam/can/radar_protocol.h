@@ -128,6 +128,8 @@ class RadarProtocol {
   // Encoders for the simulator. Return false when a value does not fit.
   bool encodeStatus(int sensor_id, unsigned count, unsigned counter, Frame& out) const;
   bool encodeDetection(int sensor_id, const DetectionFields& d, Frame& out) const;
+  // Fields < 0 are left 0. False without a quality message or when a value does not fit.
+  bool encodeQuality(int sensor_id, const QualityFields& q, Frame& out) const;
   // sensor_id: the copy at base + (id << shift) when vehicle frames are per sensor.
   bool encodeSpeed(double speed_mps, Frame& out, int sensor_id = 0) const;
   bool encodeYawRate(double yaw_rate_rps, Frame& out, int sensor_id = 0) const;

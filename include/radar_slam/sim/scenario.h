@@ -33,10 +33,14 @@ struct SimSetup {
   World world;
   RadarModelOptions radar;
   OdometryModelOptions odometry;
-  double cycle = 0.05;             // s, radar cycle (20 Hz)
+  double cycle = 0.05;             // s, the default radar cycle of a unit
   double frame_spacing = 0.00025;  // s between frames of a burst on the bus
   double burst_max = 0.027;        // s: longer bursts are sent faster (fit the aggregator's timeout)
   std::vector<double> phase_offset;  // s, by position in VehicleConfig::units
+  std::vector<double> unit_cycle;    // s, each unit's own cycle (default: cycle)
+  std::vector<int> send_quality;     // 1: the unit sends Cluster_2_Quality after the general frames
+  double state_period = 0.0;         // s between RadarState + VersionID frames of a unit (0: none)
+  bool pad_dlc8 = false;             // pad every frame to DLC 8, as some gateways and loggers do
   std::string sensors_file, materials_file;
 };
 

@@ -40,6 +40,7 @@ add_library(radar_slam_core
   src/can/candump_source.cpp
   src/can/socketcan_source.cpp
   src/can/radar_protocol.cpp
+  src/can/radar_configure.cpp
   src/core/config.cpp
   src/core/geometry.cpp
   src/core/cli.cpp
@@ -101,6 +102,8 @@ add_executable(ddaf src/nodes/ddaf_main.cpp)
 target_link_libraries(ddaf radar_slam_ros)
 add_executable(radar_ego_motion src/nodes/radar_ego_motion_main.cpp)
 target_link_libraries(radar_ego_motion radar_slam_ros)
+add_executable(radar_configure src/nodes/radar_configure_main.cpp)
+target_link_libraries(radar_configure radar_slam_core)
 add_executable(candump_to_bag src/nodes/candump_to_bag_main.cpp)
 target_link_libraries(candump_to_bag radar_slam_ros)
 
@@ -161,6 +164,8 @@ if(CATKIN_ENABLE_TESTING)
   add_executable(can_test_tool test/tools/can_test_tool.cpp)
   target_link_libraries(can_test_tool radar_slam_core)
   radar_slam_add_pytest(can_oracles test/python/test_can_oracles.py can_test_tool)
+  radar_slam_add_pytest(documented_bus test/python/test_documented_bus.py can_test_tool candump_to_bag)
+  radar_slam_add_pytest(radar_configure test/python/test_radar_configure.py radar_configure)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
   radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion)
@@ -339,7 +344,7 @@ install(TARGETS
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(TARGETS
-    can_aggregator odometry_ekf ddaf radar_ego_motion candump_to_bag simulate_garage
+    can_aggregator odometry_ekf ddaf radar_ego_motion radar_configure candump_to_bag simulate_garage
     mrpt_graphslam radar_slam_offline slam_synthetic_bench
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY ${RADAR_SLAM_REPO}/include/radar_slam/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})

@@ -86,6 +86,15 @@ int main(int argc, char** argv) {
                     (unsigned long)r.fusion.gated);
       for (const auto& kv : r.ego_refused) std::printf("  ego-motion refused %-24s %lu\n", kv.first.c_str(), (unsigned long)kv.second);
     }
+    // The books: every log line is a frame used, or rejected by a named reason.
+    uint64_t rejected = 0;
+    for (const auto& kv : r.rejected)
+      if (kv.first != "time_backwards") rejected += kv.second;
+    std::printf("books: %lu lines = %lu frames used (%lu padded beyond the DBC length) + %lu rejected by reason "
+                "(%lu of them ignored by design)%s\n",
+                (unsigned long)(r.frames + r.bad_lines), (unsigned long)r.used, (unsigned long)r.padded,
+                (unsigned long)rejected, (unsigned long)r.ignored,
+                r.used + rejected == r.frames + r.bad_lines ? "" : "  -- DO NOT BALANCE");
     for (const auto& kv : r.rejected) std::printf("  rejected %-32s %lu\n", kv.first.c_str(), (unsigned long)kv.second);
     for (const auto& e : r.first_errors) std::printf("  %s\n", e.c_str());
     std::printf("wrote %s\n", out.c_str());

@@ -26,7 +26,7 @@ CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const
   CandumpToBagReport rep;
 
   agg.setRejectHook([&](Reject why, const can::Received&, const std::string& detail) {
-    if (rep.first_errors.size() < 20 && why != Reject::kUnknownId)
+    if (rep.first_errors.size() < 20 && isError(why))
       rep.first_errors.push_back(path + ":" + std::to_string(src.lineNumber()) + ": " + rejectName(why) +
                                  (detail.empty() ? "" : " (" + detail + ")"));
   });
@@ -119,8 +119,14 @@ CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const
   }
   agg.finish(out);
   flushOut();
-  for (size_t i = 0; i < kRejectCount; ++i)
-    if (agg.stats().rejected[i]) rep.rejected[rejectName(static_cast<Reject>(i))] = agg.stats().rejected[i];
+  for (size_t i = 0; i < kRejectCount; ++i) {
+    const Reject why = static_cast<Reject>(i);
+    if (!agg.stats().rejected[i]) continue;
+    rep.rejected[rejectName(why)] = agg.stats().rejected[i];
+    if (!isError(why)) rep.ignored += agg.stats().rejected[i];
+  }
+  rep.used = agg.stats().used;
+  rep.padded = agg.stats().padded;
   rep.fusion = fusion.counts();
   if (o.progress) o.progress(1.0);
   return rep;

@@ -37,7 +37,9 @@ struct CandumpToBagReport {
   uint64_t ego_twists = 0;                   // radar/ego_twist written
   std::map<std::string, uint64_t> ego_refused;  // cycles without an ego-motion, by reason
   VelocityFusionEkf::Counts fusion;             // with fusion.use_radar_velocity
-  std::map<std::string, uint64_t> rejected;  // by reason
+  uint64_t used = 0, padded = 0;              // frames decoded and used (of which padded beyond the DBC length)
+  uint64_t ignored = 0;                        // rejected by design: unknown_id, vehicle_copy_ignored
+  std::map<std::string, uint64_t> rejected;  // by reason (incl. bad_log_line and the ignored ones)
   std::vector<std::string> first_errors;     // "file:line: reason", at most 20
   double start = 0.0, end = 0.0;             // log time span, s
 };

@@ -44,6 +44,7 @@ add_library(radar_slam_core
   src/core/geometry.cpp
   src/core/cli.cpp
   src/core/text_input.cpp
+  src/core/output_file.cpp
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp
   src/ddaf/sector_lookup.cpp
@@ -154,12 +155,18 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(can_test_tool radar_slam_core)
   radar_slam_add_pytest(can_oracles test/python/test_can_oracles.py can_test_tool)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
+  radar_slam_add_pytest(robustness test/python/test_robustness.py candump_to_bag radar_slam_offline simulate_garage)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
 
   catkin_add_gtest(test_can test/core/test_candump.cpp test/core/test_dbc.cpp test/core/test_socketcan.cpp)
   target_link_libraries(test_can radar_slam_core ZLIB::ZLIB ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_can PRIVATE TEST_DATA_DIR="${TEST_DATA_DIR}"
+    CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+  catkin_add_gtest(test_robustness test/core/test_robustness.cpp)
+  target_link_libraries(test_robustness radar_slam_core ZLIB::ZLIB ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_robustness PRIVATE TEST_DATA_DIR="${TEST_DATA_DIR}"
     CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
   catkin_add_gtest(test_aggregator test/core/test_config.cpp test/core/test_aggregator.cpp)

@@ -17,6 +17,9 @@ class TextInput {
   TextInput& operator=(const TextInput&) = delete;
 
   bool ok() const;
+  // Empty, or why reading stopped before the end (a truncated or corrupt
+  // gzip stream): the stream then reports end of file at that point.
+  const std::string& error() const;
   std::istream& stream() { return in_; }
   // Fraction of the file consumed so far (0..1).
   double fraction() const;

@@ -21,26 +21,40 @@ def read_tum(path):
         f = open(path)
     except OSError as e:
         raise EvalError("%s: cannot open (%s)" % (path, e.strerror))
+    lines = []
     with f:
-        for n, line in enumerate(f, 1):
-            s = line.strip()
-            if not s or s.startswith("#"):
-                continue
-            parts = s.replace(",", " ").split()
-            if len(parts) != 8:
-                raise EvalError("%s:%d: expected 8 columns (t x y z qx qy qz qw), got %d" % (path, n, len(parts)))
-            try:
-                vals = [float(v) for v in parts]
-            except ValueError:
-                raise EvalError("%s:%d: not a number" % (path, n))
-            if not all(math.isfinite(v) for v in vals):
-                raise EvalError("%s:%d: NaN or Inf" % (path, n))
-            rows.append(vals)
+        n = 0
+        try:
+            for n, line in enumerate(f, 1):
+                if "\0" in line:
+                    raise EvalError("%s:%d: not a text file (NUL byte)" % (path, n))
+                s = line.strip()
+                if not s or s.startswith("#"):
+                    continue
+                parts = s.replace(",", " ").split()
+                if len(parts) != 8:
+                    raise EvalError("%s:%d: expected 8 columns (t x y z qx qy qz qw), got %d" % (path, n, len(parts)))
+                try:
+                    vals = [float(v) for v in parts]
+                except ValueError:
+                    raise EvalError("%s:%d: not a number" % (path, n))
+                if not all(math.isfinite(v) for v in vals):
+                    raise EvalError("%s:%d: NaN or Inf" % (path, n))
+                rows.append(vals)
+                lines.append(n)
+        except UnicodeDecodeError:
+            raise EvalError("%s:%d: not a text file (not UTF-8)" % (path, n + 1))
     if len(rows) < 2:
         raise EvalError("%s: fewer than 2 poses" % path)
     a = np.array(rows)
     order = np.argsort(a[:, 0], kind="stable")
     a = a[order]
+    same = np.nonzero(np.diff(a[:, 0]) == 0)[0]
+    if len(same):
+        i = int(same[0])
+        raise EvalError("%s:%d: timestamp %.6f repeats line %d (%d repeated stamps; poses must have distinct times)"
+                        % (path, max(lines[order[i]], lines[order[i + 1]]), a[i, 0],
+                           min(lines[order[i]], lines[order[i + 1]]), len(same)))
     return a[:, 0], a[:, 1:4], a[:, 4:8]
 
 
@@ -64,7 +78,11 @@ def read_map(path):
     except OSError as e:
         raise EvalError("%s: cannot open (%s)" % (path, e.strerror))
     except yaml.YAMLError as e:
-        raise EvalError("%s: YAML error (%s)" % (path, e))
+        raise EvalError("%s: YAML error (%s)" % (path, str(e).replace("\n", " ")))
+    except UnicodeDecodeError:
+        raise EvalError("%s: not a text file (not UTF-8)" % path)
+    if not isinstance(meta, dict):
+        raise EvalError("%s: not a map_server YAML mapping" % path)
     for key in ("image", "resolution", "origin"):
         if key not in meta:
             raise EvalError("%s: field '%s' missing" % (path, key))

@@ -163,7 +163,8 @@ bool parseLogLine(const std::string& line, Received& out, std::string* error) {
   int64_t usec = 0;
   digits = 0;
   while (p < n && s[p] >= '0' && s[p] <= '9') {
-    usec = usec * 10 + (s[p] - '0');
+    // Only six digits are ever accumulated (more is an error below): no overflow.
+    if (digits < 6) usec = usec * 10 + (s[p] - '0');
     ++p;
     ++digits;
   }

@@ -25,7 +25,12 @@ CandumpSource::CandumpSource(const CandumpSourceOptions& options)
 
 FrameSource::Result CandumpSource::read(Received& out, double /*timeout_s*/) {
   const auto st = reader_.next(out);
-  if (st == CandumpReader::Status::kEnd) return Result::kEnd;
+  if (st == CandumpReader::Status::kEnd) {
+    if (!input_.error().empty())
+      throw std::runtime_error(options_.path + ":" + std::to_string(reader_.lineNumber()) + ": " + input_.error() +
+                               " (the log is truncated or corrupt; " + std::to_string(frames_) + " frames read)");
+    return Result::kEnd;
+  }
   if (st == CandumpReader::Status::kBadLine) {
     ++bad_lines_;
     error_ = options_.path + ":" + std::to_string(reader_.lineNumber()) + ": " + reader_.error();

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 namespace radar_slam {
 namespace can {
@@ -49,6 +50,13 @@ SignalCodec::SignalCodec(const Signal& s)
       min_(s.minimum),
       max_(s.maximum),
       has_range_(s.hasRange()) {
+  // parseDbc() refuses these; a Signal built by hand must not reach the bit
+  // loops with them either (they index up to start + length bits).
+  if (length_ == 0 || length_ > 64 || start_ >= 64 * 8)
+    throw std::invalid_argument("signal '" + s.name + "': start bit " + std::to_string(start_) + ", length " +
+                                std::to_string(length_) + " outside a 64-byte payload");
+  if (float_ && length_ != 32 && length_ != 64)
+    throw std::invalid_argument("signal '" + s.name + "': a float signal must be 32 or 64 bits long");
   mask_ = length_ >= 64 ? ~0ull : ((1ull << length_) - 1ull);
   if (order_ == ByteOrder::kIntel) {
     shift_ = start_;

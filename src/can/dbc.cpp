@@ -1,6 +1,7 @@
 #include "radar_slam/can/dbc.h"
 
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <set>
@@ -141,7 +142,8 @@ bool startsWithKeyword(const std::string& line, const char* kw) {
 
 // The bit positions a signal occupies, in DBC numbering; false if outside the payload.
 bool signalFits(const Signal& s, unsigned payload_bits) {
-  if (s.order == ByteOrder::kIntel) return s.start_bit + s.length <= payload_bits;
+  if (s.start_bit >= payload_bits || s.length > payload_bits) return false;
+  if (s.order == ByteOrder::kIntel) return s.length <= payload_bits - s.start_bit;
   unsigned pos = s.start_bit;
   for (unsigned i = 0; i + 1 < s.length; ++i) {
     if (pos % 8 == 0) {
@@ -165,15 +167,22 @@ void parseSignal(Scanner& sc, Message& msg) {
       if (!digits.empty() && digits.back() == 'M') sc.fail("extended multiplexing (mNM) is not supported");
       for (char c : digits)
         if (!std::isdigit(static_cast<unsigned char>(c))) sc.fail("bad multiplexer indicator '" + mux + "'");
+      if (digits.size() > 9) sc.fail("multiplexer value in '" + mux + "' is too large");
       sig.multiplexed_by = std::atoi(digits.c_str());
     } else {
       sc.fail("bad multiplexer indicator '" + mux + "'");
     }
   }
   sc.expect(':', "after the signal name");
-  sig.start_bit = static_cast<unsigned>(sc.unsignedNumber("start bit"));
+  // Bounded before the narrowing casts: a start bit of 4294967295 once
+  // wrapped `start_bit + length` in signalFits() and reached the codec.
+  const uint64_t start_bit = sc.unsignedNumber("start bit");
+  if (start_bit >= 64 * 8) sc.fail("signal '" + sig.name + "' start bit " + std::to_string(start_bit) + " is beyond 64 bytes");
+  sig.start_bit = static_cast<unsigned>(start_bit);
   sc.expect('|', "between start bit and length");
-  sig.length = static_cast<unsigned>(sc.unsignedNumber("length"));
+  const uint64_t length = sc.unsignedNumber("length");
+  if (length == 0 || length > 64) sc.fail("signal '" + sig.name + "' length must be 1..64");
+  sig.length = static_cast<unsigned>(length);
   sc.expect('@', "before the byte order");
   const char order = sc.nextChar();
   if (order == '0') {
@@ -203,6 +212,10 @@ void parseSignal(Scanner& sc, Message& msg) {
   sc.expect(']', "after min|max");
   sig.unit = sc.quoted("unit");
   if (sig.length == 0 || sig.length > 64) sc.fail("signal '" + sig.name + "' length must be 1..64");
+  if (!std::isfinite(sig.factor)) sc.fail("signal '" + sig.name + "' has a factor that is not finite");
+  if (!std::isfinite(sig.offset)) sc.fail("signal '" + sig.name + "' has an offset that is not finite");
+  if (!std::isfinite(sig.minimum) || !std::isfinite(sig.maximum))
+    sc.fail("signal '" + sig.name + "' has a minimum or maximum that is not finite");
   if (sig.factor == 0.0) sc.fail("signal '" + sig.name + "' has factor 0");
   if (sig.minimum > sig.maximum) sc.fail("signal '" + sig.name + "' has minimum above maximum");
   if (!signalFits(sig, msg.length * 8))
@@ -275,8 +288,9 @@ Database parseDbc(const std::string& text, const std::string& source_name) {
       if (m.extended && m.id > 0x1FFFFFFF) sc.fail("extended message id above 0x1FFFFFFF");
       m.name = sc.word("message name");
       sc.expect(':', "after the message name");
-      m.length = static_cast<unsigned>(sc.unsignedNumber("message length"));
-      if (m.length > 64) sc.fail("message length above 64 bytes");
+      const uint64_t length = sc.unsignedNumber("message length");
+      if (length > 64) sc.fail("message length above 64 bytes");
+      m.length = static_cast<unsigned>(length);
       if (!sc.atEnd()) m.sender = sc.word("sender");
       if (db.message(m.name)) sc.fail("duplicate message name '" + m.name + "'");
       if (db.messageById(m.id, m.extended)) sc.fail("duplicate message id " + std::to_string(m.id));

@@ -2,6 +2,7 @@
 
 #include "radar_slam/yaml_reader.h"
 
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -112,13 +113,18 @@ VehicleConfig parseVehicleConfig(const std::string& yaml_text, const std::string
     uc.vcs_ned.pitch_deg = r.get<double>(v, "pitch_deg", fu + ".vcs_ned.pitch_deg");
     uc.vcs_ned.roll_deg = r.get<double>(v, "roll_deg", fu + ".vcs_ned.roll_deg");
     uc.vcs_ned.yaw_deg = r.get<double>(v, "yaw_deg", fu + ".vcs_ned.yaw_deg");
+    const std::pair<const char*, double> mount[] = {{"x", uc.vcs_ned.x}, {"y", uc.vcs_ned.y}, {"z", uc.vcs_ned.z},
+                                                    {"yaw_deg", uc.vcs_ned.yaw_deg}};
+    for (const auto& m : mount)
+      if (!std::isfinite(m.second) || std::fabs(m.second) > 1000.0)
+        throw ConfigError(source, fu + ".vcs_ned." + m.first, "must be a finite number (|value| <= 1000)");
     if (uc.vcs_ned.pitch_deg != 180.0 || uc.vcs_ned.roll_deg != 0.0)
       throw ConfigError(source, fu + ".vcs_ned.pitch_deg",
                         "only the Table 4.1 mounting (pitch 180, roll 0: z-up sensor in the z-down VCS) is supported");
     uc.mount = nedToFlu(uc.vcs_ned);
     if (uc.sensor_id < 0 || uc.sensor_id > 7) throw ConfigError(source, fu + ".sensor_id", "must be 0..7");
     if (uc.index < 0 || uc.index > 255) throw ConfigError(source, fu + ".index", "must be 0..255");
-    if (uc.latency < 0.0 || uc.latency > 1.0) throw ConfigError(source, fu + ".latency", "must be in [0, 1] s");
+    if (!(uc.latency >= 0.0 && uc.latency <= 1.0)) throw ConfigError(source, fu + ".latency", "must be in [0, 1] s");
     if (!names.insert(uc.name).second) throw ConfigError(source, fu + ".name", "duplicate unit name");
     if (!frames.insert(uc.frame_id).second) throw ConfigError(source, fu + ".frame_id", "duplicate frame id");
     if (!indices.insert(uc.index).second) throw ConfigError(source, fu + ".index", "duplicate unit index");

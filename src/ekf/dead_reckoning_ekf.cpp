@@ -8,8 +8,11 @@ namespace radar_slam {
 
 DeadReckoningEkf::DeadReckoningEkf(const EkfOptions& o) : o_(o) {
   if (!(o_.accel_sigma > 0 && o_.yaw_accel_sigma > 0 && o_.speed_sigma > 0 && o_.yaw_rate_sigma > 0 &&
-        o_.initial_pose_sigma > 0 && o_.initial_velocity_sigma > 0 && o_.max_dt > 0))
-    throw std::invalid_argument("EKF options: every sigma and max_dt must be > 0");
+        o_.initial_pose_sigma > 0 && o_.initial_velocity_sigma > 0 && o_.max_dt > 0 && o_.max_gap >= o_.max_dt &&
+        std::isfinite(o_.accel_sigma) && std::isfinite(o_.yaw_accel_sigma) && std::isfinite(o_.speed_sigma) &&
+        std::isfinite(o_.yaw_rate_sigma) && std::isfinite(o_.initial_pose_sigma) &&
+        std::isfinite(o_.initial_velocity_sigma) && std::isfinite(o_.max_gap)))
+    throw std::invalid_argument("EKF options: every sigma and max_dt must be finite and > 0, max_gap >= max_dt");
   reset();
   resets_ = 0;
 }
@@ -83,7 +86,19 @@ DeadReckoningEkf::Result DeadReckoningEkf::update(Time t, double speed, double y
       ++gaps_;
       result = Result::kGap;
     }
-    predict(s_, dt, o_);
+    if (dt > o_.max_gap) {
+      // Not extrapolated: hold the pose, forget the velocity (and its
+      // correlation with the pose); the measurement below sets it again.
+      ++gap_resets_;
+      result = Result::kGapReset;
+      const double v2 = o_.initial_velocity_sigma * o_.initial_velocity_sigma;
+      s_.x(3) = s_.x(4) = 0.0;
+      s_.P.block<2, 5>(3, 0).setZero();
+      s_.P.block<5, 2>(0, 3).setZero();
+      s_.P(3, 3) = s_.P(4, 4) = v2;
+    } else {
+      predict(s_, dt, o_);
+    }
     s_.stamp = t;
   }
   const double rv = speed_var > 0.0 ? speed_var : o_.speed_sigma * o_.speed_sigma;

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "radar_slam/cli.h"
+#include "radar_slam/output_file.h"
 #include "radar_slam/offline/candump_to_bag.h"
 
 namespace {
@@ -20,8 +21,9 @@ const char* kHelp =
     "  --no-detections   leave out radar/detections (smaller bags)\n"
     "  -h, --help        this text\n"
     "\n"
-    "Malformed log lines and rejected frames are counted by reason and reported;\n"
-    "the exit status is non-zero only when the input cannot be read at all.\n";
+    "Malformed log lines and rejected frames are counted by reason and reported.\n"
+    "The exit status is non-zero, and OUT.bag is not written, when the input cannot\n"
+    "be read (missing, a truncated or corrupt .gz) or OUT.bag is the input itself.\n";
 }
 
 int main(int argc, char** argv) {
@@ -39,25 +41,34 @@ int main(int argc, char** argv) {
     o.progress = [tty](double f) {
       if (tty) std::fprintf(stderr, "\rcandump_to_bag: %5.1f %%", 100.0 * f);
     };
+    const std::string in = cli.positional()[0], out = cli.positional()[1];
+    // The output never replaces an input; it is written under a temporary
+    // name and renamed when complete (a failed run leaves any old OUT.bag).
+    radar_slam::refuseOutputOverInput(out, {in, o.config});
+    radar_slam::AtomicOutput file(out);
     rosbag::Bag bag;
-    const std::string out = cli.positional()[1];
-    bag.open(out, rosbag::bagmode::Write);
+    try {
+      bag.open(file.tempPath(), rosbag::bagmode::Write);
+    } catch (const rosbag::BagException& e) {
+      throw std::runtime_error(out + ": cannot write (" + e.what() + ")");
+    }
     bag.setCompression(rosbag::compression::LZ4);
     radar_slam::CandumpToBagReport r;
     try {
-      r = radar_slam::candumpToBag(cli.positional()[0], bag, o);
+      r = radar_slam::candumpToBag(in, bag, o);
     } catch (...) {
       bag.close();
-      std::remove(out.c_str());
       throw;
     }
     bag.close();
+    file.commit();
     if (tty) std::fprintf(stderr, "\n");
     std::printf("candump_to_bag: %lu frames, %lu clouds (%lu points), %lu unit cycles (%lu short), %lu twists, %.1f s\n",
                 (unsigned long)r.frames, (unsigned long)r.clouds, (unsigned long)r.points, (unsigned long)r.cycles,
                 (unsigned long)r.short_cycles, (unsigned long)r.twists, r.end - r.start);
     for (const auto& kv : r.rejected) std::printf("  rejected %-32s %lu\n", kv.first.c_str(), (unsigned long)kv.second);
     for (const auto& e : r.first_errors) std::printf("  %s\n", e.c_str());
+    for (const auto& w : r.warnings) std::fprintf(stderr, "candump_to_bag: warning: %s\n", w.c_str());
     std::printf("wrote %s\n", out.c_str());
     return 0;
   } catch (const std::exception& e) {

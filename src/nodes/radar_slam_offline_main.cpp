@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "radar_slam/cli.h"
+#include "radar_slam/output_file.h"
 #include "radar_slam/offline/offline_pipeline.h"
 #include "radar_slam/offline/slam_sink.h"
 
@@ -72,7 +73,21 @@ int main(int argc, char** argv) {
         throw radar_slam::CliError("--set " + key + ": unknown prefix (ddaf. or slam.)");
       }
     }
-    o.converter.validate();
+    try {
+      o.converter.validate();
+    } catch (const std::invalid_argument& e) {
+      throw radar_slam::CliError(std::string("--set ddaf.* / --converter: ") + e.what());
+    }
+    try {
+      radar_slam::slam::validateSlamOptions(slam_options);
+    } catch (const radar_slam::slam::SlamConfigError& e) {
+      throw radar_slam::CliError(std::string("--set slam.") + e.what());
+    }
+    // No output may replace an input (through a symlink or hard link either).
+    const std::vector<std::string> inputs{o.bag, o.labels, o.config};
+    for (const char* name : {"trajectory.tum", "odometry.tum", "map.pgm", "map.yaml", "graph.graph", "summary.json"})
+      radar_slam::refuseOutputOverInput(o.out_dir + "/" + name, inputs);
+    if (!o.scans_bag.empty()) radar_slam::refuseOutputOverInput(o.scans_bag, inputs);
     ::mkdir(o.out_dir.c_str(), 0755);
     struct stat sb;
     if (::stat(o.out_dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode))
@@ -84,9 +99,16 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "\r[%.*s%*s] %5.1f %%", n, "========================================", w - n, "", 100 * f);
     };
     std::unique_ptr<radar_slam::SlamSink> slam;
-    if (!cli.flag("no-slam")) slam = std::make_unique<radar_slam::SlamSink>(slam_options);
+    if (!cli.flag("no-slam")) slam = std::make_unique<radar_slam::SlamSink>(slam_options, o.out_dir);
     radar_slam::OfflineReport r = radar_slam::runOffline(o, slam.get());
     if (tty) std::fprintf(stderr, "\n");
+    for (const auto& w : r.warnings) std::fprintf(stderr, "radar_slam_offline: warning: %s\n", w.c_str());
+    if (r.bad_clouds || r.t_out_of_range || r.odometry_non_finite || r.resets)
+      std::fprintf(stderr,
+                   "radar_slam_offline: refused %lu clouds, %lu points with t out of range, %lu odometry poses with "
+                   "NaN/Inf; converter time resets %lu (summary.json \"dropped\")\n",
+                   (unsigned long)r.bad_clouds, (unsigned long)r.t_out_of_range, (unsigned long)r.odometry_non_finite,
+                   (unsigned long)r.resets);
     std::map<std::string, std::string> extra;
     const auto t_slam0 = std::chrono::steady_clock::now();
     if (slam) slam->finish(o.out_dir, extra);

@@ -38,7 +38,7 @@ const char* kHelp =
     "\n"
     "  --scenario NAME   a scenario of config/worlds/scenarios.yaml (see --list)\n"
     "  --laps N          laps of the route (default 1)\n"
-    "  --speed V         cruise speed in m/s, at most 8 (default: the route's, 2.5)\n"
+    "  --speed V         cruise speed in m/s, 0.2 to 8 (default: the route's, 2.5)\n"
     "  --seed S          random seed (default 1)\n"
     "  --out DIR         output directory (created if missing)\n"
     "  --worlds DIR      world files (default: the package's config/worlds)\n"
@@ -122,8 +122,11 @@ int main(int argc, char** argv) {
     so.seed = static_cast<uint64_t>(seed);
     so.start_time = cli.getDouble("start-time", so.start_time);
     if (so.laps < 1 || so.laps > 1000) throw CliError("option --laps must be 1..1000");
-    if (cli.has("speed") && !(so.speed > 0.0 && so.speed <= so.max_speed))
-      throw CliError("option --speed must be in (0, 8] m/s");
+    // --speed 0.001 once wrote ~33 h of data without a word.
+    if (cli.has("speed") && !(so.speed >= 0.2 && so.speed <= so.max_speed))
+      throw CliError("option --speed must be in [0.2, 8] m/s");
+    if (!(std::isfinite(so.start_time) && so.start_time >= 1.0 && so.start_time <= 4e9))
+      throw CliError("option --start-time must be in [1, 4e9] s since the epoch");
 
     const std::string config = cli.get("config", defaultConfigDir() + "/tuktuk.yaml");
     const VehicleConfig vehicle = loadVehicleConfig(config);

@@ -2,6 +2,9 @@
 
 #include <tf2_msgs/TFMessage.h>
 
+#include <cmath>
+#include <cstdio>
+
 #include "radar_slam/aggregator/aggregator.h"
 #include "radar_slam/can/candump_source.h"
 #include "radar_slam/ros/conversions.h"
@@ -50,7 +53,20 @@ CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const
       ++rep.twists;
       bag.write("vehicle/twist", ros_conv::toRos(t.stamp),
                 ros_conv::toTwist(t, config.base_frame, o.speed_sigma, o.yaw_rate_sigma));
-      ekf.update(t.stamp, t.speed, t.yaw_rate, o.speed_sigma * o.speed_sigma, o.yaw_rate_sigma * o.yaw_rate_sigma);
+      const double before = ekf.state().stamp;
+      const auto er =
+          ekf.update(t.stamp, t.speed, t.yaw_rate, o.speed_sigma * o.speed_sigma, o.yaw_rate_sigma * o.yaw_rate_sigma);
+      if (er == DeadReckoningEkf::Result::kGapReset || er == DeadReckoningEkf::Result::kTimeBackwards) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "%s:%zu: log time %s %.3f s to %.6f: odometry %s", path.c_str(),
+                      src.lineNumber(), er == DeadReckoningEkf::Result::kGapReset ? "gap of" : "jumped back",
+                      std::fabs(t.stamp - before), t.stamp,
+                      er == DeadReckoningEkf::Result::kGapReset ? "pose held across it, not extrapolated"
+                                                                : "restarted at the origin");
+        if (rep.warnings.size() < 20) rep.warnings.push_back(buf);
+      }
+      if (er == DeadReckoningEkf::Result::kGapReset) ++rep.odometry_gaps;
+      if (er == DeadReckoningEkf::Result::kTimeBackwards) ++rep.odometry_resets;
       const EkfState& s = ekf.state();
       bag.write("odometry", ros_conv::toRos(t.stamp), ros_conv::toOdometry(s, config.odom_frame, config.base_frame));
       tf2_msgs::TFMessage tf;

@@ -6,7 +6,9 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <cerrno>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -15,6 +17,7 @@
 #include <unordered_map>
 
 #include "radar_slam/config.h"
+#include "radar_slam/output_file.h"
 #include "radar_slam/text_input.h"
 #include "radar_slam/ros/conversions.h"
 
@@ -28,8 +31,12 @@ void applyConverterSetting(ConverterOptions& c, const std::string& key, const st
   };
   auto integer = [&](int& dst) {
     char* e = nullptr;
-    const long v = std::strtol(value.c_str(), &e, 10);
+    errno = 0;
+    const long long v = std::strtoll(value.c_str(), &e, 10);
     if (e == value.c_str() || *e) throw std::invalid_argument("--set ddaf." + key + ": '" + value + "' is not an integer");
+    // 4294967297 once became 1 through the cast.
+    if (errno == ERANGE || v < INT_MIN || v > INT_MAX)
+      throw std::invalid_argument("--set ddaf." + key + ": '" + value + "' is out of range");
     dst = static_cast<int>(v);
   };
   if (key == "buffer_size") integer(c.buffer_size);
@@ -95,6 +102,7 @@ Labels loadLabels(const std::string& path) {
       throw std::runtime_error(path + ":" + std::to_string(n) + ": unreadable time, unit or id");
     }
   }
+  if (!in.error().empty()) throw std::runtime_error(path + ":" + std::to_string(n) + ": " + in.error());
   Labels out;
   for (auto& kv : tmp) {
     std::sort(kv.second.begin(), kv.second.end());
@@ -130,12 +138,22 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   PoseHistory odom(1e12);
   std::ofstream tum(o.out_dir + "/odometry.tum");
   if (!tum) throw std::runtime_error(o.out_dir + "/odometry.tum: cannot write");
+  // A pose with a NaN or Inf is refused (counted, the first one named), never
+  // interpolated into a scan or written to odometry.tum.
+  auto finitePose = [&](const ros::Time& stamp, const Pose2D& q, const std::string& topic) {
+    if (std::isfinite(stamp.toSec()) && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.yaw)) return true;
+    if (rep.odometry_non_finite++ == 0)
+      rep.warnings.push_back(o.bag + ": " + topic + " at " + std::to_string(stamp.toSec()) +
+                             ": pose with NaN/Inf refused (x, y or orientation)");
+    return false;
+  };
   {
     rosbag::View v(bag, rosbag::TopicQuery(o.odom_topic));
     for (const auto& m : v) {
       const auto od = m.instantiate<nav_msgs::Odometry>();
       if (!od) continue;
       const Pose2D q{od->pose.pose.position.x, od->pose.pose.position.y, ros_conv::yawOf(od->pose.pose.orientation)};
+      if (!finitePose(od->header.stamp, q, o.odom_topic)) continue;
       if (odom.add(ros_conv::fromRos(od->header.stamp), q)) writeTum(tum, *od);
     }
   }
@@ -146,6 +164,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
       if (!tf) continue;
       for (const auto& t : tf->transforms) {
         if (t.header.frame_id != vc.odom_frame || t.child_frame_id != vc.base_frame) continue;
+        if (!finitePose(t.header.stamp, ros_conv::fromTransform(t.transform), "/tf")) continue;
         if (odom.add(ros_conv::fromRos(t.header.stamp), ros_conv::fromTransform(t.transform))) {
           nav_msgs::Odometry od;
           od.header = t.header;
@@ -177,9 +196,16 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   const bool primary_ddaf = o.converter.ddaf();
 
   std::unique_ptr<rosbag::Bag> out_bag;
+  std::unique_ptr<AtomicOutput> out_file;
   if (!o.scans_bag.empty()) {
+    refuseOutputOverInput(o.scans_bag, {o.bag, o.labels, o.config});
+    out_file = std::make_unique<AtomicOutput>(o.scans_bag);
     out_bag = std::make_unique<rosbag::Bag>();
-    out_bag->open(o.scans_bag, rosbag::bagmode::Write);
+    try {
+      out_bag->open(out_file->tempPath(), rosbag::bagmode::Write);
+    } catch (const rosbag::BagException& e) {
+      throw std::runtime_error(o.scans_bag + ": cannot write (" + e.what() + ")");
+    }
     out_bag->setCompression(rosbag::compression::LZ4);
     rosbag::View st(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf_static", "/tf", o.odom_topic}));
     for (const auto& m : st) out_bag->write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
@@ -204,8 +230,19 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
     Cloud c;
     ros_conv::CloudReadStats st;
     std::string err;
-    if (!ros_conv::fromPointCloud2(*msg, c, st, &err)) throw std::runtime_error(o.bag + ": " + o.points_topic + ": " + err);
+    if (!ros_conv::fromPointCloud2(*msg, c, st, &err)) {
+      // Refused whole (its layout does not fit its data): counted by reason.
+      if (rep.bad_clouds++ == 0)
+        rep.warnings.push_back(o.bag + ": " + o.points_topic + " at " + std::to_string(m.getTime().toSec()) +
+                               ": cloud refused: " + err);
+      ++rep.dropped_clouds[st.reject_reason];
+      continue;
+    }
     rep.non_finite += st.non_finite;
+    if (st.t_out_of_range && rep.t_out_of_range == 0)
+      rep.warnings.push_back(o.bag + ": " + o.points_topic + " at " + std::to_string(m.getTime().toSec()) +
+                             ": points with t outside [0, " + std::to_string(ros_conv::kMaxPointTime) + "] s dropped");
+    rep.t_out_of_range += st.t_out_of_range;
     ++rep.clouds;
     rep.raw_detections += c.points.size();
     if (rep.have_labels) {
@@ -275,7 +312,10 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
       if (survived[i] & 2u) ++rep.survived_closest[class_names[tag_class[i]]];
     }
   }
-  if (out_bag) out_bag->close();
+  if (out_bag) {
+    out_bag->close();
+    out_file->commit();
+  }
   rep.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return rep;
 }
@@ -305,7 +345,8 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
   f << "  \"clouds\": " << r.clouds << ",\n";
   f << "  \"scans\": " << r.scans << ",\n";
   f << "  \"dropped\": {\"no_odometry\": " << r.dropped_no_odom << ", \"non_finite\": " << r.non_finite
-    << ", \"time_resets\": " << r.resets << "},\n";
+    << ", \"t_out_of_range\": " << r.t_out_of_range << ", \"odometry_non_finite\": " << r.odometry_non_finite
+    << ", \"clouds\": " << cls(r.dropped_clouds) << ", \"time_resets\": " << r.resets << "},\n";
   if (r.have_labels) {
     f << "  \"labels\": {\"labelled\": " << r.labelled << ", \"unmatched\": " << r.unmatched
       << ", \"by_class\": " << cls(r.by_class) << ", \"reached_scans_ddaf\": " << cls(r.survived_ddaf)

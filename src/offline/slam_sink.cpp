@@ -1,6 +1,9 @@
 #include "radar_slam/offline/slam_sink.h"
 
+#include <cerrno>
+#include <climits>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -19,6 +22,15 @@ void applySlamSetting(slam::SlamOptions& s, const std::string& key, const std::s
     else if (value == "false" || value == "0") dst = false;
     else throw std::invalid_argument("--set slam." + key + ": '" + value + "' is not true or false");
   };
+  auto integer = [&](int& dst) {
+    char* e = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(value.c_str(), &e, 10);
+    if (e == value.c_str() || *e) throw std::invalid_argument("--set slam." + key + ": '" + value + "' is not an integer");
+    if (errno == ERANGE || v < INT_MIN || v > INT_MAX)
+      throw std::invalid_argument("--set slam." + key + ": '" + value + "' is out of range");
+    dst = static_cast<int>(v);
+  };
   auto& e = s.engine;
   double d = 0.0;
   if (key == "nrd") e.nrd = value;
@@ -35,7 +47,7 @@ void applySlamSetting(slam::SlamOptions& s, const std::string& key, const std::s
   else if (key == "map_resolution") num(e.map_resolution);
   else if (key == "map_max_insertion_range") num(e.map_max_insertion_range);
   else if (key == "map_margin") num(e.map_margin);
-  else if (key == "map_scan_decimation") { num(d); e.map_scan_decimation = static_cast<int>(d); }
+  else if (key == "map_scan_decimation") integer(e.map_scan_decimation);
   else if (key == "map_beam_widening") flag(e.map_beam_widening);
   else if (key == "map_update_certainty") num(e.map_update_certainty);
   else if (key == "mrpt_log") flag(e.mrpt_log);
@@ -53,7 +65,30 @@ void applySlamSetting(slam::SlamOptions& s, const std::string& key, const std::s
                                 "max_join_ratio, max_join_steps, odom_wait_tolerance)");
 }
 
-SlamSink::SlamSink(const slam::SlamOptions& options) : pipeline_(std::make_unique<slam::SlamPipeline>(options)) {}
+SlamSink::SlamSink(const slam::SlamOptions& options, const std::string& out_dir)
+    : pipeline_(std::make_unique<slam::SlamPipeline>(options)), out_dir_(out_dir) {
+  pipeline_->setResetHook([this](slam::SlamEngine& e, const std::string& why) { saveSegment(e, why); });
+}
+
+void SlamSink::saveSegment(slam::SlamEngine& eng, const std::string& why) {
+  const auto before = eng.stats();
+  if (before.scans == 0) return;  // nothing built yet
+  eng.finish();
+  const std::string base = out_dir_ + "/segment_" + std::to_string(segments_.size());
+  std::string err;
+  if (!slam::writeTum(base + ".trajectory.tum", eng.trajectory(), &err)) throw std::runtime_error(err);
+  if (!slam::writeMap(eng.map(), base + ".map.pgm", base + ".map.yaml", &err)) throw std::runtime_error(err);
+  eng.saveGraph(base + ".graph");
+  const auto st = eng.stats();
+  std::fprintf(stderr,
+               "radar_slam_offline: warning: SLAM restarted (%s); the %zu scans and %zu nodes before it are kept in "
+               "%s.{trajectory.tum,graph,map.pgm,map.yaml}\n",
+               why.c_str(), st.scans, st.nodes, base.c_str());
+  std::string w;
+  for (char c : why) w += (c == '"' || c == '\\') ? ' ' : c;
+  segments_.push_back("{\"files\": \"" + base + ".*\", \"scans\": " + std::to_string(st.scans) + ", \"nodes\": " +
+                      std::to_string(st.nodes) + ", \"ended_by\": \"" + w + "\"}");
+}
 
 void SlamSink::onScan(const Scan& scan, const PoseLookup& odom) {
   // Odometry up to the scan's last beam time (and a little beyond, as a live
@@ -67,7 +102,17 @@ void SlamSink::onScan(const Scan& scan, const PoseLookup& odom) {
     pipeline_->addOdometry(poses[odom_fed_].t, poses[odom_fed_].pose);
     ++odom_fed_;
   }
-  pipeline_->addScan(scan, Pose2D{}, last);  // the scan is in base_link
+  if (pipeline_->addScan(scan, Pose2D{}, last)) {  // the scan is in base_link
+    // Time went back and the engine restarted with no odometry: feed it again
+    // from a little before this scan.
+    size_t k = 0;
+    while (k < poses.size() && poses[k].t < first - 1.0) ++k;
+    odom_fed_ = k;
+    while (odom_fed_ < poses.size() && poses[odom_fed_].t <= last + 0.05) {
+      pipeline_->addOdometry(poses[odom_fed_].t, poses[odom_fed_].pose);
+      ++odom_fed_;
+    }
+  }
   pipeline_->process(last);
 }
 
@@ -97,6 +142,11 @@ void SlamSink::finish(const std::string& out_dir, std::map<std::string, std::str
                     ", \"loop_closures\": " + std::to_string(st.loop_closures) +
                     ", \"full_optimizations\": " + std::to_string(st.full_optimizations) + ", \"resets\": " +
                     std::to_string(c.resets) + ", \"dropped\": " + dropped + "}";
+  if (!segments_.empty()) {
+    std::string seg = "[";
+    for (size_t i = 0; i < segments_.size(); ++i) seg += (i ? ", " : "") + segments_[i];
+    summary["slam_earlier_segments"] = seg + "]";
+  }
 }
 
 }  // namespace radar_slam

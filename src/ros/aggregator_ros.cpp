@@ -77,6 +77,7 @@ AggregatorRos::AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     options_.restamp = false;  // kernel timestamps are already wall time
   }
 
+  clock_ = ReplayClock(options_.restamp);
   points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("radar/points", 10);
   detections_pub_ = nh_.advertise<radar_slam::RadarDetectionArray>("radar/detections", 40);
   twist_pub_ = nh_.advertise<geometry_msgs::TwistWithCovarianceStamped>("vehicle/twist", 50);
@@ -105,22 +106,33 @@ AggregatorRos::~AggregatorRos() {
   if (thread_.joinable()) thread_.join();
 }
 
-ros::Time AggregatorRos::stampOf(Time t) const { return ros_conv::toRos(t + time_offset_); }
+ros::Time AggregatorRos::stampOf(Time t) const { return ros_conv::toRos(t + clock_.offset()); }
 
 void AggregatorRos::run() {
   Aggregator::Output out;
   can::Received r;
   ros::WallTime last_frame_wall = ros::WallTime::now();
   while (!stop_ && ros::ok()) {
-    const auto st = source_->read(r, 0.05);
+    can::FrameSource::Result st;
+    bool failed = false;
+    try {
+      st = source_->read(r, 0.05);
+    } catch (const std::exception& e) {  // a truncated or corrupt .gz log: file, line and reason
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++source_errors_;
+      last_reject_ = e.what();
+      ROS_ERROR("can_aggregator: %s", e.what());
+      st = can::FrameSource::Result::kEnd;
+      failed = true;
+    }
     std::lock_guard<std::mutex> lock(mutex_);
     if (st == can::FrameSource::Result::kFrame) {
-      if (!offset_set_) {
-        offset_set_ = true;
-        if (options_.restamp) time_offset_ = ros::Time::now().toSec() - can::toSeconds(r.stamp_us);
+      if (clock_.awaitingFirstFrame()) {
+        clock_.stamp(can::toSeconds(r.stamp_us), ros::Time::now().toSec());
         if (options_.publish_static_tf && !options_.candump_file.empty())
-          static_tf_.sendTransform(
-              ros_conv::radarStaticTransforms(config_, can::toSeconds(r.stamp_us) + time_offset_));
+          static_tf_.sendTransform(ros_conv::radarStaticTransforms(config_, can::toSeconds(r.stamp_us) + clock_.offset()));
+      } else {
+        clock_.stamp(can::toSeconds(r.stamp_us), 0.0);
       }
       aggregator_->push(r, out);
       last_frame_wall = ros::WallTime::now();
@@ -131,14 +143,14 @@ void AggregatorRos::run() {
     } else if (st == can::FrameSource::Result::kEnd) {
       aggregator_->finish(out);
       publish(out);
-      if (options_.loop) {
+      if (options_.loop && !failed) {
         can::CandumpSourceOptions so;
         so.path = options_.candump_file;
         so.realtime = options_.realtime;
         so.rate = options_.replay_rate;
         source_ = std::make_unique<can::CandumpSource>(so);
         aggregator_->restart();
-        offset_set_ = false;  // the next first frame maps to "now" again
+        clock_.wrap();  // the next pass is stamped on from where this one ended
         continue;
       }
       ended_ = true;

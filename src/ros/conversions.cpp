@@ -63,24 +63,21 @@ sensor_msgs::PointCloud2 toPointCloud2(const Cloud& c, const std::string& frame_
   return m;
 }
 
-bool fromPointCloud2(const sensor_msgs::PointCloud2& m, Cloud& out, CloudReadStats& st, std::string* error) {
+bool fromPointCloud2(const sensor_msgs::PointCloud2& m, Cloud& out, CloudReadStats& st, std::string* error,
+                     double max_t) {
   out = Cloud();
   out.stamp = fromRos(m.header.stamp);
   st = CloudReadStats();
+  auto refuse = [&](const char* reason, const std::string& what) {
+    st.reject_reason = reason;
+    if (error) *error = what;
+    return false;
+  };
   const auto* fx = findField(m, "x");
   const auto* fy = findField(m, "y");
-  if (!fx || fx->datatype != sensor_msgs::PointField::FLOAT32) {
-    if (error) *error = "field 'x' missing or not FLOAT32";
-    return false;
-  }
-  if (!fy || fy->datatype != sensor_msgs::PointField::FLOAT32) {
-    if (error) *error = "field 'y' missing or not FLOAT32";
-    return false;
-  }
-  if (m.is_bigendian) {
-    if (error) *error = "big-endian clouds are not supported";
-    return false;
-  }
+  if (!fx || fx->datatype != sensor_msgs::PointField::FLOAT32) return refuse("missing_field", "field 'x' missing or not FLOAT32");
+  if (!fy || fy->datatype != sensor_msgs::PointField::FLOAT32) return refuse("missing_field", "field 'y' missing or not FLOAT32");
+  if (m.is_bigendian) return refuse("big_endian", "big-endian clouds are not supported");
   auto f32 = [&](const char* name) {
     const auto* f = findField(m, name);
     return (f && f->datatype == sensor_msgs::PointField::FLOAT32) ? f : nullptr;
@@ -94,11 +91,30 @@ bool fromPointCloud2(const sensor_msgs::PointCloud2& m, Cloud& out, CloudReadSta
   st.has_t = ft != nullptr;
   st.has_rcs = frcs != nullptr;
   st.has_unit = fu != nullptr;
-  const size_t n = static_cast<size_t>(m.width) * m.height;
-  if (m.point_step == 0 || m.data.size() < n * m.point_step) {
-    if (error) *error = "data shorter than width * height * point_step";
-    return false;
+  // The layout against the data, in 64 bits (the message's fields are 32):
+  // every field read inside a point, every point inside its row, every row
+  // inside the data. A 't' at offset 100000 once read far past the buffer.
+  const uint64_t width = m.width, height = m.height, step = m.point_step, row = m.row_step;
+  const sensor_msgs::PointField* used[] = {fx, fy, fz, frcs, frr, ft, fu};
+  for (const auto* f : used) {
+    if (!f) continue;
+    const uint64_t size = f->datatype == sensor_msgs::PointField::UINT8 ? 1 : 4;
+    if (f->count < 1) return refuse("bad_layout", "field '" + f->name + "' has count 0");
+    if (uint64_t(f->offset) + size > step)
+      return refuse("bad_layout", "field '" + f->name + "' at offset " + std::to_string(f->offset) +
+                                      " does not fit in point_step " + std::to_string(step));
   }
+  const uint64_t n64 = width * height;
+  if (n64 > 0) {
+    if (row < width * step)
+      return refuse("bad_layout", "row_step " + std::to_string(row) + " is shorter than width * point_step (" +
+                                      std::to_string(width * step) + ")");
+    const uint64_t need = (height - 1) * row + width * step;
+    if (m.data.size() < need)
+      return refuse("bad_layout", "data has " + std::to_string(m.data.size()) + " bytes, the layout needs " +
+                                      std::to_string(need));
+  }
+  const size_t n = static_cast<size_t>(n64);
   out.points.reserve(n);
   for (size_t i = 0; i < n; ++i) {
     const size_t row = i / m.width, col = i % m.width;
@@ -112,8 +128,12 @@ bool fromPointCloud2(const sensor_msgs::PointCloud2& m, Cloud& out, CloudReadSta
     q.t = ft ? readAt<float>(p + ft->offset) : 0.0f;
     q.unit = fu ? p[fu->offset] : 0;
     if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.t) ||
-        !std::isfinite(q.rcs)) {
+        !std::isfinite(q.rcs) || !std::isfinite(q.range_rate)) {
       ++st.non_finite;
+      continue;
+    }
+    if (!(q.t >= 0.0f && q.t <= max_t)) {  // DESIGN.md: t >= 0, within one aggregation window
+      ++st.t_out_of_range;
       continue;
     }
     out.points.push_back(q);
@@ -265,6 +285,28 @@ sensor_msgs::LaserScan toLaserScan(const Scan& s, const std::string& frame_id) {
   m.ranges = s.ranges;
   m.intensities = s.intensities;
   return m;
+}
+
+bool checkLaserScan(const sensor_msgs::LaserScan& m, std::string* error) {
+  auto bad = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (!std::isfinite(m.angle_min) || !std::isfinite(m.angle_max) || !std::isfinite(m.angle_increment) ||
+      m.angle_increment == 0.0f)
+    return bad("angle_min, angle_max or angle_increment not finite (or a zero increment)");
+  if (!std::isfinite(m.time_increment) || !std::isfinite(m.scan_time) || m.scan_time < 0.0f)
+    return bad("time_increment or scan_time not finite (or a negative scan_time)");
+  if (!std::isfinite(m.range_min) || !std::isfinite(m.range_max) || m.range_min < 0.0f || m.range_min > m.range_max)
+    return bad("range_min, range_max not finite or not 0 <= range_min <= range_max");
+  if (m.ranges.empty() || m.ranges.size() > 100000) return bad("ranges empty or longer than 100000");
+  const double beams = double(m.angle_max - m.angle_min) / double(m.angle_increment) + 1.0;
+  if (std::fabs(beams - double(m.ranges.size())) > 1.5)
+    return bad("ranges has " + std::to_string(m.ranges.size()) + " beams, the angles give " + std::to_string(beams));
+  if (!m.intensities.empty() && m.intensities.size() != m.ranges.size())
+    return bad("intensities has " + std::to_string(m.intensities.size()) + " values for " +
+               std::to_string(m.ranges.size()) + " ranges");
+  return true;
 }
 
 Scan fromLaserScan(const sensor_msgs::LaserScan& m) {

@@ -138,6 +138,12 @@ void DdafRos::onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     return;
   }
   non_finite_ += st.non_finite;
+  t_out_of_range_ += st.t_out_of_range;
+  if (st.t_out_of_range) {
+    last_problem_ = "radar/points: " + std::to_string(st.t_out_of_range) + " points with t outside [0, " +
+                    std::to_string(ros_conv::kMaxPointTime) + "] s dropped";
+    ROS_WARN_THROTTLE(5.0, "ddaf: %s", last_problem_.c_str());
+  }
   if (!st.has_t) {
     ++no_t_clouds_;
     if (!warned_no_t_) {
@@ -212,6 +218,7 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("clouds dropped: unreadable", bad_clouds_);
   s.add("clouds without t field", no_t_clouds_);
   s.add("non-finite points dropped", non_finite_ + st.non_finite);
+  s.add("points dropped: t out of range", t_out_of_range_);
   s.add("time resets", time_resets_);
   s.add("scans published", published_);
   s.add("output rate (Hz)", rate_);

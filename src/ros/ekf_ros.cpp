@@ -14,6 +14,7 @@ EkfRosOptions EkfRosOptions::fromParams(const ros::NodeHandle& pnh) {
   pnh.param("speed_sigma", o.ekf.speed_sigma, o.ekf.speed_sigma);
   pnh.param("yaw_rate_sigma", o.ekf.yaw_rate_sigma, o.ekf.yaw_rate_sigma);
   pnh.param("max_dt", o.ekf.max_dt, o.ekf.max_dt);
+  pnh.param("max_gap", o.ekf.max_gap, o.ekf.max_gap);
   return o;
 }
 
@@ -28,6 +29,7 @@ std::vector<ParamDoc> EkfRosOptions::docs() {
       {"speed_sigma", docValue(d.ekf.speed_sigma), "m/s", "used when a measurement has no variance"},
       {"yaw_rate_sigma", docValue(d.ekf.yaw_rate_sigma), "rad/s", "used when a measurement has no variance"},
       {"max_dt", docValue(d.ekf.max_dt), "s", "a longer gap between measurements is counted"},
+      {"max_gap", docValue(d.ekf.max_gap), "s", "across a longer gap the pose is held, not extrapolated (warned)"},
   };
 }
 
@@ -54,10 +56,14 @@ void EkfRos::onTwist(const geometry_msgs::TwistWithCovarianceStamped::ConstPtr& 
   if (r == DeadReckoningEkf::Result::kTimeBackwards) {
     last_event_ = "time jumped backwards: odometry reset to the origin";
     ROS_WARN("odometry: %s", last_event_.c_str());
+  } else if (r == DeadReckoningEkf::Result::kGapReset) {
+    last_event_ = "gap in vehicle/twist longer than max_gap: pose held, not extrapolated";
+    ROS_WARN("odometry: %s (%.1f s)", last_event_.c_str(), t - last_twist_t_);
   } else if (r == DeadReckoningEkf::Result::kGap) {
     last_event_ = "gap in vehicle/twist longer than max_dt";
     ROS_WARN_THROTTLE(5.0, "odometry: %s", last_event_.c_str());
   }
+  last_twist_t_ = t;
   ++updates_;
   const EkfState& s = ekf_.state();
   pub_.publish(ros_conv::toOdometry(s, options_.odom_frame, options_.base_frame));
@@ -70,6 +76,7 @@ void EkfRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("updates", updates_);
   s.add("rejected non-finite", invalid_);
   s.add("gaps", ekf_.gaps());
+  s.add("gaps not extrapolated", ekf_.gapResets());
   s.add("resets (time jumped back)", ekf_.resets());
   s.add("last event", last_event_);
   const auto& st = ekf_.state();

@@ -2,7 +2,13 @@
 
 #include <ros/package.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
+#include <cstdio>
+#include <cstring>
 #include <cmath>
 
 #include "radar_slam/ros/conversions.h"
@@ -45,6 +51,24 @@ SlamRosOptions SlamRosOptions::fromParams(const ros::NodeHandle& pnh) {
   positive("tf_odometry_rate", o.tf_odometry_rate);
   positive("map_resolution", s.engine.map_resolution);
   positive("odom_wait_tolerance", s.pipeline.odom_wait_tolerance);
+  try {
+    slam::validateSlamOptions(s);
+  } catch (const slam::SlamConfigError& e) {
+    throw slam::SlamConfigError(std::string("~") + e.what());
+  }
+  if (!o.output_dir.empty()) {
+    // Checked now, not at shutdown (when nothing could be written and the
+    // log was already gone): created if missing, refused if not writable.
+    std::string cur;
+    for (size_t i = 0; i <= o.output_dir.size(); ++i) {
+      if ((i == o.output_dir.size() || o.output_dir[i] == '/') && !cur.empty()) ::mkdir(cur.c_str(), 0755);
+      if (i < o.output_dir.size()) cur += o.output_dir[i];
+    }
+    struct stat sb;
+    if (::stat(o.output_dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode) || ::access(o.output_dir.c_str(), W_OK) != 0)
+      throw slam::SlamConfigError("~output_dir: '" + o.output_dir + "' is not a writable directory and cannot be created (" +
+                                  std::strerror(errno) + ")");
+  }
   return o;
 }
 
@@ -104,10 +128,14 @@ SlamRos::~SlamRos() {
     std::lock_guard<std::mutex> lock(mutex_);
     pipeline_->finish();
   }
-  if (save(options_.output_dir, &msg))
+  // Also on stderr: at shutdown rosout may be gone already.
+  if (save(options_.output_dir, &msg)) {
     ROS_INFO("mrpt_graphslam: %s", msg.c_str());
-  else
+    std::fprintf(stderr, "mrpt_graphslam: %s\n", msg.c_str());
+  } else {
     ROS_ERROR("mrpt_graphslam: %s", msg.c_str());
+    std::fprintf(stderr, "mrpt_graphslam: error: %s\n", msg.c_str());
+  }
 }
 
 void SlamRos::noteReset() {
@@ -174,6 +202,13 @@ void SlamRos::onScan(const sensor_msgs::LaserScan::ConstPtr& m) {
       }
     }
     it = scan_frames_.emplace(frame, p).first;
+  }
+  std::string bad;
+  if (!ros_conv::checkLaserScan(*m, &bad)) {
+    pipeline_->drop("bad_layout");
+    last_event_ = "scan refused: " + bad;
+    ROS_WARN_THROTTLE(5.0, "mrpt_graphslam: %s", last_event_.c_str());
+    return;
   }
   if (pipeline_->addScan(ros_conv::fromLaserScan(*m), it->second, ros_conv::fromRos(ros::Time::now()))) noteReset();
   const auto t0 = std::chrono::steady_clock::now();

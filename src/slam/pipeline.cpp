@@ -1,14 +1,51 @@
 #include "radar_slam/slam/pipeline.h"
 
+#include <cmath>
+#include <sstream>
+
 namespace radar_slam {
 namespace slam {
 
+namespace {
+void inRange(const char* name, double v, double lo, double hi, const char* unit, bool lo_open = false) {
+  const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
+  if (ok) return;
+  std::ostringstream s;
+  s << name << ": must be in " << (lo_open ? "(" : "[") << lo << ", " << hi << "]" << (*unit ? " " : "") << unit
+    << ", got " << v;
+  throw SlamConfigError(s.str());
+}
+}  // namespace
+
+void validateSlamOptions(const SlamOptions& o) {
+  const EngineOptions& e = o.engine;
+  // map_resolution 1e-5 once made MRPT's grid segfault at the end of a run, 0 threw a multi-line MRPT error.
+  inRange("map_resolution", e.map_resolution, 0.01, 1.0, "m");
+  inRange("map_max_insertion_range", e.map_max_insertion_range, 0.0, 250.0, "m", true);
+  inRange("map_margin", e.map_margin, 0.0, 1000.0, "m");
+  inRange("map_scan_decimation", e.map_scan_decimation, 0, 100000, "scans");
+  inRange("map_update_certainty", e.map_update_certainty, 0.5, 1.0, "");
+  inRange("full_optimization_min_residual_xy", e.full_optimization_min_residual_xy, 0.0, 1000.0, "m");
+  inRange("full_optimization_min_residual_yaw_deg", e.full_optimization_min_residual_yaw * 180.0 / M_PI, 0.0, 180.0,
+          "deg");
+  inRange("max_join_jump", o.deskew.max_join_jump, 0.0, 100.0, "m");
+  inRange("max_join_ratio", o.deskew.max_join_ratio, 0.0, 10.0, "");
+  inRange("max_join_steps", o.deskew.max_join_steps, 0.0, 1000.0, "grid steps");
+  inRange("odom_wait_tolerance", o.pipeline.odom_wait_tolerance, 0.0, 60.0, "s", true);
+  inRange("odom_keep", o.pipeline.odom_keep, 0.0, 3600.0, "s", true);
+  if (o.pipeline.max_pending < 1 || o.pipeline.max_pending > 100000)
+    throw SlamConfigError("max_pending: must be in [1, 100000] scans, got " + std::to_string(o.pipeline.max_pending));
+}
+
 SlamPipeline::SlamPipeline(const SlamOptions& options)
-    : options_(options), engine_(new SlamEngine(options.engine)), odom_(options.pipeline.odom_keep) {}
+    : options_((validateSlamOptions(options), options)),
+      engine_(new SlamEngine(options.engine)),
+      odom_(options.pipeline.odom_keep) {}
 
 SlamPipeline::~SlamPipeline() = default;
 
 void SlamPipeline::reset(const std::string& why) {
+  if (reset_hook_ && engine_) reset_hook_(*engine_, why);
   engine_.reset();  // the MRPT engine first: its deciders hold the graph
   engine_.reset(new SlamEngine(options_.engine));
   odom_.clear();

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "radar_slam/ros/conversions.h"
@@ -111,4 +112,108 @@ TEST(Conversions, OdometryCarriesPoseTwistAndCovariance) {
   EXPECT_DOUBLE_EQ(o.pose.covariance[35], 0.05);  // yaw-yaw
   EXPECT_DOUBLE_EQ(o.twist.twist.linear.x, 2.5);
   EXPECT_DOUBLE_EQ(o.twist.twist.angular.z, 0.1);
+}
+
+// Issue 12: the layout was never checked against the data; a 't' at offset
+// 100000 made radar_slam_offline die with SIGSEGV in readAt<float>.
+namespace {
+sensor_msgs::PointCloud2 threePoints() {
+  Cloud c;
+  c.stamp = 1700000000.0;
+  c.points.resize(3);
+  for (int i = 0; i < 3; ++i) {
+    c.points[i].x = 1.0f + i;
+    c.points[i].t = 0.01f * i;
+  }
+  return ros_conv::toPointCloud2(c, "base_link");
+}
+}  // namespace
+
+TEST(Conversions, CloudLayoutOutsideTheDataIsRefusedWithAReason) {
+  struct Case {
+    const char* what;
+    std::function<void(sensor_msgs::PointCloud2&)> spoil;
+  };
+  const Case cases[] = {
+      {"t offset 100000", [](sensor_msgs::PointCloud2& m) { m.fields[5].offset = 100000; }},
+      {"x offset at the end of the point", [](sensor_msgs::PointCloud2& m) { m.fields[0].offset = 22; }},
+      {"unit offset past point_step", [](sensor_msgs::PointCloud2& m) { m.fields[6].offset = 25; }},
+      {"offset near 2^32", [](sensor_msgs::PointCloud2& m) { m.fields[1].offset = 0xFFFFFFFEu; }},
+      {"row_step shorter than a row", [](sensor_msgs::PointCloud2& m) { m.row_step = 50; }},
+      {"data shorter than the rows", [](sensor_msgs::PointCloud2& m) { m.data.resize(60); }},
+      {"height 2 with data for one row", [](sensor_msgs::PointCloud2& m) { m.height = 2; }},
+      {"width near 2^32", [](sensor_msgs::PointCloud2& m) { m.width = 0xFFFFFFFFu; }},
+      {"row_step at 2^32 - 1, two rows", [](sensor_msgs::PointCloud2& m) { m.height = 2; m.row_step = 0xFFFFFFFFu; }},
+      {"count 0", [](sensor_msgs::PointCloud2& m) { m.fields[0].count = 0; }},
+  };
+  for (const Case& c : cases) {
+    auto m = threePoints();
+    c.spoil(m);
+    Cloud back;
+    ros_conv::CloudReadStats st;
+    std::string err;
+    EXPECT_FALSE(ros_conv::fromPointCloud2(m, back, st, &err)) << c.what;
+    EXPECT_EQ(st.reject_reason, "bad_layout") << c.what;
+    EXPECT_FALSE(err.empty()) << c.what;
+    EXPECT_TRUE(back.points.empty()) << c.what;
+  }
+  // A row_step longer than a row (padding) is a valid layout.
+  auto m = threePoints();
+  m.row_step = 100;
+  m.data.resize(100);
+  Cloud back;
+  ros_conv::CloudReadStats st;
+  std::string err;
+  ASSERT_TRUE(ros_conv::fromPointCloud2(m, back, st, &err)) << err;
+  EXPECT_EQ(back.points.size(), 3u);
+}
+
+// t = 1e30 gave 0 scans with no drop counted; t = 5 s halved DDAF's beams.
+TEST(Conversions, PointTimesOutsideTheCycleAreDroppedAndCounted) {
+  for (float bad : {1e30f, 5.0f, -0.001f, 1.0001f}) {
+    Cloud c;
+    c.stamp = 1700000000.0;
+    c.points.resize(4);
+    c.points[2].t = bad;
+    c.points[3].t = 1.0f;  // the bound itself is accepted
+    const auto m = ros_conv::toPointCloud2(c, "base_link");
+    Cloud back;
+    ros_conv::CloudReadStats st;
+    ASSERT_TRUE(ros_conv::fromPointCloud2(m, back, st, nullptr));
+    EXPECT_EQ(st.t_out_of_range, 1u) << bad;
+    EXPECT_EQ(back.points.size(), 3u) << bad;
+  }
+}
+
+TEST(Conversions, LaserScanLayoutIsChecked) {
+  Scan s;
+  s.stamp = 42.5;
+  s.angle_min = -kPi + 0.5 * deg2rad(2);
+  s.angle_increment = deg2rad(2);
+  s.angle_max = s.angle_min + 179 * s.angle_increment;
+  s.time_increment = 0.05 / 180;
+  s.scan_time = 0.05;
+  s.range_max = 12;
+  s.ranges.assign(180, 3.0f);
+  s.intensities.assign(180, 1.0f);
+  const auto good = ros_conv::toLaserScan(s, "base_link");
+  std::string err;
+  EXPECT_TRUE(ros_conv::checkLaserScan(good, &err)) << err;
+  std::vector<std::function<void(sensor_msgs::LaserScan&)>> spoil = {
+      [](sensor_msgs::LaserScan& m) { m.angle_increment = 0; },
+      [](sensor_msgs::LaserScan& m) { m.angle_increment = std::nanf(""); },
+      [](sensor_msgs::LaserScan& m) { m.ranges.resize(90); },
+      [](sensor_msgs::LaserScan& m) { m.ranges.clear(); },
+      [](sensor_msgs::LaserScan& m) { m.intensities.resize(3); },
+      [](sensor_msgs::LaserScan& m) { m.time_increment = INFINITY; },
+      [](sensor_msgs::LaserScan& m) { m.range_min = 20; },
+      [](sensor_msgs::LaserScan& m) { m.range_max = std::nanf(""); },
+  };
+  for (size_t i = 0; i < spoil.size(); ++i) {
+    auto m = good;
+    spoil[i](m);
+    err.clear();
+    EXPECT_FALSE(ros_conv::checkLaserScan(m, &err)) << i;
+    EXPECT_FALSE(err.empty()) << i;
+  }
 }

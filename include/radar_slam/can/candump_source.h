@@ -25,6 +25,8 @@ class CandumpSource : public FrameSource {
   // Throws std::runtime_error naming the file when it cannot be opened.
   explicit CandumpSource(const CandumpSourceOptions& options);
 
+  // Throws std::runtime_error naming the file and the line reached when a
+  // gzip-compressed log turns out truncated or corrupt.
   Result read(Received& out, double timeout_s) override;
   const std::string& lastError() const override { return error_; }
   std::string describe() const override { return "candump file " + options_.path; }

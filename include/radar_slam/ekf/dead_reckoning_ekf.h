@@ -24,6 +24,10 @@ struct EkfOptions {
   double initial_pose_sigma = 1e-3;  // m and rad: the odom origin is the start pose
   double initial_velocity_sigma = 1.0;
   double max_dt = 0.5;             // s; a longer gap is counted (and still predicted)
+  // s; across a longer gap nothing is extrapolated: the pose stays where the
+  // last measurement left it and the velocity restarts from the next one
+  // (a +1000 s log gap once drove x to 2377 m).
+  double max_gap = 5.0;
 };
 
 struct EkfState {
@@ -35,7 +39,7 @@ struct EkfState {
 
 class DeadReckoningEkf {
  public:
-  enum class Result { kOk, kInitialised, kTimeBackwards, kGap, kInvalid };
+  enum class Result { kOk, kInitialised, kTimeBackwards, kGap, kGapReset, kInvalid };
 
   explicit DeadReckoningEkf(const EkfOptions& o = EkfOptions());
 
@@ -48,7 +52,8 @@ class DeadReckoningEkf {
   bool initialised() const { return initialised_; }
   const EkfState& state() const { return s_; }
   void reset();
-  uint64_t gaps() const { return gaps_; }
+  uint64_t gaps() const { return gaps_; }  // longer than max_dt (kGap and kGapReset)
+  uint64_t gapResets() const { return gap_resets_; }  // longer than max_gap
   uint64_t resets() const { return resets_; }
   uint64_t invalid() const { return invalid_; }
   const EkfOptions& options() const { return o_; }
@@ -59,7 +64,7 @@ class DeadReckoningEkf {
   EkfOptions o_;
   EkfState s_;
   bool initialised_ = false;
-  uint64_t gaps_ = 0, resets_ = 0, invalid_ = 0;
+  uint64_t gaps_ = 0, gap_resets_ = 0, resets_ = 0, invalid_ = 0;
 };
 
 }  // namespace radar_slam

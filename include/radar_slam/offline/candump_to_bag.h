@@ -29,6 +29,9 @@ struct CandumpToBagReport {
   uint64_t frames = 0, bad_lines = 0, clouds = 0, points = 0, cycles = 0, short_cycles = 0, twists = 0;
   std::map<std::string, uint64_t> rejected;  // by reason
   std::vector<std::string> first_errors;     // "file:line: reason", at most 20
+  // Log time gaps longer than the EKF's max_gap and jumps back (the first 20 as "file:line: ...").
+  uint64_t odometry_gaps = 0, odometry_resets = 0;
+  std::vector<std::string> warnings;
   double start = 0.0, end = 0.0;             // log time span, s
 };
 

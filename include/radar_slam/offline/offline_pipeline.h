@@ -40,6 +40,11 @@ struct OfflineReport {
   uint64_t clouds = 0, raw_detections = 0, scans = 0;
   uint64_t beams_ddaf = 0, beams_closest = 0;  // valid beams of both converters (the thesis counts)
   uint64_t dropped_no_odom = 0, non_finite = 0, resets = 0;
+  uint64_t t_out_of_range = 0;       // points with t outside [0, kMaxPointTime]
+  uint64_t odometry_non_finite = 0;  // odometry poses with NaN/Inf, refused
+  uint64_t bad_clouds = 0;           // clouds refused whole ...
+  std::map<std::string, uint64_t> dropped_clouds;  // ... by reason (bad_layout, missing_field, ...)
+  std::vector<std::string> warnings;  // the first of each kind, one line each
   double data_time = 0.0, wall_time = 0.0;
   // Ghost survival (with --labels): labelled ghosts, and how many reach the scans per converter.
   bool have_labels = false;

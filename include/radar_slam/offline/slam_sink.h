@@ -4,6 +4,8 @@
 #pragma once
 
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "radar_slam/offline/offline_pipeline.h"
 #include "radar_slam/slam/pipeline.h"
@@ -13,7 +15,10 @@ namespace radar_slam {
 class SlamSink : public ScanSink {
  public:
   // Throws slam::SlamConfigError (unreadable .ini, unknown decider).
-  explicit SlamSink(const slam::SlamOptions& options);
+  // When time goes backwards the engine restarts; what it had built is then
+  // written to out_dir/segment_N.{trajectory.tum,graph,map.pgm,map.yaml}
+  // (N = 0, 1, ...) and reported, the last segment's to the usual names.
+  SlamSink(const slam::SlamOptions& options, const std::string& out_dir);
 
   void onScan(const Scan& scan, const PoseLookup& odom) override;
   // Writes trajectory.tum (base_link in map at every scan), map.pgm/.yaml and
@@ -21,7 +26,11 @@ class SlamSink : public ScanSink {
   void finish(const std::string& out_dir, std::map<std::string, std::string>& summary) override;
 
  private:
+  void saveSegment(slam::SlamEngine& e, const std::string& why);
+
   std::unique_ptr<slam::SlamPipeline> pipeline_;
+  std::string out_dir_;
+  std::vector<std::string> segments_;  // JSON objects, one per earlier segment
   size_t odom_fed_ = 0;  // poses of the offline odometry history fed so far
 };
 

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "radar_slam/aggregator/aggregator.h"
+#include "radar_slam/aggregator/replay_clock.h"
 #include "radar_slam/can/source.h"
 
 namespace radar_slam {
@@ -65,8 +66,7 @@ class AggregatorRos {
   std::thread thread_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> ended_{false};
-  double time_offset_ = 0.0;  // added to log time when restamping
-  bool offset_set_ = false;
+  ReplayClock clock_{false};  // log time -> published stamp (restamp, loop wraps)
   std::string last_reject_;
   uint64_t source_errors_ = 0;
   std::vector<uint64_t> last_cycles_;

@@ -39,11 +39,21 @@ struct CloudReadStats {
   bool has_rcs = true;
   bool has_unit = true;
   size_t non_finite = 0;    // points dropped for NaN / Inf coordinates
+  size_t t_out_of_range = 0;  // points dropped for t < 0 or t > max_t
+  // Why the whole cloud was refused (fromPointCloud2 returned false), a
+  // counter name: missing_field, big_endian, bad_layout.
+  std::string reject_reason;
 };
+// Points may be at most this long after the cloud's stamp (a cloud spans
+// one aggregation window: ~72 ms with ARS408 units).
+constexpr double kMaxPointTime = 1.0;
 // Reads any PointCloud2 with float32 x y (z, rcs, range_rate, t optional,
-// unit uint8 optional). Returns false with `error` naming the field when x or
-// y is missing or not FLOAT32.
-bool fromPointCloud2(const sensor_msgs::PointCloud2& msg, Cloud& out, CloudReadStats& stats, std::string* error);
+// unit uint8 optional). Returns false, with `error` naming the field or the
+// layout fault and stats.reject_reason set, when x or y is missing or not
+// FLOAT32, or when a field, point or row lies outside the data (offsets,
+// point_step, row_step, width, height are checked before any read).
+bool fromPointCloud2(const sensor_msgs::PointCloud2& msg, Cloud& out, CloudReadStats& stats, std::string* error,
+                     double max_t = kMaxPointTime);
 
 // ddaf/points: float32 x y z rcs t (t = offset of the beam time from the stamp).
 sensor_msgs::PointCloud2 beamPointsToPointCloud2(const std::vector<BeamPoint>& pts, Time stamp,
@@ -64,6 +74,10 @@ double yawOf(const geometry_msgs::Quaternion& q);
 std::vector<geometry_msgs::TransformStamped> radarStaticTransforms(const VehicleConfig& c, Time stamp);
 
 sensor_msgs::LaserScan toLaserScan(const Scan& s, const std::string& frame_id);
+// False, with the reason, for a LaserScan whose angles, times or ranges
+// cannot describe a scan (non-finite, zero increment, ranges and angles
+// disagreeing by more than a beam, intensities of another length).
+bool checkLaserScan(const sensor_msgs::LaserScan& m, std::string* error);
 Scan fromLaserScan(const sensor_msgs::LaserScan& m);
 
 }  // namespace ros_conv

@@ -69,7 +69,8 @@ class DdafRos {
   ScanOutput out_;
   bool warned_no_t_ = false;
   uint64_t received_ = 0, bad_clouds_ = 0, tf_waits_ = 0, tf_drops_ = 0, no_t_clouds_ = 0,
-           non_finite_ = 0, time_resets_ = 0, published_ = 0;
+           non_finite_ = 0, time_resets_ = 0, published_ = 0,
+           t_out_of_range_ = 0;
   std::string last_problem_;
   ros::WallTime rate_t0_;
   uint64_t rate_n0_ = 0;

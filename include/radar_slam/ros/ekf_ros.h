@@ -42,6 +42,7 @@ class EkfRos {
   ros::WallTimer diag_timer_;
   std::mutex mutex_;
   uint64_t updates_ = 0, invalid_ = 0;
+  double last_twist_t_ = 0.0;
   std::string last_event_;
 };
 

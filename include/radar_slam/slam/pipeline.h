@@ -4,6 +4,7 @@
 #pragma once
 
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -38,6 +39,11 @@ struct PipelineCounters {
   std::map<std::string, size_t> dropped;  // reason -> scans
 };
 
+// Every numeric option against its bounds (NaN and Inf refused): throws
+// SlamConfigError "NAME: must be in [lo, hi] UNIT, got V" naming the option.
+// The pipeline's constructor calls it (node and offline tools alike).
+void validateSlamOptions(const SlamOptions& o);
+
 class SlamPipeline {
  public:
   explicit SlamPipeline(const SlamOptions& options);  // throws SlamConfigError
@@ -55,6 +61,9 @@ class SlamPipeline {
   // Drops the engine, odometry and waiting scans; `why` is kept for the log.
   void reset(const std::string& why);
   void drop(const std::string& reason, size_t n = 1) { counters_.dropped[reason] += n; }
+  // Called by reset() with the engine about to be dropped (and why), so that
+  // what it had built can be kept.
+  void setResetHook(std::function<void(SlamEngine&, const std::string&)> hook) { reset_hook_ = std::move(hook); }
 
   SlamEngine& engine() { return *engine_; }
   const SlamEngine& engine() const { return *engine_; }
@@ -79,6 +88,7 @@ class SlamPipeline {
   Time last_scan_stamp_ = -1e300;
   std::string last_reset_;
   UniformScan last_converted_;
+  std::function<void(SlamEngine&, const std::string&)> reset_hook_;
 };
 
 }  // namespace slam

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# Builds the package with AddressSanitizer + UndefinedBehaviorSanitizer in a
+# workspace of its own (default .ws-asan, beside the release workspace) and
+# runs the gtest suites under them: any ASan error, UBSan report or leak
+# fails the run. Leak suppressions (scripts/sanitizers/lsan.supp) are for
+# MRPT's own allocations only, each named there with its stack.
+# Prints "N passed, N failed" last.
+#   usage: scripts/sanitize.sh [WORKSPACE] [TEST ...]
+#   env:   SAN_JOBS (2)
+set -uo pipefail
+export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+ws="${1:-$here/.ws-asan}"
+shift || true
+jobs="${SAN_JOBS:-2}"
+# Every gtest binary of the package (rostest-driven ones need a master: not here).
+all=(test_can test_robustness test_aggregator test_ddaf test_ekf test_conversions test_timing_oracle
+     test_sim test_sim_outputs test_slam_deskew test_slam_matching test_slam_engine test_slam_ros)
+tests=("$@")
+[ ${#tests[@]} -eq 0 ] && tests=("${all[@]}")
+san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+mkdir -p "$ws/src"
+ln -sfn "$here" "$ws/src/radar_slam"
+cd "$ws"
+log="$ws/sanitize-build.log"
+echo "sanitize: building ${#tests[@]} test binaries with ASan + UBSan in $ws (log: $log)"
+if ! catkin_make -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRADAR_SLAM_VENV="$here/.venv" \
+     -DCMAKE_CXX_FLAGS="$san" -DCMAKE_C_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+     -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" -j"$jobs" "${tests[@]}" > "$log" 2>&1; then
+  echo "sanitize: the build failed; the end of $log:"
+  tail -n 30 "$log"
+  echo "0 passed, 1 failed"
+  exit 1
+fi
+# shellcheck disable=SC1091
+source devel/setup.bash
+results="$ws/sanitize-results"
+rm -rf "$results"
+mkdir -p "$results"
+supp="$here/scripts/sanitizers"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:halt_on_error=1:detect_stack_use_after_return=0:strict_string_checks=0"
+export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
+fail=0
+for t in "${tests[@]}"; do
+  bin="$ws/devel/lib/radar_slam/$t"
+  if [ ! -x "$bin" ]; then
+    echo "sanitize: $t was not built"
+    fail=1
+    continue
+  fi
+  start=$(date +%s)
+  "$bin" --gtest_output="xml:$results/$t.xml" > "$results/$t.log" 2>&1
+  rc=$?
+  secs=$(( $(date +%s) - start ))
+  if [ $rc -ne 0 ] || grep -qE 'ERROR: (Address|Leak)Sanitizer|runtime error:' "$results/$t.log"; then
+    echo "sanitize: $t FAILED (exit $rc, ${secs} s); the sanitizer's report:"
+    grep -nE -A12 'ERROR: (Address|Leak)Sanitizer|runtime error:' "$results/$t.log" | head -n 40
+    # A sanitizer abort leaves no XML: count the binary as one failed case.
+    grep -q 'runtime error:\|Sanitizer' "$results/$t.log" && \
+      printf '<testsuite name="%s"><testcase classname="%s" name="sanitizer"><failure message="sanitizer report (%s)"/></testcase></testsuite>\n' \
+        "$t" "$t" "$results/$t.log" > "$results/$t.sanitizer.xml"
+    fail=1
+  else
+    echo "sanitize: $t clean (${secs} s)"
+  fi
+done
+python3 "$here/scripts/test_summary.py" "$results"
+st=$?
+[ $fail -ne 0 ] && exit 1
+exit $st

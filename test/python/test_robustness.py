@@ -1,0 +1,332 @@
+"""Issue 12: the tools tried as an adversary would. Each case crashed,
+destroyed its input or gave silently wrong output before its fix; each now
+refuses with one line naming the file and line / option / topic and field,
+or counts what it dropped, and never writes over an input."""
+import gzip
+import json
+import math
+import os
+import shutil
+import struct
+import subprocess
+
+import pytest
+
+LINES = 20000  # ~11 s of the bundled lap: 217 clouds
+
+
+@pytest.fixture(scope="session")
+def small_log(src_dir, tmp_path_factory):
+    d = tmp_path_factory.mktemp("log")
+    p = d / "lap.candump"
+    with gzip.open(os.path.join(src_dir, "bags", "garage_cars1_reflectors_low.candump.gz"), "rt") as f, open(p, "w") as o:
+        for i, line in enumerate(f):
+            if i >= LINES:
+                break
+            o.write(line)
+    return p
+
+
+@pytest.fixture(scope="session")
+def small_bag(run, small_log, tmp_path_factory):
+    p = tmp_path_factory.mktemp("bag") / "lap.bag"
+    run("candump_to_bag", small_log, p)
+    return p
+
+
+def one_line_error(r, *needles):
+    assert r.returncode != 0, r.stdout + r.stderr
+    assert "Traceback" not in r.stderr, r.stderr
+    err = r.stderr.strip().splitlines()
+    assert err, "no error message"
+    for n in needles:
+        assert n in r.stderr, r.stderr
+    return err
+
+
+def rewrite_bag(src, dst, edit):
+    """Copies a bag, passing every message through edit(topic, msg, t) -> msg or None."""
+    import rosbag
+    with rosbag.Bag(str(src)) as i, rosbag.Bag(str(dst), "w") as o:
+        for topic, msg, t in i.read_messages(raw=False):
+            m = edit(topic, msg, t)
+            if m is not None:
+                o.write(topic, m, t)
+
+
+def sha(p):
+    import hashlib
+    return hashlib.sha256(open(p, "rb").read()).hexdigest()
+
+
+# ----------------------------------------------------------- inputs destroyed
+
+def test_candump_to_bag_refuses_its_input_as_output(run, small_log, tmp_path):
+    log = tmp_path / "x.candump"
+    shutil.copy(small_log, log)
+    before = sha(log)
+    os.symlink(log, tmp_path / "sym.bag")
+    os.link(log, tmp_path / "hard.bag")
+    for out in (log, tmp_path / "sym.bag", tmp_path / "hard.bag", tmp_path / "." / "x.candump"):
+        r = run("candump_to_bag", log, out, check=False)
+        one_line_error(r, "same file as the input")
+        assert sha(log) == before
+
+
+def test_offline_refuses_the_bag_as_scans_bag_or_as_an_output(run, small_bag, tmp_path):
+    bag = tmp_path / "x.bag"
+    shutil.copy(small_bag, bag)
+    before = sha(bag)
+    r = run("radar_slam_offline", "--bag", bag, "--scans-bag", bag, "--out", tmp_path / "o", "--no-slam", check=False)
+    one_line_error(r, "same file as the input")
+    (tmp_path / "o2").mkdir()
+    os.symlink(bag, tmp_path / "o2" / "summary.json")
+    r = run("radar_slam_offline", "--bag", bag, "--out", tmp_path / "o2", "--no-slam", check=False)
+    one_line_error(r, "summary.json", "same file as the input")
+    assert sha(bag) == before
+
+
+def test_a_failed_conversion_leaves_no_output_and_keeps_an_old_one(run, small_log, tmp_path):
+    gz = tmp_path / "t.candump.gz"
+    data = gzip.compress(open(small_log, "rb").read())
+    gz.write_bytes(data[: len(data) // 2])
+    out = tmp_path / "t.bag"
+    r = run("candump_to_bag", gz, out, check=False)
+    err = one_line_error(r, str(gz) + ":", "gzip")
+    assert not out.exists()
+    assert not [p for p in os.listdir(tmp_path) if p.endswith(".part")]
+    out.write_text("previous")
+    r = run("candump_to_bag", gz, out, check=False)
+    assert r.returncode == 1
+    assert out.read_text() == "previous"
+
+
+# ------------------------------------------------------- silently wrong or lost
+
+def test_truncated_and_corrupt_gzip_logs_are_errors_with_file_and_line(run, small_log, tmp_path):
+    data = bytearray(gzip.compress(open(small_log, "rb").read()))
+    trunc = tmp_path / "trunc.candump.gz"
+    trunc.write_bytes(bytes(data[: len(data) * 2 // 3]))
+    corrupt = tmp_path / "corrupt.candump.gz"
+    for i in range(len(data) // 3, len(data) // 3 + 200):
+        data[i] ^= 0x5A
+    corrupt.write_bytes(bytes(data))
+    for gz in (trunc, corrupt):
+        r = run("candump_to_bag", gz, tmp_path / "o.bag", check=False)
+        err = one_line_error(r, "gzip")
+        line = [e for e in err if str(gz) in e][0]
+        assert int(line.split(str(gz) + ":")[1].split(":")[0]) > 0  # the line reached
+
+
+def cloud_edit(fn, which):
+    state = {"n": 0}
+
+    def edit(topic, msg, t):
+        if topic == "radar/points":
+            state["n"] += 1
+            if which(state["n"]):
+                fn(msg)
+        return msg
+    return edit
+
+
+def summary(d):
+    return json.load(open(os.path.join(d, "summary.json")))
+
+
+def test_a_cloud_layout_beyond_its_data_is_refused_and_counted(run, small_bag, tmp_path):
+    bad = tmp_path / "bad.bag"
+
+    def spoil(m):
+        for f in m.fields:
+            if f.name == "t":
+                f.offset = 100000
+    rewrite_bag(small_bag, bad, cloud_edit(spoil, lambda n: n == 50))
+    r = run("radar_slam_offline", "--bag", bad, "--out", tmp_path / "o", "--no-slam", check=False)
+    assert r.returncode == 0, r.stderr
+    assert "cloud refused" in r.stderr and "offset 100000" in r.stderr
+    s = summary(tmp_path / "o")
+    assert s["dropped"]["clouds"] == {"bad_layout": 1}
+    assert s["clouds"] == 216
+
+
+def set_point_t(value, index=0):
+    def spoil(m):
+        off = [f.offset for f in m.fields if f.name == "t"][0]
+        data = bytearray(m.data)
+        struct.pack_into("<f", data, index * m.point_step + off, value)
+        m.data = bytes(data)
+    return spoil
+
+
+@pytest.mark.parametrize("t", [1e30, 5.0, -1.0])
+def test_point_times_outside_the_cycle_are_counted(run, small_bag, tmp_path, t):
+    bad = tmp_path / "t.bag"
+    rewrite_bag(small_bag, bad, cloud_edit(set_point_t(t), lambda n: n % 10 == 0))
+    r = run("radar_slam_offline", "--bag", bad, "--out", tmp_path / "o", "--no-slam", check=False)
+    assert r.returncode == 0, r.stderr
+    s = summary(tmp_path / "o")
+    assert s["dropped"]["t_out_of_range"] == 21
+    assert "t outside" in r.stderr
+    assert s["scans"] > 150
+
+
+def test_nan_odometry_is_refused_counted_and_never_written(run, small_bag, tmp_path):
+    bad = tmp_path / "nan.bag"
+    state = {"n": 0}
+
+    def edit(topic, msg, t):
+        if topic == "odometry":
+            state["n"] += 1
+            if 100 <= state["n"] < 119:
+                msg.pose.pose.position.x = float("nan")
+        return msg
+    rewrite_bag(small_bag, bad, edit)
+    out = tmp_path / "o"
+    r = run("radar_slam_offline", "--bag", bad, "--out", out, check=False)
+    assert r.returncode == 0, r.stderr
+    assert summary(out)["dropped"]["odometry_non_finite"] == 19
+    for f in ("odometry.tum", "trajectory.tum"):
+        text = open(out / f).read()
+        assert "nan" not in text.lower() and text.strip(), f
+    assert "NaN/Inf refused" in r.stderr
+
+
+def test_cloud_stamps_jumping_back_keep_what_slam_had_built(run, small_bag, tmp_path):
+    import rospy
+    bad = tmp_path / "back.bag"
+    first = {}
+
+    def edit(topic, msg, t):
+        if topic == "radar/points":
+            first.setdefault("t", msg.header.stamp.to_sec())
+            if msg.header.stamp.to_sec() > first["t"] + 6.0:
+                msg.header.stamp -= rospy.Duration(3.0)
+        return msg
+    rewrite_bag(small_bag, bad, edit)
+    out = tmp_path / "o"
+    r = run("radar_slam_offline", "--bag", bad, "--out", out, check=False)
+    assert r.returncode == 0, r.stderr
+    assert "SLAM restarted" in r.stderr, r.stderr
+    seg = open(out / "segment_0.trajectory.tum").read().splitlines()
+    assert len(seg) > 50
+    assert os.path.getsize(out / "segment_0.graph") > 0
+    s = summary(out)
+    assert s["slam_earlier_segments"][0]["scans"] == len(seg)
+    # The restarted engine was fed odometry again: the later scans are used too.
+    assert len(open(out / "trajectory.tum").read().splitlines()) > 20
+
+
+def test_a_long_log_gap_is_warned_and_not_extrapolated(run, small_log, tmp_path):
+    import rosbag
+    lines = open(small_log).read().splitlines()
+    gap = tmp_path / "gap.candump"
+    with open(gap, "w") as o:
+        for i, l in enumerate(lines):
+            if i >= len(lines) // 2:
+                ts = l[1:l.index(")")]
+                l = "(%.6f)%s" % (float(ts) + 1000.0, l[l.index(")") + 1:])
+            o.write(l + "\n")
+    out = tmp_path / "gap.bag"
+    r = run("candump_to_bag", gap, out, check=False)
+    assert r.returncode == 0, r.stderr
+    assert "gap of 1000" in r.stderr and "not extrapolated" in r.stderr, r.stderr
+    xs = [abs(m.pose.pose.position.x) for _, m, _ in rosbag.Bag(str(out)).read_messages(topics=["odometry"])]
+    assert max(xs) < 50.0  # ~11 s at 2.5 m/s; extrapolating 1000 s gave 2377 m
+
+
+# ------------------------------------------------------------------- options
+
+@pytest.mark.parametrize("setting,needle", [
+    ("slam.map_resolution=1e-5", "--set slam.map_resolution"),
+    ("slam.map_resolution=0", "--set slam.map_resolution"),
+    ("slam.map_resolution=nan", "--set slam.map_resolution"),
+    ("slam.odom_wait_tolerance=-1", "--set slam.odom_wait_tolerance"),
+    ("slam.odom_wait_tolerance=nan", "--set slam.odom_wait_tolerance"),
+    ("slam.map_scan_decimation=1e30", "--set slam.map_scan_decimation"),
+    ("slam.map_update_certainty=2", "--set slam.map_update_certainty"),
+    ("ddaf.buffer_size=4294967297", "--set ddaf.buffer_size"),
+    ("ddaf.buffer_size=0", "buffer_size"),
+    ("ddaf.max_range=inf", "max_range"),
+])
+def test_every_option_is_bounded_and_named(run, small_bag, tmp_path, setting, needle):
+    r = run("radar_slam_offline", "--bag", small_bag, "--out", tmp_path / "o", "--set", setting, check=False)
+    err = one_line_error(r, needle)
+    assert len(err) == 1, err
+
+
+def test_simulate_garage_bounds_its_speed(run, tmp_path):
+    for v in ("0.001", "nan", "-1", "9"):
+        r = run("simulate_garage", "--scenario", "garage_cars1_reflectors_low", "--speed", v, "--out", tmp_path, check=False)
+        one_line_error(r, "--speed")
+    assert not os.listdir(tmp_path)
+
+
+# ------------------------------------------------------------ validate_bag
+
+def validate(src_dir, bag):
+    return subprocess.run([os.path.join(src_dir, "scripts", "validate_bag"), str(bag)], capture_output=True, text=True)
+
+
+def test_validate_bag_finds_missing_topics_wrong_types_bad_layouts_and_nan_poses(src_dir, small_bag, tmp_path):
+    import rosbag
+    from std_msgs.msg import String
+    r = validate(src_dir, small_bag)
+    assert r.returncode == 0, r.stdout + r.stderr
+    no_points = tmp_path / "nopoints.bag"
+    rewrite_bag(small_bag, no_points, lambda tp, m, t: None if tp == "radar/points" else m)
+    r = validate(src_dir, no_points)
+    assert r.returncode == 1 and "missing_topic" in r.stdout, r.stdout
+    wrong = tmp_path / "wrong.bag"
+    with rosbag.Bag(str(small_bag)) as i, rosbag.Bag(str(wrong), "w") as o:
+        for tp, m, t in i.read_messages():
+            o.write(tp if tp != "radar/points" else "radar/points_orig", m, t)
+        o.write("radar/points", String(data="x"), t)
+    r = validate(src_dir, wrong)
+    assert r.returncode == 1 and "wrong_type" in r.stdout, r.stdout
+    bad = tmp_path / "bad.bag"
+
+    def spoil(m):
+        m.fields[0].offset = 100000
+    rewrite_bag(small_bag, bad, cloud_edit(spoil, lambda n: n == 3))
+    r = validate(src_dir, bad)
+    assert r.returncode == 1 and "bad_layout" in r.stdout and "Traceback" not in r.stderr, r.stdout + r.stderr
+    nan = tmp_path / "nan.bag"
+
+    def edit(tp, m, t):
+        if tp == "odometry":
+            m.pose.pose.orientation.w = float("nan")
+        return m
+    rewrite_bag(small_bag, nan, edit)
+    r = validate(src_dir, nan)
+    assert r.returncode == 1 and "nan_pose" in r.stdout, r.stdout
+    tt = tmp_path / "tt.bag"
+    rewrite_bag(small_bag, tt, cloud_edit(set_point_t(5.0), lambda n: n == 7))
+    r = validate(src_dir, tt)
+    assert r.returncode == 1 and "t_out_of_range" in r.stdout, r.stdout
+
+
+# ---------------------------------------------------------------- evaluate
+
+def test_evaluate_refuses_bad_input_in_one_line(src_dir, tmp_path):
+    ev = os.path.join(src_dir, "scripts", "evaluate")
+    good = tmp_path / "good.tum"
+    good.write_text("".join("%d.0 %d 0 0 0 0 0 1\n" % (i, i) for i in range(20)))
+    binary = tmp_path / "bin.tum"
+    binary.write_bytes(bytes(range(256)) * 4)
+    dup = tmp_path / "dup.tum"
+    dup.write_text(good.read_text() + "5.0 5 0 0 0 0 0 1\n")
+    cases = [
+        (["--gt", binary, "--est", good, "--out", tmp_path / "r.json"], "bin.tum"),
+        (["--gt", good, "--est", good, "--rpe-deltas", "1,x", "--out", tmp_path / "r.json"], "--rpe-deltas"),
+        (["--gt", good, "--est", good, "--rpe-deltas", "-1", "--out", tmp_path / "r.json"], "--rpe-deltas"),
+        (["--gt", good, "--est", good, "--out", tmp_path / "no" / "r.json"], "cannot write"),
+        (["--gt", good, "--est", dup, "--out", tmp_path / "r.json"], "dup.tum:21"),
+        (["--gt", good, "--est", good, "--max-diff", "nan", "--out", tmp_path / "r.json"], "--max-diff"),
+    ]
+    for args, needle in cases:
+        r = subprocess.run([ev] + [str(a) for a in args], capture_output=True, text=True)
+        err = one_line_error(r, needle)
+        assert len(err) == 1, err
+    r = subprocess.run([ev, "--gt", good, "--est", good, "--out", tmp_path / "r.json"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr

@@ -9,6 +9,8 @@
 #   make demo    the pipeline on the bundled lap -> out/demo/report.md
 #   make bags    regenerate all scenarios (5 laps each) into bags/generated/
 #   make experiments  the README's results tables (deskew vs speed, all scenarios)
+#   make fuzz    libFuzzer targets, FUZZ_SECONDS each (default 60)
+#   make sanitize  the gtest suites under ASan + UBSan (workspace .ws-asan)
 
 SHELL := /bin/bash
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
@@ -18,10 +20,10 @@ JOBS ?= $(shell nproc)
 SETUP_STAMP := $(WS)/.setup-done
 ROS_ENV := source $(WS)/devel/setup.bash
 
-.PHONY: setup build test bench demo bags experiments clean help
+.PHONY: setup build test bench demo bags experiments fuzz sanitize clean help
 
 help:
-	@sed -n '1,12p' Makefile
+	@sed -n '1,14p' Makefile
 
 $(SETUP_STAMP): scripts/setup.sh scripts/requirements-test.txt
 	bash scripts/setup.sh
@@ -51,6 +53,13 @@ demo: build
 
 experiments: build
 	bash scripts/run_experiments.sh $(WS)
+
+FUZZ_SECONDS ?= 60
+fuzz: build
+	FUZZ_SECONDS=$(FUZZ_SECONDS) bash scripts/fuzz.sh $(WS)
+
+sanitize: $(SETUP_STAMP)
+	SAN_JOBS=$(JOBS) bash scripts/sanitize.sh $(CURDIR)/.ws-asan
 
 clean:
 	rm -rf $(WS)

@@ -33,6 +33,8 @@ packages=(
   libmrpt-graphslam-dev libmrpt-ros1bridge-dev
   # C++ libraries and test tools
   libeigen3-dev libyaml-cpp-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
+  # make fuzz (libFuzzer) and make sanitize
+  clang libclang-rt-14-dev
   # CAN tools (log2asc, canplayer: an independent reader of our candump files)
   can-utils
   # Python tools, plots, the virtual display for rviz screenshots

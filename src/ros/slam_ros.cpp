@@ -93,7 +93,7 @@ std::vector<ParamDoc> SlamRosOptions::docs() {
       {"map_resolution", docValue(e.map_resolution), "m", "occupancy grid cell size"},
       {"map_max_insertion_range", docValue(e.map_max_insertion_range), "m", "longer beams are not inserted into the map"},
       {"spanning_tree_rebuild", docValue(e.spanning_tree_rebuild), "", "true = stock MRPT 2.5.8 step (poses rebuilt from a spanning tree, #985)"},
-      {"output_dir", docValue(d.output_dir), "", "on shutdown, write map, trajectory and graph here"},
+      {"output_dir", docValue(d.output_dir), "", "on shutdown, write map, trajectory and graph here (created at start; earlier maps as segment_N.* when time goes back)"},
   };
 }
 
@@ -102,6 +102,28 @@ SlamRos::SlamRos(ros::NodeHandle nh, ros::NodeHandle pnh)
       pipeline_(new slam::SlamPipeline(options_.slam)),
       tf_listener_(tf_buffer_),
       updater_(nh, pnh) {
+  // Time going backwards (a looping rosbag play) restarts the engine: what it
+  // had built is kept in output_dir/segment_N.* (when set), and said so.
+  pipeline_->setResetHook([this](slam::SlamEngine& e, const std::string& why) {
+    const auto st = e.stats();
+    if (st.scans == 0) return;
+    if (options_.output_dir.empty()) {
+      ROS_WARN("mrpt_graphslam: %s: the map of %zu scans is dropped (set ~output_dir to keep it)", why.c_str(),
+               st.scans);
+      return;
+    }
+    e.finish();
+    const std::string base = options_.output_dir + "/segment_" + std::to_string(segments_saved_++);
+    std::string err;
+    if (!slam::writeTum(base + ".trajectory.tum", e.trajectory(), &err) ||
+        !slam::writeMap(e.map(), base + ".map.pgm", base + ".map.yaml", &err)) {
+      ROS_ERROR("mrpt_graphslam: %s: could not keep the map before it: %s", why.c_str(), err.c_str());
+      return;
+    }
+    e.saveGraph(base + ".graph");
+    ROS_WARN("mrpt_graphslam: %s: the map of %zu scans and %zu nodes before it is kept in %s.*", why.c_str(), st.scans,
+             st.nodes, base.c_str());
+  });
   map_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
   path_pub_ = nh.advertise<nav_msgs::Path>("robot_trajectory", 1, true);
   scan_sub_ = nh.subscribe("input/laser_scan", 50, &SlamRos::onScan, this);

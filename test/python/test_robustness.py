@@ -330,3 +330,14 @@ def test_evaluate_refuses_bad_input_in_one_line(src_dir, tmp_path):
         assert len(err) == 1, err
     r = subprocess.run([ev, "--gt", good, "--est", good, "--out", tmp_path / "r.json"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+def test_launch_files_do_not_open_the_master_wider(src_dir):
+    """README 'Who may act on the vehicle': the launch files leave ROS_IP /
+    ROS_HOSTNAME / ROS_MASTER_URI to the vehicle's environment and start no
+    remote machines."""
+    d = os.path.join(src_dir, "launch")
+    for name in sorted(os.listdir(d)):
+        text = open(os.path.join(d, name)).read()
+        for bad in ("<machine", "ROS_IP", "ROS_HOSTNAME", "ROS_MASTER_URI", "0.0.0.0", "address="):
+            assert bad not in text, "%s: %s" % (name, bad)

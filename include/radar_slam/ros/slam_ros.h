@@ -87,6 +87,7 @@ class SlamRos {
   std::chrono::steady_clock::time_point map_hold_until_{};
   double map_build_s_ = 0.0;
   size_t map_updates_ = 0;
+  size_t segments_saved_ = 0;  // engines kept in output_dir/segment_N.* when time went back
 };
 
 }  // namespace radar_slam

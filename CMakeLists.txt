@@ -47,6 +47,7 @@ add_library(radar_slam_core
   src/core/package_paths.cpp
   src/core/tum.cpp
   src/core/text_input.cpp
+  src/core/output_file.cpp
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp
   src/ego/ego_motion.cpp
@@ -169,6 +170,7 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
   radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion)
+  radar_slam_add_pytest(robustness test/python/test_robustness.py candump_to_bag radar_slam_offline simulate_garage)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
   # The install space on its own (scripts/run_tests.sh runs `catkin_make install` first).
   set(xml "${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-install.xml")
@@ -180,6 +182,15 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_can radar_slam_core ZLIB::ZLIB ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_can PRIVATE TEST_DATA_DIR="${TEST_DATA_DIR}"
     CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+  catkin_add_gtest(test_robustness test/core/test_robustness.cpp)
+  target_link_libraries(test_robustness radar_slam_core ZLIB::ZLIB ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_robustness PRIVATE TEST_DATA_DIR="${TEST_DATA_DIR}"
+    CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+  catkin_add_gtest(test_fault_injection test/core/test_fault_injection.cpp)
+  target_link_libraries(test_fault_injection radar_slam_core ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_fault_injection PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
   catkin_add_gtest(test_aggregator test/core/test_config.cpp test/core/test_aggregator.cpp)
   target_link_libraries(test_aggregator radar_slam_core ${GTEST_MAIN_LIBRARIES})

@@ -14,6 +14,7 @@ EkfRosOptions EkfRosOptions::fromParams(const ros::NodeHandle& pnh) {
   pnh.param("speed_sigma", o.ekf.speed_sigma, o.ekf.speed_sigma);
   pnh.param("yaw_rate_sigma", o.ekf.yaw_rate_sigma, o.ekf.yaw_rate_sigma);
   pnh.param("max_dt", o.ekf.max_dt, o.ekf.max_dt);
+  pnh.param("max_gap", o.ekf.max_gap, o.ekf.max_gap);
   auto& f = o.fusion;
   pnh.param("use_radar_velocity", f.use_radar_velocity, f.use_radar_velocity);
   pnh.param("use_wheel_speed", f.use_wheel_speed, f.use_wheel_speed);
@@ -52,6 +53,7 @@ std::vector<ParamDoc> EkfRosOptions::docs() {
       {"gyro_scale_sigma", docValue(d.fusion.gyro_scale_sigma), "", "prior sigma of the gyro scale error (relative)"},
       {"radar_gate", docValue(d.fusion.radar_gate), "", "chi-square(2) gate on a radar innovation (0: none)"},
       {"reorder_window", docValue(d.fusion.reorder_window), "s", "a measurement this late is put in time order"},
+      {"max_gap", docValue(d.ekf.max_gap), "s", "across a longer gap the pose is held, not extrapolated (warned)"},
   };
 }
 
@@ -130,10 +132,14 @@ void EkfRos::onTwist(const geometry_msgs::TwistWithCovarianceStamped::ConstPtr& 
   if (r == DeadReckoningEkf::Result::kTimeBackwards) {
     last_event_ = "time jumped backwards: odometry reset to the origin";
     ROS_WARN("odometry: %s", last_event_.c_str());
+  } else if (r == DeadReckoningEkf::Result::kGapReset) {
+    last_event_ = "gap in vehicle/twist longer than max_gap: pose held, not extrapolated";
+    ROS_WARN("odometry: %s (%.1f s)", last_event_.c_str(), t - last_twist_t_);
   } else if (r == DeadReckoningEkf::Result::kGap) {
     last_event_ = "gap in vehicle/twist longer than max_dt";
     ROS_WARN_THROTTLE(5.0, "odometry: %s", last_event_.c_str());
   }
+  last_twist_t_ = t;
   ++updates_;
   const EkfState& s = ekf_.state();
   pub_.publish(ros_conv::toOdometry(s, options_.odom_frame, options_.base_frame));
@@ -158,6 +164,7 @@ void EkfRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
     s.add("gyro scale error", fusion_->x()(7));
   } else {
     s.add("gaps", ekf_.gaps());
+    s.add("gaps not extrapolated", ekf_.gapResets());
     s.add("resets (time jumped back)", ekf_.resets());
   }
   s.add("last event", last_event_);

@@ -2,7 +2,13 @@
 
 #include "radar_slam/package_paths.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
+#include <cstdio>
+#include <cstring>
 #include <cmath>
 
 #include "radar_slam/ros/conversions.h"
@@ -46,7 +52,8 @@ const OptionTable<SlamRosOptions>& SlamRosOptions::table() {
            "10 % of the time)",
            false, /*min_open=*/true);
     t.text("output_dir", [](O& o) -> std::string& { return o.output_dir; },
-           "on shutdown, write map, trajectory and graph here");
+           "on shutdown, write map, trajectory and graph here (created at start; earlier maps as segment_N.* when "
+           "time goes back)");
     return t;
   }();
   return t;
@@ -58,9 +65,22 @@ SlamRosOptions SlamRosOptions::fromParams(const ros::NodeHandle& pnh) {
   try {
     table().read(o, RosParamReader{pnh});
     table().checkBounds(o);
-    slam::validate(o.slam);
   } catch (const OptionError& e) {
     throw slam::SlamConfigError(e.what());
+  }
+  slam::validateSlamOptions(o.slam);  // throws SlamConfigError by name
+  if (!o.output_dir.empty()) {
+    // Checked now, not at shutdown (when nothing could be written and the
+    // log was already gone): created if missing, refused if not writable.
+    std::string cur;
+    for (size_t i = 0; i <= o.output_dir.size(); ++i) {
+      if ((i == o.output_dir.size() || o.output_dir[i] == '/') && !cur.empty()) ::mkdir(cur.c_str(), 0755);
+      if (i < o.output_dir.size()) cur += o.output_dir[i];
+    }
+    struct stat sb;
+    if (::stat(o.output_dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode) || ::access(o.output_dir.c_str(), W_OK) != 0)
+      throw slam::SlamConfigError("~output_dir: '" + o.output_dir + "' is not a writable directory and cannot be created (" +
+                                  std::strerror(errno) + ")");
   }
   return o;
 }
@@ -72,6 +92,28 @@ SlamRos::SlamRos(ros::NodeHandle nh, ros::NodeHandle pnh)
       pipeline_(new slam::SlamPipeline(options_.slam)),
       tf_listener_(tf_buffer_),
       updater_(nh, pnh) {
+  // Time going backwards (a looping rosbag play) restarts the engine: what it
+  // had built is kept in output_dir/segment_N.* (when set), and said so.
+  pipeline_->setResetHook([this](slam::SlamEngine& e, const std::string& why) {
+    const auto st = e.stats();
+    if (st.scans == 0) return;
+    if (options_.output_dir.empty()) {
+      ROS_WARN("mrpt_graphslam: %s: the map of %zu scans is dropped (set ~output_dir to keep it)", why.c_str(),
+               st.scans);
+      return;
+    }
+    e.finish();
+    const std::string base = options_.output_dir + "/segment_" + std::to_string(segments_saved_++);
+    std::string err;
+    if (!slam::writeTum(base + ".trajectory.tum", e.trajectory(), &err) ||
+        !slam::writeMap(e.map(), base + ".map.pgm", base + ".map.yaml", &err)) {
+      ROS_ERROR("mrpt_graphslam: %s: could not keep the map before it: %s", why.c_str(), err.c_str());
+      return;
+    }
+    e.saveGraph(base + ".graph");
+    ROS_WARN("mrpt_graphslam: %s: the map of %zu scans and %zu nodes before it is kept in %s.*", why.c_str(), st.scans,
+             st.nodes, base.c_str());
+  });
   map_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
   path_pub_ = nh.advertise<nav_msgs::Path>("robot_trajectory", 1, true);
   scan_sub_ = nh.subscribe("input/laser_scan", 50, &SlamRos::onScan, this);
@@ -98,10 +140,14 @@ SlamRos::~SlamRos() {
     std::lock_guard<std::mutex> lock(mutex_);
     pipeline_->finish();
   }
-  if (save(options_.output_dir, &msg))
+  // Also on stderr: at shutdown rosout may be gone already.
+  if (save(options_.output_dir, &msg)) {
     ROS_INFO("mrpt_graphslam: %s", msg.c_str());
-  else
+    std::fprintf(stderr, "mrpt_graphslam: %s\n", msg.c_str());
+  } else {
     ROS_ERROR("mrpt_graphslam: %s", msg.c_str());
+    std::fprintf(stderr, "mrpt_graphslam: error: %s\n", msg.c_str());
+  }
 }
 
 void SlamRos::noteReset() {
@@ -168,6 +214,13 @@ void SlamRos::onScan(const sensor_msgs::LaserScan::ConstPtr& m) {
       }
     }
     it = scan_frames_.emplace(frame, p).first;
+  }
+  std::string bad;
+  if (!ros_conv::checkLaserScan(*m, &bad)) {
+    pipeline_->drop("bad_layout");
+    last_event_ = "scan refused: " + bad;
+    ROS_WARN_THROTTLE(5.0, "mrpt_graphslam: %s", last_event_.c_str());
+    return;
   }
   if (pipeline_->addScan(ros_conv::fromLaserScan(*m), it->second, ros_conv::fromRos(ros::Time::now()))) noteReset();
   const auto t0 = std::chrono::steady_clock::now();

@@ -41,6 +41,9 @@ struct CandumpToBagReport {
   uint64_t ignored = 0;                        // rejected by design: unknown_id, vehicle_copy_ignored
   std::map<std::string, uint64_t> rejected;  // by reason (incl. bad_log_line and the ignored ones)
   std::vector<std::string> first_errors;     // "file:line: reason", at most 20
+  // Log time gaps longer than the EKF's max_gap and jumps back (the first 20 as "file:line: ...").
+  uint64_t odometry_gaps = 0, odometry_resets = 0;
+  std::vector<std::string> warnings;
   double start = 0.0, end = 0.0;             // log time span, s
 };
 

@@ -1,5 +1,7 @@
 #include "radar_slam/ros/ddaf_ros.h"
 
+#include <ros/package.h>
+
 #include "radar_slam/ros/conversions.h"
 #include "radar_slam/ros/tf_pose_lookup.h"
 
@@ -22,7 +24,12 @@ DdafRosOptions DdafRosOptions::fromParams(const ros::NodeHandle& pnh) {
   pnh.param("tf_tolerance", o.tf_tolerance, o.tf_tolerance);
   pnh.param("lazy", o.lazy, o.lazy);
   pnh.param("publish_points", o.publish_points, o.publish_points);
+  pnh.param("doppler_filter", o.doppler.enabled, o.doppler.enabled);
+  pnh.param("doppler_max_residual", o.doppler.max_residual, o.doppler.max_residual);
+  o.config = ros::package::getPath("radar_slam") + "/config/tuktuk.yaml";
+  pnh.param("config", o.config, o.config);
   c.validate();
+  if (!(o.doppler.max_residual > 0.0)) throw std::invalid_argument("parameter 'doppler_max_residual' must be > 0");
   if (!(o.tf_tolerance >= 0.0 && o.tf_tolerance <= 10.0))
     throw std::invalid_argument("parameter 'tf_tolerance' must be in [0, 10] s");
   return o;
@@ -46,6 +53,9 @@ std::vector<ParamDoc> DdafRosOptions::docs() {
       {"tf_tolerance", docValue(d.tf_tolerance), "s", "how long a cloud waits for tf before it is dropped"},
       {"lazy", docValue(d.lazy), "", "subscribe to radar/points only while scan or ddaf/points has subscribers"},
       {"publish_points", docValue(d.publish_points), "", "publish ddaf/points"},
+      {"doppler_filter", docValue(d.doppler.enabled), "", "drop detections whose range rate the static world cannot explain"},
+      {"doppler_max_residual", docValue(d.doppler.max_residual), "m/s", "largest kept |range rate - static-world prediction|"},
+      {"config", "config/tuktuk.yaml", "", "vehicle configuration (the units' mounting), for doppler_filter"},
   };
 }
 
@@ -58,6 +68,9 @@ DdafRos::DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh)
       tf_listener_(tf_buffer_, nh),
       reconfigure_(reconfigure_mutex_, pnh),
       updater_(nh, pnh) {
+  if (options_.doppler.enabled)
+    doppler_ = std::make_unique<DopplerFilter>(EgoMotionEstimator::mountsOf(loadVehicleConfig(options_.config)),
+                                               options_.doppler);
   auto cb = [this](const ros::SingleSubscriberPublisher&) { connectCb(); };
   scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("scan", 10, cb, cb);
   points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("ddaf/points", 10, cb, cb);
@@ -145,6 +158,7 @@ void DdafRos::onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
       ROS_WARN("ddaf: radar/points has no 't' field: every point is taken as measured at the cloud stamp");
     }
   }
+  if (doppler_) doppler_->apply(c);  // ghost rejection before the converter (counted by the filter)
   if (!pending_.empty() && c.stamp < pending_.back().stamp) {
     ++time_resets_;
     pending_.clear();
@@ -203,6 +217,13 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   }
   const auto& st = converter_->stats();
   s.add("converter", options_.converter.converter);
+  if (doppler_) {
+    const DopplerFilterStats& d = doppler_->stats();
+    s.add("doppler: kept", d.kept);
+    s.add("doppler: dropped inconsistent", d.dropped_inconsistent);
+    s.add("doppler: kept unjudged (no ego-motion)", d.kept_unjudged);
+    s.add("doppler: clouds without ego-motion", d.clouds_unjudged);
+  }
   s.add("scan timing", options_.converter.scan_timing);
   s.add("buffer fill", std::to_string(converter_->bufferFill()) + " / " + std::to_string(options_.converter.buffer_size));
   s.add("clouds received", received_);

@@ -23,6 +23,7 @@
 
 #include "radar_slam/DdafConfig.h"
 #include "radar_slam/ddaf/scan_converter.h"
+#include "radar_slam/ego/doppler_filter.h"
 
 namespace radar_slam {
 
@@ -34,6 +35,8 @@ struct DdafRosOptions {
   double tf_tolerance = 0.3;            // ~tf_tolerance: s a cloud may wait for tf before it is dropped
   bool lazy = false;                    // ~lazy: subscribe to radar/points only while outputs have subscribers
   bool publish_points = true;           // ~publish_points: ddaf/points
+  DopplerFilterOptions doppler;         // ~doppler_filter, ~doppler_max_residual: ghost rejection before the converter
+  std::string config;                   // ~config: the units' mounting, for the Doppler filter
 
   static DdafRosOptions fromParams(const ros::NodeHandle& pnh);  // throws std::invalid_argument by name
   static std::vector<ParamDoc> docs();  // for --help and the README check
@@ -53,6 +56,7 @@ class DdafRos {
   ros::NodeHandle nh_, pnh_;
   DdafRosOptions options_;
   std::unique_ptr<ScanConverter> converter_;
+  std::unique_ptr<DopplerFilter> doppler_;  // with ~doppler_filter
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   ros::Subscriber sub_;

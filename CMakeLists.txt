@@ -162,6 +162,7 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(can_oracles test/python/test_can_oracles.py can_test_tool)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
   radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
+  radar_slam_add_pytest(ego_cli test/python/test_ego_cli.py candump_to_bag radar_slam_offline radar_ego_motion)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
 

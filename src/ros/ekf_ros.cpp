@@ -86,6 +86,7 @@ void EkfRos::onRadar(const geometry_msgs::TwistWithCovarianceStamped::ConstPtr& 
   using Res = VelocityFusionEkf::Result;
   const Res r = fusion_->addRadar(ros_conv::fromRos(m->header.stamp), m->twist.twist.linear.x, m->twist.twist.angular.z, R);
   if (r == Res::kInvalid) {
+    ++invalid_;
     last_event_ = "radar/ego_twist with a non-finite value or covariance rejected";
     ROS_WARN_THROTTLE(5.0, "odometry: %s", last_event_.c_str());
     return;
@@ -144,7 +145,7 @@ void EkfRos::onTwist(const geometry_msgs::TwistWithCovarianceStamped::ConstPtr& 
 void EkfRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   std::lock_guard<std::mutex> lock(mutex_);
   s.add("updates", updates_);
-  s.add("rejected non-finite", invalid_);
+  s.add("rejected non-finite", invalid_);  // vehicle/twist, and radar/ego_twist (also a covariance that is not positive)
   if (fusion_) {
     const auto& n = fusion_->counts();
     s.add("gaps", n.gaps);

@@ -16,35 +16,13 @@
 
 #include "radar_slam/config.h"
 #include "radar_slam/text_input.h"
+#include "radar_slam/tum.h"
 #include "radar_slam/ros/conversions.h"
 
 namespace radar_slam {
 
 void applyConverterSetting(ConverterOptions& c, const std::string& key, const std::string& value) {
-  auto num = [&](double& dst) {
-    char* e = nullptr;
-    dst = std::strtod(value.c_str(), &e);
-    if (e == value.c_str() || *e) throw std::invalid_argument("--set ddaf." + key + ": '" + value + "' is not a number");
-  };
-  auto integer = [&](int& dst) {
-    char* e = nullptr;
-    const long v = std::strtol(value.c_str(), &e, 10);
-    if (e == value.c_str() || *e) throw std::invalid_argument("--set ddaf." + key + ": '" + value + "' is not an integer");
-    dst = static_cast<int>(v);
-  };
-  if (key == "buffer_size") integer(c.buffer_size);
-  else if (key == "lnib") integer(c.lnib);
-  else if (key == "angular_resolution") num(c.angular_resolution);
-  else if (key == "bin_length") num(c.bin_length);
-  else if (key == "max_range") num(c.max_range);
-  else if (key == "min_range") num(c.min_range);
-  else if (key == "scan_time") num(c.scan_time);
-  else if (key == "scan_timing") c.scan_timing = value;
-  else if (key == "converter") c.converter = value;
-  else
-    throw std::invalid_argument("--set ddaf." + key +
-                                ": unknown key (buffer_size, lnib, angular_resolution, bin_length, max_range, "
-                                "min_range, scan_time, scan_timing, converter)");
+  ConverterOptions::table().set(c, key, value, "--set ddaf.");
 }
 
 void applyDopplerSetting(DopplerFilterOptions& d, const std::string& key, const std::string& value) {
@@ -127,10 +105,7 @@ Labels loadLabels(const std::string& path) {
 
 void writeTum(std::ofstream& f, const nav_msgs::Odometry& o) {
   const auto& p = o.pose.pose;
-  char buf[256];
-  std::snprintf(buf, sizeof(buf), "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", o.header.stamp.toSec(), p.position.x,
-                p.position.y, p.position.z, p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w);
-  f << buf;
+  writeTumLine(f, ros_conv::fromRos(o.header.stamp), {p.position.x, p.position.y, ros_conv::yawOf(p.orientation)});
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 #include "radar_slam/ros/ego_motion_ros.h"
 
-#include <ros/package.h>
+#include "radar_slam/package_paths.h"
 
 #include "radar_slam/ros/conversions.h"
 
@@ -8,7 +8,7 @@ namespace radar_slam {
 
 EgoMotionRosOptions EgoMotionRosOptions::fromParams(const ros::NodeHandle& pnh) {
   EgoMotionRosOptions o;
-  o.config = ros::package::getPath("radar_slam") + "/config/tuktuk.yaml";
+  o.config = configDir() + "/tuktuk.yaml";
   pnh.param("config", o.config, o.config);
   pnh.param("base_frame", o.base_frame, o.base_frame);
   auto& e = o.ego;

@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "radar_slam/aggregator/types.h"
+#include "radar_slam/cloud.h"
 #include "radar_slam/config.h"
 #include "radar_slam/conventions.h"
 

@@ -13,7 +13,7 @@
 #include <mutex>
 
 #include "radar_slam/ego/ego_motion.h"
-#include "radar_slam/ros/param_doc.h"
+#include "radar_slam/param_doc.h"
 
 namespace radar_slam {
 

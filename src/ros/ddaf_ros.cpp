@@ -1,5 +1,7 @@
 #include "radar_slam/ros/ddaf_ros.h"
 
+#include "radar_slam/package_paths.h"
+
 #include "radar_slam/ros/conversions.h"
 #include "radar_slam/ros/tf_pose_lookup.h"
 
@@ -62,6 +64,13 @@ const OptionTable<DdafRosOptions>& DdafRosOptions::table() {
     t.flag("lazy", [](O& o) -> bool& { return o.lazy; },
            "subscribe to radar/points only while scan or ddaf/points has subscribers");
     t.flag("publish_points", [](O& o) -> bool& { return o.publish_points; }, "publish ddaf/points");
+    t.flag("doppler_filter", [](O& o) -> bool& { return o.doppler.enabled; },
+           "drop detections whose range rate the static world cannot explain");
+    t.real("doppler_max_residual", [](O& o) -> double& { return o.doppler.max_residual; }, 0.0, 100.0, "m/s",
+           "largest kept |range rate - static-world prediction|", false, true);
+    t.text("config", [](O& o) -> std::string& { return o.config; },
+           "vehicle configuration (the units' mounting), for doppler_filter")
+        .shownAs("config/tuktuk.yaml");
     return t;
   }();
   return t;
@@ -69,6 +78,7 @@ const OptionTable<DdafRosOptions>& DdafRosOptions::table() {
 
 DdafRosOptions DdafRosOptions::fromParams(const ros::NodeHandle& pnh) {
   DdafRosOptions o;
+  o.config = configDir() + "/tuktuk.yaml";
   table().read(o, RosParamReader{pnh});
   o.converter.validate();
   table().checkBounds(o);
@@ -86,6 +96,9 @@ DdafRos::DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh)
       tf_listener_(tf_buffer_, nh),
       reconfigure_(reconfigure_mutex_, pnh),
       updater_(nh, pnh) {
+  if (options_.doppler.enabled)
+    doppler_ = std::make_unique<DopplerFilter>(EgoMotionEstimator::mountsOf(loadVehicleConfig(options_.config)),
+                                               options_.doppler);
   auto cb = [this](const ros::SingleSubscriberPublisher&) { connectCb(); };
   scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("scan", 10, cb, cb);
   points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("ddaf/points", 10, cb, cb);
@@ -167,6 +180,7 @@ void DdafRos::onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
       ROS_WARN("ddaf: radar/points has no 't' field: every point is taken as measured at the cloud stamp");
     }
   }
+  if (doppler_) doppler_->apply(c);  // ghost rejection before the converter (counted by the filter)
   if (!pending_.empty() && c.stamp < pending_.back().stamp) {
     ++time_resets_;
     pending_.clear();
@@ -225,6 +239,13 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   }
   const auto& st = converter_->stats();
   s.add("converter", options_.converter.converter);
+  if (doppler_) {
+    const DopplerFilterStats& d = doppler_->stats();
+    s.add("doppler: kept", d.kept);
+    s.add("doppler: dropped inconsistent", d.dropped_inconsistent);
+    s.add("doppler: kept unjudged (no ego-motion)", d.kept_unjudged);
+    s.add("doppler: clouds without ego-motion", d.clouds_unjudged);
+  }
   s.add("scan timing", options_.converter.scan_timing);
   s.add("buffer fill", std::to_string(converter_->bufferFill()) + " / " + std::to_string(options_.converter.buffer_size));
   s.add("clouds received", received_);

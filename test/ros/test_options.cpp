@@ -126,11 +126,15 @@ TEST(Options, NodeTableHoldsTheConverterKeysAndItsOwn) {
   for (const auto& d : docs) names.push_back(d.name);
   const std::vector<std::string> want = {"converter", "buffer_size", "angular_resolution", "bin_length",
                                          "max_range", "min_range", "lnib", "scan_timing", "scan_time",
-                                         "odom_frame", "base_frame", "tf_tolerance", "lazy", "publish_points"};
+                                         "odom_frame", "base_frame", "tf_tolerance", "lazy", "publish_points",
+                                         "doppler_filter", "doppler_max_residual", "config"};
   EXPECT_EQ(names, want);
   radar_slam::DdafRosOptions o;
   o.tf_tolerance = -1.0;
   EXPECT_THROW(radar_slam::DdafRosOptions::table().checkBounds(o), OptionError);
   o.tf_tolerance = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(radar_slam::DdafRosOptions::table().checkBounds(o), OptionError);
+  o = radar_slam::DdafRosOptions();
+  o.doppler.max_residual = 0.0;  // the Doppler stage needs a positive residual
   EXPECT_THROW(radar_slam::DdafRosOptions::table().checkBounds(o), OptionError);
 }

@@ -74,6 +74,7 @@ add_library(radar_slam_ros
   src/ros/ddaf_ros.cpp
   src/offline/candump_to_bag.cpp
   src/offline/offline_pipeline.cpp
+  src/offline/scan_bag_source.cpp
 )
 add_dependencies(radar_slam_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 target_link_libraries(radar_slam_ros radar_slam_core ${catkin_LIBRARIES})
@@ -275,6 +276,9 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/launch/replay_hz_nodelets.test DEPENDENCIES radar_slam_nodelets)
   target_link_libraries(test_slam_node radar_slam_slam_ros ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
   add_dependencies(test_slam_node mrpt_graphslam)
+
+  # CARMEN logs (test/data/radish) to LaserScan bags, relation errors, radar_slam_offline on LaserScan bags.
+  radar_slam_add_pytest(radish test/python/test_radish.py radar_slam_offline)
 
   catkin_add_gtest(test_slam_garage test/slam/test_slam_garage.cpp TIMEOUT 900)
   target_link_libraries(test_slam_garage radar_slam_slam ${GTEST_MAIN_LIBRARIES})

@@ -18,7 +18,11 @@ const char* kHelp =
     "usage: radar_slam_offline --bag IN.bag --out DIR [options]\n"
     "\n"
     "Runs the radar-to-LaserScan converter (and the SLAM stage) on a recorded bag as\n"
-    "fast as the CPU allows, with the same code as the nodes. Writes into DIR:\n"
+    "fast as the CPU allows, with the same code as the nodes. A bag with no radar/points\n"
+    "but sensor_msgs/LaserScan on `scan` (any 2-D scanner; range and field of view from\n"
+    "the messages, the scan frame placed by /tf_static from base_link) and\n"
+    "nav_msgs/Odometry on `odometry` (or /tf odom -> base_link) skips the converter\n"
+    "stage (e.g. from scripts/carmen_to_bag). Writes into DIR:\n"
     "  trajectory.tum    base_link in map from SLAM at every scan (TUM: t x y z qx qy qz qw)\n"
     "  odometry.tum      base_link in odom from the bag's odometry\n"
     "  map.pgm, map.yaml the SLAM occupancy map (map_server format)\n"
@@ -92,6 +96,12 @@ int main(int argc, char** argv) {
     if (slam) slam->finish(o.out_dir, extra);
     r.wall_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_slam0).count();
     radar_slam::writeSummary(o.out_dir + "/summary.json", o, r, extra);
+    if (r.input == "laser_scan")
+      std::printf("radar_slam_offline: LaserScan bag: %lu scans, %lu valid beams (no converter stage); "
+                  "%.1f s of data in %.2f s (%.0fx real time)\n",
+                  (unsigned long)r.scans, (unsigned long)r.beams_valid, r.data_time, r.wall_time,
+                  r.wall_time > 0 ? r.data_time / r.wall_time : 0.0);
+    else
     std::printf("radar_slam_offline: %lu clouds, %lu raw detections -> standard %lu, DDAF %lu beams; %lu scans; "
                 "%.1f s of data in %.2f s (%.0fx real time)\n",
                 (unsigned long)r.clouds, (unsigned long)r.raw_detections, (unsigned long)r.beams_closest,

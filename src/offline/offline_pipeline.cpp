@@ -16,6 +16,7 @@
 
 #include "radar_slam/config.h"
 #include "radar_slam/text_input.h"
+#include "radar_slam/offline/scan_bag_source.h"
 #include "radar_slam/ros/conversions.h"
 
 namespace radar_slam {
@@ -124,6 +125,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   } catch (const rosbag::BagException& e) {
     throw std::runtime_error(o.bag + ": cannot read bag (" + e.what() + ")");
   }
+  if (isScanBag(bag, o)) return runScanBag(o, vc, bag, sink);  // LaserScan input: no converter stage
   OfflineReport rep;
 
   // Pass 1: odometry (a node would wait for it on tf; offline it is all there).
@@ -295,14 +297,18 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
   };
   f << "{\n";
   f << "  \"bag\": \"" << o.bag << "\",\n";
-  f << "  \"converter\": \"" << o.converter.converter << "\",\n";
-  f << "  \"scan_timing\": \"" << o.converter.scan_timing << "\",\n";
-  f << "  \"ddaf\": {\"buffer_size\": " << o.converter.buffer_size << ", \"angular_resolution_deg\": "
-    << o.converter.angular_resolution << ", \"bin_length_m\": " << o.converter.bin_length
-    << ", \"max_range_m\": " << o.converter.max_range << ", \"lnib\": " << o.converter.lnib << "},\n";
-  f << "  \"detections\": {\"raw\": " << r.raw_detections << ", \"standard\": " << r.beams_closest
-    << ", \"ddaf\": " << r.beams_ddaf << "},\n";
-  f << "  \"clouds\": " << r.clouds << ",\n";
+  f << "  \"input\": \"" << r.input << "\",\n";
+  if (r.input == "laser_scan") f << "  \"beams_valid\": " << r.beams_valid << ",\n";
+  if (r.input != "laser_scan") {  // a LaserScan bag has no converter stage
+    f << "  \"converter\": \"" << o.converter.converter << "\",\n";
+    f << "  \"scan_timing\": \"" << o.converter.scan_timing << "\",\n";
+    f << "  \"ddaf\": {\"buffer_size\": " << o.converter.buffer_size << ", \"angular_resolution_deg\": "
+      << o.converter.angular_resolution << ", \"bin_length_m\": " << o.converter.bin_length
+      << ", \"max_range_m\": " << o.converter.max_range << ", \"lnib\": " << o.converter.lnib << "},\n";
+    f << "  \"detections\": {\"raw\": " << r.raw_detections << ", \"standard\": " << r.beams_closest
+      << ", \"ddaf\": " << r.beams_ddaf << "},\n";
+    f << "  \"clouds\": " << r.clouds << ",\n";
+  }
   f << "  \"scans\": " << r.scans << ",\n";
   f << "  \"dropped\": {\"no_odometry\": " << r.dropped_no_odom << ", \"non_finite\": " << r.non_finite
     << ", \"time_resets\": " << r.resets << "},\n";

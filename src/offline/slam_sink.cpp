@@ -67,7 +67,7 @@ void SlamSink::onScan(const Scan& scan, const PoseLookup& odom) {
     pipeline_->addOdometry(poses[odom_fed_].t, poses[odom_fed_].pose);
     ++odom_fed_;
   }
-  pipeline_->addScan(scan, Pose2D{}, last);  // the scan is in base_link
+  pipeline_->addScan(scan, scan_in_base_, last);
   pipeline_->process(last);
 }
 

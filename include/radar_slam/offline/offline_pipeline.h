@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,12 @@ class ScanSink {
  public:
   virtual ~ScanSink() = default;
   virtual void onScan(const Scan& scan, const PoseLookup& odom) = 0;
+  // The scans' frame in base_link, before the first scan (LaserScan bags;
+  // the converters' scans are in base_link). A sink that cannot place them refuses.
+  virtual void setScanInBase(const Pose2D& scan_in_base) {
+    if (scan_in_base.x != 0.0 || scan_in_base.y != 0.0 || scan_in_base.yaw != 0.0)
+      throw std::runtime_error("this stage takes scans in base_link only");
+  }
   // End of input: write results into `out_dir`; add figures to `summary` (JSON members).
   virtual void finish(const std::string& out_dir, std::map<std::string, std::string>& summary) = 0;
 };
@@ -33,10 +40,13 @@ struct OfflineOptions {
   std::string labels;              // --labels: the simulator's labels CSV, for ghost survival
   std::string points_topic = "radar/points";
   std::string odom_topic = "odometry";
+  std::string scan_topic = "scan";  // a LaserScan bag (no points_topic): scan_bag_source.h
   std::function<void(double)> progress;  // fraction of the bag's time span processed
 };
 
 struct OfflineReport {
+  std::string input = "radar";  // or "laser_scan": a bag of LaserScans, no converter stage
+  uint64_t beams_valid = 0;      // laser_scan: valid beams of the input scans
   uint64_t clouds = 0, raw_detections = 0, scans = 0;
   uint64_t beams_ddaf = 0, beams_closest = 0;  // valid beams of both converters (the thesis counts)
   uint64_t dropped_no_odom = 0, non_finite = 0, resets = 0;

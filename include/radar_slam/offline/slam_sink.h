@@ -16,6 +16,7 @@ class SlamSink : public ScanSink {
   explicit SlamSink(const slam::SlamOptions& options);
 
   void onScan(const Scan& scan, const PoseLookup& odom) override;
+  void setScanInBase(const Pose2D& scan_in_base) override { scan_in_base_ = scan_in_base; }
   // Writes trajectory.tum (base_link in map at every scan), map.pgm/.yaml and
   // graph.graph into out_dir; adds the SLAM figures to the summary.
   void finish(const std::string& out_dir, std::map<std::string, std::string>& summary) override;
@@ -23,6 +24,7 @@ class SlamSink : public ScanSink {
  private:
   std::unique_ptr<slam::SlamPipeline> pipeline_;
   size_t odom_fed_ = 0;  // poses of the offline odometry history fed so far
+  Pose2D scan_in_base_;  // the scans' frame in base_link
 };
 
 // Applies `--set slam.KEY=VALUE`; throws std::invalid_argument naming the key.

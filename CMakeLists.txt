@@ -214,6 +214,7 @@ add_library(radar_slam_slam
   src/slam/mrpt_scan.cpp
   src/slam/line_map.cpp
   src/slam/keyframes.cpp
+  src/slam/decisions.cpp
   src/slam/radar_nrd.cpp
   src/slam/radar_erd.cpp
   src/slam/radar_gso.cpp
@@ -253,7 +254,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_slam_deskew test/slam/test_deskew.cpp)
   target_link_libraries(test_slam_deskew radar_slam_slam ${GTEST_MAIN_LIBRARIES})
 
-  catkin_add_gtest(test_slam_matching test/slam/test_line_map.cpp test/slam/test_radar_gso.cpp)
+  catkin_add_gtest(test_slam_matching test/slam/test_line_map.cpp test/slam/test_radar_gso.cpp test/slam/test_decisions.cpp)
   target_link_libraries(test_slam_matching radar_slam_slam ${GTEST_MAIN_LIBRARIES})
   target_include_directories(test_slam_matching PRIVATE src/slam)
 

@@ -28,7 +28,10 @@ const char* kHelp =
     "  map.pgm, map.yaml the SLAM occupancy map (map_server format)\n"
     "  graph.graph       the pose graph (MRPT's VERTEX2/EDGE2 text format)\n"
     "  summary.json      detection counts (raw, standard, DDAF), SLAM figures, wall time,\n"
-    "                    real-time factor\n"
+    "                    real-time factor; per decider the candidate constraints tried,\n"
+    "                    accepted and rejected by which gate (also printed), and the\n"
+    "                    odometry noise in use\n"
+    "  decisions.log     one line per decision of the deciders (what, the figures, the gates)\n"
     "\n"
     "options:\n"
     "  --config FILE            vehicle configuration (default: config/tuktuk.yaml)\n"
@@ -88,7 +91,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "\r[%.*s%*s] %5.1f %%", n, "========================================", w - n, "", 100 * f);
     };
     std::unique_ptr<radar_slam::SlamSink> slam;
-    if (!cli.flag("no-slam")) slam = std::make_unique<radar_slam::SlamSink>(slam_options);
+    if (!cli.flag("no-slam")) {
+      slam = std::make_unique<radar_slam::SlamSink>(slam_options);
+      slam->setDecisionLog(o.out_dir + "/decisions.log");
+    }
     radar_slam::OfflineReport r = radar_slam::runOffline(o, slam.get());
     if (tty) std::fprintf(stderr, "\n");
     std::map<std::string, std::string> extra;
@@ -107,8 +113,9 @@ int main(int argc, char** argv) {
                 (unsigned long)r.clouds, (unsigned long)r.raw_detections, (unsigned long)r.beams_closest,
                 (unsigned long)r.beams_ddaf, (unsigned long)r.scans, r.data_time, r.wall_time,
                 r.wall_time > 0 ? r.data_time / r.wall_time : 0.0);
+    if (slam) std::printf("%s", slam->decisionSummary().c_str());
     std::printf("wrote %s/{summary.json, odometry.tum%s}%s%s\n", o.out_dir.c_str(),
-                slam ? ", trajectory.tum, map.pgm, map.yaml, graph.graph" : "", o.scans_bag.empty() ? "" : ", ",
+                slam ? ", trajectory.tum, map.pgm, map.yaml, graph.graph, decisions.log" : "", o.scans_bag.empty() ? "" : ", ",
                 o.scans_bag.c_str());
     return 0;
   } catch (const std::exception& e) {

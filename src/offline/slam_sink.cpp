@@ -1,6 +1,7 @@
 #include "radar_slam/offline/slam_sink.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -69,11 +70,57 @@ void SlamSink::onScan(const Scan& scan, const PoseLookup& odom) {
   }
   pipeline_->addScan(scan, scan_in_base_, last);
   pipeline_->process(last);
+  flushDecisions();
+}
+
+void SlamSink::setDecisionLog(const std::string& path) {
+  decision_log_ = std::make_unique<std::ofstream>(path);
+  if (!*decision_log_) throw std::runtime_error(path + ": cannot write");
+}
+
+void SlamSink::flushDecisions() {
+  size_t lost = 0;
+  const auto lines = pipeline_->engine().takeDecisionLog(&lost);  // taken always: the engine keeps at most 10,000
+  if (!decision_log_) return;
+  for (const auto& l : lines) *decision_log_ << l << "\n";
+}
+
+namespace {
+std::string countsJson(const std::map<std::string, size_t>& m) {
+  std::string s = "{";
+  for (const auto& kv : m) s += std::string(s.size() > 1 ? ", " : "") + "\"" + kv.first + "\": " + std::to_string(kv.second);
+  return s + "}";
+}
+}  // namespace
+
+std::string SlamSink::decisionSummary() const {
+  const auto st = pipeline_->engine().stats();
+  std::string out;
+  for (const auto& d : st.decisions) {
+    const auto& c = d.second;
+    auto get = [&](const char* k) { auto it = c.find(k); return it == c.end() ? size_t(0) : it->second; };
+    out += d.first + ": " + std::to_string(get("tried")) + " candidate constraints tried, " + std::to_string(get("accepted")) +
+           " accepted";
+    std::string rej;
+    for (const auto& kv : c)
+      if (kv.first.rfind("rejected_by_", 0) == 0)
+        rej += std::string(rej.empty() ? "" : ", ") + kv.first.substr(12) + " " + std::to_string(kv.second);
+    out += rej.empty() ? ", none rejected\n" : ", rejected by " + rej + "\n";
+  }
+  if (st.decisions.count("CRadarNRD")) {
+    char b[200];
+    std::snprintf(b, sizeof(b), "CRadarNRD odometry noise in use: %.3f deg/sqrt(m) yaw, %.2f %% per m xy (%zu matches)\n",
+                  st.odom_yaw_noise_deg_per_sqrt_m, 100.0 * st.odom_xy_noise_per_m, st.odom_noise_samples);
+    out += b;
+  }
+  return out;
 }
 
 void SlamSink::finish(const std::string& out_dir, std::map<std::string, std::string>& summary) {
   // The rest of the odometry, then the final optimisation.
   pipeline_->finish();
+  flushDecisions();
+  if (decision_log_) decision_log_->close();
   const auto& eng = pipeline_->engine();
   std::string err;
   if (!slam::writeTum(out_dir + "/trajectory.tum", eng.trajectory(), &err)) throw std::runtime_error(err);
@@ -97,6 +144,15 @@ void SlamSink::finish(const std::string& out_dir, std::map<std::string, std::str
                     ", \"loop_closures\": " + std::to_string(st.loop_closures) +
                     ", \"full_optimizations\": " + std::to_string(st.full_optimizations) + ", \"resets\": " +
                     std::to_string(c.resets) + ", \"dropped\": " + dropped + "}";
+  std::string dec = "{";
+  for (const auto& d : st.decisions) dec += std::string(dec.size() > 1 ? ", " : "") + "\"" + d.first + "\": " + countsJson(d.second);
+  summary["decisions"] = dec + "}";
+  if (st.decisions.count("CRadarNRD")) {
+    char b[200];
+    std::snprintf(b, sizeof(b), "{\"yaw_deg_per_sqrt_m\": %.4f, \"xy_per_m\": %.4f, \"matches\": %zu}",
+                  st.odom_yaw_noise_deg_per_sqrt_m, st.odom_xy_noise_per_m, st.odom_noise_samples);
+    summary["odometry_noise_in_use"] = b;
+  }
 }
 
 }  // namespace radar_slam

@@ -120,6 +120,7 @@ void SlamRos::addOdometry(Time t, const Pose2D& p) {
   const auto t0 = std::chrono::steady_clock::now();
   pipeline_->process(ros_conv::fromRos(ros::Time::now()));
   processing_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  logDecisions();
 }
 
 void SlamRos::onOdometry(const nav_msgs::Odometry::ConstPtr& m) {
@@ -179,6 +180,13 @@ void SlamRos::onScan(const sensor_msgs::LaserScan::ConstPtr& m) {
   const auto t0 = std::chrono::steady_clock::now();
   pipeline_->process(ros_conv::fromRos(ros::Time::now()));
   processing_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  logDecisions();
+}
+
+void SlamRos::logDecisions() {
+  // "Say why": every decision of the deciders at DEBUG on the logger
+  // ros.radar_slam.decisions (rosconsole set_logger_level to see them).
+  for (const std::string& l : pipeline_->engine().takeDecisionLog()) ROS_DEBUG_NAMED("decisions", "%s", l.c_str());
 }
 
 void SlamRos::publishTf() {
@@ -268,6 +276,18 @@ void SlamRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("nodes", st.nodes);
   s.add("edges", st.edges);
   s.add("loop closures", st.loop_closures);
+  // Say why: per decider, candidate constraints tried, accepted, rejected by gate.
+  for (const auto& d : st.decisions)
+    for (const auto& c : d.second) {
+      const std::string& k = c.first;
+      const std::string what = k.rfind("rejected_by_", 0) == 0 ? "rejected by " + k.substr(12) : k;
+      s.add(d.first + " candidates " + what, c.second);
+    }
+  if (st.decisions.count("CRadarNRD")) {
+    s.add("odometry yaw noise in use (deg/sqrt(m))", st.odom_yaw_noise_deg_per_sqrt_m);
+    s.add("odometry xy noise in use (m per m)", st.odom_xy_noise_per_m);
+    s.add("odometry noise estimated from (matches)", st.odom_noise_samples);
+  }
   s.add("map updates", map_updates_);
   s.add("last map build (ms)", 1e3 * map_build_s_);
   s.add("processing time per scan (ms)", c.scans_used ? 1e3 * processing_s_ / double(c.scans_used) : 0.0);

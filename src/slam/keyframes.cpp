@@ -17,6 +17,7 @@ void Keyframes::addScan(const mrpt::obs::CObservation2DRangeScan* scan, const CP
   if (!scan) return;
   const size_t n = scan->getScanSize();
   if (n < 2) return;
+  ++scans_since_;
   const CPose2D sensor(scan->sensorPose);
   Recent rec;
   rec.since = since_;
@@ -59,6 +60,7 @@ void Keyframes::close(NodeId id, size_t scans) {
   pending_.clear();
   for (Recent& r : recent_) r.since = r.since - since_;  // now relative to the new keyframe
   since_ = CPose2D();
+  scans_since_ = 0;
 }
 
 void Keyframes::forgetBefore(NodeId id) { clouds_.erase(clouds_.begin(), clouds_.lower_bound(id)); }

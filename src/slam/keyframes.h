@@ -33,6 +33,8 @@ class Keyframes {
   void close(NodeId id, size_t scans = 0);
   // Odometry since the last closed keyframe.
   const mrpt::poses::CPose2D& sinceLast() const { return since_; }
+  // Scans added since the last closed keyframe.
+  size_t scansSinceLast() const { return scans_since_; }
   // The points of the latest `scans` scans in the latest scan's frame.
   void recentScans(size_t scans, std::vector<XY>* out) const;
   bool has(NodeId id) const { return clouds_.count(id) > 0; }
@@ -57,6 +59,7 @@ class Keyframes {
   std::vector<Recent> recent_;   // newest last, at most kRecent
   static constexpr size_t kRecent = 8;
   mrpt::poses::CPose2D since_;
+  size_t scans_since_ = 0;
 };
 
 // Point-to-line ICP (ours): MRPT's icpClassic matches point to point, which on

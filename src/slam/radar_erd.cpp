@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <iostream>
 
 namespace radar_slam {
@@ -113,13 +115,25 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     const CPose2D prior = here - m_graph->nodes.at(j);
     const IcpFit fit = matchPointToLine(ref, query, prior, p.match);
     candidates_["LC_candidates"]++;
+    log_.tried();
     const CPose2D corr = fit.pose - prior;
-    if (fit.inlier_fraction < p.min_inlier_fraction || fit.conditioning < p.min_conditioning || corr.norm() > p.gate_xy ||
-        std::fabs(mrpt::math::wrapToPi(corr.phi())) > p.gate_yaw) {
+    const char* gate = nullptr;
+    if (fit.inlier_fraction < p.min_inlier_fraction) gate = "inlier_fraction";
+    else if (fit.conditioning < p.min_conditioning) gate = "conditioning";
+    else if (corr.norm() > p.gate_xy) gate = "gate_xy";
+    else if (std::fabs(mrpt::math::wrapToPi(corr.phi())) > p.gate_yaw) gate = "gate_yaw";
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(3) << "CRadarERD node " << node << " <- " << j << ": inliers "
+         << fit.inlier_fraction << " (min " << p.min_inlier_fraction << "), conditioning " << fit.conditioning
+         << " (min " << p.min_conditioning << "), correction " << corr.norm() << " m (gate " << p.gate_xy << ") "
+         << std::setprecision(2) << mrpt::RAD2DEG(mrpt::math::wrapToPi(corr.phi())) << " deg (gate "
+         << mrpt::RAD2DEG(p.gate_yaw) << ")";
+    if (gate) {
       candidates_["LC_rejected"]++;
+      log_.rejected(gate, line.str());
       continue;
     }
-    cands.push_back({j, fit, m_graph->nodes.at(j) + fit.pose});
+    cands.push_back({j, fit, m_graph->nodes.at(j) + fit.pose, line.str()});
   }
   if (cands.empty()) return;
 
@@ -147,15 +161,24 @@ void CRadarERD::checkLoopClosures(NodeId node) {
   }
   if (best_support < p.min_support) {
     candidates_["LC_rejected"] += int(cands.size());
+    for (const Candidate& c : cands)
+      log_.rejected("support", c.line + ", support " + std::to_string(best_support) + " (min " +
+                                   std::to_string(p.min_support) + ")");
     return;
   }
   int added = 0;
   for (const Candidate& c : cands) {
-    if (added >= p.max_edges_per_node) break;
-    if (!agree(c.implied, cands[best].implied)) {
+    if (added >= p.max_edges_per_node) {
       candidates_["LC_rejected"]++;
+      log_.rejected("max_edges_per_node", c.line);
       continue;
     }
+    if (!agree(c.implied, cands[best].implied)) {
+      candidates_["LC_rejected"]++;
+      log_.rejected("consistency", c.line + ", disagrees with the best-supported candidate");
+      continue;
+    }
+    log_.accepted(c.line + ", support " + std::to_string(best_support));
     const auto edge = edgeFromInformation(c.fit.pose, c.fit.information, p.information_inflation, p.sigma_xy, p.sigma_yaw);
     registerNewEdge(c.from, node, edge);
     m_graph->insertEdge(c.from, node, edge);

@@ -12,6 +12,7 @@
 
 #include <mrpt/graphslam/interfaces/CEdgeRegistrationDecider.h>
 
+#include "decisions.h"
 #include "keyframes.h"
 
 namespace radar_slam {
@@ -28,6 +29,9 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
   void getEdgesStats(std::map<std::string, int>* edge_types_to_num) const override;
   // and how many candidates were matched and rejected
   const std::map<std::string, int>& candidateStats() const { return candidates_; }
+  // per candidate: tried, accepted, rejected by which gate (and the lines of the debug log)
+  const DecisionLog& decisions() const { return log_; }
+  DecisionLog& decisions() { return log_; }
 
   struct Params {
     int lc_min_nodeid_diff = 25;
@@ -56,6 +60,7 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
     NodeId from;
     IcpFit fit;
     mrpt::poses::CPose2D implied;  // the new node's pose implied by the match
+    std::string line;              // for the debug log
   };
   void checkLoopClosures(NodeId node);
 
@@ -64,6 +69,7 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
   bool seen_first_ = false;
   std::map<std::string, int> stats_{{"ICP2D", 0}, {"LC", 0}};
   std::map<std::string, int> candidates_{{"LC_candidates", 0}, {"LC_rejected", 0}};
+  DecisionLog log_;
   NodeId last_lc_node_ = mrpt::graphs::INVALID_NODEID;
   mrpt::poses::CPose2D last_lc_implied_;
 };

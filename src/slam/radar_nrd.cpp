@@ -4,6 +4,8 @@
 #include <mrpt/config/CConfigFile.h>
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <iostream>
 
 namespace radar_slam {
@@ -35,6 +37,16 @@ void CRadarNRD::loadParams(const std::string& fname) {
   p.floor_xy = c.read_double(s, "floor_sigma_xy", p.floor_xy, false);
   p.floor_yaw = readDeg(c, s, "floor_sigma_yaw_deg", 0.05);
   p.odometry.load(c, s);
+  p.gate_sigmas = c.read_double(s, "gate_sigmas", p.gate_sigmas, false);
+  p.noise.enabled = c.read_bool(s, "odom_noise_estimate", p.noise.enabled, false);
+  p.noise.window = c.read_int(s, "odom_noise_window", p.noise.window, false);
+  p.noise.min_samples = c.read_int(s, "odom_noise_min_samples", p.noise.min_samples, false);
+  p.noise.min_ratio = c.read_double(s, "odom_noise_min_ratio", p.noise.min_ratio, false);
+  p.noise.yaw_prior = p.odometry.yaw_per_sqrt_m;
+  p.noise.yaw_max = readDeg(c, s, "odom_sigma_yaw_max_deg_per_sqrt_m", 3.0);
+  p.noise.xy_prior = p.odometry.xy_rel;
+  p.noise.xy_max = c.read_double(s, "odom_sigma_xy_per_m_max", p.noise.xy_max, false);
+  noise_.setOptions(p.noise);
   this->setMinLoggingLevel(mrpt::system::VerbosityLevel(c.read_int(s, "class_verbosity", 1, false)));
 }
 
@@ -86,7 +98,15 @@ bool CRadarNRD::registerNode(const mrpt::obs::CObservation2DRangeScan*) {
   keyframes_.submap(*m_graph, ids, prev, &ref);
   ref.index(float(params.match.min_dist));
   ref.estimateNormals(params.match.normal_neighbours, params.match.normal_radius);
-  keyframes_.recentScans(size_t(std::max(1, params.query_scans)), &query);  // in the new node's frame
+  // The latest query_scans scans, in the new node's frame; for the noise
+  // estimate only those since the previous node: older ones are in the submap
+  // already, at the odometry's relative pose, and pull the match onto the
+  // odometry (sparse logs: a scan or two per node).
+  const size_t nq = size_t(std::max(1, params.query_scans));
+  const size_t nq_own = std::max<size_t>(1, std::min(nq, keyframes_.scansSinceLast()));
+  keyframes_.recentScans(nq, &query);
+  std::vector<XY> query_own;
+  if (nq_own < nq && params.noise.enabled) keyframes_.recentScans(nq_own, &query_own);
   keyframes_.close(next, size_t(std::max(0, params.keyframe_scans)));  // the new keyframe, in the new node's (odometry-predicted) frame
   // The next registration's submap starts submap_keyframes - 1 before `next`:
   // older clouds are never used again (without this they piled up for the
@@ -94,23 +114,66 @@ bool CRadarNRD::registerNode(const mrpt::obs::CObservation2DRangeScan*) {
   const NodeId keep = NodeId(std::max(1, params.submap_keyframes) - 1);
   keyframes_.forgetBefore(next > keep ? next - keep : 0);
 
-  const constraint_t odo_edge = params.odometry.edge(odo, dist);
+  OdometryNoise model = params.odometry;  // the prior, with the noise estimated so far
+  model.yaw_per_sqrt_m = noise_.yawPerSqrtM();
+  model.xy_rel = noise_.xyPerM();
+  const constraint_t odo_edge = model.edge(odo, dist);
   PosePrior prior{odo, odo_edge.cov_inv};
   const IcpFit fit = matchPointToLine(ref, query, odo, params.match, &prior);
   const CPose2D corr = fit.pose - odo;
-  const bool ok = fit.inlier_fraction >= params.min_inlier_fraction &&
-                  corr.norm() <= params.gate_xy_abs + params.gate_xy_per_m * dist &&
-                  std::fabs(mrpt::math::wrapToPi(corr.phi())) <= params.gate_yaw_abs + params.gate_yaw_per_m * dist;
+  // Gates: the fixed ones, or gate_sigmas standard deviations of the odometry increment.
+  const double sd_xy = std::sqrt(1.0 / odo_edge.cov_inv(0, 0)), sd_yaw = std::sqrt(1.0 / odo_edge.cov_inv(2, 2));
+  const double gate_xy = std::max(params.gate_xy_abs + params.gate_xy_per_m * dist, params.gate_sigmas * sd_xy);
+  const double gate_yaw = std::max(params.gate_yaw_abs + params.gate_yaw_per_m * dist, params.gate_sigmas * sd_yaw);
+  const char* gate = nullptr;
+  if (fit.inlier_fraction < params.min_inlier_fraction) gate = "inlier_fraction";
+  else if (corr.norm() > gate_xy) gate = "gate_xy";
+  else if (std::fabs(mrpt::math::wrapToPi(corr.phi())) > gate_yaw) gate = "gate_yaw";
+  const bool ok = gate == nullptr;
+  log_.tried();
+  std::ostringstream line;
+  line << std::fixed << std::setprecision(3) << "CRadarNRD node " << next << ": inliers " << fit.inlier_fraction
+       << " (min " << params.min_inlier_fraction << "), correction " << corr.norm() << " m (gate " << gate_xy << ") "
+       << std::setprecision(2) << mrpt::RAD2DEG(mrpt::math::wrapToPi(corr.phi())) << " deg (gate " << mrpt::RAD2DEG(gate_yaw)
+       << ") over " << dist << " m";
+  if (!ok) log_.rejected(gate, line.str() + ", odometry used");
   constraint_t edge = odo_edge;
   if (ok) {
     mrpt::math::CMatrixDouble33 info;
     for (int r = 0; r < 3; ++r)
       for (int q = 0; q < 3; ++q) info(r, q) = fit.information(r, q) / params.information_inflation + odo_edge.cov_inv(r, q);
     edge = edgeFromInformation(fit.pose, info, 1.0, params.floor_xy, params.floor_yaw);
+    Eigen::Matrix3d H, P;
+    for (int r = 0; r < 3; ++r)
+      for (int q = 0; q < 3; ++q) {
+        H(r, q) = fit.information(r, q);
+        P(r, q) = odo_edge.cov_inv(r, q);
+      }
+    const double yaw_before = noise_.yawPerSqrtM(), xy_before = noise_.xyPerM();
+    Eigen::Vector3d nu;
+    IcpFit own;
+    const IcpFit* est = &fit;
+    if (!query_own.empty()) {
+      own = matchPointToLine(ref, query_own, odo, params.match, &prior);
+      est = &own;
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q) H(r, q) = own.information(r, q);
+    }
+    if (est->inlier_fraction >= params.min_inlier_fraction &&
+        noise_.add(H, P, Eigen::Vector3d(est->pose.x() - odo.x(), est->pose.y() - odo.y(), mrpt::math::wrapToPi(est->pose.phi() - odo.phi())),
+                   dist, params.information_inflation, &nu))
+      line << ", prior-free " << std::setprecision(3) << std::hypot(nu(0), nu(1)) << " m " << std::setprecision(2)
+           << mrpt::RAD2DEG(nu(2)) << " deg (" << (est == &own ? "own scans" : "query") << ")";
+    log_.accepted(line.str());
+    if (std::fabs(noise_.yawPerSqrtM() - yaw_before) > 0.1 * yaw_before || std::fabs(noise_.xyPerM() - xy_before) > 0.1 * xy_before) {
+      std::ostringstream n;
+      n << std::fixed << std::setprecision(3) << "CRadarNRD node " << next << ": odometry noise in use now "
+        << mrpt::RAD2DEG(noise_.yawPerSqrtM()) << " deg/sqrt(m) yaw, " << 100 * noise_.xyPerM() << " % xy per m ("
+        << noise_.samples() << " matches)";
+      log_.note(n.str());
+    }
   }
   (ok ? used_icp_ : used_odom_)++;
-  MRPT_LOG_DEBUG_STREAM("node " << next << ": icp inliers " << fit.inlier_fraction << " correction " << corr
-                                << (ok ? " used" : " rejected, odometry used"));
   m_since_prev_node_PDF = edge;
   registerNewNodeAtEnd(edge);
   resetPDF(&m_since_prev_node_PDF);

@@ -6,8 +6,12 @@
 // submap_keyframes keyframes at their current graph poses, seeded with the
 // odometry increment. The ICP result is used only when it fits (inlier
 // fraction) and agrees with odometry within a gate that grows with the
-// distance travelled; otherwise the odometry edge is used, with a drift-model
-// covariance. The match is point-to-line (keyframes.h) with the odometry
+// distance travelled (or within gate_sigmas standard deviations of the
+// odometry noise in use, whichever is wider); otherwise the odometry edge is
+// used, with a drift-model covariance. The drift model's yaw random walk and
+// xy error per metre start at the .ini's values (the prior and floor) and
+// follow the noise estimated online from the accepted matches
+// (OdometryNoiseEstimator), within the .ini's bounds. The match is point-to-line (keyframes.h) with the odometry
 // increment as a Gaussian prior, so a direction the scans leave unconstrained
 // (along a single wall) keeps the odometry's estimate. The stock CICPCriteriaNRD, by contrast, matches scan to scan
 // from an identity guess and keeps ICP only within a hard-coded Mahalanobis
@@ -16,6 +20,7 @@
 
 #include <mrpt/graphslam/interfaces/CNodeRegistrationDecider.h>
 
+#include "decisions.h"
 #include "keyframes.h"
 
 namespace radar_slam {
@@ -42,8 +47,16 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
     double gate_yaw_abs = 0.035, gate_yaw_per_m = 0.017;  // rad, rad per m
     double information_inflation = 2.0;      // scan-match information divided by this
     double floor_xy = 0.005, floor_yaw = 0.0009;  // m, rad: smallest edge uncertainty
-    OdometryNoise odometry;
+    OdometryNoise odometry;                  // the prior (data sheet); xy_rel and yaw_per_sqrt_m are re-estimated
+    // The gates also open to gate_sigmas standard deviations of the odometry
+    // increment under the noise in use (0: the fixed gates alone).
+    double gate_sigmas = 4.0;
+    OdometryNoiseEstimator::Options noise;   // odom_noise_* keys, bounds odom_sigma_*_max
   } params;
+
+  const DecisionLog& decisions() const { return log_; }
+  DecisionLog& decisions() { return log_; }
+  const OdometryNoiseEstimator& noise() const { return noise_; }
 
   size_t timesUsedIcp() const { return used_icp_; }
   size_t timesUsedOdometry() const { return used_odom_; }
@@ -54,6 +67,8 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
   bool seen_first_ = false;
   double dist_since_ = 0.0;  // m of odometry path since the last node
   size_t used_icp_ = 0, used_odom_ = 0;
+  DecisionLog log_;
+  OdometryNoiseEstimator noise_;
 };
 
 }  // namespace slam

@@ -9,7 +9,9 @@
 #include <mrpt/obs/CSensoryFrame.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <deque>
 #include <fstream>
 #include <iostream>
 
@@ -97,6 +99,21 @@ struct SlamEngine::Impl {
   std::vector<std::pair<NodeId, size_t>> node_scan;  // node -> index in scans
   std::vector<std::pair<size_t, mrpt::obs::CObservation2DRangeScan::Ptr>> map_scans;  // scan index -> scan
   size_t entry = 0;
+  std::deque<std::string> decision_lines;
+  size_t decision_lines_lost = 0;
+  void collectDecisions() {
+    std::vector<std::string> l;
+    if (auto* n = dynamic_cast<CRadarNRD*>(nrd.get())) l = n->decisions().take();
+    if (auto* e = dynamic_cast<CRadarERD*>(erd.get())) {
+      auto m = e->decisions().take();
+      l.insert(l.end(), m.begin(), m.end());
+    }
+    for (auto& x : l) decision_lines.push_back(std::move(x));
+    while (decision_lines.size() > 10000) {
+      decision_lines.pop_front();
+      ++decision_lines_lost;
+    }
+  }
 
   ~Impl() { engine.reset(); }  // before the deciders it points to
 
@@ -191,9 +208,17 @@ void SlamEngine::addScan(const UniformScan& scan, const Pose2D& odom) {
   const size_t before = m.engine->getGraph().nodeCount();
   m.engine->_execGraphSlamStep(action, sf, none, m.entry);
   ++m.entry;
+  m.collectDecisions();
   const size_t after = m.engine->getGraph().nodeCount();
   for (size_t id = before; id < after; ++id)
     m.node_scan.push_back({NodeId(id), (before == 0 && id == 0) ? size_t(0) : m.scans.size() - 1});
+}
+
+std::vector<std::string> SlamEngine::takeDecisionLog(size_t* lost) {
+  std::vector<std::string> out(impl_->decision_lines.begin(), impl_->decision_lines.end());
+  impl_->decision_lines.clear();
+  if (lost) *lost = impl_->decision_lines_lost;
+  return out;
 }
 
 void SlamEngine::finish() {
@@ -298,9 +323,15 @@ EngineStats SlamEngine::stats() const {
   if (auto* nrd = dynamic_cast<const CRadarNRD*>(impl_->nrd.get())) {
     s.edge_types["NRD_icp"] = int(nrd->timesUsedIcp());
     s.edge_types["NRD_odometry"] = int(nrd->timesUsedOdometry());
+    s.decisions["CRadarNRD"] = nrd->decisions().counts();
+    s.odom_yaw_noise_deg_per_sqrt_m = nrd->noise().yawPerSqrtM() * 180.0 / M_PI;
+    s.odom_xy_noise_per_m = nrd->noise().xyPerM();
+    s.odom_noise_samples = nrd->noise().samples();
   }
-  if (auto* erd = dynamic_cast<const CRadarERD*>(impl_->erd.get()))
+  if (auto* erd = dynamic_cast<const CRadarERD*>(impl_->erd.get())) {
     for (const auto& c : erd->candidateStats()) s.edge_types[c.first] = c.second;
+    s.decisions["CRadarERD"] = erd->decisions().counts();
+  }
   return s;
 }
 

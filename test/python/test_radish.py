@@ -174,6 +174,8 @@ def test_bad_options(tmp_path):
         assert r.returncode == 1 and why in r.stderr, (args, r.stderr)
     r = tool(CARMEN, tmp_path / "missing.log", tmp_path / "o.bag", check=False)
     assert r.returncode == 1 and "cannot open" in r.stderr
+    r = tool(CARMEN, tmp_path / "a.log", tmp_path / "nodir" / "o.bag", check=False)
+    assert r.returncode == 1 and "cannot write" in r.stderr and r.stderr.count("\n") == 1
 
 
 # -------------------------------------------------------------- relation_error
@@ -369,3 +371,29 @@ def test_scan_bag_scanner_pose_and_fov(tmp_path, run):
     assert len(xs) > 100
     d = np.minimum.reduce([abs(xs + 4), abs(xs - 8), abs(ys + 3), abs(ys - 5)])
     assert np.median(d) < 0.05 and np.mean(d < 0.15) > 0.95
+# ---------------------------------------------------- the real logs, shipped configuration
+
+@pytest.mark.parametrize("log, cut", [("csail", "100:220"), ("aces", "280:400")])
+def test_radish_loops_close(tmp_path, run, log, cut):
+    """A 120-scan cut of each Radish log with its odometry made poor (1 deg/sqrt(m)
+    yaw noise, 3 % scale error, seed 1: 20x the shipped prior): the shipped
+    configuration must close the loops. The cuts' loop relations are off by
+    0.5-1.7 m with the odometry alone; closed, by 0.07 m (ACES) and 0.12-0.14 m
+    (CSAIL: its corrected poses and its scans disagree by about that at a few
+    places, whatever the odometry model). The issue's goal (0.10 m) is for the
+    whole logs, in the README."""
+    bag = tmp_path / (log + ".bag")
+    tool(CARMEN, os.path.join(RADISH, log + "-corrected.log.gz"), bag, "--scans", cut, "--yaw-noise", 1.0,
+         "--scale", 3, "--seed", 1)
+    out = tmp_path / "out"
+    run("radar_slam_offline", "--bag", bag, "--out", out)
+    tool(RELERR, "--ref", tmp_path / (log + ".gt.tum"), "--est", out / "trajectory.tum", "--out", tmp_path / "s.json")
+    tool(RELERR, "--ref", tmp_path / (log + ".gt.tum"), "--est", out / "odometry.tum", "--out", tmp_path / "o.json")
+    s, o = json.load(open(tmp_path / "s.json")), json.load(open(tmp_path / "o.json"))
+    assert s["loop"]["count"] >= 90
+    assert o["loop"]["trans_mean_m"] > 0.5  # the odometry alone does not close them
+    assert s["loop"]["trans_mean_m"] <= 0.15, s["loop"]
+    assert s["loop"]["trans_mean_m"] <= o["loop"]["trans_mean_m"] / 5
+    assert s["all"]["trans_mean_m"] <= 0.10, s["all"]
+    summ = json.load(open(out / "summary.json"))
+    assert summ["slam"]["loop_closures"] > 0

@@ -1,6 +1,7 @@
 // rostest: mrpt_graphslam on a synthetic garage drive. map and
 // robot_trajectory appear, the trajectory stays near the ground truth, tf
-// map->odom is broadcast, and a scan in a frame without tf is refused by name.
+// map->odom is broadcast, a scan in a frame without tf is refused by name, and
+// /diagnostics says why: per decider, candidates tried, accepted, rejected by gate.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/OccupancyGrid.h>
@@ -9,6 +10,8 @@
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2_ros/transform_listener.h>
+
+#include <map>
 
 #include "radar_slam/ros/conversions.h"
 #include "radar_slam/slam/synthetic_garage.h"
@@ -33,12 +36,16 @@ TEST(SlamNode, MapAndTrajectoryFromAGarageDrive) {
   nav_msgs::OccupancyGrid::ConstPtr map;
   nav_msgs::Path::ConstPtr path;
   bool refused_by_name = false;
+  std::map<std::string, double> decisions;  // "say why" on /diagnostics
   auto s1 = nh.subscribe<nav_msgs::OccupancyGrid>("map", 1, [&](const nav_msgs::OccupancyGrid::ConstPtr& m) { map = m; });
   auto s2 = nh.subscribe<nav_msgs::Path>("robot_trajectory", 1, [&](const nav_msgs::Path::ConstPtr& p) { path = p; });
   auto s3 = nh.subscribe<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& d) {
     for (const auto& st : d->status)
       for (const auto& kv : st.values)
         if (kv.key == "last event" && kv.value.find("radar_nowhere") != std::string::npos) refused_by_name = true;
+        else if (kv.key.rfind("CRadarNRD candidates ", 0) == 0 || kv.key.rfind("CRadarERD candidates ", 0) == 0 ||
+                 kv.key.rfind("odometry ", 0) == 0)
+          decisions[kv.key] = std::stod(kv.value);
   });
   auto odom_pub = nh.advertise<nav_msgs::Odometry>("odometry", 1000);
   auto scan_pub = nh.advertise<sensor_msgs::LaserScan>("scan", 100);
@@ -94,6 +101,18 @@ TEST(SlamNode, MapAndTrajectoryFromAGarageDrive) {
   tf2_ros::TransformListener listener(buffer);
   EXPECT_TRUE(buffer.canTransform("map", "odom", ros::Time(0), ros::Duration(5.0)));
   EXPECT_TRUE(waitFor([&] { return refused_by_name; }, 10));
+  // Say why: per decider, candidates tried = accepted + rejected by gate; the odometry noise in use.
+  ASSERT_TRUE(waitFor([&] { return decisions.count("CRadarNRD candidates tried") && decisions["CRadarNRD candidates tried"] > 10; }, 10));
+  for (const char* d : {"CRadarNRD", "CRadarERD"}) {
+    const std::string p = std::string(d) + " candidates ";
+    ASSERT_TRUE(decisions.count(p + "tried")) << p;
+    double sum = 0;
+    for (const auto& kv : decisions)
+      if (kv.first.rfind(p + "accepted", 0) == 0 || kv.first.rfind(p + "rejected by ", 0) == 0) sum += kv.second;
+    EXPECT_EQ(sum, decisions[p + "tried"]) << p;
+  }
+  EXPECT_GT(decisions["CRadarNRD candidates accepted"], 0.0);
+  EXPECT_GT(decisions["odometry yaw noise in use (deg/sqrt(m))"], 0.0);
 }
 
 int main(int argc, char** argv) {

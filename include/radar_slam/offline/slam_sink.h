@@ -3,6 +3,7 @@
 // odometry, per-beam deskew, the patched engine), fed in time order.
 #pragma once
 
+#include <fstream>
 #include <memory>
 
 #include "radar_slam/offline/offline_pipeline.h"
@@ -20,11 +21,18 @@ class SlamSink : public ScanSink {
   // Writes trajectory.tum (base_link in map at every scan), map.pgm/.yaml and
   // graph.graph into out_dir; adds the SLAM figures to the summary.
   void finish(const std::string& out_dir, std::map<std::string, std::string>& summary) override;
+  // Also write every decision of the deciders, one line each, to this file.
+  void setDecisionLog(const std::string& path);
+  // "Say why", for the console: per decider, candidates tried / accepted /
+  // rejected by gate, and the odometry noise in use (after finish()).
+  std::string decisionSummary() const;
 
  private:
   std::unique_ptr<slam::SlamPipeline> pipeline_;
   size_t odom_fed_ = 0;  // poses of the offline odometry history fed so far
   Pose2D scan_in_base_;  // the scans' frame in base_link
+  std::unique_ptr<std::ofstream> decision_log_;
+  void flushDecisions();
 };
 
 // Applies `--set slam.KEY=VALUE`; throws std::invalid_argument naming the key.

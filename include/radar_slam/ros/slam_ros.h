@@ -64,6 +64,7 @@ class SlamRos {
   bool onSave(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& s);
   void noteReset();
+  void logDecisions();
 
   SlamRosOptions options_;
   std::unique_ptr<slam::SlamPipeline> pipeline_;

@@ -72,6 +72,15 @@ struct EngineStats {
   size_t loop_closures = 0;  // edges between nodes far apart in the chain
   size_t full_optimizations = 0;  // of the whole graph, by our engine (a GSO's own not counted)
   std::map<std::string, int> edge_types;  // as reported by the edge decider
+  // "Say why", per decider of ours (CRadarNRD, CRadarERD): candidate
+  // constraints "tried", "accepted" and "rejected_by_GATE" (the first gate
+  // that refused it). Empty for MRPT's stock deciders.
+  std::map<std::string, std::map<std::string, size_t>> decisions;
+  // CRadarNRD's odometry noise in use (the .ini's prior, or the online
+  // estimate within its bounds) and the number of matches it rests on.
+  double odom_yaw_noise_deg_per_sqrt_m = 0.0;
+  double odom_xy_noise_per_m = 0.0;
+  size_t odom_noise_samples = 0;
 };
 
 class SlamEngine {
@@ -88,6 +97,9 @@ class SlamEngine {
   // stamp; the odometry increment since the previous scan is fed to MRPT as
   // the action.
   void addScan(const UniformScan& scan, const Pose2D& odom_at_stamp);
+  // One line per decision of our deciders since the last call, oldest first
+  // (at most 10,000 are kept; `lost` counts those dropped before being taken).
+  std::vector<std::string> takeDecisionLog(size_t* lost = nullptr);
   // A final full optimisation (none with CEmptyGSO or the stock behaviour).
   void finish();
 

@@ -79,3 +79,40 @@ TEST(SlamGarage, DeskewBeatsTheTimingBlindConversionAtSpeed) {
               a.odom.aligned);
   EXPECT_LT(a.slam.aligned, b.slam.aligned);
 }
+
+// One shipped configuration across odometry quality: the synthetic garage's
+// odometry is 10x noisier in yaw (0.5 deg/sqrt(m)) than the gyro the shipped
+// config/graphslam.ini describes. With the noise estimated online the shipped
+// file must do clearly better than with its prior held fixed, and come near a
+// file set to the true noise (measured: 0.163 m aligned against 0.264 m held
+// and 0.121 m with the true noise written in; the estimate 0.59 deg/sqrt(m)).
+TEST(SlamGarage, ShippedConfigurationFollowsTheOdometrysNoise) {
+  GarageOptions g;
+  g.laps = 2;
+  const GarageData d = simulateGarage(g);
+  SlamOptions shipped;
+  shipped.engine.ini_file = CONFIG_DIR "/graphslam.ini";
+  const std::string fixed_path = std::string(::testing::TempDir()) + "graphslam_fixed_prior.ini";
+  {
+    std::ifstream in(CONFIG_DIR "/graphslam.ini");
+    std::ofstream out(fixed_path);
+    for (std::string line; std::getline(in, line);)
+      out << (line.rfind("odom_noise_estimate", 0) == 0 ? std::string("odom_noise_estimate = false") : line) << "\n";
+  }
+  SlamOptions fixed = shipped;
+  fixed.engine.ini_file = fixed_path;
+  auto p = runGarage(shipped, d);
+  const auto traj = p->engine().trajectory();
+  const AteResult est = computeAte(traj, d.ground_truth);
+  const EngineStats st = p->engine().stats();
+  const GarageRun held = run(fixed, d), matched = run(defaultOptions(), d);
+  std::printf("ATE aligned / unaligned (m): prior held %.3f / %.3f, estimated (%.3f deg/sqrt(m) from %zu matches) %.3f / %.3f, "
+              "true noise set %.3f / %.3f\n",
+              held.slam.aligned, held.slam.unaligned, st.odom_yaw_noise_deg_per_sqrt_m, st.odom_noise_samples, est.aligned,
+              est.unaligned, matched.slam.aligned, matched.slam.unaligned);
+  EXPECT_GT(st.odom_yaw_noise_deg_per_sqrt_m, 3 * 0.05);  // it left the prior
+  EXPECT_LT(st.odom_yaw_noise_deg_per_sqrt_m, 1.0);
+  EXPECT_LT(est.aligned, 0.75 * held.slam.aligned);
+  EXPECT_LT(est.unaligned, 0.75 * held.slam.unaligned);
+  EXPECT_LT(est.aligned, 1.5 * matched.slam.aligned);
+}

@@ -58,8 +58,8 @@ class DecisionLog {
 // Before `min_samples` matches, and while an estimate stays below min_ratio
 // times the prior (the .ini's data-sheet figures), the prior is used; an
 // estimate above is used, capped at the bounds. (On the simulated garage the
-// radar's match noise lifts the yaw estimate to at most 2.5x the gyro's
-// figure, and the prior is right there; min_ratio 3 keeps it.)
+// radar's match noise lifts the yaw estimate to 2.5-3.4x the gyro's figure,
+// where the prior is right; min_ratio 3 keeps it but for a few nodes.)
 class OdometryNoiseEstimator {
  public:
   struct Options {

@@ -378,7 +378,8 @@ def test_radish_loops_close(tmp_path, run, log, cut):
     """A 120-scan cut of each Radish log with its odometry made poor (1 deg/sqrt(m)
     yaw noise, 3 % scale error, seed 1: 20x the shipped prior): the shipped
     configuration must close the loops. The cuts' loop relations are off by
-    0.5-1.7 m with the odometry alone; closed, by 0.07 m (ACES) and 0.12-0.14 m
+    0.54 m (ACES) and 1.49 m (CSAIL) with the odometry alone; closed, by 0.07 m
+    (ACES) and 0.12-0.14 m
     (CSAIL: its corrected poses and its scans disagree by about that at a few
     places, whatever the odometry model). The issue's goal (0.10 m) is for the
     whole logs, in the README."""

@@ -82,6 +82,7 @@ add_library(radar_slam_ros
   src/ros/ddaf_ros.cpp
   src/offline/candump_to_bag.cpp
   src/offline/offline_pipeline.cpp
+  src/offline/scan_bag_source.cpp
 )
 add_dependencies(radar_slam_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 target_link_libraries(radar_slam_ros radar_slam_core ${catkin_LIBRARIES})
@@ -269,6 +270,7 @@ add_library(radar_slam_slam
   src/slam/mrpt_scan.cpp
   src/slam/line_map.cpp
   src/slam/keyframes.cpp
+  src/slam/decisions.cpp
   src/slam/radar_nrd.cpp
   src/slam/radar_erd.cpp
   src/slam/radar_gso.cpp
@@ -310,7 +312,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_slam_deskew test/slam/test_deskew.cpp)
   target_link_libraries(test_slam_deskew radar_slam_slam ${GTEST_MAIN_LIBRARIES})
 
-  catkin_add_gtest(test_slam_matching test/slam/test_line_map.cpp test/slam/test_radar_gso.cpp)
+  catkin_add_gtest(test_slam_matching test/slam/test_line_map.cpp test/slam/test_radar_gso.cpp test/slam/test_decisions.cpp)
   target_link_libraries(test_slam_matching radar_slam_slam ${GTEST_MAIN_LIBRARIES})
   target_include_directories(test_slam_matching PRIVATE src/slam)
 
@@ -333,6 +335,9 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/launch/replay_hz_nodelets.test DEPENDENCIES radar_slam_nodelets)
   target_link_libraries(test_slam_node radar_slam_slam_ros ${catkin_LIBRARIES} ${GTEST_LIBRARIES})
   add_dependencies(test_slam_node mrpt_graphslam)
+
+  # CARMEN logs (test/data/radish) to LaserScan bags, relation errors, radar_slam_offline on LaserScan bags.
+  radar_slam_add_pytest(radish test/python/test_radish.py radar_slam_offline)
 
   catkin_add_gtest(test_slam_garage test/slam/test_slam_garage.cpp TIMEOUT 900)
   target_link_libraries(test_slam_garage radar_slam_slam ${GTEST_MAIN_LIBRARIES})
@@ -373,6 +378,7 @@ install(PROGRAMS
     ${RADAR_SLAM_REPO}/scripts/write_report ${RADAR_SLAM_REPO}/scripts/experiment_tables
     ${RADAR_SLAM_REPO}/scripts/radar_slam_batch ${RADAR_SLAM_REPO}/scripts/radar_slam_study
     ${RADAR_SLAM_REPO}/scripts/evaluate_ego_motion
+    ${RADAR_SLAM_REPO}/scripts/carmen_to_bag ${RADAR_SLAM_REPO}/scripts/relation_error
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY ${RADAR_SLAM_REPO}/scripts/lib DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   PATTERN "__pycache__" EXCLUDE)

@@ -20,13 +20,20 @@ const char* kHelp =
     "usage: radar_slam_offline --bag IN.bag --out DIR [options]\n"
     "\n"
     "Runs the radar-to-LaserScan converter (and the SLAM stage) on a recorded bag as\n"
-    "fast as the CPU allows, with the same code as the nodes. Writes into DIR:\n"
+    "fast as the CPU allows, with the same code as the nodes. A bag with no radar/points\n"
+    "but sensor_msgs/LaserScan on `scan` (any 2-D scanner; range and field of view from\n"
+    "the messages, the scan frame placed by /tf_static from base_link) and\n"
+    "nav_msgs/Odometry on `odometry` (or /tf odom -> base_link) skips the converter\n"
+    "stage (e.g. from scripts/carmen_to_bag). Writes into DIR:\n"
     "  trajectory.tum    base_link in map from SLAM at every scan (TUM: t x y z qx qy qz qw)\n"
     "  odometry.tum      base_link in odom from the bag's odometry\n"
     "  map.pgm, map.yaml the SLAM occupancy map (map_server format)\n"
     "  graph.graph       the pose graph (MRPT's VERTEX2/EDGE2 text format)\n"
     "  summary.json      detection counts (raw, standard, DDAF), SLAM figures, wall time,\n"
-    "                    real-time factor\n"
+    "                    real-time factor; per decider the candidate constraints tried,\n"
+    "                    accepted and rejected by which gate (also printed), and the\n"
+    "                    odometry noise in use\n"
+    "  decisions.log     one line per decision of the deciders (what, the figures, the gates)\n"
     "\n"
     "options:\n"
     "  --config FILE            vehicle configuration (default: config/tuktuk.yaml)\n"
@@ -88,7 +95,8 @@ int main(int argc, char** argv) {
     }
     // No output may replace an input (through a symlink or hard link either).
     const std::vector<std::string> inputs{o.bag, o.labels, o.config};
-    for (const char* name : {"trajectory.tum", "odometry.tum", "map.pgm", "map.yaml", "graph.graph", "summary.json"})
+    for (const char* name : {"trajectory.tum", "odometry.tum", "map.pgm", "map.yaml", "graph.graph", "summary.json",
+                             "decisions.log"})
       radar_slam::refuseOutputOverInput(o.out_dir + "/" + name, inputs);
     if (!o.scans_bag.empty()) radar_slam::refuseOutputOverInput(o.scans_bag, inputs);
     ::mkdir(o.out_dir.c_str(), 0755);
@@ -102,7 +110,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "\r[%.*s%*s] %5.1f %%", n, "========================================", w - n, "", 100 * f);
     };
     std::unique_ptr<radar_slam::SlamSink> slam;
-    if (!cli.flag("no-slam")) slam = std::make_unique<radar_slam::SlamSink>(slam_options, o.out_dir);
+    if (!cli.flag("no-slam")) {
+      slam = std::make_unique<radar_slam::SlamSink>(slam_options, o.out_dir);
+      slam->setDecisionLog(o.out_dir + "/decisions.log");
+    }
     radar_slam::OfflineReport r = radar_slam::runOffline(o, slam.get());
     if (tty) std::fprintf(stderr, "\n");
     for (const auto& w : r.warnings) std::fprintf(stderr, "radar_slam_offline: warning: %s\n", w.c_str());
@@ -117,13 +128,20 @@ int main(int argc, char** argv) {
     if (slam) slam->finish(o.out_dir, extra);
     r.wall_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_slam0).count();
     radar_slam::writeSummary(o.out_dir + "/summary.json", o, r, extra);
+    if (r.input == "laser_scan")
+      std::printf("radar_slam_offline: LaserScan bag: %lu scans, %lu valid beams (no converter stage); "
+                  "%.1f s of data in %.2f s (%.0fx real time)\n",
+                  (unsigned long)r.scans, (unsigned long)r.beams_valid, r.data_time, r.wall_time,
+                  r.wall_time > 0 ? r.data_time / r.wall_time : 0.0);
+    else
     std::printf("radar_slam_offline: %lu clouds, %lu raw detections -> standard %lu, DDAF %lu beams; %lu scans; "
                 "%.1f s of data in %.2f s (%.0fx real time)\n",
                 (unsigned long)r.clouds, (unsigned long)r.raw_detections, (unsigned long)r.beams_closest,
                 (unsigned long)r.beams_ddaf, (unsigned long)r.scans, r.data_time, r.wall_time,
                 r.wall_time > 0 ? r.data_time / r.wall_time : 0.0);
+    if (slam) std::printf("%s", slam->decisionSummary().c_str());
     std::printf("wrote %s/{summary.json, odometry.tum%s}%s%s\n", o.out_dir.c_str(),
-                slam ? ", trajectory.tum, map.pgm, map.yaml, graph.graph" : "", o.scans_bag.empty() ? "" : ", ",
+                slam ? ", trajectory.tum, map.pgm, map.yaml, graph.graph, decisions.log" : "", o.scans_bag.empty() ? "" : ", ",
                 o.scans_bag.c_str());
     return 0;
   } catch (const std::exception& e) {

@@ -3,6 +3,7 @@
 // odometry, per-beam deskew, the patched engine), fed in time order.
 #pragma once
 
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,9 +22,15 @@ class SlamSink : public ScanSink {
   SlamSink(const slam::SlamOptions& options, const std::string& out_dir);
 
   void onScan(const Scan& scan, const PoseLookup& odom) override;
+  void setScanInBase(const Pose2D& scan_in_base) override { scan_in_base_ = scan_in_base; }
   // Writes trajectory.tum (base_link in map at every scan), map.pgm/.yaml and
   // graph.graph into out_dir; adds the SLAM figures to the summary.
   void finish(const std::string& out_dir, std::map<std::string, std::string>& summary) override;
+  // Also write every decision of the deciders, one line each, to this file.
+  void setDecisionLog(const std::string& path);
+  // "Say why", for the console: per decider, candidates tried / accepted /
+  // rejected by gate, and the odometry noise in use (after finish()).
+  std::string decisionSummary() const;
 
  private:
   void saveSegment(slam::SlamEngine& e, const std::string& why);
@@ -32,6 +39,9 @@ class SlamSink : public ScanSink {
   std::string out_dir_;
   std::vector<std::string> segments_;  // JSON objects, one per earlier segment
   size_t odom_fed_ = 0;  // poses of the offline odometry history fed so far
+  Pose2D scan_in_base_;  // the scans' frame in base_link
+  std::unique_ptr<std::ofstream> decision_log_;
+  void flushDecisions();
 };
 
 // Applies `--set slam.KEY=VALUE`; throws std::invalid_argument naming the key.

@@ -1,9 +1,14 @@
 # Sensor models of the simulator: the four radar units of config/tuktuk.yaml
 # and the vehicle's wheel-speed and yaw-rate sensors.
 radar:
-  cycle: 0.05               # s, 20 Hz
+  # The documented ARS408 cluster cycle is ~72 ms; the simulator keeps 20 Hz
+  # (README, "Known limits": at 72 ms the SLAM results are not yet as good).
+  cycle: 0.05               # s, 20 Hz; a unit may set its own (units[].cycle)
   frame_spacing: 0.00025    # s between the frames of a unit's burst (8-byte frames at 500 kbit/s)
-  burst_max: 0.027          # s: a longer cluster list is sent faster, to fit the aggregator's 30 ms
+  burst_max: 0.027          # s: a longer cluster list (general and quality frames) is sent faster
+  send_quality: true        # Cluster_2_Quality after all general frames (a unit may set its own)
+  state_period: 1.0         # s, RadarState and VersionID of each unit (0: none)
+  pad_dlc8: false           # pad every frame to DLC 8, as some gateways and loggers do
   units:                    # measurement phase of each unit inside the 50 ms cycle
     - {name: FL, phase_offset: 0.0000}
     - {name: FR, phase_offset: 0.0125}

@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
       const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
       if (key.rfind("ddaf.", 0) == 0) {
         radar_slam::applyConverterSetting(o.converter, key.substr(5), value);
+        if (key == "ddaf.scan_time") o.scan_time_set = true;
       } else if (key.rfind("slam.", 0) == 0) {
         radar_slam::applySlamSetting(slam_options, key.substr(5), value);
       } else {

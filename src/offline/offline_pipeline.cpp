@@ -171,6 +171,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   // Both converters always run: the primary feeds SLAM and the scans bag, the
   // counts of both go into the summary (raw / standard / DDAF, as the thesis).
   ConverterOptions od = o.converter, oc = o.converter;
+  if (!o.scan_time_set) od.scan_time = oc.scan_time = 1.0 / vc.aggregation.rate;  // the configured cycle
   od.converter = "ddaf";
   oc.converter = "closest";
   ScanConverter ddaf(od), closest(oc);

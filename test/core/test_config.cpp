@@ -25,6 +25,8 @@ TEST(Config, Table41ConvertsToRep103Boresights) {
   EXPECT_DOUBLE_EQ(c.units[0].vcs_ned.yaw_deg, 309.0);
   EXPECT_DOUBLE_EQ(c.units[0].vcs_ned.y, -0.45);
   EXPECT_DOUBLE_EQ(c.aggregation.rate, 20.0);
+  EXPECT_DOUBLE_EQ(c.aggregation.cycle_timeout, 0.060);
+  EXPECT_EQ(c.aggregation.vehicle_sensor_id, -1);  // auto
 }
 
 TEST(Config, FrontUnitsLookForwardAndRearUnitsBackward) {

@@ -29,6 +29,7 @@ struct OfflineOptions {
   std::string out_dir;             // --out
   std::string config;              // --config (vehicle YAML; frames)
   ConverterOptions converter;      // --converter, --set ddaf.KEY=VALUE
+  bool scan_time_set = false;      // --set ddaf.scan_time given; else 1 / the config's aggregation.rate
   std::string scans_bag;           // --scans-bag: write scan, ddaf/points, radar/points, tf
   std::string labels;              // --labels: the simulator's labels CSV, for ghost survival
   std::string points_topic = "radar/points";

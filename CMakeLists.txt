@@ -189,6 +189,9 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_aggregator_node test/launch/aggregator_node.test test/ros/test_aggregator_node.cpp)
   target_link_libraries(test_aggregator_node radar_slam_ros)
   add_rostest(test/launch/aggregator_nodelet.test DEPENDENCIES test_aggregator_node radar_slam_nodelets)
+  add_rostest_gtest(test_aggregator_diagnostics test/launch/aggregator_diagnostics.test test/ros/test_aggregator_diagnostics.cpp)
+  target_link_libraries(test_aggregator_diagnostics ${catkin_LIBRARIES})
+  add_dependencies(test_aggregator_diagnostics can_aggregator)
 
   # Garage simulator tests (test/sim).
   set(SIM_TEST_DEFS CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts"

@@ -435,10 +435,11 @@ void Aggregator::closeCycle(int pos, bool short_cycle, Output& out) {
            config_.units[static_cast<size_t>(pos)].name + " quality for detection id " +
                std::to_string(oc.early_quality[k].id) + " (no such detection in the cycle)");
   const bool carried = oc.with_quality > 0 || !oc.early_quality.empty();
+  const bool expected = expectQuality(pos) && !qualityUnknown(pos);
   oc.early_quality.clear();
   oc.early_frames.clear();
   if (!c.detections.empty()) {
-    if (carried && oc.with_quality < c.detections.size() && !c.short_cycle) ++us.cycles_missing_quality;
+    if (expected && oc.with_quality < c.detections.size() && !c.short_cycle) ++us.cycles_missing_quality;
     if (!c.short_cycle || carried) us.sends_quality = carried ? 1 : 0;
   }
   ++us.cycles;

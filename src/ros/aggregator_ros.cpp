@@ -329,6 +329,10 @@ void AggregatorRos::diagnoseUnit(size_t i, diagnostic_updater::DiagnosticStatusW
   } else if (us.short_cycles > 0) {
     s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%lu short cycles",
                static_cast<unsigned long>(us.short_cycles));
+  } else if (us.cycles_missing_quality > 0) {
+    s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%lu cycles without all their quality frames%s",
+               static_cast<unsigned long>(us.cycles_missing_quality),
+               have_state && rs.send_quality == 1 ? " (RadarState says SendQuality on)" : "");
   } else {
     s.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
   }

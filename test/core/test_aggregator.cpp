@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "radar_slam/aggregator/aggregator.h"
 
@@ -502,4 +504,44 @@ TEST_F(Bare, RadarStateAndVersionAreDecodedPerUnit) {
   EXPECT_EQ(u.version.major, 3);
   EXPECT_EQ(u.version.patch, 7);
   EXPECT_EQ(agg.stats().used, 2u);
+}
+
+TEST_F(Bare, RadarStateSaysQualityButNoneComes) {
+  push(0.9, state(0, 1));
+  for (int k = 0; k < 3; ++k) {
+    const double t = 1.0 + 0.072 * k;
+    push(t, status(0, 1, k));
+    push(t + 0.0003, detection(0, 0, 5, 0));
+  }
+  push(1.3, status(0, 0, 3));
+  ASSERT_EQ(out.cycles.size(), 4u);
+  for (const auto& c : out.cycles) EXPECT_FALSE(c.short_cycle);
+  EXPECT_EQ(agg.stats().units[0].cycles_missing_quality, 3u);  // each waited for quality that never came
+  EXPECT_EQ(agg.stats().units[0].sends_quality, 0);
+}
+
+TEST(ProtocolMapping, QualityExpectAndStateFieldsAreChecked) {
+  const can::Database db = can::loadDbc(std::string(CONFIG_DIR) + "/ars408.dbc");
+  std::ifstream f(std::string(CONFIG_DIR) + "/ars408_mapping.yaml");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string good = ss.str();
+  EXPECT_NO_THROW(can::RadarProtocol(db, good, "m.yaml"));
+  auto fails = [&](const std::string& from, const std::string& to, const std::string& what) {
+    std::string bad = good;
+    const auto p = bad.find(from);
+    ASSERT_NE(p, std::string::npos) << from;
+    bad.replace(p, from.size(), to);
+    try {
+      can::RadarProtocol(db, bad, "m.yaml");
+      ADD_FAILURE() << "accepted: " << to;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  fails("  expect: auto", "  per_cycle: true", "m.yaml: quality.per_cycle: replaced by quality.expect");
+  fails("  expect: auto", "  expect: sometimes", "quality.expect: must be auto, always or never");
+  fails("    output_type: RadarState_OutputTypeCfg", "    output_kind: RadarState_OutputTypeCfg",
+        "radar_state.signals.output_kind: unknown field");
+  fails("    major: Version_MajorRelease", "    major: Version_Major", "signal 'Version_Major' is not in message");
 }

@@ -44,14 +44,19 @@ add_library(radar_slam_core
   src/core/config.cpp
   src/core/geometry.cpp
   src/core/cli.cpp
+  src/core/package_paths.cpp
+  src/core/tum.cpp
   src/core/text_input.cpp
   src/aggregator/aggregator.cpp
   src/ekf/dead_reckoning_ekf.cpp
+  src/ego/ego_motion.cpp
+  src/ego/doppler_filter.cpp
+  src/ekf/velocity_fusion.cpp
   src/ddaf/sector_lookup.cpp
   src/ddaf/cell_locator.cpp
+  src/ddaf/options.cpp
   src/ddaf/scan_converter.cpp
 )
-target_compile_definitions(radar_slam_core PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 # No errno from math functions: sqrt stays one instruction in the DDAF hot loop.
 target_compile_options(radar_slam_core PRIVATE -fno-math-errno)
 # x86-64: the cell locator's AVX2 kernel is one file built with -mavx2 (no
@@ -71,6 +76,7 @@ add_library(radar_slam_ros
   src/ros/conversions.cpp
   src/ros/aggregator_ros.cpp
   src/ros/ekf_ros.cpp
+  src/ros/ego_motion_ros.cpp
   src/ros/tf_pose_lookup.cpp
   src/ros/ddaf_ros.cpp
   src/offline/candump_to_bag.cpp
@@ -82,6 +88,7 @@ target_link_libraries(radar_slam_ros radar_slam_core ${catkin_LIBRARIES})
 add_library(radar_slam_nodelets
   src/ros/can_aggregator_nodelet.cpp
   src/ros/ekf_nodelet.cpp
+  src/ros/ego_motion_nodelet.cpp
   src/ros/ddaf_nodelet.cpp
 )
 target_link_libraries(radar_slam_nodelets radar_slam_ros)
@@ -93,6 +100,8 @@ add_executable(odometry_ekf src/nodes/odometry_ekf_main.cpp)
 target_link_libraries(odometry_ekf radar_slam_ros)
 add_executable(ddaf src/nodes/ddaf_main.cpp)
 target_link_libraries(ddaf radar_slam_ros)
+add_executable(radar_ego_motion src/nodes/radar_ego_motion_main.cpp)
+target_link_libraries(radar_ego_motion radar_slam_ros)
 add_executable(radar_configure src/nodes/radar_configure_main.cpp)
 target_link_libraries(radar_configure radar_slam_core)
 add_executable(candump_to_bag src/nodes/candump_to_bag_main.cpp)
@@ -111,7 +120,6 @@ add_library(radar_slam_sim
   src/sim/simulator.cpp
   src/sim/outputs.cpp
 )
-target_compile_definitions(radar_slam_sim PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 target_link_libraries(radar_slam_sim radar_slam_core)
 add_executable(simulate_garage src/nodes/simulate_garage_main.cpp)
 target_link_libraries(simulate_garage radar_slam_sim radar_slam_ros)
@@ -159,8 +167,14 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(documented_bus test/python/test_documented_bus.py can_test_tool candump_to_bag)
   radar_slam_add_pytest(radar_configure test/python/test_radar_configure.py radar_configure)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
-  radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam)
+  radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
+  radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
+  # The install space on its own (scripts/run_tests.sh runs `catkin_make install` first).
+  set(xml "${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-install.xml")
+  catkin_run_tests_target("pytest" install "pytest-install.xml"
+    COMMAND "env RADAR_SLAM_INSTALL=${CMAKE_INSTALL_PREFIX} RADAR_SLAM_SRC=${PROJECT_SOURCE_DIR} ${RADAR_SLAM_VENV}/bin/python -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/test/python/test_install.py --junitxml=${xml}")
+  radar_slam_add_pytest(batch_study test/python/test_batch_study.py simulate_garage radar_slam_offline)
 
   catkin_add_gtest(test_can test/core/test_candump.cpp test/core/test_dbc.cpp test/core/test_socketcan.cpp)
   target_link_libraries(test_can radar_slam_core ZLIB::ZLIB ${GTEST_MAIN_LIBRARIES})
@@ -175,13 +189,33 @@ if(CATKIN_ENABLE_TESTING)
   find_package(roslaunch REQUIRED)
   roslaunch_add_file_check(launch)
 
+  catkin_add_gtest(test_package_paths test/core/test_package_paths.cpp)
+  target_link_libraries(test_package_paths radar_slam_core ${GTEST_MAIN_LIBRARIES})
+
   catkin_add_gtest(test_ddaf test/core/test_ddaf.cpp)
   target_link_libraries(test_ddaf radar_slam_core ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_ekf test/core/test_ekf.cpp)
   target_link_libraries(test_ekf radar_slam_core ${GTEST_MAIN_LIBRARIES})
+
+  catkin_add_gtest(test_ego_motion test/core/test_ego_motion.cpp)
+  target_link_libraries(test_ego_motion radar_slam_core ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_ego_motion PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+  catkin_add_gtest(test_velocity_fusion test/core/test_velocity_fusion.cpp)
+  target_link_libraries(test_velocity_fusion radar_slam_core ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
   target_link_libraries(test_conversions radar_slam_ros ${GTEST_MAIN_LIBRARIES})
+
+  catkin_add_gtest(test_options test/ros/test_options.cpp)
+  target_link_libraries(test_options radar_slam_ros ${GTEST_MAIN_LIBRARIES})
+  add_dependencies(test_options ${PROJECT_NAME}_gencfg)
+  # PCL point types (include/radar_slam/ros/pcl_point_types.h, header-only) against our reader and writer.
+  find_package(PCL REQUIRED COMPONENTS common io)
+  find_package(pcl_conversions REQUIRED)
+  catkin_add_gtest(test_pcl_points test/ros/test_pcl_points.cpp)
+  target_include_directories(test_pcl_points PRIVATE ${PCL_INCLUDE_DIRS} ${pcl_conversions_INCLUDE_DIRS})
+  target_link_libraries(test_pcl_points radar_slam_ros ${PCL_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_timing_oracle test/ros/test_timing_oracle.cpp)
   target_link_libraries(test_timing_oracle radar_slam_ros ${GTEST_MAIN_LIBRARIES})
@@ -192,6 +226,11 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_aggregator_diagnostics test/launch/aggregator_diagnostics.test test/ros/test_aggregator_diagnostics.cpp)
   target_link_libraries(test_aggregator_diagnostics ${catkin_LIBRARIES})
   add_dependencies(test_aggregator_diagnostics can_aggregator)
+
+  add_rostest_gtest(test_ego_motion_node test/launch/ego_motion_node.test test/ros/test_ego_motion_node.cpp)
+  target_link_libraries(test_ego_motion_node radar_slam_ros)
+  add_dependencies(test_ego_motion_node radar_ego_motion odometry_ekf)
+  add_rostest(test/launch/ego_motion_nodelet.test DEPENDENCIES test_ego_motion_node radar_slam_nodelets)
 
   # Garage simulator tests (test/sim).
   set(SIM_TEST_DEFS CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts"
@@ -229,6 +268,7 @@ add_library(radar_slam_slam
   src/slam/engine.cpp
   src/slam/slam_engine.cpp
   src/slam/pipeline.cpp
+  src/slam/slam_options.cpp
   src/slam/trajectory_io.cpp
   src/slam/metrics.cpp
   src/slam/synthetic_garage.cpp
@@ -237,11 +277,9 @@ target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam)
 # DESIGN.md: CLoopCloserERD segfaults when its headers are compiled at -O2
 # (GCC's SLP vectoriser); test_slam_engine runs it.
 set_source_files_properties(src/slam/loop_closer_erd.cpp PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)
-target_compile_definitions(radar_slam_slam PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
 add_executable(slam_synthetic_bench src/nodes/slam_synthetic_bench_main.cpp)
 target_link_libraries(slam_synthetic_bench radar_slam_slam)
-target_compile_definitions(slam_synthetic_bench PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
 # ROS glue: the node mrpt_graphslam and the nodelet (added to the package's
 # nodelet library, listed in nodelets.xml).
@@ -257,6 +295,9 @@ add_library(radar_slam_slam_nodelet src/ros/slam_nodelet.cpp)
 target_link_libraries(radar_slam_slam_nodelet radar_slam_slam_ros)
 
 if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_slam_options test/slam/test_slam_options.cpp src/offline/slam_sink.cpp)
+  target_link_libraries(test_slam_options radar_slam_slam radar_slam_ros ${GTEST_MAIN_LIBRARIES})
+
   catkin_add_gtest(test_slam_deskew test/slam/test_deskew.cpp)
   target_link_libraries(test_slam_deskew radar_slam_slam ${GTEST_MAIN_LIBRARIES})
 
@@ -288,3 +329,49 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_slam_garage radar_slam_slam ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_slam_garage PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 endif()
+
+# ============================================================== install
+# `catkin_make install` gives a working install space: libraries, nodes and
+# tools in lib/radar_slam (where rosrun looks), and launch files, config,
+# the bundled recording and the plugin list in share/radar_slam, found at run
+# time through the package path (radar_slam::packageDir(), $(find radar_slam)),
+# never through a source path baked in at build time. The workspace's package
+# folder is a folder of links (scripts/link_workspace.sh), and install() copies
+# a link as a link: install from the real paths behind them.
+get_filename_component(RADAR_SLAM_REPO "${PROJECT_SOURCE_DIR}/package.xml" REALPATH)
+get_filename_component(RADAR_SLAM_REPO "${RADAR_SLAM_REPO}" DIRECTORY)
+install(TARGETS
+    radar_slam_core radar_slam_ros radar_slam_nodelets radar_slam_sim
+    radar_slam_slam radar_slam_slam_ros radar_slam_slam_nodelet
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS
+    can_aggregator odometry_ekf ddaf radar_ego_motion radar_configure candump_to_bag simulate_garage
+    mrpt_graphslam radar_slam_offline slam_synthetic_bench
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY ${RADAR_SLAM_REPO}/include/radar_slam/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY ${RADAR_SLAM_REPO}/launch ${RADAR_SLAM_REPO}/config
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES ${RADAR_SLAM_REPO}/nodelets.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# The bundled lap (replay.launch's default), not bags/generated/.
+install(DIRECTORY ${RADAR_SLAM_REPO}/bags/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/bags
+  PATTERN "generated" EXCLUDE PATTERN "figures" EXCLUDE)
+# Python tools with the module folder they import from (scripts/lib).
+install(PROGRAMS
+    ${RADAR_SLAM_REPO}/scripts/evaluate ${RADAR_SLAM_REPO}/scripts/validate_bag
+    ${RADAR_SLAM_REPO}/scripts/plot_detections ${RADAR_SLAM_REPO}/scripts/plot_report
+    ${RADAR_SLAM_REPO}/scripts/write_report ${RADAR_SLAM_REPO}/scripts/experiment_tables
+    ${RADAR_SLAM_REPO}/scripts/radar_slam_batch ${RADAR_SLAM_REPO}/scripts/radar_slam_study
+    ${RADAR_SLAM_REPO}/scripts/evaluate_ego_motion
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY ${RADAR_SLAM_REPO}/scripts/lib DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
+  PATTERN "__pycache__" EXCLUDE)
+# catkin_package() installed package.xml from the package folder, i.e. the link:
+# replace it by the file.
+install(CODE "
+  set(_pkg_xml \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/package.xml\")
+  if(IS_SYMLINK \"\${_pkg_xml}\")
+    file(REMOVE \"\${_pkg_xml}\")
+    file(COPY \"${RADAR_SLAM_REPO}/package.xml\" DESTINATION \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}\")
+  endif()")

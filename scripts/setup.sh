@@ -31,12 +31,17 @@ packages=(
   rviz
   # MRPT 2.5.8
   libmrpt-graphslam-dev libmrpt-ros1bridge-dev
+  # PCL and its ROS conversions (the registered radar point types)
+  libpcl-dev libpcl-conversions-dev
   # C++ libraries and test tools
   libeigen3-dev libyaml-cpp-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
   # CAN tools (log2asc, canplayer: an independent reader of our candump files)
   can-utils
   # Python tools, plots, the virtual display for rviz screenshots
-  python3-numpy python3-matplotlib python3-yaml python3-venv
+  python3-numpy python3-scipy python3-matplotlib python3-yaml python3-venv
+  # radar_slam_batch / radar_slam_study: Dask distributed, Optuna (SQLite storage
+  # through SQLAlchemy), scikit-learn for Optuna's fANOVA parameter importances
+  python3-distributed python3-optuna python3-sklearn
   xvfb imagemagick
 )
 

@@ -16,6 +16,7 @@
 #include "radar_slam/can/radar_configure.h"
 #include "radar_slam/can/socketcan_source.h"
 #include "radar_slam/cli.h"
+#include "radar_slam/package_paths.h"
 #include "radar_slam/config.h"
 
 using namespace radar_slam;
@@ -139,7 +140,7 @@ int main(int argc, char** argv) {
     if (live && (cli.has("out") || cli.has("check-log")))
       throw CliError("--out and --check-log are for a dry run, not with --interface");
     const std::string unit_name = cli.require("unit");
-    const VehicleConfig config = loadVehicleConfig(cli.get("config", defaultConfigDir() + "/tuktuk.yaml"));
+    const VehicleConfig config = loadVehicleConfig(cli.get("config", configDir() + "/tuktuk.yaml"));
     const UnitConfig* unit = nullptr;
     for (const auto& u : config.units)
       if (u.name == unit_name) unit = &u;

@@ -1,6 +1,6 @@
 // radar_slam_offline --bag IN.bag --out DIR [--config FILE] [--set key=value ...]
 //                    [--converter ddaf|closest] [--no-deskew] [--scans-bag FILE] [--labels CSV]
-#include <ros/package.h>
+#include "radar_slam/package_paths.h"
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -12,6 +12,7 @@
 #include "radar_slam/cli.h"
 #include "radar_slam/offline/offline_pipeline.h"
 #include "radar_slam/offline/slam_sink.h"
+#include "radar_slam/slam/slam_options.h"
 
 namespace {
 const char* kHelp =
@@ -29,12 +30,10 @@ const char* kHelp =
     "options:\n"
     "  --config FILE            vehicle configuration (default: config/tuktuk.yaml)\n"
     "  --converter ddaf|closest the converter that feeds SLAM and --scans-bag (default ddaf)\n"
-    "  --set ddaf.KEY=VALUE     converter option: buffer_size, lnib, angular_resolution [deg],\n"
-    "                           bin_length [m], max_range [m], min_range [m], scan_timing\n"
-    "                           (sweep|instant), scan_time [s]\n"
-    "  --set slam.KEY=VALUE     SLAM option: nrd, erd, gso (deciders and optimiser by name),\n"
-    "                           ini_file, spanning_tree_rebuild, map_resolution [m],\n"
-    "                           map_scan_decimation, deskew, odom_wait_tolerance [s], ...\n"
+    "  --set ddaf.KEY=VALUE     converter option (keys below)\n"
+    "  --set slam.KEY=VALUE     SLAM option (keys below)\n"
+    "  --set doppler.KEY=VALUE  Doppler ghost rejection before the converters: enabled (false),\n"
+    "                           max_residual [m/s] (0.3), inlier_threshold [m/s] (0.25)\n"
     "  --no-slam                the converter stage only\n"
     "  --scans-bag FILE         also write scan, ddaf/points, radar/points, odometry and tf to a bag\n"
     "  --labels CSV             the simulator's detection labels: adds ghost survival to summary.json\n"
@@ -47,18 +46,20 @@ int main(int argc, char** argv) {
     radar_slam::Cli cli(argc, argv, {"bag", "out", "config", "converter", "scans-bag", "labels"},
                         {"no-deskew", "no-slam"}, {"set"});
     if (cli.help()) {
-      std::cout << kHelp;
+      std::cout << kHelp << "\n--set keys (default, unit):\n";
+      radar_slam::printKeys(std::cout, "ddaf.", radar_slam::ConverterOptions::table().docs(false));
+      radar_slam::printKeys(std::cout, "slam.", radar_slam::slam::slamOptionsTable().docs(false));
       return 0;
     }
     radar_slam::OfflineOptions o;
     o.bag = cli.require("bag");
     o.out_dir = cli.require("out");
-    o.config = cli.get("config", ros::package::getPath("radar_slam") + "/config/tuktuk.yaml");
+    o.config = cli.get("config", radar_slam::configDir() + "/tuktuk.yaml");
     o.converter.converter = cli.get("converter", "ddaf");
     o.scans_bag = cli.get("scans-bag");
     o.labels = cli.get("labels");
     radar_slam::slam::SlamOptions slam_options;
-    slam_options.engine.ini_file = ros::package::getPath("radar_slam") + "/config/graphslam.ini";
+    slam_options.engine.ini_file = radar_slam::configDir() + "/graphslam.ini";
     if (cli.flag("no-deskew")) slam_options.deskew.deskew = false;
     for (const auto& kv : cli.all("set")) {
       const auto eq = kv.find('=');
@@ -69,11 +70,14 @@ int main(int argc, char** argv) {
         if (key == "ddaf.scan_time") o.scan_time_set = true;
       } else if (key.rfind("slam.", 0) == 0) {
         radar_slam::applySlamSetting(slam_options, key.substr(5), value);
+      } else if (key.rfind("doppler.", 0) == 0) {
+        radar_slam::applyDopplerSetting(o.doppler, key.substr(8), value);
       } else {
-        throw radar_slam::CliError("--set " + key + ": unknown prefix (ddaf. or slam.)");
+        throw radar_slam::CliError("--set " + key + ": unknown prefix (ddaf., slam. or doppler.)");
       }
     }
     o.converter.validate();
+    radar_slam::slam::validate(slam_options);
     ::mkdir(o.out_dir.c_str(), 0755);
     struct stat sb;
     if (::stat(o.out_dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode))

@@ -16,35 +16,34 @@
 
 #include "radar_slam/config.h"
 #include "radar_slam/text_input.h"
+#include "radar_slam/tum.h"
 #include "radar_slam/ros/conversions.h"
 
 namespace radar_slam {
 
 void applyConverterSetting(ConverterOptions& c, const std::string& key, const std::string& value) {
+  ConverterOptions::table().set(c, key, value, "--set ddaf.");
+}
+
+void applyDopplerSetting(DopplerFilterOptions& d, const std::string& key, const std::string& value) {
   auto num = [&](double& dst) {
     char* e = nullptr;
-    dst = std::strtod(value.c_str(), &e);
-    if (e == value.c_str() || *e) throw std::invalid_argument("--set ddaf." + key + ": '" + value + "' is not a number");
+    const double v = std::strtod(value.c_str(), &e);
+    if (e == value.c_str() || *e || !std::isfinite(v))
+      throw std::invalid_argument("--set doppler." + key + ": '" + value + "' is not a number");
+    dst = v;
   };
-  auto integer = [&](int& dst) {
-    char* e = nullptr;
-    const long v = std::strtol(value.c_str(), &e, 10);
-    if (e == value.c_str() || *e) throw std::invalid_argument("--set ddaf." + key + ": '" + value + "' is not an integer");
-    dst = static_cast<int>(v);
-  };
-  if (key == "buffer_size") integer(c.buffer_size);
-  else if (key == "lnib") integer(c.lnib);
-  else if (key == "angular_resolution") num(c.angular_resolution);
-  else if (key == "bin_length") num(c.bin_length);
-  else if (key == "max_range") num(c.max_range);
-  else if (key == "min_range") num(c.min_range);
-  else if (key == "scan_time") num(c.scan_time);
-  else if (key == "scan_timing") c.scan_timing = value;
-  else if (key == "converter") c.converter = value;
-  else
-    throw std::invalid_argument("--set ddaf." + key +
-                                ": unknown key (buffer_size, lnib, angular_resolution, bin_length, max_range, "
-                                "min_range, scan_time, scan_timing, converter)");
+  if (key == "enabled") {
+    if (value != "true" && value != "false")
+      throw std::invalid_argument("--set doppler.enabled: '" + value + "' is not true or false");
+    d.enabled = value == "true";
+  } else if (key == "max_residual") {
+    num(d.max_residual);
+  } else if (key == "inlier_threshold") {
+    num(d.ego.inlier_threshold);
+  } else {
+    throw std::invalid_argument("--set doppler." + key + ": unknown key (enabled, max_residual, inlier_threshold)");
+  }
 }
 
 namespace {
@@ -106,10 +105,7 @@ Labels loadLabels(const std::string& path) {
 
 void writeTum(std::ofstream& f, const nav_msgs::Odometry& o) {
   const auto& p = o.pose.pose;
-  char buf[256];
-  std::snprintf(buf, sizeof(buf), "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", o.header.stamp.toSec(), p.position.x,
-                p.position.y, p.position.z, p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w);
-  f << buf;
+  writeTumLine(f, ros_conv::fromRos(o.header.stamp), {p.position.x, p.position.y, ros_conv::yawOf(p.orientation)});
 }
 
 }  // namespace
@@ -176,6 +172,9 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   oc.converter = "closest";
   ScanConverter ddaf(od), closest(oc);
   const bool primary_ddaf = o.converter.ddaf();
+  std::unique_ptr<DopplerFilter> doppler;
+  if (o.doppler.enabled) doppler = std::make_unique<DopplerFilter>(EgoMotionEstimator::mountsOf(vc), o.doppler);
+  std::vector<uint8_t> kept;
 
   std::unique_ptr<rosbag::Bag> out_bag;
   if (!o.scans_bag.empty()) {
@@ -237,6 +236,17 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
       }
       survived.resize(tag_class.size(), 0);
     }
+    if (doppler) {  // ghost rejection before both converters: the dropped points' tags go with them
+      doppler->apply(c, &kept);
+      if (rep.have_labels) {
+        size_t w = 0;
+        for (size_t i = 0; i < kept.size(); ++i) {
+          if (kept[i]) tags[w++] = tags[i];
+          else if (tag_class[tags[i]]) ++rep.doppler_dropped[class_names[tag_class[tags[i]]]];
+        }
+        tags.resize(w);
+      }
+    }
     const std::vector<uint32_t>* tp = rep.have_labels ? &tags : nullptr;
 
     const auto sd = ddaf.addCloud(c, odom, out_d, tp);
@@ -269,6 +279,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   rep.resets = prim.stats().resets;
   rep.non_finite += prim.stats().non_finite;
   rep.data_time = t_end - t_begin;
+  if (doppler) rep.doppler = doppler->stats();
   if (rep.have_labels) {
     for (size_t i = 0; i < tag_class.size(); ++i) {
       if (tag_class[i] == 0) continue;
@@ -311,6 +322,14 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
     f << "  \"labels\": {\"labelled\": " << r.labelled << ", \"unmatched\": " << r.unmatched
       << ", \"by_class\": " << cls(r.by_class) << ", \"reached_scans_ddaf\": " << cls(r.survived_ddaf)
       << ", \"reached_scans_standard\": " << cls(r.survived_closest) << "},\n";
+  }
+  if (o.doppler.enabled) {
+    const DopplerFilterStats& d = r.doppler;
+    f << "  \"doppler_filter\": {\"max_residual\": " << o.doppler.max_residual << ", \"clouds\": " << d.clouds
+      << ", \"clouds_unjudged\": " << d.clouds_unjudged << ", \"kept\": " << d.kept
+      << ", \"dropped_inconsistent\": " << d.dropped_inconsistent << ", \"kept_unjudged\": " << d.kept_unjudged;
+    if (r.have_labels) f << ", \"dropped_by_class\": " << cls(r.doppler_dropped);
+    f << "},\n";
   }
   for (const auto& kv : extra) f << "  \"" << kv.first << "\": " << kv.second << ",\n";
   char buf[160];

@@ -71,11 +71,14 @@ for t in "${targets[@]}"; do
       continue
     fi
   fi
+  # Cycle assembly runs a whole frame sequence per input: shorter inputs, more of them.
+  max_len=4096
+  [ "$t" = fuzz_aggregator ] && max_len=1200
   dict=()
   [ -f "$here/test/fuzz/$t.dict" ] && dict=(-dict="$here/test/fuzz/$t.dict")
   set +e
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ASAN_OPTIONS=detect_leaks=1 \
-    "$out/bin/$t" -max_total_time="$seconds" -print_final_stats=1 -max_len=4096 -timeout=10 -rss_limit_mb=2048 \
+    "$out/bin/$t" -max_total_time="$seconds" -print_final_stats=1 -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
       "${dict[@]}" -artifact_prefix="$out/artifacts/$t-" "$corpus" "$seeds" > "$log" 2>&1
   rc=$?
   set -e

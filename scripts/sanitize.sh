@@ -14,7 +14,7 @@ ws="${1:-$here/.ws-asan}"
 shift || true
 jobs="${SAN_JOBS:-2}"
 # Every gtest binary of the package (rostest-driven ones need a master: not here).
-all=(test_can test_robustness test_aggregator test_ddaf test_ekf test_conversions test_timing_oracle
+all=(test_can test_robustness test_fault_injection test_aggregator test_ddaf test_ekf test_conversions test_timing_oracle
      test_sim test_sim_outputs test_slam_deskew test_slam_matching test_slam_engine test_slam_ros)
 tests=("$@")
 [ ${#tests[@]} -eq 0 ] && tests=("${all[@]}")
@@ -50,7 +50,7 @@ for t in "${tests[@]}"; do
     continue
   fi
   start=$(date +%s)
-  "$bin" --gtest_output="xml:$results/$t.xml" > "$results/$t.log" 2>&1
+  timeout "${SAN_TEST_TIMEOUT:-1200}" "$bin" --gtest_output="xml:$results/$t.xml" > "$results/$t.log" 2>&1
   rc=$?
   secs=$(( $(date +%s) - start ))
   if [ $rc -ne 0 ] || grep -qE 'ERROR: (Address|Leak)Sanitizer|runtime error:' "$results/$t.log"; then

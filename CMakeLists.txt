@@ -240,14 +240,6 @@ target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam)
 # DESIGN.md: CLoopCloserERD segfaults when its headers are compiled at -O2
 # (GCC's SLP vectoriser); test_slam_engine runs it.
 set_source_files_properties(src/slam/loop_closer_erd.cpp PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)
-# make sanitize: MRPT's own CLoopCloserERD layout puts its CEdgeRegistrationDecider
-# base 8 bytes off the 16-byte alignment that type asks for (UBSan, alignment;
-# scripts/sanitizers/ubsan.supp names it). That one MRPT constructor is
-# instantiated only in this file: the alignment check is left out here only.
-if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*undefined")
-  set_source_files_properties(src/slam/loop_closer_erd.cpp PROPERTIES COMPILE_OPTIONS
-    "-fno-tree-slp-vectorize;-fno-sanitize=alignment")
-endif()
 target_compile_definitions(radar_slam_slam PRIVATE RADAR_SLAM_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
 add_executable(slam_synthetic_bench src/nodes/slam_synthetic_bench_main.cpp)

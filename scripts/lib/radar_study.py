@@ -269,13 +269,15 @@ class Study:
             if owner.get("host") != host or _alive(owner.get("pid")):
                 continue
             self.study._storage.set_trial_state_values(t._trial_id, S.FAIL)
+            n += 1
+            if not t.params:  # killed before its parameters were drawn: nothing to run again
+                continue
             attrs = {"retry_of": t.number}
             if t.user_attrs.get("is_defaults"):
                 attrs["is_defaults"] = True
-            self.study.enqueue_trial(t.params, user_attrs=attrs)
-            n += 1
+            self.study.enqueue_trial(t.params, user_attrs=attrs)  # parameters not drawn yet are sampled
         if n:
-            self.log("%d trial(s) left running by an interrupted session: queued again" % n)
+            self.log("%d trial(s) left running by an interrupted session: marked failed, queued again" % n)
 
     def baseline(self, engine):
         """The defaults on every recording (the reference every trial is scored against)."""

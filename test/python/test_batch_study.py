@@ -272,10 +272,15 @@ def test_study_continues_after_being_killed(parallel_study, bin_dir, tmp_path):
     assert study.best_value == min(t.value for t in after)
     stale = [t for t in study.trials if t.state.name == "FAIL"]
     retried = [t for t in after if "retry_of" in t.user_attrs]
-    # the trial that was running when the session died is run again with the same parameters
-    assert len(stale) == len(retried) <= 1
+    # the trial that was running when the session died is failed and run again with the parameters it had
+    # drawn (none when the kill came between ask and its first parameter: then it is only failed)
+    assert len(retried) <= len(stale) <= 1
+    for t in stale:
+        assert "trial(s) left running by an interrupted session" in r.stderr
+        assert len(retried) == (1 if t.params else 0)
     for t in retried:
-        assert study.trials[t.user_attrs["retry_of"]].params == t.params
+        old = study.trials[t.user_attrs["retry_of"]]
+        assert old.state.name == "FAIL" and old.params and old.params.items() <= t.params.items()
 
 
 @pytest.mark.parametrize("args,needle", [

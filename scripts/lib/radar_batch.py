@@ -89,15 +89,14 @@ def check_out_dir(out, bags, dirs):
 
 
 def run_names(bags):
-    """One output folder name per bag: the bag's name without .bag, made unique
-    with a short hash of its path when two bags share a name."""
+    """One output folder name per bag: the bag's name without .bag; when two bags
+    share a name, NAME@DIR (the folder it is in), or NAME-HASH (of its path)
+    should that not tell them apart either."""
     base = [os.path.basename(b)[:-4] if b.endswith(".bag") else os.path.basename(b) for b in bags]
-    names = []
-    for b, n in zip(bags, base):
-        if base.count(n) > 1:
-            n = "%s-%s" % (n, hashlib.sha1(b.encode()).hexdigest()[:6])
-        names.append(n)
-    return names
+    names = [n if base.count(n) == 1 else "%s@%s" % (n, os.path.basename(os.path.dirname(b)))
+             for b, n in zip(bags, base)]
+    return [n if names.count(n) == 1 else "%s-%s" % (base[i], hashlib.sha1(bags[i].encode()).hexdigest()[:6])
+            for i, n in enumerate(names)]
 
 
 # ---------------------------------------------------------------- settings

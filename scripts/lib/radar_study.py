@@ -393,8 +393,12 @@ def importances(study, params, multi):
     names = [p.name for p in params]
     try:
         import optuna.importance
-        imp = optuna.importance.get_param_importances(study, params=names, target=(lambda t: t.values[0]))
-        return dict(imp), "Optuna fANOVA (optuna.importance.get_param_importances)"
+        # Over the parameters every trial drew from the same distribution (bin_length's lower
+        # bound follows max_range, so Optuna leaves it out of the common search space).
+        imp = dict(optuna.importance.get_param_importances(study, target=(lambda t: t.values[0])))
+        left = [n for n in names if n not in imp]
+        return imp, "Optuna fANOVA (optuna.importance.get_param_importances)%s" % (
+            "; not assessed (range depends on another parameter): %s" % ", ".join(left) if left else "")
     except Exception as e:  # no scikit-learn, too few trials, a single value, ...
         why = "%s: %s" % (type(e).__name__, str(e).splitlines()[0] if str(e) else "")
     if len(trials) < 3:
@@ -439,7 +443,7 @@ def landscape_figure(trials, param, path, title, default=None):
         ax.axvline(float(default), color="k", ls="--", lw=1, label="default (%g)" % float(default))
     ax.axhline(1.0, color="gray", ls=":", lw=1)
     ax.set_xlabel(param)
-    ax.set_ylabel("score: worst recording, ratio to the defaults (lower is better)")
+    ax.set_ylabel("score: worst recording / defaults")
     ax.set_title(title, fontsize=10)
     ax.set_ylim(0, min(max(2.0, float(np.percentile(ys, 90)) * 1.1), 10.5) if len(ys) else 2.0)
     ax.legend(fontsize=8)
@@ -504,6 +508,9 @@ def write_report(study, params, multi, out_dir, holdout=None, meta=None):
     md = ["# DDAF / SLAM hyperparameter study `%s`" % study.study_name, ""]
     if meta:
         md += ["- %s: %s" % (k, v) for k, v in meta.items()]
+    for i, ses in enumerate(study.user_attrs.get("sessions", [])):
+        md.append("- session %d: %d trials in %.0f s on %s, ended %s" % (i + 1, ses["trials"], ses["seconds"],
+                                                                      ses["engine"], ses["ended"]))
     md += ["- finished trials: %d (score = worst recording's mean ratio to the defaults' figures; defaults = 1.0)"
            % len(trials), ""]
     if base is not None:

@@ -159,6 +159,8 @@ def test_help():
 # ------------------------------------------------------------------ study
 
 STUDY = ["--laps", "1", "--scenarios", "garage_cars1_reflectors_low,garage_cars2_noreflectors", "--seeds", "2"]
+# the resume tests need not be several recordings: one of the two above (its recording is shared)
+STUDY1 = ["--laps", "1", "--scenarios", "garage_cars2_noreflectors", "--seeds", "2"]
 
 
 def _trials(db):
@@ -218,13 +220,13 @@ def test_study_resumes_in_two_parts(parallel_study, bin_dir, tmp_path):
     out = tmp_path / "two"
     out.mkdir()
     _share_data(parallel_study, out)
-    r = _tool("radar_slam_study", "--out", out, "--n-trials", 2, "--sequential", "--bin-dir", bin_dir, *STUDY)
+    r = _tool("radar_slam_study", "--out", out, "--n-trials", 2, "--sequential", "--bin-dir", bin_dir, *STUDY1)
     assert r.returncode == 0, r.stderr
     _, first = _trials(out / "study.db")
     assert [t.number for t in first] == [0, 1]
     best1 = min(t.value for t in first)
     r = _tool("radar_slam_study", "--out", out, "--n-trials", 4, "--sequential", "--bin-dir", bin_dir,
-              "--holdout-seeds", 3, *STUDY)
+              "--holdout-seeds", 3, *STUDY1)
     assert r.returncode == 0, r.stderr
     assert "has 2 finished trials, runs to 4" in r.stderr
     study, both = _trials(out / "study.db")
@@ -235,7 +237,7 @@ def test_study_resumes_in_two_parts(parallel_study, bin_dir, tmp_path):
     assert len({json.dumps(t.params, sort_keys=True) for t in both}) == 4
     hold = study.user_attrs["holdout"]
     assert hold["seeds"] == [3] and "defaults" in hold["results"]
-    assert sorted(hold["results"]["defaults"]) == ["garage_cars1_reflectors_low-seed3", "garage_cars2_noreflectors-seed3"]
+    assert sorted(hold["results"]["defaults"]) == ["garage_cars2_noreflectors-seed3"]
     assert "## Held-out recordings" in (out / "report" / "report.md").read_text()
 
 
@@ -245,7 +247,7 @@ def test_study_continues_after_being_killed(parallel_study, bin_dir, tmp_path):
     _share_data(parallel_study, out)
     db = out / "study.db"
     cmd = [sys.executable, os.path.join(SRC, "scripts", "radar_slam_study"), "--out", str(out), "--n-trials", "4",
-           "--sequential", "--bin-dir", bin_dir] + STUDY
+           "--sequential", "--bin-dir", bin_dir] + STUDY1
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     try:
         n = 0
@@ -298,6 +300,12 @@ def test_study_bad_input_is_one_line(bin_dir, tmp_path, args, needle):
 
 
 # ------------------------------------------------------------ pieces
+
+def test_run_names_are_unique_and_readable():
+    names = rb.run_names(["/a/s1/x.bag", "/a/s2/x.bag", "/a/s1/y.bag", "/b/s1/y.bag", "/c/z.bag"])
+    assert names[:2] == ["x@s1", "x@s2"] and names[4] == "z"
+    assert names[2] != names[3] and names[2].startswith("y-") and len(set(names)) == 5
+
 
 def test_sector_widths_divide_360():
     w = rs.divisors_of_360(1.0, 6.0)

@@ -42,6 +42,8 @@ void CRadarERD::loadParams(const std::string& fname) {
   p.sigma_xy = c.read_double(s, "lc_sigma_xy", p.sigma_xy, false);
   p.sigma_yaw = readDeg(c, s, "lc_sigma_yaw_deg", 0.2);
   p.max_edges_per_node = c.read_int(s, "max_edges_per_node", p.max_edges_per_node, false);
+  p.gate_sigmas = c.read_double(s, "gate_sigmas", p.gate_sigmas, false);
+  p.gate_yaw_max = readDeg(c, s, "gate_yaw_max_deg", 45.0);
   this->setMinLoggingLevel(mrpt::system::VerbosityLevel(c.read_int(s, "class_verbosity", 1, false)));
 }
 
@@ -57,10 +59,13 @@ bool CRadarERD::updateState(mrpt::obs::CActionCollection::Ptr action, mrpt::obs:
   mrpt::obs::CObservation2DRangeScan::Ptr scan;
   if (observations) scan = observations->getObservationByClass<mrpt::obs::CObservation2DRangeScan>();
   if (!scan && observation) scan = std::dynamic_pointer_cast<mrpt::obs::CObservation2DRangeScan>(observation);
-  keyframes_.addScan(scan.get(), odometryIncrement(action));
+  const CPose2D inc = odometryIncrement(action);
+  keyframes_.addScan(scan.get(), inc);
+  path_ += inc.norm();
   if (scan && !seen_first_) {
     seen_first_ = true;
     keyframes_.close(m_graph->root, size_t(std::max(0, params.keyframe_scans)));  // the engine gives the root node the first scan
+    path_at_[m_graph->root] = path_;
     return true;
   }
   m_just_inserted_lc = false;
@@ -68,6 +73,7 @@ bool CRadarERD::updateState(mrpt::obs::CActionCollection::Ptr action, mrpt::obs:
   if (count <= last_node_count_) return true;
   const NodeId node = NodeId(count - 1);
   keyframes_.close(node, size_t(std::max(0, params.keyframe_scans)));
+  path_at_[node] = path_;
   last_node_count_ = count;
   checkLoopClosures(node);
   return true;
@@ -117,17 +123,24 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     candidates_["LC_candidates"]++;
     log_.tried();
     const CPose2D corr = fit.pose - prior;
+    // the yaw gate: fixed, or gate_sigmas x the heading drift the odometry
+    // noise in use allows over the chain between the two nodes
+    double gate_yaw = p.gate_yaw;
+    if (noise_ && p.gate_sigmas > 0 && path_at_.count(j) && path_at_.count(node)) {
+      const double chain = std::max(0.0, path_at_[node] - path_at_[j]);
+      gate_yaw = std::min(std::max(p.gate_yaw, p.gate_yaw_max), std::max(p.gate_yaw, p.gate_sigmas * noise_->yawPerSqrtM() * std::sqrt(chain)));
+    }
     const char* gate = nullptr;
     if (fit.inlier_fraction < p.min_inlier_fraction) gate = "inlier_fraction";
     else if (fit.conditioning < p.min_conditioning) gate = "conditioning";
     else if (corr.norm() > p.gate_xy) gate = "gate_xy";
-    else if (std::fabs(mrpt::math::wrapToPi(corr.phi())) > p.gate_yaw) gate = "gate_yaw";
+    else if (std::fabs(mrpt::math::wrapToPi(corr.phi())) > gate_yaw) gate = "gate_yaw";
     std::ostringstream line;
     line << std::fixed << std::setprecision(3) << "CRadarERD node " << node << " <- " << j << ": inliers "
          << fit.inlier_fraction << " (min " << p.min_inlier_fraction << "), conditioning " << fit.conditioning
          << " (min " << p.min_conditioning << "), correction " << corr.norm() << " m (gate " << p.gate_xy << ") "
          << std::setprecision(2) << mrpt::RAD2DEG(mrpt::math::wrapToPi(corr.phi())) << " deg (gate "
-         << mrpt::RAD2DEG(p.gate_yaw) << ")";
+         << mrpt::RAD2DEG(gate_yaw) << ")";
     if (gate) {
       candidates_["LC_rejected"]++;
       log_.rejected(gate, line.str());

@@ -53,7 +53,15 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
     double information_inflation = 2.0;
     double sigma_xy = 0.02, sigma_yaw = 0.0035;  // m, rad: floor of a closure's uncertainty
     int max_edges_per_node = 3;
+    // The yaw gate also opens to gate_sigmas standard deviations of the
+    // heading drift the odometry noise in use (CRadarNRD's) allows over the
+    // chain between the two nodes, up to gate_yaw_max (0: the fixed gate).
+    double gate_sigmas = 4.0;
+    double gate_yaw_max = 0.785;        // rad (45 deg)
   } params;
+
+  // The odometry noise in use (CRadarNRD's estimate), for the yaw gate.
+  void setOdometryNoise(const OdometryNoiseEstimator* n) { noise_ = n; }
 
  private:
   struct Candidate {
@@ -70,6 +78,9 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
   std::map<std::string, int> stats_{{"ICP2D", 0}, {"LC", 0}};
   std::map<std::string, int> candidates_{{"LC_candidates", 0}, {"LC_rejected", 0}};
   DecisionLog log_;
+  const OdometryNoiseEstimator* noise_ = nullptr;
+  double path_ = 0.0;                  // m of odometry so far
+  std::map<NodeId, double> path_at_;   // ... at each node
   NodeId last_lc_node_ = mrpt::graphs::INVALID_NODEID;
   mrpt::poses::CPose2D last_lc_implied_;
 };

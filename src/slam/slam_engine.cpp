@@ -169,6 +169,8 @@ SlamEngine::SlamEngine(const EngineOptions& options) : impl_(new Impl) {
     disableTiming(impl_->erd.get());
     disableTiming(impl_->gso.get());
   }
+  if (auto* n = dynamic_cast<CRadarNRD*>(impl_->nrd.get()))
+    if (auto* e = dynamic_cast<CRadarERD*>(impl_->erd.get())) e->setOdometryNoise(&n->noise());
   try {
     impl_->engine.reset(new RadarGraphSlamEngine(options.ini_file, impl_->nrd.get(), impl_->erd.get(),
                                                  impl_->gso.get(), options.spanning_tree_rebuild,

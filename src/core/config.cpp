@@ -2,13 +2,10 @@
 
 #include "radar_slam/yaml_reader.h"
 
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
-
-#ifndef RADAR_SLAM_CONFIG_DIR
-#define RADAR_SLAM_CONFIG_DIR "config"
-#endif
 
 namespace radar_slam {
 
@@ -80,6 +77,19 @@ VehicleConfig parseVehicleConfig(const std::string& yaml_text, const std::string
   a.silent_after = r.getOr<double>(agg, "silent_after", "aggregation.silent_after", a.silent_after);
   a.vehicle_speed_timeout =
       r.getOr<double>(agg, "vehicle_speed_timeout", "aggregation.vehicle_speed_timeout", a.vehicle_speed_timeout);
+  a.quality_wait = r.getOr<double>(agg, "quality_wait", "aggregation.quality_wait", a.quality_wait);
+  if (!(a.quality_wait > 0.0 && a.quality_wait < a.cycle_timeout))
+    throw ConfigError(source, "aggregation.quality_wait", "must be > 0 and below cycle_timeout");
+  if (agg && agg["vehicle_sensor_id"]) {
+    const std::string v = r.get<std::string>(agg, "vehicle_sensor_id", "aggregation.vehicle_sensor_id");
+    if (v == "auto") {
+      a.vehicle_sensor_id = -1;
+    } else {
+      a.vehicle_sensor_id = r.get<int>(agg, "vehicle_sensor_id", "aggregation.vehicle_sensor_id");
+      if (a.vehicle_sensor_id < 0 || a.vehicle_sensor_id > 7)
+        throw ConfigError(source, "aggregation.vehicle_sensor_id", "must be auto or 0..7");
+    }
+  }
   if (!(a.rate > 0.0 && a.rate <= 1000.0)) throw ConfigError(source, "aggregation.rate", "must be in (0, 1000] Hz");
   if (!(a.cycle_timeout > 0.0 && a.cycle_timeout < 1.0))
     throw ConfigError(source, "aggregation.cycle_timeout", "must be in (0, 1) s");
@@ -112,13 +122,18 @@ VehicleConfig parseVehicleConfig(const std::string& yaml_text, const std::string
     uc.vcs_ned.pitch_deg = r.get<double>(v, "pitch_deg", fu + ".vcs_ned.pitch_deg");
     uc.vcs_ned.roll_deg = r.get<double>(v, "roll_deg", fu + ".vcs_ned.roll_deg");
     uc.vcs_ned.yaw_deg = r.get<double>(v, "yaw_deg", fu + ".vcs_ned.yaw_deg");
+    const std::pair<const char*, double> mount[] = {{"x", uc.vcs_ned.x}, {"y", uc.vcs_ned.y}, {"z", uc.vcs_ned.z},
+                                                    {"yaw_deg", uc.vcs_ned.yaw_deg}};
+    for (const auto& m : mount)
+      if (!std::isfinite(m.second) || std::fabs(m.second) > 1000.0)
+        throw ConfigError(source, fu + ".vcs_ned." + m.first, "must be a finite number (|value| <= 1000)");
     if (uc.vcs_ned.pitch_deg != 180.0 || uc.vcs_ned.roll_deg != 0.0)
       throw ConfigError(source, fu + ".vcs_ned.pitch_deg",
                         "only the Table 4.1 mounting (pitch 180, roll 0: z-up sensor in the z-down VCS) is supported");
     uc.mount = nedToFlu(uc.vcs_ned);
     if (uc.sensor_id < 0 || uc.sensor_id > 7) throw ConfigError(source, fu + ".sensor_id", "must be 0..7");
     if (uc.index < 0 || uc.index > 255) throw ConfigError(source, fu + ".index", "must be 0..255");
-    if (uc.latency < 0.0 || uc.latency > 1.0) throw ConfigError(source, fu + ".latency", "must be in [0, 1] s");
+    if (!(uc.latency >= 0.0 && uc.latency <= 1.0)) throw ConfigError(source, fu + ".latency", "must be in [0, 1] s");
     if (!names.insert(uc.name).second) throw ConfigError(source, fu + ".name", "duplicate unit name");
     if (!frames.insert(uc.frame_id).second) throw ConfigError(source, fu + ".frame_id", "duplicate frame id");
     if (!indices.insert(uc.index).second) throw ConfigError(source, fu + ".index", "duplicate unit index");
@@ -136,7 +151,5 @@ VehicleConfig loadVehicleConfig(const std::string& path) {
   ss << f.rdbuf();
   return parseVehicleConfig(ss.str(), path, dirOf(path));
 }
-
-std::string defaultConfigDir() { return RADAR_SLAM_CONFIG_DIR; }
 
 }  // namespace radar_slam

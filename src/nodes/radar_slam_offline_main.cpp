@@ -1,6 +1,6 @@
 // radar_slam_offline --bag IN.bag --out DIR [--config FILE] [--set key=value ...]
 //                    [--converter ddaf|closest] [--no-deskew] [--scans-bag FILE] [--labels CSV]
-#include <ros/package.h>
+#include "radar_slam/package_paths.h"
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -10,8 +10,10 @@
 #include <iostream>
 
 #include "radar_slam/cli.h"
+#include "radar_slam/output_file.h"
 #include "radar_slam/offline/offline_pipeline.h"
 #include "radar_slam/offline/slam_sink.h"
+#include "radar_slam/slam/slam_options.h"
 
 namespace {
 const char* kHelp =
@@ -36,12 +38,10 @@ const char* kHelp =
     "options:\n"
     "  --config FILE            vehicle configuration (default: config/tuktuk.yaml)\n"
     "  --converter ddaf|closest the converter that feeds SLAM and --scans-bag (default ddaf)\n"
-    "  --set ddaf.KEY=VALUE     converter option: buffer_size, lnib, angular_resolution [deg],\n"
-    "                           bin_length [m], max_range [m], min_range [m], scan_timing\n"
-    "                           (sweep|instant), scan_time [s]\n"
-    "  --set slam.KEY=VALUE     SLAM option: nrd, erd, gso (deciders and optimiser by name),\n"
-    "                           ini_file, spanning_tree_rebuild, map_resolution [m],\n"
-    "                           map_scan_decimation, deskew, odom_wait_tolerance [s], ...\n"
+    "  --set ddaf.KEY=VALUE     converter option (keys below)\n"
+    "  --set slam.KEY=VALUE     SLAM option (keys below)\n"
+    "  --set doppler.KEY=VALUE  Doppler ghost rejection before the converters: enabled (false),\n"
+    "                           max_residual [m/s] (0.3), inlier_threshold [m/s] (0.25)\n"
     "  --no-slam                the converter stage only\n"
     "  --scans-bag FILE         also write scan, ddaf/points, radar/points, odometry and tf to a bag\n"
     "  --labels CSV             the simulator's detection labels: adds ghost survival to summary.json\n"
@@ -54,18 +54,20 @@ int main(int argc, char** argv) {
     radar_slam::Cli cli(argc, argv, {"bag", "out", "config", "converter", "scans-bag", "labels"},
                         {"no-deskew", "no-slam"}, {"set"});
     if (cli.help()) {
-      std::cout << kHelp;
+      std::cout << kHelp << "\n--set keys (default, unit):\n";
+      radar_slam::printKeys(std::cout, "ddaf.", radar_slam::ConverterOptions::table().docs(false));
+      radar_slam::printKeys(std::cout, "slam.", radar_slam::slam::slamOptionsTable().docs(false));
       return 0;
     }
     radar_slam::OfflineOptions o;
     o.bag = cli.require("bag");
     o.out_dir = cli.require("out");
-    o.config = cli.get("config", ros::package::getPath("radar_slam") + "/config/tuktuk.yaml");
+    o.config = cli.get("config", radar_slam::configDir() + "/tuktuk.yaml");
     o.converter.converter = cli.get("converter", "ddaf");
     o.scans_bag = cli.get("scans-bag");
     o.labels = cli.get("labels");
     radar_slam::slam::SlamOptions slam_options;
-    slam_options.engine.ini_file = ros::package::getPath("radar_slam") + "/config/graphslam.ini";
+    slam_options.engine.ini_file = radar_slam::configDir() + "/graphslam.ini";
     if (cli.flag("no-deskew")) slam_options.deskew.deskew = false;
     for (const auto& kv : cli.all("set")) {
       const auto eq = kv.find('=');
@@ -75,11 +77,28 @@ int main(int argc, char** argv) {
         radar_slam::applyConverterSetting(o.converter, key.substr(5), value);
       } else if (key.rfind("slam.", 0) == 0) {
         radar_slam::applySlamSetting(slam_options, key.substr(5), value);
+      } else if (key.rfind("doppler.", 0) == 0) {
+        radar_slam::applyDopplerSetting(o.doppler, key.substr(8), value);
       } else {
-        throw radar_slam::CliError("--set " + key + ": unknown prefix (ddaf. or slam.)");
+        throw radar_slam::CliError("--set " + key + ": unknown prefix (ddaf., slam. or doppler.)");
       }
     }
-    o.converter.validate();
+    try {
+      o.converter.validate();
+    } catch (const std::invalid_argument& e) {
+      throw radar_slam::CliError(std::string("--set ddaf.* / --converter: ") + e.what());
+    }
+    try {
+      radar_slam::slam::validateSlamOptions(slam_options);
+    } catch (const radar_slam::slam::SlamConfigError& e) {
+      throw radar_slam::CliError(std::string("--set slam.") + e.what());
+    }
+    // No output may replace an input (through a symlink or hard link either).
+    const std::vector<std::string> inputs{o.bag, o.labels, o.config};
+    for (const char* name : {"trajectory.tum", "odometry.tum", "map.pgm", "map.yaml", "graph.graph", "summary.json",
+                             "decisions.log"})
+      radar_slam::refuseOutputOverInput(o.out_dir + "/" + name, inputs);
+    if (!o.scans_bag.empty()) radar_slam::refuseOutputOverInput(o.scans_bag, inputs);
     ::mkdir(o.out_dir.c_str(), 0755);
     struct stat sb;
     if (::stat(o.out_dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode))
@@ -92,11 +111,18 @@ int main(int argc, char** argv) {
     };
     std::unique_ptr<radar_slam::SlamSink> slam;
     if (!cli.flag("no-slam")) {
-      slam = std::make_unique<radar_slam::SlamSink>(slam_options);
+      slam = std::make_unique<radar_slam::SlamSink>(slam_options, o.out_dir);
       slam->setDecisionLog(o.out_dir + "/decisions.log");
     }
     radar_slam::OfflineReport r = radar_slam::runOffline(o, slam.get());
     if (tty) std::fprintf(stderr, "\n");
+    for (const auto& w : r.warnings) std::fprintf(stderr, "radar_slam_offline: warning: %s\n", w.c_str());
+    if (r.bad_clouds || r.t_out_of_range || r.odometry_non_finite || r.resets)
+      std::fprintf(stderr,
+                   "radar_slam_offline: refused %lu clouds, %lu points with t out of range, %lu odometry poses with "
+                   "NaN/Inf; converter time resets %lu (summary.json \"dropped\")\n",
+                   (unsigned long)r.bad_clouds, (unsigned long)r.t_out_of_range, (unsigned long)r.odometry_non_finite,
+                   (unsigned long)r.resets);
     std::map<std::string, std::string> extra;
     const auto t_slam0 = std::chrono::steady_clock::now();
     if (slam) slam->finish(o.out_dir, extra);

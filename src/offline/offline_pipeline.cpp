@@ -6,7 +6,9 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <cerrno>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -15,37 +17,37 @@
 #include <unordered_map>
 
 #include "radar_slam/config.h"
+#include "radar_slam/output_file.h"
 #include "radar_slam/text_input.h"
 #include "radar_slam/offline/scan_bag_source.h"
+#include "radar_slam/tum.h"
 #include "radar_slam/ros/conversions.h"
 
 namespace radar_slam {
 
 void applyConverterSetting(ConverterOptions& c, const std::string& key, const std::string& value) {
+  ConverterOptions::table().set(c, key, value, "--set ddaf.");
+}
+
+void applyDopplerSetting(DopplerFilterOptions& d, const std::string& key, const std::string& value) {
   auto num = [&](double& dst) {
     char* e = nullptr;
-    dst = std::strtod(value.c_str(), &e);
-    if (e == value.c_str() || *e) throw std::invalid_argument("--set ddaf." + key + ": '" + value + "' is not a number");
+    const double v = std::strtod(value.c_str(), &e);
+    if (e == value.c_str() || *e || !std::isfinite(v))
+      throw std::invalid_argument("--set doppler." + key + ": '" + value + "' is not a number");
+    dst = v;
   };
-  auto integer = [&](int& dst) {
-    char* e = nullptr;
-    const long v = std::strtol(value.c_str(), &e, 10);
-    if (e == value.c_str() || *e) throw std::invalid_argument("--set ddaf." + key + ": '" + value + "' is not an integer");
-    dst = static_cast<int>(v);
-  };
-  if (key == "buffer_size") integer(c.buffer_size);
-  else if (key == "lnib") integer(c.lnib);
-  else if (key == "angular_resolution") num(c.angular_resolution);
-  else if (key == "bin_length") num(c.bin_length);
-  else if (key == "max_range") num(c.max_range);
-  else if (key == "min_range") num(c.min_range);
-  else if (key == "scan_time") num(c.scan_time);
-  else if (key == "scan_timing") c.scan_timing = value;
-  else if (key == "converter") c.converter = value;
-  else
-    throw std::invalid_argument("--set ddaf." + key +
-                                ": unknown key (buffer_size, lnib, angular_resolution, bin_length, max_range, "
-                                "min_range, scan_time, scan_timing, converter)");
+  if (key == "enabled") {
+    if (value != "true" && value != "false")
+      throw std::invalid_argument("--set doppler.enabled: '" + value + "' is not true or false");
+    d.enabled = value == "true";
+  } else if (key == "max_residual") {
+    num(d.max_residual);
+  } else if (key == "inlier_threshold") {
+    num(d.ego.inlier_threshold);
+  } else {
+    throw std::invalid_argument("--set doppler." + key + ": unknown key (enabled, max_residual, inlier_threshold)");
+  }
 }
 
 namespace {
@@ -96,6 +98,7 @@ Labels loadLabels(const std::string& path) {
       throw std::runtime_error(path + ":" + std::to_string(n) + ": unreadable time, unit or id");
     }
   }
+  if (!in.error().empty()) throw std::runtime_error(path + ":" + std::to_string(n) + ": " + in.error());
   Labels out;
   for (auto& kv : tmp) {
     std::sort(kv.second.begin(), kv.second.end());
@@ -107,10 +110,7 @@ Labels loadLabels(const std::string& path) {
 
 void writeTum(std::ofstream& f, const nav_msgs::Odometry& o) {
   const auto& p = o.pose.pose;
-  char buf[256];
-  std::snprintf(buf, sizeof(buf), "%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", o.header.stamp.toSec(), p.position.x,
-                p.position.y, p.position.z, p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w);
-  f << buf;
+  writeTumLine(f, ros_conv::fromRos(o.header.stamp), {p.position.x, p.position.y, ros_conv::yawOf(p.orientation)});
 }
 
 }  // namespace
@@ -132,12 +132,22 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   PoseHistory odom(1e12);
   std::ofstream tum(o.out_dir + "/odometry.tum");
   if (!tum) throw std::runtime_error(o.out_dir + "/odometry.tum: cannot write");
+  // A pose with a NaN or Inf is refused (counted, the first one named), never
+  // interpolated into a scan or written to odometry.tum.
+  auto finitePose = [&](const ros::Time& stamp, const Pose2D& q, const std::string& topic) {
+    if (std::isfinite(stamp.toSec()) && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.yaw)) return true;
+    if (rep.odometry_non_finite++ == 0)
+      rep.warnings.push_back(o.bag + ": " + topic + " at " + std::to_string(stamp.toSec()) +
+                             ": pose with NaN/Inf refused (x, y or orientation)");
+    return false;
+  };
   {
     rosbag::View v(bag, rosbag::TopicQuery(o.odom_topic));
     for (const auto& m : v) {
       const auto od = m.instantiate<nav_msgs::Odometry>();
       if (!od) continue;
       const Pose2D q{od->pose.pose.position.x, od->pose.pose.position.y, ros_conv::yawOf(od->pose.pose.orientation)};
+      if (!finitePose(od->header.stamp, q, o.odom_topic)) continue;
       if (odom.add(ros_conv::fromRos(od->header.stamp), q)) writeTum(tum, *od);
     }
   }
@@ -148,6 +158,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
       if (!tf) continue;
       for (const auto& t : tf->transforms) {
         if (t.header.frame_id != vc.odom_frame || t.child_frame_id != vc.base_frame) continue;
+        if (!finitePose(t.header.stamp, ros_conv::fromTransform(t.transform), "/tf")) continue;
         if (odom.add(ros_conv::fromRos(t.header.stamp), ros_conv::fromTransform(t.transform))) {
           nav_msgs::Odometry od;
           od.header = t.header;
@@ -177,11 +188,21 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   oc.converter = "closest";
   ScanConverter ddaf(od), closest(oc);
   const bool primary_ddaf = o.converter.ddaf();
+  std::unique_ptr<DopplerFilter> doppler;
+  if (o.doppler.enabled) doppler = std::make_unique<DopplerFilter>(EgoMotionEstimator::mountsOf(vc), o.doppler);
+  std::vector<uint8_t> kept;
 
   std::unique_ptr<rosbag::Bag> out_bag;
+  std::unique_ptr<AtomicOutput> out_file;
   if (!o.scans_bag.empty()) {
+    refuseOutputOverInput(o.scans_bag, {o.bag, o.labels, o.config});
+    out_file = std::make_unique<AtomicOutput>(o.scans_bag);
     out_bag = std::make_unique<rosbag::Bag>();
-    out_bag->open(o.scans_bag, rosbag::bagmode::Write);
+    try {
+      out_bag->open(out_file->tempPath(), rosbag::bagmode::Write);
+    } catch (const rosbag::BagException& e) {
+      throw std::runtime_error(o.scans_bag + ": cannot write (" + e.what() + ")");
+    }
     out_bag->setCompression(rosbag::compression::LZ4);
     rosbag::View st(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf_static", "/tf", o.odom_topic}));
     for (const auto& m : st) out_bag->write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
@@ -206,8 +227,19 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
     Cloud c;
     ros_conv::CloudReadStats st;
     std::string err;
-    if (!ros_conv::fromPointCloud2(*msg, c, st, &err)) throw std::runtime_error(o.bag + ": " + o.points_topic + ": " + err);
+    if (!ros_conv::fromPointCloud2(*msg, c, st, &err)) {
+      // Refused whole (its layout does not fit its data): counted by reason.
+      if (rep.bad_clouds++ == 0)
+        rep.warnings.push_back(o.bag + ": " + o.points_topic + " at " + std::to_string(m.getTime().toSec()) +
+                               ": cloud refused: " + err);
+      ++rep.dropped_clouds[st.reject_reason];
+      continue;
+    }
     rep.non_finite += st.non_finite;
+    if (st.t_out_of_range && rep.t_out_of_range == 0)
+      rep.warnings.push_back(o.bag + ": " + o.points_topic + " at " + std::to_string(m.getTime().toSec()) +
+                             ": points with t outside [0, " + std::to_string(ros_conv::kMaxPointTime) + "] s dropped");
+    rep.t_out_of_range += st.t_out_of_range;
     ++rep.clouds;
     rep.raw_detections += c.points.size();
     if (rep.have_labels) {
@@ -237,6 +269,17 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
         }
       }
       survived.resize(tag_class.size(), 0);
+    }
+    if (doppler) {  // ghost rejection before both converters: the dropped points' tags go with them
+      doppler->apply(c, &kept);
+      if (rep.have_labels) {
+        size_t w = 0;
+        for (size_t i = 0; i < kept.size(); ++i) {
+          if (kept[i]) tags[w++] = tags[i];
+          else if (tag_class[tags[i]]) ++rep.doppler_dropped[class_names[tag_class[tags[i]]]];
+        }
+        tags.resize(w);
+      }
     }
     const std::vector<uint32_t>* tp = rep.have_labels ? &tags : nullptr;
 
@@ -270,6 +313,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   rep.resets = prim.stats().resets;
   rep.non_finite += prim.stats().non_finite;
   rep.data_time = t_end - t_begin;
+  if (doppler) rep.doppler = doppler->stats();
   if (rep.have_labels) {
     for (size_t i = 0; i < tag_class.size(); ++i) {
       if (tag_class[i] == 0) continue;
@@ -277,7 +321,10 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
       if (survived[i] & 2u) ++rep.survived_closest[class_names[tag_class[i]]];
     }
   }
-  if (out_bag) out_bag->close();
+  if (out_bag) {
+    out_bag->close();
+    out_file->commit();
+  }
   rep.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return rep;
 }
@@ -311,11 +358,20 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
   }
   f << "  \"scans\": " << r.scans << ",\n";
   f << "  \"dropped\": {\"no_odometry\": " << r.dropped_no_odom << ", \"non_finite\": " << r.non_finite
-    << ", \"time_resets\": " << r.resets << "},\n";
+    << ", \"t_out_of_range\": " << r.t_out_of_range << ", \"odometry_non_finite\": " << r.odometry_non_finite
+    << ", \"clouds\": " << cls(r.dropped_clouds) << ", \"time_resets\": " << r.resets << "},\n";
   if (r.have_labels) {
     f << "  \"labels\": {\"labelled\": " << r.labelled << ", \"unmatched\": " << r.unmatched
       << ", \"by_class\": " << cls(r.by_class) << ", \"reached_scans_ddaf\": " << cls(r.survived_ddaf)
       << ", \"reached_scans_standard\": " << cls(r.survived_closest) << "},\n";
+  }
+  if (o.doppler.enabled) {
+    const DopplerFilterStats& d = r.doppler;
+    f << "  \"doppler_filter\": {\"max_residual\": " << o.doppler.max_residual << ", \"clouds\": " << d.clouds
+      << ", \"clouds_unjudged\": " << d.clouds_unjudged << ", \"kept\": " << d.kept
+      << ", \"dropped_inconsistent\": " << d.dropped_inconsistent << ", \"kept_unjudged\": " << d.kept_unjudged;
+    if (r.have_labels) f << ", \"dropped_by_class\": " << cls(r.doppler_dropped);
+    f << "},\n";
   }
   for (const auto& kv : extra) f << "  \"" << kv.first << "\": " << kv.second << ",\n";
   char buf[160];

@@ -1,60 +1,45 @@
 #include "radar_slam/offline/slam_sink.h"
 
+#include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
+#include "radar_slam/slam/slam_options.h"
 #include "radar_slam/slam/trajectory_io.h"
 
 namespace radar_slam {
 
 void applySlamSetting(slam::SlamOptions& s, const std::string& key, const std::string& value) {
-  auto num = [&](double& dst) {
-    char* e = nullptr;
-    dst = std::strtod(value.c_str(), &e);
-    if (e == value.c_str() || *e) throw std::invalid_argument("--set slam." + key + ": '" + value + "' is not a number");
-  };
-  auto flag = [&](bool& dst) {
-    if (value == "true" || value == "1") dst = true;
-    else if (value == "false" || value == "0") dst = false;
-    else throw std::invalid_argument("--set slam." + key + ": '" + value + "' is not true or false");
-  };
-  auto& e = s.engine;
-  double d = 0.0;
-  if (key == "nrd") e.nrd = value;
-  else if (key == "erd") e.erd = value;
-  else if (key == "gso") e.gso = value;
-  else if (key == "ini_file") e.ini_file = value;
-  else if (key == "spanning_tree_rebuild") flag(e.spanning_tree_rebuild);
-  else if (key == "full_optimization_on_loop_closure") flag(e.full_optimization_on_loop_closure);
-  else if (key == "full_optimization_min_residual_xy") num(e.full_optimization_min_residual_xy);
-  else if (key == "full_optimization_min_residual_yaw_deg") {
-    num(d);
-    e.full_optimization_min_residual_yaw = d * M_PI / 180.0;
-  }
-  else if (key == "map_resolution") num(e.map_resolution);
-  else if (key == "map_max_insertion_range") num(e.map_max_insertion_range);
-  else if (key == "map_margin") num(e.map_margin);
-  else if (key == "map_scan_decimation") { num(d); e.map_scan_decimation = static_cast<int>(d); }
-  else if (key == "map_beam_widening") flag(e.map_beam_widening);
-  else if (key == "map_update_certainty") num(e.map_update_certainty);
-  else if (key == "mrpt_log") flag(e.mrpt_log);
-  else if (key == "deskew") flag(s.deskew.deskew);
-  else if (key == "max_join_jump") num(s.deskew.max_join_jump);
-  else if (key == "max_join_ratio") num(s.deskew.max_join_ratio);
-  else if (key == "max_join_steps") num(s.deskew.max_join_steps);
-  else if (key == "odom_wait_tolerance") num(s.pipeline.odom_wait_tolerance);
-  else
-    throw std::invalid_argument("--set slam." + key +
-                                ": unknown key (nrd, erd, gso, ini_file, spanning_tree_rebuild, "
-                                "full_optimization_on_loop_closure, full_optimization_min_residual_xy, "
-                                "full_optimization_min_residual_yaw_deg, map_resolution, map_max_insertion_range, map_margin, "
-                                "map_scan_decimation, map_beam_widening, map_update_certainty, mrpt_log, deskew, max_join_jump, "
-                                "max_join_ratio, max_join_steps, odom_wait_tolerance)");
+  slam::slamOptionsTable().set(s, key, value, "--set slam.");
 }
 
-SlamSink::SlamSink(const slam::SlamOptions& options) : pipeline_(std::make_unique<slam::SlamPipeline>(options)) {}
+SlamSink::SlamSink(const slam::SlamOptions& options, const std::string& out_dir)
+    : pipeline_(std::make_unique<slam::SlamPipeline>(options)), out_dir_(out_dir) {
+  pipeline_->setResetHook([this](slam::SlamEngine& e, const std::string& why) { saveSegment(e, why); });
+}
+
+void SlamSink::saveSegment(slam::SlamEngine& eng, const std::string& why) {
+  const auto before = eng.stats();
+  if (before.scans == 0) return;  // nothing built yet
+  eng.finish();
+  const std::string base = out_dir_ + "/segment_" + std::to_string(segments_.size());
+  std::string err;
+  if (!slam::writeTum(base + ".trajectory.tum", eng.trajectory(), &err)) throw std::runtime_error(err);
+  if (!slam::writeMap(eng.map(), base + ".map.pgm", base + ".map.yaml", &err)) throw std::runtime_error(err);
+  eng.saveGraph(base + ".graph");
+  const auto st = eng.stats();
+  std::fprintf(stderr,
+               "radar_slam_offline: warning: SLAM restarted (%s); the %zu scans and %zu nodes before it are kept in "
+               "%s.{trajectory.tum,graph,map.pgm,map.yaml}\n",
+               why.c_str(), st.scans, st.nodes, base.c_str());
+  std::string w;
+  for (char c : why) w += (c == '"' || c == '\\') ? ' ' : c;
+  segments_.push_back("{\"files\": \"" + base + ".*\", \"scans\": " + std::to_string(st.scans) + ", \"nodes\": " +
+                      std::to_string(st.nodes) + ", \"ended_by\": \"" + w + "\"}");
+}
 
 void SlamSink::onScan(const Scan& scan, const PoseLookup& odom) {
   // Odometry up to the scan's last beam time (and a little beyond, as a live
@@ -68,7 +53,17 @@ void SlamSink::onScan(const Scan& scan, const PoseLookup& odom) {
     pipeline_->addOdometry(poses[odom_fed_].t, poses[odom_fed_].pose);
     ++odom_fed_;
   }
-  pipeline_->addScan(scan, scan_in_base_, last);
+  if (pipeline_->addScan(scan, scan_in_base_, last)) {
+    // Time went back and the engine restarted with no odometry: feed it again
+    // from a little before this scan.
+    size_t k = 0;
+    while (k < poses.size() && poses[k].t < first - 1.0) ++k;
+    odom_fed_ = k;
+    while (odom_fed_ < poses.size() && poses[odom_fed_].t <= last + 0.05) {
+      pipeline_->addOdometry(poses[odom_fed_].t, poses[odom_fed_].pose);
+      ++odom_fed_;
+    }
+  }
   pipeline_->process(last);
   flushDecisions();
 }
@@ -144,6 +139,11 @@ void SlamSink::finish(const std::string& out_dir, std::map<std::string, std::str
                     ", \"loop_closures\": " + std::to_string(st.loop_closures) +
                     ", \"full_optimizations\": " + std::to_string(st.full_optimizations) + ", \"resets\": " +
                     std::to_string(c.resets) + ", \"dropped\": " + dropped + "}";
+  if (!segments_.empty()) {
+    std::string seg = "[";
+    for (size_t i = 0; i < segments_.size(); ++i) seg += (i ? ", " : "") + segments_[i];
+    summary["slam_earlier_segments"] = seg + "]";
+  }
   std::string dec = "{";
   for (const auto& d : st.decisions) dec += std::string(dec.size() > 1 ? ", " : "") + "\"" + d.first + "\": " + countsJson(d.second);
   summary["decisions"] = dec + "}";

@@ -1,53 +1,91 @@
 #include "radar_slam/ros/ddaf_ros.h"
 
+#include "radar_slam/package_paths.h"
+
 #include "radar_slam/ros/conversions.h"
 #include "radar_slam/ros/tf_pose_lookup.h"
 
 namespace radar_slam {
 
+namespace {
+
+// rosparam through the key table: each key read as its own type, the value
+// left as it is when the parameter is not set.
+struct RosParamReader {
+  const ros::NodeHandle& pnh;
+  template <class V>
+  void operator()(const std::string& name, V& v) const { pnh.param(name, v, v); }
+};
+
+// The dynamic_reconfigure fields are keys of the converter's table of the same
+// name (test_options checks their bounds and defaults agree): copied by name.
+template <class V>
+const radar_slam::DdafConfig::ParamDescription<V>* described(
+    const radar_slam::DdafConfig::AbstractParamDescriptionConstPtr& d) {
+  return dynamic_cast<const radar_slam::DdafConfig::ParamDescription<V>*>(d.get());
+}
+
+const OptionTable<ConverterOptions>::Key& keyOf(const std::string& field) {
+  const auto* k = ConverterOptions::table().find(field);
+  if (!k) throw std::logic_error("cfg/Ddaf.cfg field '" + field + "' is not a converter option");
+  return *k;
+}
+
+}  // namespace
+
+void toReconfigure(const ConverterOptions& o, radar_slam::DdafConfig& cfg) {
+  ConverterOptions m = o;
+  for (const auto& d : radar_slam::DdafConfig::__getParamDescriptions__()) {
+    const auto& k = keyOf(d->name);
+    if (const auto* p = described<double>(d)) cfg.*(p->field) = k.real(m);
+    else if (const auto* p = described<int>(d)) cfg.*(p->field) = k.integer(m);
+    else throw std::logic_error("cfg/Ddaf.cfg field '" + d->name + "': only double and int fields are handled");
+  }
+}
+
+void fromReconfigure(const radar_slam::DdafConfig& cfg, ConverterOptions& o) {
+  for (const auto& d : radar_slam::DdafConfig::__getParamDescriptions__()) {
+    const auto& k = keyOf(d->name);
+    if (const auto* p = described<double>(d)) k.real(o) = cfg.*(p->field);
+    else if (const auto* p = described<int>(d)) k.integer(o) = cfg.*(p->field);
+    else throw std::logic_error("cfg/Ddaf.cfg field '" + d->name + "': only double and int fields are handled");
+  }
+}
+
+const OptionTable<DdafRosOptions>& DdafRosOptions::table() {
+  using O = DdafRosOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    t.include(ConverterOptions::table(), [](O& o) -> ConverterOptions& { return o.converter; });
+    t.text("odom_frame", [](O& o) -> std::string& { return o.odom_frame; }, "odometry frame");
+    t.text("base_frame", [](O& o) -> std::string& { return o.base_frame; }, "scan frame");
+    t.real("tf_tolerance", [](O& o) -> double& { return o.tf_tolerance; }, 0.0, 10.0, "s",
+           "how long a cloud waits for tf before it is dropped");
+    t.flag("lazy", [](O& o) -> bool& { return o.lazy; },
+           "subscribe to radar/points only while scan or ddaf/points has subscribers");
+    t.flag("publish_points", [](O& o) -> bool& { return o.publish_points; }, "publish ddaf/points");
+    t.flag("doppler_filter", [](O& o) -> bool& { return o.doppler.enabled; },
+           "drop detections whose range rate the static world cannot explain");
+    t.real("doppler_max_residual", [](O& o) -> double& { return o.doppler.max_residual; }, 0.0, 100.0, "m/s",
+           "largest kept |range rate - static-world prediction|", false, true);
+    t.text("config", [](O& o) -> std::string& { return o.config; },
+           "vehicle configuration (the units' mounting), for doppler_filter")
+        .shownAs("config/tuktuk.yaml");
+    return t;
+  }();
+  return t;
+}
+
 DdafRosOptions DdafRosOptions::fromParams(const ros::NodeHandle& pnh) {
   DdafRosOptions o;
-  auto& c = o.converter;
-  pnh.param("converter", c.converter, c.converter);
-  pnh.param("buffer_size", c.buffer_size, c.buffer_size);
-  pnh.param("angular_resolution", c.angular_resolution, c.angular_resolution);
-  pnh.param("bin_length", c.bin_length, c.bin_length);
-  pnh.param("max_range", c.max_range, c.max_range);
-  pnh.param("min_range", c.min_range, c.min_range);
-  pnh.param("lnib", c.lnib, c.lnib);
-  pnh.param("scan_timing", c.scan_timing, c.scan_timing);
-  pnh.param("scan_time", c.scan_time, c.scan_time);
-  pnh.param("odom_frame", o.odom_frame, o.odom_frame);
-  pnh.param("base_frame", o.base_frame, o.base_frame);
-  pnh.param("tf_tolerance", o.tf_tolerance, o.tf_tolerance);
-  pnh.param("lazy", o.lazy, o.lazy);
-  pnh.param("publish_points", o.publish_points, o.publish_points);
-  c.validate();
-  if (!(o.tf_tolerance >= 0.0 && o.tf_tolerance <= 10.0))
-    throw std::invalid_argument("parameter 'tf_tolerance' must be in [0, 10] s");
+  o.config = configDir() + "/tuktuk.yaml";
+  table().read(o, RosParamReader{pnh});
+  o.converter.validate();
+  table().checkBounds(o);
   return o;
 }
 
-std::vector<ParamDoc> DdafRosOptions::docs() {
-  const DdafRosOptions d;
-  const ConverterOptions& c = d.converter;
-  return {
-      {"converter", docValue(c.converter), "", "ddaf or closest"},
-      {"buffer_size", docValue(c.buffer_size), "clouds", "DDAF buffer (1 s at 20 Hz); dynamic_reconfigure"},
-      {"angular_resolution", docValue(c.angular_resolution), "deg", "sector width; must divide 360; dynamic_reconfigure"},
-      {"bin_length", docValue(c.bin_length), "m", "radial bin length; dynamic_reconfigure"},
-      {"max_range", docValue(c.max_range), "m", "farthest binned detection, range_max; dynamic_reconfigure"},
-      {"min_range", docValue(c.min_range), "m", "nearest binned detection, range_min"},
-      {"lnib", docValue(c.lnib), "detections", "least number of detections in the chosen bin; dynamic_reconfigure"},
-      {"scan_timing", docValue(c.scan_timing), "", "sweep or instant"},
-      {"scan_time", docValue(c.scan_time), "s", "scan period (publish period)"},
-      {"odom_frame", docValue(d.odom_frame), "", "odometry frame"},
-      {"base_frame", docValue(d.base_frame), "", "scan frame"},
-      {"tf_tolerance", docValue(d.tf_tolerance), "s", "how long a cloud waits for tf before it is dropped"},
-      {"lazy", docValue(d.lazy), "", "subscribe to radar/points only while scan or ddaf/points has subscribers"},
-      {"publish_points", docValue(d.publish_points), "", "publish ddaf/points"},
-  };
-}
+std::vector<ParamDoc> DdafRosOptions::docs() { return table().docs(); }
 
 DdafRos::DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh),
@@ -58,16 +96,15 @@ DdafRos::DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh)
       tf_listener_(tf_buffer_, nh),
       reconfigure_(reconfigure_mutex_, pnh),
       updater_(nh, pnh) {
+  if (options_.doppler.enabled)
+    doppler_ = std::make_unique<DopplerFilter>(EgoMotionEstimator::mountsOf(loadVehicleConfig(options_.config)),
+                                               options_.doppler);
   auto cb = [this](const ros::SingleSubscriberPublisher&) { connectCb(); };
   scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("scan", 10, cb, cb);
   points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("ddaf/points", 10, cb, cb);
   // Seed dynamic_reconfigure with the values in use, then listen.
   radar_slam::DdafConfig cfg;
-  cfg.max_range = options_.converter.max_range;
-  cfg.buffer_size = options_.converter.buffer_size;
-  cfg.angular_resolution = options_.converter.angular_resolution;
-  cfg.lnib = options_.converter.lnib;
-  cfg.bin_length = options_.converter.bin_length;
+  toReconfigure(options_.converter, cfg);
   {
     boost::recursive_mutex::scoped_lock lock(reconfigure_mutex_);
     reconfigure_.updateConfig(cfg);
@@ -97,11 +134,7 @@ void DdafRos::connectCb() {
 void DdafRos::onReconfigure(radar_slam::DdafConfig& cfg, uint32_t) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   ConverterOptions o = options_.converter;
-  o.max_range = cfg.max_range;
-  o.buffer_size = cfg.buffer_size;
-  o.angular_resolution = cfg.angular_resolution;
-  o.lnib = cfg.lnib;
-  o.bin_length = cfg.bin_length;
+  fromReconfigure(cfg, o);
   try {
     auto c = std::make_unique<ScanConverter>(o);
     converter_ = std::move(c);
@@ -111,11 +144,7 @@ void DdafRos::onReconfigure(radar_slam::DdafConfig& cfg, uint32_t) {
   } catch (const std::invalid_argument& e) {
     last_problem_ = std::string("reconfigure refused: ") + e.what();
     ROS_ERROR("ddaf: %s", last_problem_.c_str());
-    cfg.max_range = options_.converter.max_range;  // report what stays in use
-    cfg.buffer_size = options_.converter.buffer_size;
-    cfg.angular_resolution = options_.converter.angular_resolution;
-    cfg.lnib = options_.converter.lnib;
-    cfg.bin_length = options_.converter.bin_length;
+    toReconfigure(options_.converter, cfg);  // report what stays in use
   }
 }
 
@@ -138,6 +167,12 @@ void DdafRos::onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     return;
   }
   non_finite_ += st.non_finite;
+  t_out_of_range_ += st.t_out_of_range;
+  if (st.t_out_of_range) {
+    last_problem_ = "radar/points: " + std::to_string(st.t_out_of_range) + " points with t outside [0, " +
+                    std::to_string(ros_conv::kMaxPointTime) + "] s dropped";
+    ROS_WARN_THROTTLE(5.0, "ddaf: %s", last_problem_.c_str());
+  }
   if (!st.has_t) {
     ++no_t_clouds_;
     if (!warned_no_t_) {
@@ -145,6 +180,7 @@ void DdafRos::onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
       ROS_WARN("ddaf: radar/points has no 't' field: every point is taken as measured at the cloud stamp");
     }
   }
+  if (doppler_) doppler_->apply(c);  // ghost rejection before the converter (counted by the filter)
   if (!pending_.empty() && c.stamp < pending_.back().stamp) {
     ++time_resets_;
     pending_.clear();
@@ -203,6 +239,13 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   }
   const auto& st = converter_->stats();
   s.add("converter", options_.converter.converter);
+  if (doppler_) {
+    const DopplerFilterStats& d = doppler_->stats();
+    s.add("doppler: kept", d.kept);
+    s.add("doppler: dropped inconsistent", d.dropped_inconsistent);
+    s.add("doppler: kept unjudged (no ego-motion)", d.kept_unjudged);
+    s.add("doppler: clouds without ego-motion", d.clouds_unjudged);
+  }
   s.add("scan timing", options_.converter.scan_timing);
   s.add("buffer fill", std::to_string(converter_->bufferFill()) + " / " + std::to_string(options_.converter.buffer_size));
   s.add("clouds received", received_);
@@ -212,6 +255,7 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("clouds dropped: unreadable", bad_clouds_);
   s.add("clouds without t field", no_t_clouds_);
   s.add("non-finite points dropped", non_finite_ + st.non_finite);
+  s.add("points dropped: t out of range", t_out_of_range_);
   s.add("time resets", time_resets_);
   s.add("scans published", published_);
   s.add("output rate (Hz)", rate_);

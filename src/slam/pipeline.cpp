@@ -1,14 +1,46 @@
 #include "radar_slam/slam/pipeline.h"
 
+#include "radar_slam/slam/slam_options.h"
+
+#include <cmath>
+#include <sstream>
+
 namespace radar_slam {
 namespace slam {
 
+namespace {
+void inRange(const char* name, double v, double lo, double hi, const char* unit, bool lo_open = false) {
+  const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
+  if (ok) return;
+  std::ostringstream s;
+  s << name << ": must be in " << (lo_open ? "(" : "[") << lo << ", " << hi << "]" << (*unit ? " " : "") << unit
+    << ", got " << v;
+  throw SlamConfigError(s.str());
+}
+}  // namespace
+
+void validateSlamOptions(const SlamOptions& o) {
+  // The keys' bounds are in slamOptionsTable(): map_resolution 1e-5 once made
+  // MRPT's grid segfault at the end of a run, 0 threw a multi-line MRPT error.
+  try {
+    validate(o);
+  } catch (const OptionError& e) {
+    throw SlamConfigError(e.what());
+  }
+  inRange("odom_keep", o.pipeline.odom_keep, 0.0, 3600.0, "s", true);
+  if (o.pipeline.max_pending < 1 || o.pipeline.max_pending > 100000)
+    throw SlamConfigError("max_pending: must be in [1, 100000] scans, got " + std::to_string(o.pipeline.max_pending));
+}
+
 SlamPipeline::SlamPipeline(const SlamOptions& options)
-    : options_(options), engine_(new SlamEngine(options.engine)), odom_(options.pipeline.odom_keep) {}
+    : options_((validateSlamOptions(options), options)),
+      engine_(new SlamEngine(options.engine)),
+      odom_(options.pipeline.odom_keep) {}
 
 SlamPipeline::~SlamPipeline() = default;
 
 void SlamPipeline::reset(const std::string& why) {
+  if (reset_hook_ && engine_) reset_hook_(*engine_, why);
   engine_.reset();  // the MRPT engine first: its deciders hold the graph
   engine_.reset(new SlamEngine(options_.engine));
   odom_.clear();
@@ -68,7 +100,6 @@ size_t SlamPipeline::process(Time now) {
       drop(toString(r));
     } else {
       engine_->addScan(u, at_stamp);
-      last_converted_ = u;
       last_scan_stamp_ = p.scan.stamp;
       ++counters_.scans_used;
       ++fed;

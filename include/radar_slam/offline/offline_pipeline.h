@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "radar_slam/ddaf/scan_converter.h"
+#include "radar_slam/ego/doppler_filter.h"
 #include "radar_slam/geometry.h"
 
 namespace radar_slam {
@@ -38,6 +39,7 @@ struct OfflineOptions {
   ConverterOptions converter;      // --converter, --set ddaf.KEY=VALUE
   std::string scans_bag;           // --scans-bag: write scan, ddaf/points, radar/points, tf
   std::string labels;              // --labels: the simulator's labels CSV, for ghost survival
+  DopplerFilterOptions doppler;    // --set doppler.KEY=VALUE: ghost rejection before both converters
   std::string points_topic = "radar/points";
   std::string odom_topic = "odometry";
   std::string scan_topic = "scan";  // a LaserScan bag (no points_topic): scan_bag_source.h
@@ -50,11 +52,18 @@ struct OfflineReport {
   uint64_t clouds = 0, raw_detections = 0, scans = 0;
   uint64_t beams_ddaf = 0, beams_closest = 0;  // valid beams of both converters (the thesis counts)
   uint64_t dropped_no_odom = 0, non_finite = 0, resets = 0;
+  uint64_t t_out_of_range = 0;       // points with t outside [0, kMaxPointTime]
+  uint64_t odometry_non_finite = 0;  // odometry poses with NaN/Inf, refused
+  uint64_t bad_clouds = 0;           // clouds refused whole ...
+  std::map<std::string, uint64_t> dropped_clouds;  // ... by reason (bad_layout, missing_field, ...)
+  std::vector<std::string> warnings;  // the first of each kind, one line each
   double data_time = 0.0, wall_time = 0.0;
   // Ghost survival (with --labels): labelled ghosts, and how many reach the scans per converter.
   bool have_labels = false;
   uint64_t labelled = 0, unmatched = 0;
   std::map<std::string, uint64_t> by_class, survived_ddaf, survived_closest;
+  DopplerFilterStats doppler;                      // with doppler.enabled
+  std::map<std::string, uint64_t> doppler_dropped;  // with labels: dropped detections per class
 };
 
 // Throws std::runtime_error with a one-line reason (unreadable bag, missing topics, bad options).
@@ -62,6 +71,8 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink);
 
 // Applies `--set ddaf.KEY=VALUE` to converter options; throws naming the key.
 void applyConverterSetting(ConverterOptions& c, const std::string& key, const std::string& value);
+// Applies `--set doppler.KEY=VALUE` (enabled, max_residual, inlier_threshold); throws naming the key.
+void applyDopplerSetting(DopplerFilterOptions& d, const std::string& key, const std::string& value);
 
 // Writes summary.json from the report plus the sink's members.
 void writeSummary(const std::string& path, const OfflineOptions& o, const OfflineReport& r,

@@ -5,6 +5,8 @@
 
 #include <fstream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "radar_slam/offline/offline_pipeline.h"
 #include "radar_slam/slam/pipeline.h"
@@ -14,7 +16,10 @@ namespace radar_slam {
 class SlamSink : public ScanSink {
  public:
   // Throws slam::SlamConfigError (unreadable .ini, unknown decider).
-  explicit SlamSink(const slam::SlamOptions& options);
+  // When time goes backwards the engine restarts; what it had built is then
+  // written to out_dir/segment_N.{trajectory.tum,graph,map.pgm,map.yaml}
+  // (N = 0, 1, ...) and reported, the last segment's to the usual names.
+  SlamSink(const slam::SlamOptions& options, const std::string& out_dir);
 
   void onScan(const Scan& scan, const PoseLookup& odom) override;
   void setScanInBase(const Pose2D& scan_in_base) override { scan_in_base_ = scan_in_base; }
@@ -28,7 +33,11 @@ class SlamSink : public ScanSink {
   std::string decisionSummary() const;
 
  private:
+  void saveSegment(slam::SlamEngine& e, const std::string& why);
+
   std::unique_ptr<slam::SlamPipeline> pipeline_;
+  std::string out_dir_;
+  std::vector<std::string> segments_;  // JSON objects, one per earlier segment
   size_t odom_fed_ = 0;  // poses of the offline odometry history fed so far
   Pose2D scan_in_base_;  // the scans' frame in base_link
   std::unique_ptr<std::ofstream> decision_log_;

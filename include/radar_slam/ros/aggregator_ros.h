@@ -7,7 +7,7 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
 
-#include "radar_slam/ros/param_doc.h"
+#include "radar_slam/param_doc.h"
 #include <tf2_ros/static_transform_broadcaster.h>
 
 #include <atomic>
@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "radar_slam/aggregator/aggregator.h"
+#include "radar_slam/aggregator/replay_clock.h"
 #include "radar_slam/can/source.h"
 
 namespace radar_slam {
@@ -65,13 +66,20 @@ class AggregatorRos {
   std::thread thread_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> ended_{false};
-  double time_offset_ = 0.0;  // added to log time when restamping
-  bool offset_set_ = false;
+  ReplayClock clock_{false};  // log time -> published stamp (restamp, loop wraps)
   std::string last_reject_;
   uint64_t source_errors_ = 0;
+  // Per-unit rate windows (each unit its own, so one unit's update cannot
+  // shorten another's window) and the aggregator's rejection window.
   std::vector<uint64_t> last_cycles_;
-  ros::WallTime last_diag_;
+  std::vector<ros::WallTime> last_unit_diag_;
   std::vector<double> unit_rate_;
+  std::vector<uint64_t> last_object_frames_;
+  std::vector<bool> object_mode_recent_;
+  ros::WallTime last_diag_;
+  uint64_t last_errors_ = 0, last_source_errors_ = 0;
+  uint64_t window_errors_ = 0, window_source_errors_ = 0;
+  double window_s_ = 0.0;
 };
 
 }  // namespace radar_slam

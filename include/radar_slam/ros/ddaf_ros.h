@@ -10,7 +10,7 @@
 #include <dynamic_reconfigure/server.h>
 #include <ros/ros.h>
 
-#include "radar_slam/ros/param_doc.h"
+#include "radar_slam/param_doc.h"
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -23,6 +23,7 @@
 
 #include "radar_slam/DdafConfig.h"
 #include "radar_slam/ddaf/scan_converter.h"
+#include "radar_slam/ego/doppler_filter.h"
 
 namespace radar_slam {
 
@@ -34,10 +35,19 @@ struct DdafRosOptions {
   double tf_tolerance = 0.3;            // ~tf_tolerance: s a cloud may wait for tf before it is dropped
   bool lazy = false;                    // ~lazy: subscribe to radar/points only while outputs have subscribers
   bool publish_points = true;           // ~publish_points: ddaf/points
+  DopplerFilterOptions doppler;         // ~doppler_filter, ~doppler_max_residual: ghost rejection before the converter
+  std::string config;                   // ~config: the units' mounting, for the Doppler filter
 
+  // The converter's keys and the node's own, one table (src/ros/ddaf_ros.cpp).
+  static const OptionTable<DdafRosOptions>& table();
   static DdafRosOptions fromParams(const ros::NodeHandle& pnh);  // throws std::invalid_argument by name
   static std::vector<ParamDoc> docs();  // for --help and the README check
 };
+
+// The dynamic_reconfigure fields (cfg/Ddaf.cfg) to and from the converter's
+// options, by key name.
+void toReconfigure(const ConverterOptions& o, radar_slam::DdafConfig& cfg);
+void fromReconfigure(const radar_slam::DdafConfig& cfg, ConverterOptions& o);
 
 class DdafRos {
  public:
@@ -53,6 +63,7 @@ class DdafRos {
   ros::NodeHandle nh_, pnh_;
   DdafRosOptions options_;
   std::unique_ptr<ScanConverter> converter_;
+  std::unique_ptr<DopplerFilter> doppler_;  // with ~doppler_filter
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   ros::Subscriber sub_;
@@ -69,7 +80,8 @@ class DdafRos {
   ScanOutput out_;
   bool warned_no_t_ = false;
   uint64_t received_ = 0, bad_clouds_ = 0, tf_waits_ = 0, tf_drops_ = 0, no_t_clouds_ = 0,
-           non_finite_ = 0, time_resets_ = 0, published_ = 0;
+           non_finite_ = 0, time_resets_ = 0, published_ = 0,
+           t_out_of_range_ = 0;
   std::string last_problem_;
   ros::WallTime rate_t0_;
   uint64_t rate_n0_ = 0;

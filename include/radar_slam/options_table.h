@@ -148,7 +148,7 @@ class OptionTable {
   // without a prefix).
   void set(T& o, const std::string& key, const std::string& value, const std::string& prefix = "") const {
     const Key* k = find(key);
-    if (!k) throw OptionError(prefix + key + ": unknown option (" + names() + ")");
+    if (!k) throw OptionError(prefix + key + ": unknown key (" + names() + ")");
     const std::string who = label(*k, prefix);
     switch (k->kind) {
       case Kind::Real: {

@@ -5,6 +5,21 @@
 
 namespace radar_slam {
 
+const OptionTable<DopplerFilterOptions>& DopplerFilterOptions::table() {
+  using O = DopplerFilterOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    t.flag("enabled", [](O& o) -> bool& { return o.enabled; },
+           "drop detections whose range rate the static world cannot explain");
+    t.real("max_residual", [](O& o) -> double& { return o.max_residual; }, 0.0, 100.0, "m/s",
+           "largest kept |range rate - static-world prediction|", false, /*min_open=*/true);
+    t.real("inlier_threshold", [](O& o) -> double& { return o.ego.inlier_threshold; }, 0.0, 100.0, "m/s",
+           "range-rate residual of an ego-motion inlier", false, /*min_open=*/true);
+    return t;
+  }();
+  return t;
+}
+
 DopplerFilter::DopplerFilter(const std::vector<Mount>& mounts, const DopplerFilterOptions& o)
     : o_(o), est_(mounts, o.ego) {
   if (!(o_.max_residual > 0.0)) throw std::invalid_argument("doppler filter: max_residual must be > 0");

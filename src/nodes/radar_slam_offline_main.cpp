@@ -40,8 +40,7 @@ const char* kHelp =
     "  --converter ddaf|closest the converter that feeds SLAM and --scans-bag (default ddaf)\n"
     "  --set ddaf.KEY=VALUE     converter option (keys below)\n"
     "  --set slam.KEY=VALUE     SLAM option (keys below)\n"
-    "  --set doppler.KEY=VALUE  Doppler ghost rejection before the converters: enabled (false),\n"
-    "                           max_residual [m/s] (0.3), inlier_threshold [m/s] (0.25)\n"
+    "  --set doppler.KEY=VALUE  Doppler ghost rejection before the converters (keys below)\n"
     "  --no-slam                the converter stage only\n"
     "  --scans-bag FILE         also write scan, ddaf/points, radar/points, odometry and tf to a bag\n"
     "  --labels CSV             the simulator's detection labels: adds ghost survival to summary.json\n"
@@ -57,6 +56,7 @@ int main(int argc, char** argv) {
       std::cout << kHelp << "\n--set keys (default, unit):\n";
       radar_slam::printKeys(std::cout, "ddaf.", radar_slam::ConverterOptions::table().docs(false));
       radar_slam::printKeys(std::cout, "slam.", radar_slam::slam::slamOptionsTable().docs(false));
+      radar_slam::printKeys(std::cout, "doppler.", radar_slam::DopplerFilterOptions::table().docs(false));
       return 0;
     }
     radar_slam::OfflineOptions o;

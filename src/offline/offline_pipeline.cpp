@@ -30,24 +30,7 @@ void applyConverterSetting(ConverterOptions& c, const std::string& key, const st
 }
 
 void applyDopplerSetting(DopplerFilterOptions& d, const std::string& key, const std::string& value) {
-  auto num = [&](double& dst) {
-    char* e = nullptr;
-    const double v = std::strtod(value.c_str(), &e);
-    if (e == value.c_str() || *e || !std::isfinite(v))
-      throw std::invalid_argument("--set doppler." + key + ": '" + value + "' is not a number");
-    dst = v;
-  };
-  if (key == "enabled") {
-    if (value != "true" && value != "false")
-      throw std::invalid_argument("--set doppler.enabled: '" + value + "' is not true or false");
-    d.enabled = value == "true";
-  } else if (key == "max_residual") {
-    num(d.max_residual);
-  } else if (key == "inlier_threshold") {
-    num(d.ego.inlier_threshold);
-  } else {
-    throw std::invalid_argument("--set doppler." + key + ": unknown key (enabled, max_residual, inlier_threshold)");
-  }
+  DopplerFilterOptions::table().set(d, key, value, "--set doppler.");
 }
 
 namespace {

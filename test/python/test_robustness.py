@@ -12,7 +12,7 @@ import subprocess
 
 import pytest
 
-LINES = 20000  # ~11 s of the bundled lap: 217 clouds
+SECONDS = 10.8875  # the first ~11 s of the bundled lap: 217 clouds (the log's density depends on the bus)
 
 
 @pytest.fixture(scope="session")
@@ -20,8 +20,11 @@ def small_log(src_dir, tmp_path_factory):
     d = tmp_path_factory.mktemp("log")
     p = d / "lap.candump"
     with gzip.open(os.path.join(src_dir, "bags", "garage_cars1_reflectors_low.candump.gz"), "rt") as f, open(p, "w") as o:
-        for i, line in enumerate(f):
-            if i >= LINES:
+        t0 = None
+        for line in f:
+            t = float(line[1:line.index(")")])
+            t0 = t if t0 is None else t0
+            if t - t0 >= SECONDS:
                 break
             o.write(line)
     return p

@@ -116,7 +116,7 @@ TEST(Options, SetParsesStrictlyAndNamesTheOption) {
     EXPECT_EQ(e.find('\n'), std::string::npos) << e;
   }
   const std::string unknown = refusal("lnbi", "3");
-  EXPECT_NE(unknown.find("--set ddaf.lnbi: unknown option"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("--set ddaf.lnbi: unknown key"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find("lnib"), std::string::npos) << unknown;  // the list of keys
 }
 

@@ -57,7 +57,7 @@ TEST(SlamOptions, BadValuesAreRefusedByName) {
     EXPECT_NE(e.find("--set slam." + kv.first), std::string::npos) << kv.first << "=" << kv.second << ": " << e;
     EXPECT_EQ(e.find('\n'), std::string::npos) << e;
   }
-  EXPECT_NE(refusal("map_resolutoin", "0.1").find("unknown option"), std::string::npos);
+  EXPECT_NE(refusal("map_resolutoin", "0.1").find("unknown key"), std::string::npos);
 }
 
 TEST(SlamOptions, ValidateNamesTheOptionAndTheCellCount) {

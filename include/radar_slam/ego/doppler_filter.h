@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "radar_slam/ego/ego_motion.h"
+#include "radar_slam/options_table.h"
 
 namespace radar_slam {
 
@@ -23,6 +24,9 @@ struct DopplerFilterOptions {
   bool enabled = false;        // the stage runs at all
   double max_residual = 0.3;   // m/s, |measured - static-world range rate| of a kept detection
   EgoMotionOptions ego;        // the per-cloud ego-motion
+
+  // The keys of `radar_slam_offline --set doppler.KEY` (src/ego/doppler_filter.cpp).
+  static const OptionTable<DopplerFilterOptions>& table();
 };
 
 struct DopplerFilterStats {

@@ -8,6 +8,7 @@
 // odom -> base_link of REP-105, which SLAM later corrects with map -> odom.
 #pragma once
 
+#include "radar_slam/vehicle_noise.h"
 #include <Eigen/Core>
 #include <string>
 
@@ -19,8 +20,8 @@ namespace radar_slam {
 struct EkfOptions {
   double accel_sigma = 1.0;        // m/s^2, white acceleration noise (process)
   double yaw_accel_sigma = 1.0;    // rad/s^2, white yaw acceleration noise (process)
-  double speed_sigma = 0.05;       // m/s, used when a measurement brings no variance
-  double yaw_rate_sigma = 0.005;   // rad/s, likewise
+  double speed_sigma = kDefaultSpeedSigma;       // m/s, used when a measurement brings no variance
+  double yaw_rate_sigma = kDefaultYawRateSigma;  // rad/s, likewise
   double initial_pose_sigma = 1e-3;  // m and rad: the odom origin is the start pose
   double initial_velocity_sigma = 1.0;
   double max_dt = 0.5;             // s; a longer gap is counted (and still predicted)

@@ -4,6 +4,7 @@
 // /tf_static (base_link -> radar_*). The simulator writes its bags with it.
 #pragma once
 
+#include "radar_slam/vehicle_noise.h"
 #include <rosbag/bag.h>
 
 #include <functional>
@@ -19,8 +20,8 @@ namespace radar_slam {
 
 struct CandumpToBagOptions {
   std::string config;             // vehicle YAML (config/tuktuk.yaml)
-  double speed_sigma = 0.05;      // m/s, vehicle/twist covariance
-  double yaw_rate_sigma = 0.005;  // rad/s
+  double speed_sigma = kDefaultSpeedSigma;       // m/s, vehicle/twist covariance
+  double yaw_rate_sigma = kDefaultYawRateSigma;  // rad/s
   EkfOptions ekf;
   bool write_detections = true;   // radar/detections (the largest topic)
   bool ego_motion = false;        // run the Doppler ego-motion on every cloud, write radar/ego_twist

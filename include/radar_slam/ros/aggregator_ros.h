@@ -4,6 +4,7 @@
 // /diagnostics. Used unchanged by the node and the nodelet.
 #pragma once
 
+#include "radar_slam/vehicle_noise.h"
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
 
@@ -29,8 +30,8 @@ struct AggregatorRosOptions {
   bool restamp = true;           // ~restamp: shift log times so the first frame is "now"
   bool fd_frames = true;         // ~fd_frames: enable CAN FD on live sockets
   bool publish_static_tf = true; // ~publish_static_tf: base_link -> radar_* transforms
-  double speed_sigma = 0.05;     // ~speed_sigma: m/s, twist covariance
-  double yaw_rate_sigma = 0.005; // ~yaw_rate_sigma: rad/s, twist covariance
+  double speed_sigma = kDefaultSpeedSigma;       // ~speed_sigma: m/s, twist covariance
+  double yaw_rate_sigma = kDefaultYawRateSigma;  // ~yaw_rate_sigma: rad/s, twist covariance
   bool shutdown_at_end = false;  // ~shutdown_at_end: ros::shutdown() when the log ends
   bool loop = false;             // ~loop: start the log again at its end (stamps keep increasing)
 

@@ -130,6 +130,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
 
   // Pass 1: odometry (a node would wait for it on tf; offline it is all there).
   PoseHistory odom(1e12);
+  std::vector<std::pair<Time, double>> yaw_var;  // the messages' yaw variance, when they carry one
   std::ofstream tum(o.out_dir + "/odometry.tum");
   if (!tum) throw std::runtime_error(o.out_dir + "/odometry.tum: cannot write");
   // A pose with a NaN or Inf is refused (counted, the first one named), never
@@ -148,7 +149,11 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
       if (!od) continue;
       const Pose2D q{od->pose.pose.position.x, od->pose.pose.position.y, ros_conv::yawOf(od->pose.pose.orientation)};
       if (!finitePose(od->header.stamp, q, o.odom_topic)) continue;
-      if (odom.add(ros_conv::fromRos(od->header.stamp), q)) writeTum(tum, *od);
+      if (odom.add(ros_conv::fromRos(od->header.stamp), q)) {
+        writeTum(tum, *od);
+        const double v = od->pose.covariance[35];
+        if (std::isfinite(v) && v > 0.0) yaw_var.push_back({ros_conv::fromRos(od->header.stamp), v});
+      }
     }
   }
   if (odom.empty()) {
@@ -170,6 +175,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
       }
     }
   }
+  if (sink && !yaw_var.empty()) sink->setOdometryYawVariance(yaw_var);
   tum.close();
   if (odom.empty())
     throw std::runtime_error(o.bag + ": no odometry (topic '" + o.odom_topic + "' or /tf " + vc.odom_frame + " -> " +

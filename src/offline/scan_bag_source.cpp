@@ -99,6 +99,7 @@ OfflineReport runScanBag(const OfflineOptions& o, const VehicleConfig& vc, const
   if (!otype.empty() && otype != kOdometry)
     throw std::runtime_error(B + ": topic '" + o.odom_topic + "' is " + otype + ", not " + kOdometry);
   size_t k = 0;
+  std::vector<std::pair<Time, double>> yaw_var;  // the messages' yaw variance, when they carry one
   {
     rosbag::View v(bag, rosbag::TopicQuery(o.odom_topic));
     for (const auto& m : v) {
@@ -119,7 +120,11 @@ OfflineReport runScanBag(const OfflineOptions& o, const VehicleConfig& vc, const
       if (!odom.empty() && t < odom.latest())
         throw std::runtime_error(at + "header.stamp " + num(t) + " is before the previous one (" + num(odom.latest()) + ")");
       const Pose2D q{p.position.x, p.position.y, ros_conv::yawOf(p.orientation)};
-      if (odom.add(t, q)) writeTum(tum, t, q);
+      if (odom.add(t, q)) {
+        writeTum(tum, t, q);
+        const double v = od->pose.covariance[35];
+        if (std::isfinite(v) && v > 0.0) yaw_var.push_back({t, v});
+      }
     }
   }
   if (odom.empty()) {
@@ -137,6 +142,7 @@ OfflineReport runScanBag(const OfflineOptions& o, const VehicleConfig& vc, const
     }
   }
   tum.close();
+  if (sink && !yaw_var.empty()) sink->setOdometryYawVariance(yaw_var);
   if (odom.empty())
     throw std::runtime_error(B + ": no odometry (topic '" + o.odom_topic + "' (" + kOdometry + ") or /tf " +
                              vc.odom_frame + " -> " + vc.base_frame + ")");

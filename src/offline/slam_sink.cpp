@@ -50,7 +50,10 @@ void SlamSink::onScan(const Scan& scan, const PoseLookup& odom) {
   if (!hist) throw std::logic_error("SlamSink needs the offline odometry history");
   const auto& poses = hist->poses();
   while (odom_fed_ < poses.size() && poses[odom_fed_].t <= last + 0.05) {
-    pipeline_->addOdometry(poses[odom_fed_].t, poses[odom_fed_].pose);
+    const Time t = poses[odom_fed_].t;
+    while (var_fed_ < yaw_var_.size() && yaw_var_[var_fed_].first < t) ++var_fed_;
+    const double v = var_fed_ < yaw_var_.size() && yaw_var_[var_fed_].first == t ? yaw_var_[var_fed_].second : -1.0;
+    pipeline_->addOdometry(t, poses[odom_fed_].pose, v);
     ++odom_fed_;
   }
   if (pipeline_->addScan(scan, scan_in_base_, last)) {
@@ -149,8 +152,9 @@ void SlamSink::finish(const std::string& out_dir, std::map<std::string, std::str
   summary["decisions"] = dec + "}";
   if (st.decisions.count("CRadarNRD")) {
     char b[200];
-    std::snprintf(b, sizeof(b), "{\"yaw_deg_per_sqrt_m\": %.4f, \"xy_per_m\": %.4f, \"matches\": %zu}",
-                  st.odom_yaw_noise_deg_per_sqrt_m, st.odom_xy_noise_per_m, st.odom_noise_samples);
+    std::snprintf(b, sizeof(b), "{\"yaw_deg_per_sqrt_m\": %.4f, \"xy_per_m\": %.4f, \"matches\": %zu, \"message_covariance_nodes\": %zu}",
+                  st.odom_yaw_noise_deg_per_sqrt_m, st.odom_xy_noise_per_m, st.odom_noise_samples,
+                  st.odom_message_covariance_nodes);
     summary["odometry_noise_in_use"] = b;
   }
 }

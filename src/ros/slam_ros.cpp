@@ -155,8 +155,8 @@ void SlamRos::noteReset() {
   ROS_WARN("mrpt_graphslam: %s", last_event_.c_str());
 }
 
-void SlamRos::addOdometry(Time t, const Pose2D& p) {
-  if (pipeline_->addOdometry(t, p)) noteReset();
+void SlamRos::addOdometry(Time t, const Pose2D& p, double yaw_variance) {
+  if (pipeline_->addOdometry(t, p, yaw_variance)) noteReset();
   const auto t0 = std::chrono::steady_clock::now();
   pipeline_->process(ros_conv::fromRos(ros::Time::now()));
   processing_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -169,7 +169,8 @@ void SlamRos::onOdometry(const nav_msgs::Odometry::ConstPtr& m) {
   tr.translation.x = m->pose.pose.position.x;
   tr.translation.y = m->pose.pose.position.y;
   tr.rotation = m->pose.pose.orientation;
-  addOdometry(ros_conv::fromRos(m->header.stamp), ros_conv::fromTransform(tr));
+  const double v = m->pose.covariance[35];  // yaw-yaw, when the odometry carries one
+  addOdometry(ros_conv::fromRos(m->header.stamp), ros_conv::fromTransform(tr), std::isfinite(v) && v > 0.0 ? v : -1.0);
 }
 
 void SlamRos::pollTfOdometry() {
@@ -334,6 +335,7 @@ void SlamRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
     s.add("odometry yaw noise in use (deg/sqrt(m))", st.odom_yaw_noise_deg_per_sqrt_m);
     s.add("odometry xy noise in use (m per m)", st.odom_xy_noise_per_m);
     s.add("odometry noise estimated from (matches)", st.odom_noise_samples);
+    s.add("odometry edges raised to the messages' covariance", st.odom_message_covariance_nodes);
   }
   s.add("map updates", map_updates_);
   s.add("last map build (ms)", 1e3 * map_build_s_);

@@ -35,7 +35,8 @@ void validateSlamOptions(const SlamOptions& o) {
 SlamPipeline::SlamPipeline(const SlamOptions& options)
     : options_((validateSlamOptions(options), options)),
       engine_(new SlamEngine(options.engine)),
-      odom_(options.pipeline.odom_keep) {}
+      odom_(options.pipeline.odom_keep),
+      yaw_var_(options.pipeline.odom_keep) {}
 
 SlamPipeline::~SlamPipeline() = default;
 
@@ -44,6 +45,7 @@ void SlamPipeline::reset(const std::string& why) {
   engine_.reset();  // the MRPT engine first: its deciders hold the graph
   engine_.reset(new SlamEngine(options_.engine));
   odom_.clear();
+  yaw_var_.clear();
   counters_.dropped["reset"] += pending_.size();
   pending_.clear();
   last_scan_stamp_ = -1e300;
@@ -51,7 +53,7 @@ void SlamPipeline::reset(const std::string& why) {
   ++counters_.resets;
 }
 
-bool SlamPipeline::addOdometry(Time t, const Pose2D& p) {
+bool SlamPipeline::addOdometry(Time t, const Pose2D& p, double yaw_variance) {
   ++counters_.odometry_in;
   bool was_reset = false;
   if (!odom_.empty() && t < odom_.latest()) {
@@ -59,6 +61,7 @@ bool SlamPipeline::addOdometry(Time t, const Pose2D& p) {
     was_reset = true;
   }
   odom_.add(t, p);  // an equal time is a duplicate and ignored
+  if (yaw_variance >= 0.0 && std::isfinite(yaw_variance)) yaw_var_.add(t, Pose2D{yaw_variance, 0.0, 0.0});
   return was_reset;
 }
 
@@ -99,7 +102,8 @@ size_t SlamPipeline::process(Time now) {
     } else if (r != DeskewResult::kOk) {
       drop(toString(r));
     } else {
-      engine_->addScan(u, at_stamp);
+      Pose2D var;
+      engine_->addScan(u, at_stamp, yaw_var_.at(p.scan.stamp, var) ? var.x : -1.0);
       last_scan_stamp_ = p.scan.stamp;
       ++counters_.scans_used;
       ++fed;

@@ -42,6 +42,7 @@ void CRadarNRD::loadParams(const std::string& fname) {
   p.noise.window = c.read_int(s, "odom_noise_window", p.noise.window, false);
   p.noise.min_samples = c.read_int(s, "odom_noise_min_samples", p.noise.min_samples, false);
   p.noise.min_ratio = c.read_double(s, "odom_noise_min_ratio", p.noise.min_ratio, false);
+  p.use_message_covariance = c.read_bool(s, "odom_use_message_covariance", p.use_message_covariance, false);
   p.noise.yaw_prior = p.odometry.yaw_per_sqrt_m;
   p.noise.yaw_max = readDeg(c, s, "odom_sigma_yaw_max_deg_per_sqrt_m", 3.0);
   p.noise.xy_prior = p.odometry.xy_rel;
@@ -68,6 +69,7 @@ bool CRadarNRD::updateState(mrpt::obs::CActionCollection::Ptr action, mrpt::obs:
   if (!scan) return false;
   if (!seen_first_) {  // the root node's scan: the map frame is base_link at the first scan
     seen_first_ = true;
+    msg_var_since_ = 0.0;
     keyframes_.close(m_graph->root, size_t(std::max(0, params.keyframe_scans)));
     dist_since_ = 0.0;
     return false;
@@ -117,7 +119,14 @@ bool CRadarNRD::registerNode(const mrpt::obs::CObservation2DRangeScan*) {
   OdometryNoise model = params.odometry;  // the prior, with the noise estimated so far
   model.yaw_per_sqrt_m = noise_.yawPerSqrtM();
   model.xy_rel = noise_.xyPerM();
-  const constraint_t odo_edge = model.edge(odo, dist);
+  constraint_t odo_edge = model.edge(odo, dist);
+  // the odometry's own covariance, when its messages carry one, as a floor
+  if (params.use_message_covariance && msg_var_seen_ && msg_var_since_ > 0.0 &&
+      1.0 / msg_var_since_ < odo_edge.cov_inv(2, 2)) {
+    odo_edge.cov_inv(2, 2) = 1.0 / msg_var_since_;
+    ++msg_cov_used_;
+  }
+  msg_var_since_ = 0.0;
   PosePrior prior{odo, odo_edge.cov_inv};
   const IcpFit fit = matchPointToLine(ref, query, odo, params.match, &prior);
   const CPose2D corr = fit.pose - odo;

@@ -52,11 +52,24 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
     // increment under the noise in use (0: the fixed gates alone).
     double gate_sigmas = 4.0;
     OdometryNoiseEstimator::Options noise;   // odom_noise_* keys, bounds odom_sigma_*_max
+    // An odometry edge's yaw sigma is at least what the odometry message's
+    // covariance grew by over the increment, when it carries one.
+    bool use_message_covariance = true;
   } params;
 
   const DecisionLog& decisions() const { return log_; }
   DecisionLog& decisions() { return log_; }
   const OdometryNoiseEstimator& noise() const { return noise_; }
+  // odometry edges whose yaw sigma the message covariance raised
+  size_t timesUsedMessageCovariance() const { return msg_cov_used_; }
+  // The growth of the odometry message's yaw variance since the previous
+  // scan (rad^2; < 0: the message carries none), before that scan's step.
+  void addOdometryYawVariance(double dv) {
+    if (dv >= 0.0) {
+      msg_var_since_ += dv;
+      msg_var_seen_ = true;
+    }
+  }
 
   size_t timesUsedIcp() const { return used_icp_; }
   size_t timesUsedOdometry() const { return used_odom_; }
@@ -69,6 +82,9 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
   size_t used_icp_ = 0, used_odom_ = 0;
   DecisionLog log_;
   OdometryNoiseEstimator noise_;
+  double msg_var_since_ = 0.0;  // rad^2 of the message's yaw variance since the last node
+  bool msg_var_seen_ = false;
+  size_t msg_cov_used_ = 0;
 };
 
 }  // namespace slam

@@ -99,6 +99,7 @@ struct SlamEngine::Impl {
   std::vector<std::pair<NodeId, size_t>> node_scan;  // node -> index in scans
   std::vector<std::pair<size_t, mrpt::obs::CObservation2DRangeScan::Ptr>> map_scans;  // scan index -> scan
   size_t entry = 0;
+  double last_yaw_variance = -1.0;  // the odometry's, at the previous scan
   std::deque<std::string> decision_lines;
   size_t decision_lines_lost = 0;
   void collectDecisions() {
@@ -189,8 +190,13 @@ SlamEngine::SlamEngine(const EngineOptions& options) : impl_(new Impl) {
 
 SlamEngine::~SlamEngine() = default;
 
-void SlamEngine::addScan(const UniformScan& scan, const Pose2D& odom) {
+void SlamEngine::addScan(const UniformScan& scan, const Pose2D& odom, double odom_yaw_variance) {
   Impl& m = *impl_;
+  if (auto* n = dynamic_cast<CRadarNRD*>(m.nrd.get())) {
+    const bool have = odom_yaw_variance >= 0.0 && m.last_yaw_variance >= 0.0;
+    n->addOdometryYawVariance(have ? std::max(0.0, odom_yaw_variance - m.last_yaw_variance) : -1.0);
+  }
+  m.last_yaw_variance = odom_yaw_variance;
   const Pose2D delta = m.scans.empty() ? Pose2D{} : between(m.scans.back().pose, odom);
   m.scans.push_back({scan.stamp, odom});
 
@@ -329,6 +335,7 @@ EngineStats SlamEngine::stats() const {
     s.odom_yaw_noise_deg_per_sqrt_m = nrd->noise().yawPerSqrtM() * 180.0 / M_PI;
     s.odom_xy_noise_per_m = nrd->noise().xyPerM();
     s.odom_noise_samples = nrd->noise().samples();
+    s.odom_message_covariance_nodes = nrd->timesUsedMessageCovariance();
   }
   if (auto* erd = dynamic_cast<const CRadarERD*>(impl_->erd.get())) {
     for (const auto& c : erd->candidateStats()) s.edge_types[c.first] = c.second;

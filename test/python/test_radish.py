@@ -398,3 +398,20 @@ def test_radish_loops_close(tmp_path, run, log, cut):
     assert s["all"]["trans_mean_m"] <= 0.10, s["all"]
     summ = json.load(open(out / "summary.json"))
     assert summ["slam"]["loop_closures"] > 0
+
+
+def test_odometry_covariance_is_used_when_present(tmp_path, run):
+    """carmen_to_bag writes the noise model's pose covariance: the shipped
+    configuration raises its odometry edges to it (counted in summary.json);
+    with --no-covariance (zeros: unknown) it does not."""
+    counts = {}
+    for name, extra in (("cov", []), ("nocov", ["--no-covariance"])):
+        bag = tmp_path / (name + ".bag")
+        tool(CARMEN, os.path.join(RADISH, "aces-corrected.log.gz"), bag, "--scans", "280:330", "--yaw-noise", 1.0,
+             "--scale", 3, "--seed", 1, *extra)
+        run("radar_slam_offline", "--bag", bag, "--out", tmp_path / name)
+        summ = json.load(open(tmp_path / name / "summary.json"))
+        counts[name] = summ["odometry_noise_in_use"]["message_covariance_nodes"]
+        assert summ["slam"]["nodes"] > 30
+    assert counts["nocov"] == 0
+    assert counts["cov"] > 30  # 1 deg/sqrt(m) against the prior's 0.05: every node with a turn or a metre

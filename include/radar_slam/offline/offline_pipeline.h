@@ -24,6 +24,9 @@ class ScanSink {
   virtual void onScan(const Scan& scan, const PoseLookup& odom) = 0;
   // The scans' frame in base_link, before the first scan (LaserScan bags;
   // the converters' scans are in base_link). A sink that cannot place them refuses.
+  // The odometry messages' yaw variance (pose.covariance yaw-yaw, rad^2) at
+  // their stamps, when they carry one; before the first scan.
+  virtual void setOdometryYawVariance(const std::vector<std::pair<Time, double>>& yaw_variance) {}
   virtual void setScanInBase(const Pose2D& scan_in_base) {
     if (scan_in_base.x != 0.0 || scan_in_base.y != 0.0 || scan_in_base.yaw != 0.0)
       throw std::runtime_error("this stage takes scans in base_link only");

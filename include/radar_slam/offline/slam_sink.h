@@ -23,6 +23,7 @@ class SlamSink : public ScanSink {
 
   void onScan(const Scan& scan, const PoseLookup& odom) override;
   void setScanInBase(const Pose2D& scan_in_base) override { scan_in_base_ = scan_in_base; }
+  void setOdometryYawVariance(const std::vector<std::pair<Time, double>>& v) override { yaw_var_ = v; }
   // Writes trajectory.tum (base_link in map at every scan), map.pgm/.yaml and
   // graph.graph into out_dir; adds the SLAM figures to the summary.
   void finish(const std::string& out_dir, std::map<std::string, std::string>& summary) override;
@@ -40,6 +41,8 @@ class SlamSink : public ScanSink {
   std::vector<std::string> segments_;  // JSON objects, one per earlier segment
   size_t odom_fed_ = 0;  // poses of the offline odometry history fed so far
   Pose2D scan_in_base_;  // the scans' frame in base_link
+  std::vector<std::pair<Time, double>> yaw_var_;  // the odometry messages' yaw variance
+  size_t var_fed_ = 0;
   std::unique_ptr<std::ofstream> decision_log_;
   void flushDecisions();
 };

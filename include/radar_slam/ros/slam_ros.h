@@ -61,7 +61,7 @@ class SlamRos {
   void onScan(const sensor_msgs::LaserScan::ConstPtr& m);
   void onOdometry(const nav_msgs::Odometry::ConstPtr& m);
   void pollTfOdometry();
-  void addOdometry(Time t, const Pose2D& p);
+  void addOdometry(Time t, const Pose2D& p, double yaw_variance = -1.0);
   void publishMap();
   void publishTf();
   bool onSave(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);

@@ -50,7 +50,10 @@ class SlamPipeline {
   ~SlamPipeline();
 
   // Both return true when time went backwards, after resetting the engine.
-  bool addOdometry(Time t, const Pose2D& base_in_odom);
+  // yaw_variance: the odometry's pose.covariance yaw-yaw (rad^2) when it
+  // carries one (< 0: none); its growth between scans bounds CRadarNRD's
+  // odometry edges from below (odom_use_message_covariance).
+  bool addOdometry(Time t, const Pose2D& base_in_odom, double yaw_variance = -1.0);
   bool addScan(const Scan& scan, const Pose2D& scan_in_base, Time now);
   // Converts and feeds every waiting scan that odometry now covers; drops
   // those that waited longer than odom_wait_tolerance (never a guessed pose).
@@ -82,6 +85,7 @@ class SlamPipeline {
   SlamOptions options_;
   std::unique_ptr<SlamEngine> engine_;
   PoseHistory odom_;
+  PoseHistory yaw_var_;  // x = the odometry's yaw variance over time (when it carries one)
   std::deque<Pending> pending_;
   PipelineCounters counters_;
   Time last_scan_stamp_ = -1e300;

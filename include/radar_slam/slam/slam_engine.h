@@ -81,6 +81,7 @@ struct EngineStats {
   double odom_yaw_noise_deg_per_sqrt_m = 0.0;
   double odom_xy_noise_per_m = 0.0;
   size_t odom_noise_samples = 0;
+  size_t odom_message_covariance_nodes = 0;  // edges whose yaw sigma the messages' covariance raised
 };
 
 class SlamEngine {
@@ -96,7 +97,9 @@ class SlamEngine {
   // One scan (already deskewed or not) with base_link's odometry pose at its
   // stamp; the odometry increment since the previous scan is fed to MRPT as
   // the action.
-  void addScan(const UniformScan& scan, const Pose2D& odom_at_stamp);
+  // odom_yaw_variance: the odometry's yaw variance at the stamp (rad^2; < 0:
+  // none); CRadarNRD takes its growth since the previous scan.
+  void addScan(const UniformScan& scan, const Pose2D& odom_at_stamp, double odom_yaw_variance = -1.0);
   // One line per decision of our deciders since the last call, oldest first
   // (at most 10,000 are kept; `lost` counts those dropped before being taken).
   std::vector<std::string> takeDecisionLog(size_t* lost = nullptr);

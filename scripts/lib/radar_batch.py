@@ -428,7 +428,12 @@ class Engine:
                 raise BatchError("--scheduler %s: cannot connect (%s)" % (scheduler, str(e).splitlines()[0]))
         elif workers:
             import logging
+            import dask
             from distributed import Client, LocalCluster
+            # The tools do the work; Dask's own sampling profiler (every 10 ms in each worker) and
+            # event-loop tick (20 ms) only cost CPU the runs need on a small machine.
+            dask.config.set({"distributed.worker.profile.interval": "1s", "distributed.worker.profile.cycle": "10s",
+                             "distributed.admin.tick.interval": "1s"})
             # the workers import this module and radar_eval from here
             os.environ["PYTHONPATH"] = os.pathsep.join([HERE] + [p for p in os.environ.get("PYTHONPATH", "").split(
                 os.pathsep) if p])

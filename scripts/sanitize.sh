@@ -19,8 +19,7 @@ all=(test_can test_robustness test_fault_injection test_aggregator test_ddaf tes
 tests=("$@")
 [ ${#tests[@]} -eq 0 ] && tests=("${all[@]}")
 san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
-mkdir -p "$ws/src"
-ln -sfn "$here" "$ws/src/radar_slam"
+bash "$here/scripts/link_workspace.sh" "$ws"  # links to the repository's entries, no loop
 cd "$ws"
 log="$ws/sanitize-build.log"
 echo "sanitize: building ${#tests[@]} test binaries with ASan + UBSan in $ws (log: $log)"

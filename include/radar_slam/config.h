@@ -47,7 +47,6 @@ struct VehicleConfig {
   AggregationConfig aggregation;
   std::vector<UnitConfig> units;
 
-  const UnitConfig* unitBySensor(const std::string& iface, int sensor_id) const;
   const UnitConfig* unitByIndex(int index) const;
 };
 

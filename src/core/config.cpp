@@ -41,12 +41,6 @@ YAML::Node YamlReader::loadText(const std::string& text, const std::string& sour
   }
 }
 
-const UnitConfig* VehicleConfig::unitBySensor(const std::string& iface, int sensor_id) const {
-  for (const auto& u : units)
-    if (u.sensor_id == sensor_id && (iface.empty() || u.can_interface == iface)) return &u;
-  return nullptr;
-}
-
 const UnitConfig* VehicleConfig::unitByIndex(int index) const {
   for (const auto& u : units)
     if (u.index == index) return &u;

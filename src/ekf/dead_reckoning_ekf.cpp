@@ -57,13 +57,6 @@ void DeadReckoningEkf::predict(EkfState& s, double dt, const EkfOptions& o) {
   s.stamp += dt;
 }
 
-EkfState DeadReckoningEkf::predictTo(Time t) const {
-  EkfState s = s_;
-  predict(s, t - s.stamp, o_);
-  s.stamp = t;
-  return s;
-}
-
 DeadReckoningEkf::Result DeadReckoningEkf::update(Time t, double speed, double yaw_rate, double speed_var,
                                                   double yaw_rate_var) {
   if (!std::isfinite(t) || !std::isfinite(speed) || !std::isfinite(yaw_rate)) {

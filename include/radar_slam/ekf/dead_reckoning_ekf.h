@@ -47,8 +47,6 @@ class DeadReckoningEkf {
   // Fuses one velocity measurement at time t. Variances <= 0 fall back to the
   // options. kTimeBackwards resets the filter to the origin at t.
   Result update(Time t, double speed, double yaw_rate, double speed_var = 0.0, double yaw_rate_var = 0.0);
-  // Predicts the state forward to t without a measurement (t >= stamp).
-  EkfState predictTo(Time t) const;
 
   bool initialised() const { return initialised_; }
   const EkfState& state() const { return s_; }

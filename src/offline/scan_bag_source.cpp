@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "radar_slam/ros/conversions.h"
+#include "radar_slam/tum.h"
 
 namespace radar_slam {
 
@@ -38,13 +39,6 @@ std::string num(double v) {
   char b[48];
   std::snprintf(b, sizeof(b), "%g", v);
   return b;
-}
-
-void writeTum(std::ofstream& f, Time t, const Pose2D& p) {
-  char buf[200];
-  std::snprintf(buf, sizeof(buf), "%.6f %.6f %.6f 0.000000 0.000000000 0.000000000 %.9f %.9f\n", t, p.x, p.y,
-                std::sin(0.5 * p.yaw), std::cos(0.5 * p.yaw));
-  f << buf;
 }
 
 }  // namespace
@@ -121,7 +115,7 @@ OfflineReport runScanBag(const OfflineOptions& o, const VehicleConfig& vc, const
         throw std::runtime_error(at + "header.stamp " + num(t) + " is before the previous one (" + num(odom.latest()) + ")");
       const Pose2D q{p.position.x, p.position.y, ros_conv::yawOf(p.orientation)};
       if (odom.add(t, q)) {
-        writeTum(tum, t, q);
+        writeTumLine(tum, t, q);
         const double v = od->pose.covariance[35];
         if (std::isfinite(v) && v > 0.0) yaw_var.push_back({t, v});
       }
@@ -137,7 +131,7 @@ OfflineReport runScanBag(const OfflineOptions& o, const VehicleConfig& vc, const
         const Pose2D q = ros_conv::fromTransform(t.transform);
         if (!finite(q.x) || !finite(q.y) || !finite(q.yaw))
           throw std::runtime_error(B + ": /tf " + vc.odom_frame + " -> " + vc.base_frame + " is not finite");
-        if (odom.add(ros_conv::fromRos(t.header.stamp), q)) writeTum(tum, ros_conv::fromRos(t.header.stamp), q);
+        if (odom.add(ros_conv::fromRos(t.header.stamp), q)) writeTumLine(tum, ros_conv::fromRos(t.header.stamp), q);
       }
     }
   }

@@ -175,19 +175,25 @@ TEST_F(FaultInjection, LogTimeJumpingBackResetsAssemblyOnceAndAGapIsBridged) {
   const Outcome clean = run(frames_);
   const Outcome g = run(gap);
   // The cycles open across the gap time out: their detections after it (up
-  // to each unit's next status frame) have no cycle, and nothing else is refused.
-  size_t split = 0;
+  // to each unit's next status frame) have no cycle, their quality frames
+  // (sent after all detections, documented bus) no detection, and nothing
+  // else is refused.
+  size_t split = 0, split_quality = 0;
   bool next_status[8] = {false};
   for (const auto& r : frames_) {
     if (at(r) < 15.0 || !isRadar(r)) continue;
     const int s = sensorOf(r);
     if ((r.frame.id & 0xF0F) == 0x600) next_status[s] = true;
     if ((r.frame.id & 0xF0F) == 0x701 && !next_status[s]) ++split;
+    if ((r.frame.id & 0xF0F) == 0x702 && !next_status[s]) ++split_quality;
   }
-  EXPECT_GT(split, 0u);
-  for (size_t k = 0; k < kRejectCount; ++k)
-    EXPECT_EQ(g.stats.rejected[k], clean.stats.rejected[k] + (Reject(k) == Reject::kNoCycle ? split : 0))
-        << "gap: " << rejectName(Reject(k));
+  EXPECT_GT(split + split_quality, 0u);
+  for (size_t k = 0; k < kRejectCount; ++k) {
+    const size_t injected = Reject(k) == Reject::kNoCycle                   ? split
+                            : Reject(k) == Reject::kQualityWithoutDetection ? split_quality
+                                                                            : 0;
+    EXPECT_EQ(g.stats.rejected[k], clean.stats.rejected[k] + injected) << "gap: " << rejectName(Reject(k));
+  }
   EXPECT_EQ(g.stats.resets, 0u);
   EXPECT_GT(cloudsBetween(g, 17.5, 25.0), 130u);
 }

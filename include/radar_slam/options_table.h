@@ -30,22 +30,25 @@ class OptionError : public std::invalid_argument {
 
 enum class OptionKind { Real, Integer, Flag, Choice, Text };
 
+// What a key is, independent of the struct it reads (shared by include()).
+struct OptionKeyInfo {
+  std::string name;
+  OptionKind kind = OptionKind::Real;
+  double min = 0.0, max = 0.0;  // Real and Integer, inclusive
+  bool min_open = false;        // Real: min itself excluded
+  std::vector<std::string> choices;
+  std::string unit, meaning;
+  bool reconfigurable = false;  // also a dynamic_reconfigure field of the same name and bounds
+  std::string param;            // rosparam name, when it differs (mrpt_graphslam_2d's deciders_optimizers/NRD)
+  std::string doc_default;      // the default as --help shows it, when the struct's is filled in at run time
+  double scale = 1.0;           // Real: stored = given * scale (degrees given, radians stored)
+};
+
 template <class T>
 class OptionTable {
  public:
   using Kind = OptionKind;
-
-  struct Key {
-    std::string name;
-    Kind kind = Kind::Real;
-    double min = 0.0, max = 0.0;  // Real and Integer, inclusive
-    bool min_open = false;        // Real: min itself excluded
-    std::vector<std::string> choices;
-    std::string unit, meaning;
-    bool reconfigurable = false;  // also a dynamic_reconfigure field of the same name and bounds
-    std::string param;            // rosparam name, when it differs (mrpt_graphslam_2d's deciders_optimizers/NRD)
-    std::string doc_default;      // the default as --help shows it, when the struct's is filled in at run time
-    double scale = 1.0;           // Real: stored = given * scale (degrees given, radians stored)
+  struct Key : OptionKeyInfo {
     std::function<double&(T&)> real;
     std::function<int&(T&)> integer;
     std::function<bool&(T&)> flag;
@@ -114,14 +117,8 @@ class OptionTable {
   OptionTable& include(const OptionTable<U>& sub, Member member_of) {
     const std::function<U&(T&)> member = member_of;
     for (const auto& s : sub.keys()) {
-      Key k = base(s.name, s.kind, s.unit, s.meaning, s.reconfigurable);
-      k.min = s.min;
-      k.max = s.max;
-      k.min_open = s.min_open;
-      k.choices = s.choices;
-      k.param = s.param;
-      k.doc_default = s.doc_default;
-      k.scale = s.scale;
+      Key k;
+      static_cast<OptionKeyInfo&>(k) = s;  // every field but the accessors
       if (s.real) k.real = [member, f = s.real](T& o) -> double& { return f(member(o)); };
       if (s.integer) k.integer = [member, f = s.integer](T& o) -> int& { return f(member(o)); };
       if (s.flag) k.flag = [member, f = s.flag](T& o) -> bool& { return f(member(o)); };

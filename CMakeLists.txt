@@ -322,6 +322,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_slam_engine test/slam/test_slam_engine.cpp test/slam/test_slam_pipeline.cpp
     TIMEOUT 600)
   target_link_libraries(test_slam_engine radar_slam_slam ${GTEST_MAIN_LIBRARIES})
+  target_include_directories(test_slam_engine PRIVATE src/slam)
   target_compile_definitions(test_slam_engine PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
   catkin_add_gtest(test_slam_ros test/slam/test_slam_ros.cpp)

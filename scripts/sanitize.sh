@@ -12,6 +12,7 @@ export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 ws="${1:-$here/.ws-asan}"
 shift || true
+mkdir -p "$ws" && ws="$(cd "$ws" && pwd)"  # absolute: the script changes directory
 jobs="${SAN_JOBS:-2}"
 # Every gtest binary of the package (rostest-driven ones need a master: not here).
 all=(test_can test_robustness test_fault_injection test_aggregator test_ddaf test_ekf test_conversions test_timing_oracle
@@ -51,16 +52,7 @@ for t in "${tests[@]}"; do
     continue
   fi
   start=$(date +%s)
-  filter=()
-  # MRPT 2.5.8's CLoopCloserERD puts its CEdgeRegistrationDecider base 8 bytes
-  # off the 16-byte alignment that type requires (UBSan: "constructor call on
-  # misaligned address ... for type 'struct CEdgeRegistrationDecider'",
-  # CLoopCloserERD_impl.h:22, from createLoopCloserERD <- SlamEngine::SlamEngine;
-  # every later access through the base pointer is then misaligned too). It is
-  # MRPT's own layout (DESIGN.md's -O2 segfault of that decider): the one test
-  # tests that run CLoopCloserERD are left out here, and only those two.
-  [ "$t" = test_slam_engine ] && filter=(--gtest_filter=-SlamEngine.EveryDeciderCombinationRuns:SlamEngine.LoopCloserErdSurvivesALap)
-  timeout "${SAN_TEST_TIMEOUT:-1200}" "$bin" "${filter[@]}" --gtest_output="xml:$results/$t.xml" > "$results/$t.log" 2>&1
+  timeout "${SAN_TEST_TIMEOUT:-1200}" "$bin" --gtest_output="xml:$results/$t.xml" > "$results/$t.log" 2>&1
   rc=$?
   secs=$(( $(date +%s) - start ))
   if [ $rc -ne 0 ] || grep -qE 'ERROR: (Address|Leak)Sanitizer|runtime error:' "$results/$t.log"; then

@@ -29,7 +29,11 @@ Optimizer* createOptimizer(const std::string& name);
 // In its own translation unit (loop_closer_erd.cpp), compiled with
 // -fno-tree-slp-vectorize: CLoopCloserERD's headers crash when compiled with
 // GCC's SLP vectoriser (on at -O2 and above).
+// Its bases are laid out so that each sits at its alignment (see there).
 EdgeDecider* createLoopCloserERD();
+// True if erd came from createLoopCloserERD() and every base class of it sits
+// at a multiple of its type's alignment.
+bool loopCloserLayoutAligned(const EdgeDecider* erd);
 
 extern const std::vector<std::string> kNodeDeciders, kEdgeDeciders, kOptimizers;
 

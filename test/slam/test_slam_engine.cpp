@@ -7,9 +7,11 @@
 #include <mrpt/graphslam/levmarq.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <future>
 
+#include "deciders.h"
 #include "garage_run.h"
 
 using namespace radar_slam;
@@ -111,6 +113,23 @@ TEST(SlamEngine, EveryDeciderCombinationRuns) {
         EXPECT_EQ(p->counters().scans_used, d.scans.size());
         if (nrd != "CEmptyNRD") EXPECT_GE(p->engine().stats().nodes, 5u);
       }
+}
+
+// loop_closer_erd.cpp: MRPT's own layout of CLoopCloserERD puts its virtual
+// base CEdgeRegistrationDecider 8 bytes off the 16 its type needs (UBSan:
+// misaligned constructor call). Ours puts every base at its alignment.
+TEST(SlamEngine, LoopCloserErdBasesSitAtTheirAlignment) {
+  using radar_slam::slam::EdgeDecider;
+  for (int i = 0; i < 3; ++i) {
+    std::unique_ptr<EdgeDecider> erd(radar_slam::slam::createEdgeDecider("CLoopCloserERD"));
+    ASSERT_TRUE(erd);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(erd.get()) % alignof(EdgeDecider), 0u);
+    EXPECT_TRUE(radar_slam::slam::loopCloserLayoutAligned(erd.get()));
+  }
+  // The check names only the loop closer: another decider is not one.
+  std::unique_ptr<EdgeDecider> other(radar_slam::slam::createEdgeDecider("CICPCriteriaERD"));
+  ASSERT_TRUE(other);
+  EXPECT_FALSE(radar_slam::slam::loopCloserLayoutAligned(other.get()));
 }
 
 // CLoopCloserERD over a whole lap, loop included (where it crashed at -O2).

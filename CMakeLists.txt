@@ -331,6 +331,14 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_slam_node test/slam/slam_node.test test/slam/test_slam_node.cpp)
 
   # The product end to end on the bundled lap: replay.launch as nodes and as nodelets.
+  # Node-level faults (issue 12): one binary, a launch file per fault.
+  add_rostest_gtest(test_node_faults test/launch/node_fault_silent_radar.test test/ros/test_node_faults.cpp)
+  target_link_libraries(test_node_faults radar_slam_ros)
+  target_compile_definitions(test_node_faults PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+    AGGREGATOR_BIN="$<TARGET_FILE:can_aggregator>")
+  add_dependencies(test_node_faults can_aggregator ddaf mrpt_graphslam)
+  add_rostest(test/launch/node_fault_tf.test DEPENDENCIES test_node_faults)
+  add_rostest(test/launch/node_fault_loop.test DEPENDENCIES test_node_faults)
   add_rostest_gtest(test_replay_e2e test/launch/replay_e2e_nodes.test test/ros/test_replay_e2e.cpp)
   target_link_libraries(test_replay_e2e ${catkin_LIBRARIES})
   add_dependencies(test_replay_e2e ddaf mrpt_graphslam radar_slam_nodelets radar_slam_slam_nodelet)

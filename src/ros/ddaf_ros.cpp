@@ -181,10 +181,14 @@ void DdafRos::onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     }
   }
   if (doppler_) doppler_->apply(c);  // ghost rejection before the converter (counted by the filter)
-  if (!pending_.empty() && c.stamp < pending_.back().stamp) {
+  // One count per jump back in the input, whether or not a cloud was waiting
+  // (the converter restarts its buffer on the next cloud it takes).
+  if (last_cloud_stamp_ >= 0.0 && c.stamp < last_cloud_stamp_) {
     ++time_resets_;
     pending_.clear();
+    ROS_WARN("ddaf: time went backwards (a looping replay?): buffer cleared");
   }
+  last_cloud_stamp_ = c.stamp;
   pending_.push_back(std::move(c));
   processPending();
 }
@@ -194,7 +198,6 @@ void DdafRos::processPending() {
   const TfPoseLookup odom(tf_buffer_, options_.odom_frame, options_.base_frame);
   while (!pending_.empty()) {
     const Cloud& c = pending_.front();
-    const uint64_t resets_before = converter_->stats().resets;
     const auto st = converter_->addCloud(c, odom, out_);
     if (st == ScanConverter::Status::kNeedOdometry) {
       const double waited = (ros::Time::now() - ros_conv::toRos(c.stamp)).toSec();
@@ -214,9 +217,6 @@ void DdafRos::processPending() {
       last_problem_ = "no tf " + options_.odom_frame + " -> " + options_.base_frame + " at the cloud's times (" +
                       odom.lastError() + "): dropped";
       ROS_WARN_THROTTLE(5.0, "ddaf: %s", last_problem_.c_str());
-    } else if (st == ScanConverter::Status::kTimeBackwards || converter_->stats().resets > resets_before) {
-      ++time_resets_;
-      ROS_WARN("ddaf: time went backwards (a looping replay?): buffer cleared");
     } else if (st == ScanConverter::Status::kScan) {
       scan_pub_.publish(ros_conv::toLaserScan(out_.scan, options_.base_frame));
       if (options_.publish_points && points_pub_.getNumSubscribers() > 0) {

@@ -77,6 +77,7 @@ class DdafRos {
 
   std::recursive_mutex mutex_;
   std::deque<Cloud> pending_;  // clouds waiting for tf
+  Time last_cloud_stamp_ = -1.0;  // the newest cloud received: a stamp before it is a time jump back
   ScanOutput out_;
   bool warned_no_t_ = false;
   uint64_t received_ = 0, bad_clouds_ = 0, tf_waits_ = 0, tf_drops_ = 0, no_t_clouds_ = 0,

@@ -1,0 +1,403 @@
+// rostest: faults at the level of the running nodes (issue 12). One binary,
+// three launch files, each running one test (--gtest_filter in the .test):
+//  - node_fault_silent_radar.test: can_aggregator, started here on the first
+//    6 s of the bundled lap's CAN log with FR silent from 2 s on.
+//  - node_fault_tf.test: the ddaf node; this test is its tf and its clouds,
+//    and stops tf for a while.
+//  - node_fault_loop.test: rosbag play -l of the bundled bag's first seconds,
+//    looping, through ddaf and mrpt_graphslam.
+// Waits have generous limits; nothing here asserts a speed.
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <gtest/gtest.h>
+#include <nav_msgs/Path.h>
+#include <radar_slam/RadarDetectionArray.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "radar_slam/aggregator/aggregator.h"
+#include "radar_slam/can/candump.h"
+#include "radar_slam/can/candump_source.h"
+#include "radar_slam/ros/conversions.h"
+
+using namespace radar_slam;
+using diagnostic_msgs::DiagnosticStatus;
+
+namespace {
+
+template <typename Pred>
+bool waitFor(Pred p, double seconds) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (ros::WallTime::now() < end) {
+    if (p()) return true;
+    ros::WallDuration(0.01).sleep();
+  }
+  return p();
+}
+
+// The statuses of /diagnostics, the latest per name (the part after "node: ").
+class Diagnostics {
+ public:
+  explicit Diagnostics(ros::NodeHandle& nh)
+      : sub_(nh.subscribe("/diagnostics", 100, &Diagnostics::onDiag, this)) {}
+  void onDiag(const diagnostic_msgs::DiagnosticArray::ConstPtr& d) {
+    std::lock_guard<std::mutex> l(m_);
+    for (const auto& st : d->status) {
+      latest_[st.name.substr(st.name.find(": ") + 2)] = st;
+      history_.push_back(st);
+    }
+    ++arrays_;
+  }
+  bool has(const std::string& name) {
+    std::lock_guard<std::mutex> l(m_);
+    return latest_.count(name) > 0;
+  }
+  DiagnosticStatus get(const std::string& name) {
+    std::lock_guard<std::mutex> l(m_);
+    return latest_[name];
+  }
+  // The first status whose name starts with prefix.
+  DiagnosticStatus byPrefix(const std::string& prefix) {
+    std::lock_guard<std::mutex> l(m_);
+    for (const auto& kv : latest_)
+      if (kv.first.compare(0, prefix.size(), prefix) == 0) return kv.second;
+    return DiagnosticStatus();
+  }
+  size_t arrays() {
+    std::lock_guard<std::mutex> l(m_);
+    return arrays_;
+  }
+  static std::string value(const DiagnosticStatus& s, const std::string& key) {
+    for (const auto& v : s.values)
+      if (v.key == key) return v.value;
+    return "<missing " + key + ">";
+  }
+  static uint64_t count(const DiagnosticStatus& s, const std::string& key) {
+    const std::string v = value(s, key);
+    return v.empty() || !isdigit(static_cast<unsigned char>(v[0])) ? ~0ull : std::stoull(v);
+  }
+
+ private:
+  std::mutex m_;
+  std::map<std::string, DiagnosticStatus> latest_;
+  std::vector<DiagnosticStatus> history_;
+  size_t arrays_ = 0;
+  ros::Subscriber sub_;
+};
+
+// A child process, interrupted (SIGINT, as roslaunch does) and reaped on destruction.
+class Child {
+ public:
+  explicit Child(const std::vector<std::string>& argv) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      std::vector<char*> a;
+      for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+      a.push_back(nullptr);
+      execv(a[0], a.data());
+      std::perror(a[0]);
+      _exit(127);
+    }
+  }
+  ~Child() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGINT);
+    int st = 0;
+    for (int i = 0; i < 500 && waitpid(pid_, &st, WNOHANG) == 0; ++i) usleep(10000);
+    if (waitpid(pid_, &st, WNOHANG) == 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, &st, 0);
+    }
+  }
+  bool started() const { return pid_ > 0; }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+const std::string kConfig = std::string(CONFIG_DIR) + "/tuktuk.yaml";
+const std::string kLog = std::string(CONFIG_DIR) + "/../bags/garage_cars1_reflectors_low.candump.gz";
+
+// A radar unit's own output (RadarState, cluster and object frames, VersionID;
+// ARS408 ids are the sensor-0 id + 0x10 * sensor id), not the vehicle's frames
+// to it (SpeedInformation 0x300, YawRateInformation 0x301, RadarCfg 0x200).
+bool fromSensor(const can::Received& r, int sensor) {
+  const uint32_t id = r.frame.id;
+  if (id < 0x200 || id > 0x7FF || int((id >> 4) & 0x7) != sensor) return false;
+  const uint32_t base = id & ~0x70u;
+  return base != 0x300 && base != 0x301 && base != 0x200;
+}
+
+}  // namespace
+
+// One radar of four stops: /diagnostics names it at ERROR ("silent"), the
+// other three stay OK and keep publishing their cycles, and the node's counts
+// at the end are exactly those of the log it read.
+TEST(NodeFaults, SilentRadarIsNamedAndTheOthersGoOn) {
+  const int fr = 1;  // units[1] is FR, sensor id 1
+  const double span = 6.0, silent_from = 2.0;
+  std::vector<can::Received> frames;
+  {
+    can::CandumpSource src({kLog, false, 1.0});
+    can::Received r;
+    int64_t t0 = -1;
+    size_t dropped = 0;
+    while (src.read(r, 0.0) == can::FrameSource::Result::kFrame) {
+      if (t0 < 0) t0 = r.stamp_us;
+      const double t = (r.stamp_us - t0) * 1e-6;
+      if (t >= span) break;
+      if (t >= silent_from && fromSensor(r, fr)) {
+        ++dropped;
+        continue;
+      }
+      frames.push_back(r);
+    }
+    ASSERT_GT(dropped, 500u);
+  }
+  const std::string path = ::testing::TempDir() + "/silent_fr_" + std::to_string(getpid()) + ".candump";
+  {
+    std::ofstream f(path);
+    for (const auto& r : frames) f << can::formatLogLine(r) << "\n";
+    ASSERT_TRUE(f.good());
+  }
+  // The oracles: Cluster_0_Status frames per unit (one per cycle) in the log
+  // the node reads, and the ROS-free aggregator on the same frames.
+  VehicleConfig config = loadVehicleConfig(kConfig);
+  can::RadarProtocol protocol = can::RadarProtocol::load(config.dbc_file, config.mapping_file);
+  Aggregator agg(config, protocol, AggregatorOptions::fromConfig(config));
+  Aggregator::Output out;
+  std::vector<uint64_t> status_frames(config.units.size(), 0);
+  for (const auto& r : frames) {
+    agg.push(r, out);
+    out.clear();
+    for (size_t u = 0; u < config.units.size(); ++u)
+      status_frames[u] += r.frame.id == 0x600u + 0x10u * uint32_t(config.units[u].sensor_id);
+  }
+  agg.finish(out);
+  const AggregatorStats core = agg.stats();
+
+  ros::NodeHandle nh;
+  Diagnostics diag(nh);
+  std::mutex m;
+  std::map<std::string, size_t> detections_after_silence;  // by frame_id
+  std::atomic<bool> silent_seen{false};
+  auto det_sub = nh.subscribe<radar_slam::RadarDetectionArray>(
+      "radar/detections", 200, [&](const radar_slam::RadarDetectionArray::ConstPtr& a) {
+        std::lock_guard<std::mutex> l(m);
+        if (silent_seen) ++detections_after_silence[a->header.frame_id];
+      });
+  Child node({AGGREGATOR_BIN, "__name:=can_aggregator", "_candump_file:=" + path, "_realtime:=true",
+              "_config:=" + kConfig});
+  ASSERT_TRUE(node.started());
+
+  // While it replays: FR at ERROR, "silent", the others OK.
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return diag.has("Radar FR") && diag.get("Radar FR").level == DiagnosticStatus::ERROR &&
+               diag.get("Radar FR").message.find("silent") != std::string::npos;
+      },
+      30.0))
+      << diag.get("Radar FR").message;
+  const auto fr_silent = diag.get("Radar FR");
+  EXPECT_EQ(Diagnostics::count(fr_silent, "cycles"), status_frames[fr]);
+  silent_seen = true;
+  const std::string names[] = {"Radar FL", "Radar FR", "Radar RL", "Radar RR"};
+  for (int u : {0, 2, 3}) {
+    const auto s = diag.get(names[u]);
+    EXPECT_EQ(s.level, DiagnosticStatus::OK) << names[u] << ": " << s.message;
+  }
+  // Until the end of the log: the three keep publishing their cycles, FR none.
+  ASSERT_TRUE(waitFor([&] { return diag.get("CAN aggregator").message == "replay finished"; }, 30.0))
+      << diag.get("CAN aggregator").message;
+  {
+    std::lock_guard<std::mutex> l(m);
+    for (int u : {0, 2, 3}) EXPECT_GT(detections_after_silence[config.units[u].frame_id], 5u) << names[u];
+    EXPECT_EQ(detections_after_silence[config.units[fr].frame_id], 0u);
+  }
+  // The books: every frame of the log, every cycle of every unit.
+  const auto agg_diag = diag.get("CAN aggregator");
+  EXPECT_EQ(Diagnostics::count(agg_diag, "frames"), frames.size());
+  EXPECT_EQ(Diagnostics::count(agg_diag, "clouds"), core.clouds);
+  for (size_t u = 0; u < config.units.size(); ++u) {
+    const auto s = diag.get(names[u]);
+    EXPECT_EQ(Diagnostics::count(s, "cycles"), status_frames[u]) << names[u];
+    EXPECT_EQ(Diagnostics::count(s, "cycles"), core.units[u].cycles) << names[u];
+    EXPECT_EQ(Diagnostics::count(s, "clouds without this unit"), core.units[u].missing_in_cloud) << names[u];
+  }
+  EXPECT_GT(core.units[fr].missing_in_cloud, 40u);  // ~20 Hz clouds over the 4 s without FR
+  EXPECT_EQ(core.units[0].missing_in_cloud, 0u);
+}
+
+namespace {
+
+// A cloud of a few points ahead of the vehicle, all measured at the stamp.
+sensor_msgs::PointCloud2 smallCloud(const ros::Time& stamp) {
+  Cloud c;
+  c.stamp = ros_conv::fromRos(stamp);
+  for (int i = 0; i < 8; ++i) {
+    RadarPoint p;
+    p.x = 3.0f + 0.5f * i;
+    p.y = -1.0f + 0.25f * i;
+    p.rcs = 5.0f;
+    p.unit = uint8_t(i % 4);
+    c.points.push_back(p);
+  }
+  c.units = {0, 1, 2, 3};
+  c.unit_times = {c.stamp, c.stamp, c.stamp, c.stamp};
+  return ros_conv::toPointCloud2(c, "base_link");
+}
+
+}  // namespace
+
+// tf odom -> base_link stops for a while: the clouds that wait longer than
+// ~tf_tolerance (0.1 s here) are dropped and counted by name ("clouds dropped:
+// no tf"), the node says so at WARN, and scans resume when tf returns.
+TEST(NodeFaults, DdafCountsTfFailuresAndResumes) {
+  ros::NodeHandle nh;
+  Diagnostics diag(nh);
+  std::atomic<size_t> scans{0};
+  auto scan_sub = nh.subscribe<sensor_msgs::LaserScan>("scan", 100,
+                                                       [&](const sensor_msgs::LaserScan::ConstPtr&) { ++scans; });
+  auto cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("radar/points", 100);
+  std::atomic<bool> tf_on{true}, stop{false};
+  std::thread tf_thread;
+  struct Join {  // on every way out, an ASSERT's too
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~Join() {
+      stop = true;
+      if (t.joinable()) t.join();
+    }
+  } join{stop, tf_thread};
+  tf_thread = std::thread([&] {
+    tf2_ros::TransformBroadcaster br;
+    while (!stop) {
+      if (tf_on) {
+        geometry_msgs::TransformStamped t;
+        t.header.stamp = ros::Time::now();
+        t.header.frame_id = "odom";
+        t.child_frame_id = "base_link";
+        t.transform.translation.x = 0.5 * (t.header.stamp.toSec() - std::floor(t.header.stamp.toSec() / 100) * 100);
+        t.transform.rotation.w = 1.0;
+        br.sendTransform(t);
+      }
+      ros::WallDuration(0.01).sleep();
+    }
+  });
+  ASSERT_TRUE(waitFor([&] { return cloud_pub.getNumSubscribers() > 0 && scan_sub.getNumPublishers() > 0; }, 20.0));
+  ros::WallDuration(1.0).sleep();  // tf history before the first cloud
+  auto publish = [&](int n, double every) {
+    for (int i = 0; i < n; ++i) {
+      cloud_pub.publish(smallCloud(ros::Time::now() - ros::Duration(0.03)));
+      ros::WallDuration(every).sleep();
+    }
+  };
+  const int before = 10, during = 5, after = 10;
+  publish(before, 0.1);
+  ASSERT_TRUE(waitFor([&] { return scans == size_t(before); }, 10.0)) << scans;
+
+  tf_on = false;
+  ros::WallDuration(0.2).sleep();
+  // 0.5 s apart, tf still off 0.5 s after the last: the node retries every
+  // 10 ms, so each cloud is dropped once it has waited 0.1 s, before tf returns.
+  publish(during, 0.5);
+  ASSERT_TRUE(waitFor(
+      [&] { return Diagnostics::count(diag.byPrefix("Radar to LaserScan"), "clouds dropped: no tf") == size_t(during); },
+      10.0))
+      << Diagnostics::value(diag.byPrefix("Radar to LaserScan"), "clouds dropped: no tf");
+  const auto in_gap = diag.byPrefix("Radar to LaserScan");
+  EXPECT_EQ(in_gap.level, DiagnosticStatus::WARN);
+  EXPECT_NE(in_gap.message.find(std::to_string(during) + " clouds dropped"), std::string::npos) << in_gap.message;
+  EXPECT_NE(Diagnostics::value(in_gap, "last problem").find("no tf odom -> base_link"), std::string::npos)
+      << Diagnostics::value(in_gap, "last problem");
+  EXPECT_EQ(scans, size_t(before));
+
+  tf_on = true;
+  ros::WallDuration(0.2).sleep();
+  publish(after, 0.1);
+  // Every cloud after tf is back.
+  ASSERT_TRUE(waitFor([&] { return scans == size_t(before + after); }, 10.0)) << scans;
+  ASSERT_TRUE(waitFor(
+      [&] { return Diagnostics::count(diag.byPrefix("Radar to LaserScan"), "scans published") == size_t(before + after); },
+      10.0));
+  const auto end = diag.byPrefix("Radar to LaserScan");
+  EXPECT_EQ(Diagnostics::count(end, "clouds received"), size_t(before + during + after));
+  EXPECT_EQ(Diagnostics::count(end, "clouds dropped: no tf"), size_t(during));
+  EXPECT_EQ(Diagnostics::count(end, "clouds waiting for tf"), 0u);
+  ros::WallDuration(0.3).sleep();
+  EXPECT_EQ(scans, size_t(before + after));
+}
+
+// rosbag play -l: sim time jumps back at every wrap. ddaf and the SLAM each
+// count exactly one reset per wrap this test saw on radar/points, and both
+// publish again after the last wrap.
+TEST(NodeFaults, LoopingBagResetsTheChainOncePerWrap) {
+  ros::NodeHandle nh;
+  Diagnostics diag(nh);
+  std::mutex m;
+  std::vector<double> cloud_stamps;
+  size_t wraps = 0, scans_after_last_wrap = 0, paths_after_last_wrap = 0;
+  double last_cloud = -1.0;
+  auto cloud_sub = nh.subscribe<sensor_msgs::PointCloud2>("radar/points", 1000,
+                                                          [&](const sensor_msgs::PointCloud2::ConstPtr& c) {
+                                                            std::lock_guard<std::mutex> l(m);
+                                                            const double t = c->header.stamp.toSec();
+                                                            if (last_cloud >= 0.0 && t < last_cloud) {
+                                                              ++wraps;
+                                                              scans_after_last_wrap = paths_after_last_wrap = 0;
+                                                            }
+                                                            last_cloud = t;
+                                                          });
+  auto scan_sub = nh.subscribe<sensor_msgs::LaserScan>("scan", 1000, [&](const sensor_msgs::LaserScan::ConstPtr&) {
+    std::lock_guard<std::mutex> l(m);
+    ++scans_after_last_wrap;
+  });
+  auto path_sub = nh.subscribe<nav_msgs::Path>("robot_trajectory", 100, [&](const nav_msgs::Path::ConstPtr&) {
+    std::lock_guard<std::mutex> l(m);
+    ++paths_after_last_wrap;
+  });
+  int want = 3;
+  ros::param::param("~wraps", want, want);
+  // Wraps, then scans and a trajectory again after the last one.
+  ASSERT_TRUE(waitFor(
+      [&] {
+        std::lock_guard<std::mutex> l(m);
+        return wraps >= size_t(want) && scans_after_last_wrap > 10 && paths_after_last_wrap > 0;
+      },
+      150.0))
+      << wraps << " wraps, " << scans_after_last_wrap << " scans and " << paths_after_last_wrap
+      << " trajectories since the last";
+  // Stop the player, then let every count settle.
+  ASSERT_EQ(std::system("rosnode kill /player > /dev/null 2>&1"), 0);
+  ros::WallDuration(3.0).sleep();
+  const size_t seen = [&] { std::lock_guard<std::mutex> l(m); return wraps; }();
+  const size_t arrays = diag.arrays();
+  ASSERT_TRUE(waitFor([&] { return diag.arrays() >= arrays + 2; }, 20.0));  // diagnostics after the last cloud
+  const auto ddaf = diag.byPrefix("Radar to LaserScan");
+  const auto slam = diag.byPrefix("SLAM");
+  EXPECT_EQ(Diagnostics::count(ddaf, "time resets"), seen) << ddaf.name;
+  EXPECT_EQ(Diagnostics::count(slam, "resets (time went backwards)"), seen) << slam.name;
+  EXPECT_EQ(Diagnostics::count(ddaf, "clouds dropped: no tf"), 0u);
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_node_faults");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  const int r = RUN_ALL_TESTS();
+  ros::shutdown();
+  return r;
+}

@@ -49,6 +49,7 @@ add_library(radar_slam_core
   src/core/text_input.cpp
   src/core/output_file.cpp
   src/aggregator/aggregator.cpp
+  src/aggregator/options.cpp
   src/ekf/dead_reckoning_ekf.cpp
   src/ego/ego_motion.cpp
   src/ego/doppler_filter.cpp

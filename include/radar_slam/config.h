@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "radar_slam/aggregator/options.h"
 #include "radar_slam/conventions.h"
 
 namespace radar_slam {
@@ -28,15 +29,6 @@ struct UnitConfig {
   Mount mount;                // the same in base_link (derived with nedToFlu)
 };
 
-struct AggregationConfig {
-  double rate = 20.0;                  // Hz
-  double cycle_timeout = 0.060;        // s
-  double silent_after = 0.5;           // s
-  double vehicle_speed_timeout = 0.2;  // s
-  int vehicle_sensor_id = -1;          // which per-sensor copy of the vehicle frames to read; -1: auto
-  double quality_wait = 0.010;         // s, see AggregatorOptions::quality_wait
-};
-
 struct VehicleConfig {
   std::string source;  // the file it came from
   std::string base_frame = "base_link";
@@ -44,7 +36,7 @@ struct VehicleConfig {
   std::string map_frame = "map";
   std::string dbc_file;      // absolute path
   std::string mapping_file;  // absolute path
-  AggregationConfig aggregation;
+  AggregatorOptions aggregation;  // the `aggregation:` section (aggregator/options.h)
   std::vector<UnitConfig> units;
 
   const UnitConfig* unitByIndex(int index) const;

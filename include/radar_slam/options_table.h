@@ -42,6 +42,8 @@ struct OptionKeyInfo {
   std::string param;            // rosparam name, when it differs (mrpt_graphslam_2d's deciders_optimizers/NRD)
   std::string doc_default;      // the default as --help shows it, when the struct's is filled in at run time
   double scale = 1.0;           // Real: stored = given * scale (degrees given, radians stored)
+  std::string word;             // Integer: a word that may be given for `word_value` ("auto" for -1)
+  int word_value = 0;
 };
 
 template <class T>
@@ -105,6 +107,13 @@ class OptionTable {
     keys_.back().doc_default = doc_default;
     return *this;
   }
+  // An integer key that may also be given, and is shown, as a word
+  // (vehicle_sensor_id: "auto" for -1); the value must be within the bounds.
+  OptionTable& word(const std::string& w, int value) {
+    keys_.back().word = w;
+    keys_.back().word_value = value;
+    return *this;
+  }
   // The value is given and shown in degrees and stored in radians (bounds in degrees).
   OptionTable& degrees() {
     keys_.back().scale = 3.14159265358979323846 / 180.0;
@@ -159,11 +168,15 @@ class OptionTable {
         break;
       }
       case Kind::Integer: {
+        if (!k->word.empty() && value == k->word) {
+          k->integer(o) = k->word_value;
+          break;
+        }
         errno = 0;
         char* e = nullptr;
         const long long v = std::strtoll(value.c_str(), &e, 10);
         if (value.empty() || e == value.c_str() || *e || errno == ERANGE)
-          throw OptionError(who + ": '" + value + "' is not an integer");
+          throw OptionError(who + ": '" + value + "' is not an integer" + (k->word.empty() ? "" : " or " + k->word));
         check(*k, static_cast<double>(v), prefix);
         k->integer(o) = static_cast<int>(v);
         break;
@@ -232,7 +245,9 @@ class OptionTable {
       p.meaning = k.meaning;
       switch (k.kind) {
         case Kind::Real: p.value = docValue(k.real(d) / k.scale); break;
-        case Kind::Integer: p.value = docValue(k.integer(d)); break;
+        case Kind::Integer:
+          p.value = !k.word.empty() && k.integer(d) == k.word_value ? k.word : docValue(k.integer(d));
+          break;
         case Kind::Flag: p.value = docValue(k.flag(d)); break;
         case Kind::Choice:
         case Kind::Text: p.value = docValue(k.text(d)); break;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "radar_slam/config.h"
+#include "radar_slam/options_table.h"
 
 namespace radar_slam {
 
@@ -34,6 +35,27 @@ class YamlReader {
     return get<T>(n, key, field);
   }
   const std::string& file() const { return file_; }
+
+  // A mapping section (`aggregation:`) through an option key table: each
+  // entry set by its key, parsed strictly and bounds-checked by the table;
+  // an unknown key, a value that is not a scalar or out of bounds is a
+  // ConfigError naming "<section>.<key>". A missing section leaves `o` as it is.
+  template <class T>
+  void readSection(const YAML::Node& n, const std::string& section, const OptionTable<T>& table, T& o) const {
+    if (!n) return;
+    if (!n.IsMap()) throw ConfigError(file_, section, "must be a mapping");
+    for (const auto& kv : n) {
+      const std::string key = kv.first.as<std::string>();
+      const std::string field = section + "." + key;
+      if (!kv.second.IsScalar()) throw ConfigError(file_, field, "must be a single value");
+      try {
+        table.set(o, key, kv.second.Scalar(), section + ".");
+      } catch (const OptionError& e) {
+        const std::string w = e.what(), head = field + ": ";
+        throw ConfigError(file_, field, w.compare(0, head.size(), head) == 0 ? w.substr(head.size()) : w);
+      }
+    }
+  }
 
  private:
   std::string file_;

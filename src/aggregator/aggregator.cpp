@@ -32,16 +32,6 @@ bool isError(Reject r) { return r != Reject::kUnknownId && r != Reject::kVehicle
 
 bool isFrameReject(Reject r) { return r != Reject::kTimeBackwards; }
 
-AggregatorOptions AggregatorOptions::fromConfig(const VehicleConfig& c) {
-  AggregatorOptions o;
-  o.rate = c.aggregation.rate;
-  o.cycle_timeout = c.aggregation.cycle_timeout;
-  o.vehicle_speed_timeout = c.aggregation.vehicle_speed_timeout;
-  o.vehicle_sensor_id = c.aggregation.vehicle_sensor_id;
-  o.quality_wait = c.aggregation.quality_wait;
-  return o;
-}
-
 Aggregator::Aggregator(const VehicleConfig& config, const can::RadarProtocol& protocol,
                        const AggregatorOptions& options)
     : config_(config), protocol_(protocol), options_(options) {

@@ -64,32 +64,14 @@ VehicleConfig parseVehicleConfig(const std::string& yaml_text, const std::string
   c.dbc_file = resolve(base_dir, r.get<std::string>(proto, "dbc", "protocol.dbc"));
   c.mapping_file = resolve(base_dir, r.get<std::string>(proto, "mapping", "protocol.mapping"));
 
-  const YAML::Node agg = root["aggregation"];
-  auto& a = c.aggregation;
-  a.rate = r.getOr<double>(agg, "rate", "aggregation.rate", a.rate);
-  a.cycle_timeout = r.getOr<double>(agg, "cycle_timeout", "aggregation.cycle_timeout", a.cycle_timeout);
-  a.silent_after = r.getOr<double>(agg, "silent_after", "aggregation.silent_after", a.silent_after);
-  a.vehicle_speed_timeout =
-      r.getOr<double>(agg, "vehicle_speed_timeout", "aggregation.vehicle_speed_timeout", a.vehicle_speed_timeout);
-  a.quality_wait = r.getOr<double>(agg, "quality_wait", "aggregation.quality_wait", a.quality_wait);
-  if (!(a.quality_wait > 0.0 && a.quality_wait < a.cycle_timeout))
-    throw ConfigError(source, "aggregation.quality_wait", "must be > 0 and below cycle_timeout");
-  if (agg && agg["vehicle_sensor_id"]) {
-    const std::string v = r.get<std::string>(agg, "vehicle_sensor_id", "aggregation.vehicle_sensor_id");
-    if (v == "auto") {
-      a.vehicle_sensor_id = -1;
-    } else {
-      a.vehicle_sensor_id = r.get<int>(agg, "vehicle_sensor_id", "aggregation.vehicle_sensor_id");
-      if (a.vehicle_sensor_id < 0 || a.vehicle_sensor_id > 7)
-        throw ConfigError(source, "aggregation.vehicle_sensor_id", "must be auto or 0..7");
-    }
+  r.readSection(root["aggregation"], "aggregation", AggregatorOptions::table(), c.aggregation);
+  try {
+    c.aggregation.validate();
+  } catch (const OptionError& e) {  // "aggregation.quality_wait: must be below cycle_timeout"
+    const std::string w = e.what();
+    const auto colon = w.find(": ");
+    throw ConfigError(source, w.substr(0, colon), colon == std::string::npos ? w : w.substr(colon + 2));
   }
-  if (!(a.rate > 0.0 && a.rate <= 1000.0)) throw ConfigError(source, "aggregation.rate", "must be in (0, 1000] Hz");
-  if (!(a.cycle_timeout > 0.0 && a.cycle_timeout < 1.0))
-    throw ConfigError(source, "aggregation.cycle_timeout", "must be in (0, 1) s");
-  if (!(a.silent_after > 0.0)) throw ConfigError(source, "aggregation.silent_after", "must be > 0 s");
-  if (!(a.vehicle_speed_timeout > 0.0))
-    throw ConfigError(source, "aggregation.vehicle_speed_timeout", "must be > 0 s");
 
   const YAML::Node units = root["units"];
   if (!units || !units.IsSequence() || units.size() == 0)

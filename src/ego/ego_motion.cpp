@@ -44,6 +44,39 @@ double geometry(const Eigen::Matrix3d& ata, int n) {
 }
 }  // namespace
 
+const OptionTable<EgoMotionOptions>& EgoMotionOptions::table() {
+  using O = EgoMotionOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    const bool open = true;  // the lower bound itself excluded
+    t.integer("min_detections", [](O& o) -> int& { return o.min_detections; }, 3, 1000000, "detections",
+              "usable detections a cycle needs");
+    t.integer("min_inliers", [](O& o) -> int& { return o.min_inliers; }, 3, 1000000, "detections",
+              "inliers a cycle needs");
+    t.real("min_inlier_ratio", [](O& o) -> double& { return o.min_inlier_ratio; }, 0.0, 1.0, "",
+           "inliers / usable detections a cycle needs");
+    t.real("inlier_threshold", [](O& o) -> double& { return o.inlier_threshold; }, 0.0, 100.0, "m/s",
+           "range-rate residual of an inlier", false, open);
+    t.integer("ransac_iterations", [](O& o) -> int& { return o.ransac_iterations; }, 1, 1000000, "",
+              "RANSAC hypotheses at most");
+    t.real("min_range", [](O& o) -> double& { return o.min_range; }, 0.0, 1000.0, "m", "nearer detections are not used");
+    t.real("max_abs_range_rate", [](O& o) -> double& { return o.max_abs_range_rate; }, 0.0, 1000.0, "m/s",
+           "larger range rates are not used", false, open);
+    t.real("min_geometry", [](O& o) -> double& { return o.min_geometry; }, 0.0, 1e6, "",
+           "smallest eigenvalue of the normalised information matrix", false, open);
+    t.real("min_sigma", [](O& o) -> double& { return o.min_sigma; }, 0.0, 100.0, "m/s",
+           "floor of the residual sigma in the covariance", false, open);
+    t.flag("nonholonomic", [](O& o) -> bool& { return o.nonholonomic; },
+           "constrain the lateral velocity at nonholonomic_x to zero");
+    t.real("nonholonomic_x", [](O& o) -> double& { return o.nonholonomic_x; }, -1000.0, 1000.0, "m",
+           "x on base_link's axis with no lateral velocity (rear axle)");
+    t.real("nonholonomic_sigma", [](O& o) -> double& { return o.nonholonomic_sigma; }, 0.0, 100.0, "m/s",
+           "how strictly (sigma of that lateral velocity)", false, open);
+    return t;
+  }();
+  return t;
+}
+
 EgoMotionEstimator::EgoMotionEstimator(const std::vector<Mount>& mounts, const EgoMotionOptions& o)
     : mounts_(mounts), known_(mounts.size(), true), o_(o), rng_(o.seed) {
   if (o_.min_detections < 3) throw std::invalid_argument("ego-motion: min_detections must be >= 3");

@@ -6,6 +6,33 @@
 
 namespace radar_slam {
 
+const OptionTable<EkfOptions>& EkfOptions::table() {
+  using O = EkfOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    const bool open = true;  // the lower bound itself excluded
+    t.real("accel_sigma", [](O& o) -> double& { return o.accel_sigma; }, 0.0, 1000.0, "m/s^2/sqrtHz",
+           "white acceleration noise", false, open);
+    t.real("yaw_accel_sigma", [](O& o) -> double& { return o.yaw_accel_sigma; }, 0.0, 1000.0, "rad/s^2/sqrtHz",
+           "white yaw acceleration noise", false, open);
+    t.real("speed_sigma", [](O& o) -> double& { return o.speed_sigma; }, 0.0, 100.0, "m/s",
+           "used when a measurement has no variance", false, open);
+    t.real("yaw_rate_sigma", [](O& o) -> double& { return o.yaw_rate_sigma; }, 0.0, 100.0, "rad/s",
+           "used when a measurement has no variance", false, open);
+    t.real("max_dt", [](O& o) -> double& { return o.max_dt; }, 0.0, 3600.0, "s",
+           "a longer gap between measurements is counted", false, open);
+    t.real("max_gap", [](O& o) -> double& { return o.max_gap; }, 0.0, 1e6, "s",
+           "across a longer gap the pose is held, not extrapolated (warned)", false, open);
+    return t;
+  }();
+  return t;
+}
+
+void EkfOptions::validate() const {
+  table().checkBounds(*this);
+  if (!(max_gap >= max_dt)) throw OptionError("parameter 'max_gap' must not be below max_dt");
+}
+
 DeadReckoningEkf::DeadReckoningEkf(const EkfOptions& o) : o_(o) {
   if (!(o_.accel_sigma > 0 && o_.yaw_accel_sigma > 0 && o_.speed_sigma > 0 && o_.yaw_rate_sigma > 0 &&
         o_.initial_pose_sigma > 0 && o_.initial_velocity_sigma > 0 && o_.max_dt > 0 && o_.max_gap >= o_.max_dt &&

@@ -6,6 +6,43 @@
 
 namespace radar_slam {
 
+const OptionTable<VelocityFusionOptions>& VelocityFusionOptions::table() {
+  using O = VelocityFusionOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    const bool open = true;  // the lower bound itself excluded
+    t.include(EkfOptions::table(), [](O& o) -> EkfOptions& { return o.ekf; });
+    t.flag("use_radar_velocity", [](O& o) -> bool& { return o.use_radar_velocity; },
+           "fuse radar/ego_twist (Doppler ego-motion)");
+    t.flag("use_wheel_speed", [](O& o) -> bool& { return o.use_wheel_speed; },
+           "fuse the speed of vehicle/twist (false: the radar instead)");
+    t.flag("use_gyro", [](O& o) -> bool& { return o.use_gyro; }, "fuse the yaw rate of vehicle/twist");
+    t.flag("estimate_sensor_errors", [](O& o) -> bool& { return o.estimate_sensor_errors; },
+           "with radar: estimate wheel scale, gyro bias and gyro scale");
+    t.real("wheel_scale_sigma", [](O& o) -> double& { return o.wheel_scale_sigma; }, 0.0, 1.0, "",
+           "prior sigma of the wheel-speed scale error (relative)", false, open);
+    t.real("gyro_bias_sigma", [](O& o) -> double& { return o.gyro_bias_sigma; }, 0.0, 10.0, "rad/s",
+           "prior sigma of the gyro bias", false, open);
+    t.real("gyro_bias_walk", [](O& o) -> double& { return o.gyro_bias_walk; }, 0.0, 10.0, "rad/s/sqrts",
+           "random walk of the gyro bias");
+    t.real("gyro_scale_sigma", [](O& o) -> double& { return o.gyro_scale_sigma; }, 0.0, 1.0, "",
+           "prior sigma of the gyro scale error (relative)", false, open);
+    t.real("radar_gate", [](O& o) -> double& { return o.radar_gate; }, 0.0, 1e6, "",
+           "chi-square(2) gate on a radar innovation (0: none)");
+    t.real("reorder_window", [](O& o) -> double& { return o.reorder_window; }, 0.0, 60.0, "s",
+           "a measurement this late is put in time order");
+    return t;
+  }();
+  return t;
+}
+
+void VelocityFusionOptions::validate() const {
+  table().checkBounds(*this);
+  ekf.validate();
+  if (!use_radar_velocity && (!use_wheel_speed || !use_gyro))
+    throw OptionError("parameters 'use_wheel_speed' and 'use_gyro' can be false only with use_radar_velocity");
+}
+
 VelocityFusionEkf::VelocityFusionEkf(const VelocityFusionOptions& o)
     : o_(o), errors_(o.use_radar_velocity && o.estimate_sensor_errors) {
   DeadReckoningEkf check(o_.ekf);  // validates the shared options

@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
                    "  radar/points (20 Hz, base_link), radar/detections, vehicle/twist, tf_static and\n"
                    "  /diagnostics. See the README's can_aggregator table.\n";
       radar_slam::printParams(std::cout, radar_slam::AggregatorRosOptions::docs());
+      std::cout << "vehicle configuration keys (the aggregation: section of ~config; default, unit):\n";
+      radar_slam::printKeys(std::cout, "aggregation.", radar_slam::AggregatorOptions::table().docs(false));
       return 0;
     }
   }

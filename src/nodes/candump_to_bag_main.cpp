@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "radar_slam/aggregator/options.h"
 #include "radar_slam/cli.h"
 #include "radar_slam/output_file.h"
 #include "radar_slam/offline/candump_to_bag.h"
@@ -27,6 +28,9 @@ const char* kHelp =
     "  --no-gyro         with --fuse-radar-velocity: leave the gyro out\n"
     "  --nonholonomic-x X  ego-motion: no lateral velocity at x = X m on base_link's axis\n"
     "                    (the rear axle; 0 for the simulator's vehicle)\n"
+    "  --set aggregation.KEY=VALUE  over the configuration's aggregation: section (keys below)\n"
+    "  --set odometry.KEY=VALUE     odometry EKF option, as odometry_ekf's ~KEY (keys below)\n"
+    "  --set ego.KEY=VALUE          ego-motion option, as radar_ego_motion's ~KEY (keys below)\n"
     "  -h, --help        this text\n"
     "\n"
     "Malformed log lines and rejected frames are counted by reason and reported.\n"
@@ -37,9 +41,13 @@ const char* kHelp =
 int main(int argc, char** argv) {
   try {
     radar_slam::Cli cli(argc, argv, {"config", "nonholonomic-x"},
-                         {"no-detections", "ego-motion", "fuse-radar-velocity", "no-wheel-speed", "no-gyro"});
+                         {"no-detections", "ego-motion", "fuse-radar-velocity", "no-wheel-speed", "no-gyro"},
+                         {"set"});
     if (cli.help()) {
-      std::cout << kHelp;
+      std::cout << kHelp << "\n--set keys (default, unit):\n";
+      radar_slam::printKeys(std::cout, "aggregation.", radar_slam::AggregatorOptions::table().docs(false));
+      radar_slam::printKeys(std::cout, "odometry.", radar_slam::VelocityFusionOptions::table().docs(false));
+      radar_slam::printKeys(std::cout, "ego.", radar_slam::EgoMotionOptions::table().docs(false));
       return 0;
     }
     if (cli.positional().size() != 2) throw radar_slam::CliError("expected IN.candump and OUT.bag (see --help)");
@@ -55,6 +63,23 @@ int main(int argc, char** argv) {
     o.fusion.use_radar_velocity = cli.flag("fuse-radar-velocity");
     o.fusion.use_wheel_speed = !cli.flag("no-wheel-speed");
     o.fusion.use_gyro = !cli.flag("no-gyro");
+    for (const auto& kv : cli.all("set")) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) throw radar_slam::CliError("--set needs key=value, got '" + kv + "'");
+      const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+      if (key.rfind("aggregation.", 0) == 0) {
+        radar_slam::AggregatorOptions check;  // refused here, by name; applied over the config's section
+        radar_slam::AggregatorOptions::table().set(check, key.substr(12), value, "--set aggregation.");
+        o.aggregation_settings.push_back({key.substr(12), value});
+      } else if (key.rfind("odometry.", 0) == 0) {
+        radar_slam::VelocityFusionOptions::table().set(o.fusion, key.substr(9), value, "--set odometry.");
+      } else if (key.rfind("ego.", 0) == 0) {
+        if (!o.ego_motion) throw radar_slam::CliError("--set " + key + " goes with --ego-motion");
+        radar_slam::EgoMotionOptions::table().set(o.ego, key.substr(4), value, "--set ego.");
+      } else {
+        throw radar_slam::CliError("--set " + key + ": unknown prefix (aggregation., odometry. or ego.)");
+      }
+    }
     if (o.fusion.use_radar_velocity && !o.ego_motion)
       throw radar_slam::CliError("--fuse-radar-velocity needs --ego-motion");
     if (!o.fusion.use_radar_velocity && (cli.flag("no-wheel-speed") || cli.flag("no-gyro")))

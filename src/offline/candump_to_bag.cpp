@@ -13,12 +13,15 @@
 namespace radar_slam {
 
 CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const CandumpToBagOptions& o) {
-  const VehicleConfig config = loadVehicleConfig(o.config);
+  VehicleConfig config = loadVehicleConfig(o.config);
+  for (const auto& kv : o.aggregation_settings)
+    AggregatorOptions::table().set(config.aggregation, kv.first, kv.second, "--set aggregation.");
+  config.aggregation.validate();
+  o.fusion.validate();
   const can::RadarProtocol protocol = can::RadarProtocol::load(config.dbc_file, config.mapping_file);
-  Aggregator agg(config, protocol, AggregatorOptions::fromConfig(config));
-  DeadReckoningEkf ekf(o.ekf);
-  VelocityFusionOptions fo = o.fusion;
-  fo.ekf = o.ekf;
+  Aggregator agg(config, protocol);
+  DeadReckoningEkf ekf(o.fusion.ekf);
+  const VelocityFusionOptions& fo = o.fusion;
   const bool fuse = fo.use_radar_velocity;
   if (fuse && !o.ego_motion) throw std::runtime_error("fusing the radar velocity needs the ego-motion (ego_motion)");
   VelocityFusionEkf fusion(fo);

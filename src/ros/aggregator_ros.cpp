@@ -5,52 +5,58 @@
 #include "radar_slam/can/candump_source.h"
 #include "radar_slam/can/socketcan_source.h"
 #include "radar_slam/ros/conversions.h"
+#include "radar_slam/ros/param_reader.h"
 
 namespace radar_slam {
+
+const OptionTable<AggregatorRosOptions>& AggregatorRosOptions::table() {
+  using O = AggregatorRosOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    const bool open = true;  // the lower bound itself excluded
+    t.text("config", [](O& o) -> std::string& { return o.config; },
+           "vehicle configuration (mounting, CAN, sensor ids, latencies, timing, protocol)")
+        .shownAs("config/tuktuk.yaml");
+    t.text("candump_file", [](O& o) -> std::string& { return o.candump_file; },
+           "replay this candump log instead of live SocketCAN");
+    t.flag("realtime", [](O& o) -> bool& { return o.realtime; }, "pace a replay by the log timestamps");
+    t.real("replay_rate", [](O& o) -> double& { return o.replay_rate; }, 0.0, 1000.0, "", "replay speed factor",
+           false, open);
+    t.flag("loop", [](O& o) -> bool& { return o.loop; },
+           "start the log again at its end (assembly restarts, stamps keep increasing)");
+    t.flag("restamp", [](O& o) -> bool& { return o.restamp; }, "replay: shift log times so the first frame is now");
+    t.flag("fd_frames", [](O& o) -> bool& { return o.fd_frames; }, "live: enable CAN FD on the sockets");
+    t.flag("publish_static_tf", [](O& o) -> bool& { return o.publish_static_tf; }, "publish base_link -> radar_*");
+    t.real("speed_sigma", [](O& o) -> double& { return o.speed_sigma; }, 0.0, 100.0, "m/s",
+           "vehicle/twist speed standard deviation", false, open);
+    t.real("yaw_rate_sigma", [](O& o) -> double& { return o.yaw_rate_sigma; }, 0.0, 100.0, "rad/s",
+           "vehicle/twist yaw-rate standard deviation", false, open);
+    t.flag("shutdown_at_end", [](O& o) -> bool& { return o.shutdown_at_end; }, "shut the node down when a replay ends");
+    return t;
+  }();
+  return t;
+}
 
 AggregatorRosOptions AggregatorRosOptions::fromParams(const ros::NodeHandle& pnh) {
   AggregatorRosOptions o;
   o.config = configDir() + "/tuktuk.yaml";
-  pnh.param("config", o.config, o.config);
-  pnh.param("candump_file", o.candump_file, o.candump_file);
-  pnh.param("realtime", o.realtime, o.realtime);
-  pnh.param("replay_rate", o.replay_rate, o.replay_rate);
-  pnh.param("restamp", o.restamp, o.restamp);
-  pnh.param("fd_frames", o.fd_frames, o.fd_frames);
-  pnh.param("publish_static_tf", o.publish_static_tf, o.publish_static_tf);
-  pnh.param("speed_sigma", o.speed_sigma, o.speed_sigma);
-  pnh.param("yaw_rate_sigma", o.yaw_rate_sigma, o.yaw_rate_sigma);
-  pnh.param("shutdown_at_end", o.shutdown_at_end, o.shutdown_at_end);
-  pnh.param("loop", o.loop, o.loop);
-  if (!(o.replay_rate > 0.0)) throw std::runtime_error("~replay_rate must be > 0");
-  if (!(o.speed_sigma > 0.0)) throw std::runtime_error("~speed_sigma must be > 0");
-  if (!(o.yaw_rate_sigma > 0.0)) throw std::runtime_error("~yaw_rate_sigma must be > 0");
+  table().read(o, RosParamReader{pnh});
+  table().checkBounds(o);
   return o;
 }
 
 std::vector<ParamDoc> AggregatorRosOptions::docs() {
-  const AggregatorRosOptions d;
-  return {
-      {"config", "config/tuktuk.yaml", "", "vehicle configuration (mounting, CAN, sensor ids, latencies, timing, protocol)"},
-      {"candump_file", docValue(d.candump_file), "", "replay this candump log instead of live SocketCAN"},
-      {"realtime", docValue(d.realtime), "", "pace a replay by the log timestamps"},
-      {"replay_rate", docValue(d.replay_rate), "", "replay speed factor"},
-      {"loop", docValue(d.loop), "", "start the log again at its end (assembly restarts, stamps keep increasing)"},
-      {"restamp", docValue(d.restamp), "", "replay: shift log times so the first frame is now"},
-      {"interfaces", "from the config", "", "live: CAN interfaces to open"},
-      {"fd_frames", docValue(d.fd_frames), "", "live: enable CAN FD on the sockets"},
-      {"publish_static_tf", docValue(d.publish_static_tf), "", "publish base_link -> radar_*"},
-      {"speed_sigma", docValue(d.speed_sigma), "m/s", "vehicle/twist speed standard deviation"},
-      {"yaw_rate_sigma", docValue(d.yaw_rate_sigma), "rad/s", "vehicle/twist yaw-rate standard deviation"},
-      {"shutdown_at_end", docValue(d.shutdown_at_end), "", "shut the node down when a replay ends"},
-  };
+  std::vector<ParamDoc> d = table().docs();
+  // A list, read where the sockets are opened (its default comes from the configuration).
+  d.push_back({"interfaces", "from the config", "", "live: CAN interfaces to open"});
+  return d;
 }
 
 AggregatorRos::AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh), pnh_(pnh), options_(AggregatorRosOptions::fromParams(pnh)), updater_(nh, pnh) {
   config_ = loadVehicleConfig(options_.config);
   protocol_ = std::make_unique<can::RadarProtocol>(can::RadarProtocol::load(config_.dbc_file, config_.mapping_file));
-  aggregator_ = std::make_unique<Aggregator>(config_, *protocol_, AggregatorOptions::fromConfig(config_));
+  aggregator_ = std::make_unique<Aggregator>(config_, *protocol_, config_.aggregation);
   aggregator_->setRejectHook([this](Reject why, const can::Received& r, const std::string& detail) {
     std::string where = r.iface;
     if (auto* f = dynamic_cast<can::CandumpSource*>(source_.get()))

@@ -3,19 +3,12 @@
 #include "radar_slam/package_paths.h"
 
 #include "radar_slam/ros/conversions.h"
+#include "radar_slam/ros/param_reader.h"
 #include "radar_slam/ros/tf_pose_lookup.h"
 
 namespace radar_slam {
 
 namespace {
-
-// rosparam through the key table: each key read as its own type, the value
-// left as it is when the parameter is not set.
-struct RosParamReader {
-  const ros::NodeHandle& pnh;
-  template <class V>
-  void operator()(const std::string& name, V& v) const { pnh.param(name, v, v); }
-};
 
 // The dynamic_reconfigure fields are keys of the converter's table of the same
 // name (test_options checks their bounds and defaults agree): copied by name.

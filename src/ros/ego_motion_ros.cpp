@@ -3,51 +3,34 @@
 #include "radar_slam/package_paths.h"
 
 #include "radar_slam/ros/conversions.h"
+#include "radar_slam/ros/param_reader.h"
 
 namespace radar_slam {
+
+const OptionTable<EgoMotionRosOptions>& EgoMotionRosOptions::table() {
+  using O = EgoMotionRosOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    t.text("config", [](O& o) -> std::string& { return o.config; },
+           "vehicle configuration (the units' lever arms and boresights)")
+        .shownAs("config/tuktuk.yaml");
+    t.text("base_frame", [](O& o) -> std::string& { return o.base_frame; }, "frame_id of radar/ego_twist");
+    t.include(EgoMotionOptions::table(), [](O& o) -> EgoMotionOptions& { return o.ego; });
+    return t;
+  }();
+  return t;
+}
 
 EgoMotionRosOptions EgoMotionRosOptions::fromParams(const ros::NodeHandle& pnh) {
   EgoMotionRosOptions o;
   o.config = configDir() + "/tuktuk.yaml";
-  pnh.param("config", o.config, o.config);
-  pnh.param("base_frame", o.base_frame, o.base_frame);
-  auto& e = o.ego;
-  pnh.param("min_detections", e.min_detections, e.min_detections);
-  pnh.param("min_inliers", e.min_inliers, e.min_inliers);
-  pnh.param("min_inlier_ratio", e.min_inlier_ratio, e.min_inlier_ratio);
-  pnh.param("inlier_threshold", e.inlier_threshold, e.inlier_threshold);
-  pnh.param("ransac_iterations", e.ransac_iterations, e.ransac_iterations);
-  pnh.param("min_range", e.min_range, e.min_range);
-  pnh.param("max_abs_range_rate", e.max_abs_range_rate, e.max_abs_range_rate);
-  pnh.param("min_geometry", e.min_geometry, e.min_geometry);
-  pnh.param("min_sigma", e.min_sigma, e.min_sigma);
-  pnh.param("nonholonomic", e.nonholonomic, e.nonholonomic);
-  pnh.param("nonholonomic_x", e.nonholonomic_x, e.nonholonomic_x);
-  pnh.param("nonholonomic_sigma", e.nonholonomic_sigma, e.nonholonomic_sigma);
-  EgoMotionEstimator check({}, e);  // throws std::invalid_argument naming the option
+  table().read(o, RosParamReader{pnh});
+  table().checkBounds(o);
+  EgoMotionEstimator check({}, o.ego);  // the estimator's own checks (std::invalid_argument)
   return o;
 }
 
-std::vector<ParamDoc> EgoMotionRosOptions::docs() {
-  const EgoMotionRosOptions d;
-  const EgoMotionOptions& e = d.ego;
-  return {
-      {"config", "config/tuktuk.yaml", "", "vehicle configuration (the units' lever arms and boresights)"},
-      {"base_frame", docValue(d.base_frame), "", "frame_id of radar/ego_twist"},
-      {"min_detections", docValue(e.min_detections), "detections", "usable detections a cycle needs"},
-      {"min_inliers", docValue(e.min_inliers), "detections", "inliers a cycle needs"},
-      {"min_inlier_ratio", docValue(e.min_inlier_ratio), "", "inliers / usable detections a cycle needs"},
-      {"inlier_threshold", docValue(e.inlier_threshold), "m/s", "range-rate residual of an inlier"},
-      {"ransac_iterations", docValue(e.ransac_iterations), "", "RANSAC hypotheses at most"},
-      {"min_range", docValue(e.min_range), "m", "nearer detections are not used"},
-      {"max_abs_range_rate", docValue(e.max_abs_range_rate), "m/s", "larger range rates are not used"},
-      {"min_geometry", docValue(e.min_geometry), "", "smallest eigenvalue of the normalised information matrix"},
-      {"min_sigma", docValue(e.min_sigma), "m/s", "floor of the residual sigma in the covariance"},
-      {"nonholonomic", docValue(e.nonholonomic), "", "constrain the lateral velocity at nonholonomic_x to zero"},
-      {"nonholonomic_x", docValue(e.nonholonomic_x), "m", "x on base_link's axis with no lateral velocity (rear axle)"},
-      {"nonholonomic_sigma", docValue(e.nonholonomic_sigma), "m/s", "how strictly (sigma of that lateral velocity)"},
-  };
-}
+std::vector<ParamDoc> EgoMotionRosOptions::docs() { return table().docs(); }
 
 namespace ros_conv {
 geometry_msgs::TwistWithCovarianceStamped toEgoTwist(const EgoMotion& m, const std::string& frame_id) {

@@ -1,64 +1,35 @@
 #include "radar_slam/ros/ekf_ros.h"
 
 #include "radar_slam/ros/conversions.h"
+#include "radar_slam/ros/param_reader.h"
 
 namespace radar_slam {
 
+const OptionTable<EkfRosOptions>& EkfRosOptions::table() {
+  using O = EkfRosOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    t.text("odom_frame", [](O& o) -> std::string& { return o.odom_frame; }, "odometry frame");
+    t.text("base_frame", [](O& o) -> std::string& { return o.base_frame; }, "vehicle frame");
+    t.flag("publish_tf", [](O& o) -> bool& { return o.publish_tf; }, "broadcast odom -> base_link");
+    t.include(VelocityFusionOptions::table(), [](O& o) -> VelocityFusionOptions& { return o.fusion; });
+    return t;
+  }();
+  return t;
+}
+
 EkfRosOptions EkfRosOptions::fromParams(const ros::NodeHandle& pnh) {
   EkfRosOptions o;
-  pnh.param("odom_frame", o.odom_frame, o.odom_frame);
-  pnh.param("base_frame", o.base_frame, o.base_frame);
-  pnh.param("publish_tf", o.publish_tf, o.publish_tf);
-  pnh.param("accel_sigma", o.ekf.accel_sigma, o.ekf.accel_sigma);
-  pnh.param("yaw_accel_sigma", o.ekf.yaw_accel_sigma, o.ekf.yaw_accel_sigma);
-  pnh.param("speed_sigma", o.ekf.speed_sigma, o.ekf.speed_sigma);
-  pnh.param("yaw_rate_sigma", o.ekf.yaw_rate_sigma, o.ekf.yaw_rate_sigma);
-  pnh.param("max_dt", o.ekf.max_dt, o.ekf.max_dt);
-  pnh.param("max_gap", o.ekf.max_gap, o.ekf.max_gap);
-  auto& f = o.fusion;
-  pnh.param("use_radar_velocity", f.use_radar_velocity, f.use_radar_velocity);
-  pnh.param("use_wheel_speed", f.use_wheel_speed, f.use_wheel_speed);
-  pnh.param("use_gyro", f.use_gyro, f.use_gyro);
-  pnh.param("estimate_sensor_errors", f.estimate_sensor_errors, f.estimate_sensor_errors);
-  pnh.param("wheel_scale_sigma", f.wheel_scale_sigma, f.wheel_scale_sigma);
-  pnh.param("gyro_bias_sigma", f.gyro_bias_sigma, f.gyro_bias_sigma);
-  pnh.param("gyro_bias_walk", f.gyro_bias_walk, f.gyro_bias_walk);
-  pnh.param("gyro_scale_sigma", f.gyro_scale_sigma, f.gyro_scale_sigma);
-  pnh.param("radar_gate", f.radar_gate, f.radar_gate);
-  pnh.param("reorder_window", f.reorder_window, f.reorder_window);
-  f.ekf = o.ekf;
-  if (!f.use_radar_velocity && (!f.use_wheel_speed || !f.use_gyro))
-    throw std::invalid_argument("~use_wheel_speed and ~use_gyro can be false only with ~use_radar_velocity");
+  table().read(o, RosParamReader{pnh});
+  table().checkBounds(o);
+  o.fusion.validate();
   return o;
 }
 
-std::vector<ParamDoc> EkfRosOptions::docs() {
-  const EkfRosOptions d;
-  return {
-      {"odom_frame", docValue(d.odom_frame), "", "odometry frame"},
-      {"base_frame", docValue(d.base_frame), "", "vehicle frame"},
-      {"publish_tf", docValue(d.publish_tf), "", "broadcast odom -> base_link"},
-      {"accel_sigma", docValue(d.ekf.accel_sigma), "m/s^2/sqrtHz", "white acceleration noise"},
-      {"yaw_accel_sigma", docValue(d.ekf.yaw_accel_sigma), "rad/s^2/sqrtHz", "white yaw acceleration noise"},
-      {"speed_sigma", docValue(d.ekf.speed_sigma), "m/s", "used when a measurement has no variance"},
-      {"yaw_rate_sigma", docValue(d.ekf.yaw_rate_sigma), "rad/s", "used when a measurement has no variance"},
-      {"max_dt", docValue(d.ekf.max_dt), "s", "a longer gap between measurements is counted"},
-      {"use_radar_velocity", docValue(d.fusion.use_radar_velocity), "", "fuse radar/ego_twist (Doppler ego-motion)"},
-      {"use_wheel_speed", docValue(d.fusion.use_wheel_speed), "", "fuse the speed of vehicle/twist (false: the radar instead)"},
-      {"use_gyro", docValue(d.fusion.use_gyro), "", "fuse the yaw rate of vehicle/twist"},
-      {"estimate_sensor_errors", docValue(d.fusion.estimate_sensor_errors), "", "with radar: estimate wheel scale, gyro bias and gyro scale"},
-      {"wheel_scale_sigma", docValue(d.fusion.wheel_scale_sigma), "", "prior sigma of the wheel-speed scale error (relative)"},
-      {"gyro_bias_sigma", docValue(d.fusion.gyro_bias_sigma), "rad/s", "prior sigma of the gyro bias"},
-      {"gyro_bias_walk", docValue(d.fusion.gyro_bias_walk), "rad/s/sqrts", "random walk of the gyro bias"},
-      {"gyro_scale_sigma", docValue(d.fusion.gyro_scale_sigma), "", "prior sigma of the gyro scale error (relative)"},
-      {"radar_gate", docValue(d.fusion.radar_gate), "", "chi-square(2) gate on a radar innovation (0: none)"},
-      {"reorder_window", docValue(d.fusion.reorder_window), "s", "a measurement this late is put in time order"},
-      {"max_gap", docValue(d.ekf.max_gap), "s", "across a longer gap the pose is held, not extrapolated (warned)"},
-  };
-}
+std::vector<ParamDoc> EkfRosOptions::docs() { return table().docs(); }
 
 EkfRos::EkfRos(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : options_(EkfRosOptions::fromParams(pnh)), ekf_(options_.ekf), updater_(nh, pnh) {
+    : options_(EkfRosOptions::fromParams(pnh)), ekf_(options_.fusion.ekf), updater_(nh, pnh) {
   pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 50);
   if (options_.fusion.use_radar_velocity) {
     fusion_ = std::make_unique<VelocityFusionEkf>(options_.fusion);

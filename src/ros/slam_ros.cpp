@@ -12,22 +12,11 @@
 #include <cmath>
 
 #include "radar_slam/ros/conversions.h"
+#include "radar_slam/ros/param_reader.h"
 #include "radar_slam/slam/slam_options.h"
 #include "radar_slam/slam/trajectory_io.h"
 
 namespace radar_slam {
-
-namespace {
-
-// rosparam through the key table: each key read as its own type, the value
-// left as it is when the parameter is not set.
-struct RosParamReader {
-  const ros::NodeHandle& pnh;
-  template <class V>
-  void operator()(const std::string& name, V& v) const { pnh.param(name, v, v); }
-};
-
-}  // namespace
 
 const OptionTable<SlamRosOptions>& SlamRosOptions::table() {
   using O = SlamRosOptions;

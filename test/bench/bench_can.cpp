@@ -89,7 +89,7 @@ void BM_AggregatorPerFrame(benchmark::State& state) {
   can::Received r;
   size_t frames = 0;
   for (auto _ : state) {
-    Aggregator agg(s.config, s.protocol, AggregatorOptions::fromConfig(s.config));
+    Aggregator agg(s.config, s.protocol, s.config.aggregation);
     for (const auto& l : s.lines) {
       can::parseLogLine(l, r);
       agg.push(r, out);
@@ -115,7 +115,7 @@ void BM_LastFrameToCloud(benchmark::State& state) {
   Aggregator::Output out;
   for (auto _ : state) {
     state.PauseTiming();
-    Aggregator agg(s.config, s.protocol, AggregatorOptions::fromConfig(s.config));
+    Aggregator agg(s.config, s.protocol, s.config.aggregation);
     for (size_t i = 0; i + 1 < 4 * 41; ++i) agg.push(frames[i], out);
     out.clear();
     state.ResumeTiming();

@@ -14,7 +14,7 @@ namespace {
 struct Fixture : ::testing::Test {
   VehicleConfig config = loadVehicleConfig(std::string(CONFIG_DIR) + "/tuktuk.yaml");
   can::RadarProtocol protocol = can::RadarProtocol::load(config.dbc_file, config.mapping_file);
-  Aggregator agg{config, protocol, AggregatorOptions::fromConfig(config)};
+  Aggregator agg{config, protocol, config.aggregation};
   Aggregator::Output out;
   std::vector<std::pair<Reject, std::string>> rejects;
 
@@ -441,7 +441,7 @@ TEST_F(Bare, FourVehicleCopiesMakeOneTwistPerUpdate) {
 }
 
 TEST_F(Fixture, TheConfiguredVehicleCopyIsTheOneRead) {
-  AggregatorOptions o = AggregatorOptions::fromConfig(config);
+  AggregatorOptions o = config.aggregation;
   o.vehicle_sensor_id = 2;
   Aggregator a2(config, protocol, o);
   Aggregator::Output o2;

@@ -85,3 +85,70 @@ TEST(Config, MappingAgainstADbcWithoutTheSignalsFails) {
         << e.what();
   }
 }
+
+namespace {
+const char* kOneUnit =
+    "protocol: {dbc: a.dbc, mapping: m.yaml}\n"
+    "units:\n"
+    "  - {name: FL, index: 0, frame_id: radar_fl, can_interface: can0, sensor_id: 0, latency: 0.01,\n"
+    "     vcs_ned: {x: 0, y: 0, z: 0, pitch_deg: 180, roll_deg: 0, yaw_deg: 0}}\n";
+
+std::string refusal(const std::string& aggregation) {
+  try {
+    parseVehicleConfig(std::string(kOneUnit) + "aggregation:\n" + aggregation, "cfg.yaml", ".");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+// The aggregation: section is AggregatorOptions, read through its key table:
+// the struct's initialisers are the only defaults.
+TEST(Config, AggregationSectionDefaultsAreTheOptionsStruct) {
+  const VehicleConfig c = parseVehicleConfig(kOneUnit, "cfg.yaml", ".");
+  const AggregatorOptions d;
+  EXPECT_EQ(c.aggregation.rate, d.rate);
+  EXPECT_EQ(c.aggregation.cycle_timeout, d.cycle_timeout);
+  EXPECT_EQ(c.aggregation.silent_after, d.silent_after);
+  EXPECT_EQ(c.aggregation.vehicle_speed_timeout, d.vehicle_speed_timeout);
+  EXPECT_EQ(c.aggregation.backwards_tolerance, d.backwards_tolerance);
+  EXPECT_EQ(c.aggregation.vehicle_sensor_id, d.vehicle_sensor_id);
+  EXPECT_EQ(c.aggregation.quality_wait, d.quality_wait);
+  // Every key of the table is read, backwards_tolerance too (it had no YAML key before).
+  const VehicleConfig s = parseVehicleConfig(std::string(kOneUnit) +
+                                                 "aggregation: {rate: 14, cycle_timeout: 0.08, silent_after: 2,\n"
+                                                 "  vehicle_speed_timeout: 0.3, backwards_tolerance: 1.5,\n"
+                                                 "  vehicle_sensor_id: 3, quality_wait: 0.02}\n",
+                                             "cfg.yaml", ".");
+  EXPECT_EQ(s.aggregation.rate, 14.0);
+  EXPECT_EQ(s.aggregation.cycle_timeout, 0.08);
+  EXPECT_EQ(s.aggregation.silent_after, 2.0);
+  EXPECT_EQ(s.aggregation.vehicle_speed_timeout, 0.3);
+  EXPECT_EQ(s.aggregation.backwards_tolerance, 1.5);
+  EXPECT_EQ(s.aggregation.vehicle_sensor_id, 3);
+  EXPECT_EQ(s.aggregation.quality_wait, 0.02);
+  EXPECT_EQ(parseVehicleConfig(std::string(kOneUnit) + "aggregation: {vehicle_sensor_id: auto}\n", "c", ".")
+                .aggregation.vehicle_sensor_id,
+            -1);
+  EXPECT_EQ(AggregatorOptions::table().names(),
+            "rate, cycle_timeout, silent_after, vehicle_speed_timeout, backwards_tolerance, vehicle_sensor_id, "
+            "quality_wait");
+}
+
+TEST(Config, AggregationSectionIsStrictAndNamesTheKey) {
+  EXPECT_EQ(refusal("  rate: 0\n"), "cfg.yaml: aggregation.rate: 0 is outside (0, 1000] Hz");
+  EXPECT_EQ(refusal("  rate: 20Hz\n"), "cfg.yaml: aggregation.rate: '20Hz' is not a number");
+  EXPECT_EQ(refusal("  rate: 1e400\n"), "cfg.yaml: aggregation.rate: '1e400' is not a number");
+  EXPECT_EQ(refusal("  rate: [20]\n"), "cfg.yaml: aggregation.rate: must be a single value");
+  EXPECT_EQ(refusal("  vehicle_sensor_id: 8\n"), "cfg.yaml: aggregation.vehicle_sensor_id: 8 is outside [-1, 7]");
+  EXPECT_EQ(refusal("  vehicle_sensor_id: automatic\n"),
+            "cfg.yaml: aggregation.vehicle_sensor_id: 'automatic' is not an integer or auto");
+  EXPECT_EQ(refusal("  cycle_timeout: 0.05\n  quality_wait: 0.05\n"),
+            "cfg.yaml: aggregation.quality_wait: must be below cycle_timeout");
+  EXPECT_EQ(refusal("  silent_after: nan\n"), "cfg.yaml: aggregation.silent_after: nan is outside (0, 3600] s");
+  // A misspelt key was silently ignored before the table; now it stops the load, listing the keys.
+  const std::string e = refusal("  cycle_timout: 0.05\n");
+  EXPECT_EQ(e.rfind("cfg.yaml: aggregation.cycle_timout: unknown key (rate, cycle_timeout", 0), 0u) << e;
+  EXPECT_EQ(refusal("  - rate\n"), "cfg.yaml: aggregation: must be a mapping");
+}

@@ -422,3 +422,47 @@ TEST(DopplerFilter, ACloudWithoutEgoMotionIsKeptAndCounted) {
   o.max_residual = 0.0;
   EXPECT_THROW(DopplerFilter(mounts, o), std::invalid_argument);
 }
+
+// radar_ego_motion's ~params and candump_to_bag's --set ego.* read one table,
+// whose bounds are the estimator's own checks.
+TEST(EgoMotion, KeyTableHoldsTheEstimatorsBounds) {
+  const auto& t = EgoMotionOptions::table();
+  EXPECT_EQ(t.names(),
+            "min_detections, min_inliers, min_inlier_ratio, inlier_threshold, ransac_iterations, min_range, "
+            "max_abs_range_rate, min_geometry, min_sigma, nonholonomic, nonholonomic_x, nonholonomic_sigma");
+  EgoMotionOptions o;
+  t.set(o, "min_detections", "12");
+  t.set(o, "nonholonomic", "true");
+  t.set(o, "nonholonomic_x", "-1.2");
+  EXPECT_EQ(o.min_detections, 12);
+  EXPECT_TRUE(o.nonholonomic);
+  EXPECT_EQ(o.nonholonomic_x, -1.2);
+  EXPECT_NO_THROW(EgoMotionEstimator(tuktukMounts(), o));
+  // A value the table accepts at its bound, the estimator accepts too; one beyond, neither.
+  for (const char* k : {"min_detections", "min_inliers", "ransac_iterations"}) {
+    const auto* key = t.find(k);
+    ASSERT_NE(key, nullptr);
+    EgoMotionOptions m;
+    key->integer(m) = static_cast<int>(key->min);
+    EXPECT_NO_THROW(t.checkBounds(m)) << k;
+    EXPECT_NO_THROW(EgoMotionEstimator(tuktukMounts(), m)) << k;
+    key->integer(m) = static_cast<int>(key->min) - 1;
+    EXPECT_THROW(t.checkBounds(m), OptionError) << k;
+    EXPECT_THROW(EgoMotionEstimator(tuktukMounts(), m), std::invalid_argument) << k;
+  }
+  for (const char* k : {"inlier_threshold", "max_abs_range_rate", "min_geometry", "min_sigma", "nonholonomic_sigma"}) {
+    const auto* key = t.find(k);
+    ASSERT_NE(key, nullptr);
+    EXPECT_TRUE(key->min_open) << k;
+    EgoMotionOptions m;
+    key->real(m) = 0.0;
+    EXPECT_THROW(t.checkBounds(m), OptionError) << k;
+    EXPECT_THROW(EgoMotionEstimator(tuktukMounts(), m), std::invalid_argument) << k;
+  }
+  try {
+    t.set(o, "min_inlier_ratio", "1.5", "--set ego.");
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_STREQ(e.what(), "--set ego.min_inlier_ratio: 1.5 is outside [0, 1]");
+  }
+}

@@ -41,7 +41,7 @@ class FaultInjection : public ::testing::Test {
   can::RadarProtocol protocol = can::RadarProtocol::load(config.dbc_file, config.mapping_file);
 
   Outcome run(const std::vector<can::Received>& in) {
-    Aggregator agg(config, protocol, AggregatorOptions::fromConfig(config));
+    Aggregator agg(config, protocol, config.aggregation);
     Aggregator::Output out;
     Outcome res;
     for (const auto& r : in) {

@@ -6,7 +6,9 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
+#include <string>
 
 #include "radar_slam/ekf/dead_reckoning_ekf.h"
 #include "radar_slam/ekf/velocity_fusion.h"
@@ -249,4 +251,79 @@ TEST(VelocityFusion, LateRadarMovesThePublishedPoseSmoothly) {
     pt = f.stamp();
   }
   EXPECT_LT(worst, 0.01) << "at t = " << worst_t;
+}
+
+namespace {
+// A parameter server stand-in for OptionTable::read: the given names only.
+struct MapReader {
+  std::map<std::string, double> reals;
+  std::map<std::string, bool> flags;
+  void operator()(const std::string& n, double& v) const {
+    if (reals.count(n)) v = reals.at(n);
+  }
+  void operator()(const std::string& n, int& v) const {
+    if (reals.count(n)) v = static_cast<int>(reals.at(n));
+  }
+  void operator()(const std::string& n, bool& v) const {
+    if (flags.count(n)) v = flags.at(n);
+  }
+  void operator()(const std::string&, std::string&) const {}
+};
+}  // namespace
+
+// odometry_ekf's ~params and candump_to_bag's --set odometry.* read one table:
+// the plain EKF's keys land in fusion.ekf, used by both filters.
+TEST(VelocityFusion, KeyTableReadsIntoTheOneStruct) {
+  const auto& t = VelocityFusionOptions::table();
+  EXPECT_EQ(t.names(),
+            "accel_sigma, yaw_accel_sigma, speed_sigma, yaw_rate_sigma, max_dt, max_gap, use_radar_velocity, "
+            "use_wheel_speed, use_gyro, estimate_sensor_errors, wheel_scale_sigma, gyro_bias_sigma, gyro_bias_walk, "
+            "gyro_scale_sigma, radar_gate, reorder_window");
+  VelocityFusionOptions o;
+  MapReader r;
+  r.reals = {{"max_gap", 7.5}, {"accel_sigma", 0.4}, {"radar_gate", 9.0}};
+  r.flags = {{"use_radar_velocity", true}, {"use_gyro", false}};
+  t.read(o, r);
+  EXPECT_EQ(o.ekf.max_gap, 7.5);
+  EXPECT_EQ(o.ekf.accel_sigma, 0.4);
+  EXPECT_EQ(o.radar_gate, 9.0);
+  EXPECT_TRUE(o.use_radar_velocity);
+  EXPECT_FALSE(o.use_gyro);
+  EXPECT_EQ(o.ekf.max_dt, EkfOptions().max_dt);  // not given: the struct's default
+  EXPECT_NO_THROW(o.validate());
+
+  // The defaults shown by --help are the struct's.
+  for (const auto& d : t.docs(false))
+    if (d.name == "gyro_bias_walk") EXPECT_EQ(d.value, "0.0001");
+  t.set(o, "max_dt", "2", "--set odometry.");
+  EXPECT_EQ(o.ekf.max_dt, 2.0);
+}
+
+TEST(VelocityFusion, KeyTableRefusesByName) {
+  VelocityFusionOptions o;
+  const auto& t = VelocityFusionOptions::table();
+  auto refusal = [&](const std::string& k, const std::string& v) -> std::string {
+    VelocityFusionOptions m;
+    try {
+      t.set(m, k, v, "--set odometry.");
+    } catch (const OptionError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(refusal("accel_sigma", "0"), "--set odometry.accel_sigma: 0 is outside (0, 1000] m/s^2/sqrtHz");
+  EXPECT_EQ(refusal("radar_gate", "-1"), "--set odometry.radar_gate: -1 is outside [0, 1e+06]");
+  EXPECT_EQ(refusal("use_gyro", "yes"), "--set odometry.use_gyro: 'yes' is not true or false");
+  EXPECT_EQ(refusal("max_gap", "inf"), "--set odometry.max_gap: inf is outside (0, 1e+06] s");
+  EXPECT_NE(refusal("initial_pose_sigma", "1").find("unknown key"), std::string::npos);
+  // Across keys: max_gap below max_dt, and wheels or gyro off without the radar.
+  o.ekf.max_gap = 0.1;
+  EXPECT_THROW(o.validate(), OptionError);
+  o = VelocityFusionOptions();
+  o.use_wheel_speed = false;
+  EXPECT_THROW(o.validate(), OptionError);
+  o.use_radar_velocity = true;
+  EXPECT_NO_THROW(o.validate());
+  o.ekf.speed_sigma = std::nan("");
+  EXPECT_THROW(o.validate(), OptionError);
 }

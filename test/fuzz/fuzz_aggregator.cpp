@@ -32,7 +32,7 @@ Setup& setup() {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace radar_slam;
   Setup& s = setup();
-  Aggregator agg(s.config, s.protocol, AggregatorOptions::fromConfig(s.config));
+  Aggregator agg(s.config, s.protocol, s.config.aggregation);
   Aggregator::Output out;
   can::Received r;
   int64_t t = 1700000000000000LL;

@@ -9,7 +9,10 @@
 
 #include "radar_slam/DdafConfig.h"
 #include "radar_slam/offline/offline_pipeline.h"
+#include "radar_slam/ros/aggregator_ros.h"
 #include "radar_slam/ros/ddaf_ros.h"
+#include "radar_slam/ros/ego_motion_ros.h"
+#include "radar_slam/ros/ekf_ros.h"
 
 using radar_slam::ConverterOptions;
 using radar_slam::DdafConfig;
@@ -137,4 +140,54 @@ TEST(Options, NodeTableHoldsTheConverterKeysAndItsOwn) {
   o = radar_slam::DdafRosOptions();
   o.doppler.max_residual = 0.0;  // the Doppler stage needs a positive residual
   EXPECT_THROW(radar_slam::DdafRosOptions::table().checkBounds(o), OptionError);
+}
+
+namespace {
+std::vector<std::string> namesOf(const std::vector<radar_slam::ParamDoc>& docs) {
+  std::vector<std::string> n;
+  for (const auto& d : docs) n.push_back(d.name);
+  return n;
+}
+template <class T>
+std::vector<std::string> keysOf(const radar_slam::OptionTable<T>& t) {
+  std::vector<std::string> n;
+  for (const auto& k : t.keys()) n.push_back(k.name);
+  return n;
+}
+std::vector<std::string> cat(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+}  // namespace
+
+// The odometry, ego-motion and aggregator nodes read their component's table
+// whole (no key listed twice), plus their own keys.
+TEST(Options, EkfEgoAndAggregatorNodesIncludeTheirComponentsTables) {
+  EXPECT_EQ(namesOf(radar_slam::EkfRosOptions::docs()),
+            cat({"odom_frame", "base_frame", "publish_tf"}, keysOf(radar_slam::VelocityFusionOptions::table())));
+  EXPECT_EQ(namesOf(radar_slam::EgoMotionRosOptions::docs()),
+            cat({"config", "base_frame"}, keysOf(radar_slam::EgoMotionOptions::table())));
+  EXPECT_EQ(namesOf(radar_slam::AggregatorRosOptions::docs()),
+            (std::vector<std::string>{"config", "candump_file", "realtime", "replay_rate", "loop", "restamp",
+                                      "fd_frames", "publish_static_tf", "speed_sigma", "yaw_rate_sigma",
+                                      "shutdown_at_end", "interfaces"}));
+  // A node value out of bounds is refused by name (rosparam reads through the same table).
+  radar_slam::AggregatorRosOptions a;
+  a.replay_rate = 0.0;
+  try {
+    radar_slam::AggregatorRosOptions::table().checkBounds(a);
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_STREQ(e.what(), "parameter 'replay_rate': 0 is outside (0, 1000]");
+  }
+  radar_slam::EkfRosOptions e;
+  e.fusion.ekf.yaw_rate_sigma = -1.0;
+  EXPECT_THROW(radar_slam::EkfRosOptions::table().checkBounds(e), OptionError);
+  // The plain EKF the node runs and the fusion share one set of options.
+  radar_slam::EkfRosOptions::table().set(e, "yaw_rate_sigma", "0.01");
+  EXPECT_EQ(e.fusion.ekf.yaw_rate_sigma, 0.01);
+  radar_slam::EgoMotionRosOptions g;
+  radar_slam::EgoMotionRosOptions::table().set(g, "min_inliers", "5");
+  EXPECT_EQ(g.ego.min_inliers, 5);
+  EXPECT_THROW(radar_slam::EgoMotionRosOptions::table().set(g, "min_inliers", "2"), OptionError);
 }

@@ -145,7 +145,7 @@ TEST(SimBus, TheDocumentedBusAssemblesWhole) {
   std::stringstream log;
   std::vector<OdometrySample> odo;
   const SimulationSummary sum = sim.run(&log, nullptr, &odo);
-  Aggregator agg(vehicle(), protocol, AggregatorOptions::fromConfig(vehicle()));
+  Aggregator agg(vehicle(), protocol, vehicle().aggregation);
   Aggregator::Output out;
   can::CandumpReader rd(log);
   can::Received r;

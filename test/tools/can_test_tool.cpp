@@ -51,7 +51,7 @@ int aggregate(const std::string& config_path, const std::string& log) {
   using namespace radar_slam;
   const VehicleConfig config = loadVehicleConfig(config_path);
   const RadarProtocol protocol = RadarProtocol::load(config.dbc_file, config.mapping_file);
-  Aggregator agg(config, protocol, AggregatorOptions::fromConfig(config));
+  Aggregator agg(config, protocol, config.aggregation);
   std::vector<uint64_t> with_quality(config.units.size(), 0), cycle_dets(config.units.size(), 0);
   uint64_t twists = 0, clouds = 0;
   std::map<std::string, uint64_t> rejects;

@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "radar_slam/aggregator/options.h"
 #include "radar_slam/aggregator/types.h"
 #include "radar_slam/can/frame.h"
 #include "radar_slam/can/radar_protocol.h"
@@ -73,17 +74,6 @@ bool isError(Reject r);
 // time_backwards is counted per event; the frame itself is still processed.
 bool isFrameReject(Reject r);
 constexpr size_t kRejectCount = static_cast<size_t>(Reject::kCount);
-
-struct AggregatorOptions {
-  double rate = 20.0;                  // Hz, aggregation period = 1 / rate
-  double cycle_timeout = 0.060;        // s
-  double vehicle_speed_timeout = 0.2;  // s
-  double backwards_tolerance = 0.5;    // s; a larger step back resets assembly
-  int vehicle_sensor_id = -1;          // the vehicle-frame copy to read; -1: auto
-  double quality_wait = 0.010;         // s, wait for a first quality frame while not known whether a unit sends them
-
-  static AggregatorOptions fromConfig(const VehicleConfig& c);
-};
 
 struct UnitStats {
   uint64_t cycles = 0;
@@ -129,6 +119,9 @@ class Aggregator {
   // Called on every rejection with the reason and a detail naming the id or signal.
   using RejectHook = std::function<void(Reject, const can::Received&, const std::string& detail)>;
 
+  // With the configuration's own options (its `aggregation:` section) or others.
+  Aggregator(const VehicleConfig& config, const can::RadarProtocol& protocol)
+      : Aggregator(config, protocol, config.aggregation) {}
   Aggregator(const VehicleConfig& config, const can::RadarProtocol& protocol, const AggregatorOptions& options);
 
   void push(const can::Received& r, Output& out);

@@ -32,6 +32,7 @@
 #include "radar_slam/cloud.h"
 #include "radar_slam/config.h"
 #include "radar_slam/conventions.h"
+#include "radar_slam/options_table.h"
 
 namespace radar_slam {
 
@@ -53,6 +54,10 @@ struct EgoMotionOptions {
   bool nonholonomic = false;
   double nonholonomic_x = 0.0;      // m, base_link
   double nonholonomic_sigma = 0.02; // m/s
+
+  // The settable keys with bounds, unit and meaning (src/ego/ego_motion.cpp);
+  // the defaults are the initialisers above. `seed` is not a key.
+  static const OptionTable<EgoMotionOptions>& table();
 };
 
 // Why a cycle gave no estimate, or a point was not used.

@@ -14,6 +14,7 @@
 
 #include "radar_slam/conventions.h"
 #include "radar_slam/geometry.h"
+#include "radar_slam/options_table.h"
 
 namespace radar_slam {
 
@@ -29,6 +30,12 @@ struct EkfOptions {
   // last measurement left it and the velocity restarts from the next one
   // (a +1000 s log gap once drove x to 2377 m).
   double max_gap = 5.0;
+
+  // The settable keys with bounds, unit and meaning (src/ekf/dead_reckoning_ekf.cpp);
+  // the defaults are the initialisers above. initial_*_sigma are not keys.
+  static const OptionTable<EkfOptions>& table();
+  // Throws OptionError naming the first option out of bounds, or max_gap below max_dt.
+  void validate() const;
 };
 
 struct EkfState {

@@ -39,8 +39,15 @@ struct VelocityFusionOptions {
   double gyro_bias_sigma = 0.005;   // rad/s, prior of bg
   double gyro_bias_walk = 1e-4;     // rad/s/sqrt(s), random walk of bg
   double gyro_scale_sigma = 0.03;   // prior of kg (relative)
-  double radar_gate = 16.0;         // chi-square(2) gate on a radar innovation (<= 0: none)
+  double radar_gate = 16.0;         // chi-square(2) gate on a radar innovation (0: none)
   double reorder_window = 0.5;      // s, how late a measurement may come and still be put in order
+
+  // EkfOptions' keys (the member `ekf`) and the fusion's own, with bounds
+  // (src/ekf/velocity_fusion.cpp); the defaults are the initialisers above.
+  static const OptionTable<VelocityFusionOptions>& table();
+  // Throws OptionError naming the first option out of bounds, max_gap below
+  // max_dt, or use_wheel_speed / use_gyro false without use_radar_velocity.
+  void validate() const;
 };
 
 class VelocityFusionEkf {

@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "radar_slam/ego/ego_motion.h"
@@ -22,12 +23,14 @@ struct CandumpToBagOptions {
   std::string config;             // vehicle YAML (config/tuktuk.yaml)
   double speed_sigma = kDefaultSpeedSigma;       // m/s, vehicle/twist covariance
   double yaw_rate_sigma = kDefaultYawRateSigma;  // rad/s
-  EkfOptions ekf;
+  // --set aggregation.KEY=VALUE, applied over the configuration's `aggregation:` section.
+  std::vector<std::pair<std::string, std::string>> aggregation_settings;
   bool write_detections = true;   // radar/detections (the largest topic)
   bool ego_motion = false;        // run the Doppler ego-motion on every cloud, write radar/ego_twist
-  EgoMotionOptions ego;
-  // With fusion.use_radar_velocity (needs ego_motion) odometry comes from
-  // VelocityFusionEkf (with fusion.ekf = ekf) instead of DeadReckoningEkf.
+  EgoMotionOptions ego;           // --set ego.KEY=VALUE
+  // --set odometry.KEY=VALUE. fusion.ekf is the plain EKF's options; with
+  // fusion.use_radar_velocity (needs ego_motion) odometry comes from
+  // VelocityFusionEkf instead of DeadReckoningEkf.
   VelocityFusionOptions fusion;
   // Called now and then with the fraction of the log read (0..1).
   std::function<void(double)> progress;

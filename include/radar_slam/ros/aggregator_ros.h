@@ -35,8 +35,11 @@ struct AggregatorRosOptions {
   bool shutdown_at_end = false;  // ~shutdown_at_end: ros::shutdown() when the log ends
   bool loop = false;             // ~loop: start the log again at its end (stamps keep increasing)
 
-  static AggregatorRosOptions fromParams(const ros::NodeHandle& pnh);
-  static std::vector<ParamDoc> docs();  // for --help and the README check
+  // The node's keys (src/ros/aggregator_ros.cpp); the aggregation timing is
+  // the configuration's `aggregation:` section (AggregatorOptions::table()).
+  static const OptionTable<AggregatorRosOptions>& table();
+  static AggregatorRosOptions fromParams(const ros::NodeHandle& pnh);  // throws OptionError by name
+  static std::vector<ParamDoc> docs();  // for --help and the README check (the table and ~interfaces)
 };
 
 class AggregatorRos {

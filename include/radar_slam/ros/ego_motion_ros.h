@@ -20,11 +20,11 @@ namespace radar_slam {
 struct EgoMotionRosOptions {
   std::string config;                   // ~config: vehicle configuration (the units' mounting)
   std::string base_frame = "base_link"; // ~base_frame: frame_id of radar/ego_twist
-  EgoMotionOptions ego;                 // ~min_detections, ~min_inliers, ~min_inlier_ratio, ~inlier_threshold,
-                                        // ~ransac_iterations, ~min_range, ~max_abs_range_rate, ~min_geometry, ~min_sigma,
-                                        // ~nonholonomic, ~nonholonomic_x, ~nonholonomic_sigma
+  EgoMotionOptions ego;                 // ~min_detections, ~min_inliers, ...: EgoMotionOptions::table()
 
-  static EgoMotionRosOptions fromParams(const ros::NodeHandle& pnh);  // throws std::invalid_argument by name
+  // The node's keys and EgoMotionOptions' (src/ros/ego_motion_ros.cpp).
+  static const OptionTable<EgoMotionRosOptions>& table();
+  static EgoMotionRosOptions fromParams(const ros::NodeHandle& pnh);  // throws OptionError by name
   static std::vector<ParamDoc> docs();
 };
 

@@ -21,13 +21,14 @@ struct EkfRosOptions {
   std::string odom_frame = "odom";      // ~odom_frame
   std::string base_frame = "base_link"; // ~base_frame
   bool publish_tf = true;               // ~publish_tf: odom -> base_link
-  EkfOptions ekf;                       // ~accel_sigma, ~yaw_accel_sigma, ~speed_sigma, ~yaw_rate_sigma, ~max_dt
-  // ~use_radar_velocity: fuse radar/ego_twist (VelocityFusionEkf) with ~use_wheel_speed and
-  // ~use_gyro of vehicle/twist; ~estimate_sensor_errors, ~wheel_scale_sigma, ~gyro_bias_sigma,
-  // ~gyro_bias_walk, ~gyro_scale_sigma, ~radar_gate, ~reorder_window. fusion.ekf is `ekf`.
+  // ~accel_sigma, ~speed_sigma, ... (fusion.ekf: the plain EKF's options, used
+  // by both filters) and ~use_radar_velocity, ~use_wheel_speed, ~use_gyro, ...:
+  // VelocityFusionOptions::table().
   VelocityFusionOptions fusion;
 
-  static EkfRosOptions fromParams(const ros::NodeHandle& pnh);
+  // The node's keys and VelocityFusionOptions' (src/ros/ekf_ros.cpp).
+  static const OptionTable<EkfRosOptions>& table();
+  static EkfRosOptions fromParams(const ros::NodeHandle& pnh);  // throws OptionError by name
   static std::vector<ParamDoc> docs();  // for --help and the README check
 };
 

@@ -50,6 +50,7 @@ add_library(radar_slam_core
   src/core/output_file.cpp
   src/aggregator/aggregator.cpp
   src/aggregator/options.cpp
+  src/aggregator/runner.cpp
   src/ekf/dead_reckoning_ekf.cpp
   src/ego/ego_motion.cpp
   src/ego/doppler_filter.cpp
@@ -58,6 +59,7 @@ add_library(radar_slam_core
   src/ddaf/cell_locator.cpp
   src/ddaf/options.cpp
   src/ddaf/scan_converter.cpp
+  src/ddaf/cloud_queue.cpp
 )
 # No errno from math functions: sqrt stays one instruction in the DDAF hot loop.
 target_compile_options(radar_slam_core PRIVATE -fno-math-errno)
@@ -205,6 +207,10 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_package_paths test/core/test_package_paths.cpp)
   target_link_libraries(test_package_paths radar_slam_core ${GTEST_MAIN_LIBRARIES})
+
+  catkin_add_gtest(test_node_policy test/core/test_node_policy.cpp)
+  target_link_libraries(test_node_policy radar_slam_core ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_node_policy PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
   catkin_add_gtest(test_ddaf test/core/test_ddaf.cpp)
   target_link_libraries(test_ddaf radar_slam_core ${GTEST_MAIN_LIBRARIES})

@@ -52,38 +52,42 @@ std::vector<ParamDoc> AggregatorRosOptions::docs() {
   return d;
 }
 
-AggregatorRos::AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh)
+std::unique_ptr<can::FrameSource> makeFrameSource(const AggregatorRosOptions& o, const VehicleConfig& config,
+                                                 const ros::NodeHandle& pnh) {
+  if (!o.candump_file.empty()) {
+    can::CandumpSourceOptions so;
+    so.path = o.candump_file;
+    so.realtime = o.realtime;
+    so.rate = o.replay_rate;
+    return std::make_unique<can::CandumpSource>(so);
+  }
+  can::SocketCanOptions so;
+  std::vector<std::string> ifaces;
+  for (const auto& u : config.units)
+    if (std::find(ifaces.begin(), ifaces.end(), u.can_interface) == ifaces.end()) ifaces.push_back(u.can_interface);
+  pnh.param("interfaces", ifaces, ifaces);
+  so.interfaces = ifaces;
+  so.fd_frames = o.fd_frames;
+  return std::make_unique<can::SocketCanSource>(so);
+}
+
+AggregatorRos::AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh) : AggregatorRos(nh, pnh, nullptr) {}
+
+AggregatorRos::AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, std::unique_ptr<can::FrameSource> source)
     : nh_(nh), pnh_(pnh), options_(AggregatorRosOptions::fromParams(pnh)), updater_(nh, pnh) {
   config_ = loadVehicleConfig(options_.config);
   protocol_ = std::make_unique<can::RadarProtocol>(can::RadarProtocol::load(config_.dbc_file, config_.mapping_file));
-  aggregator_ = std::make_unique<Aggregator>(config_, *protocol_, config_.aggregation);
+  aggregator_ = std::make_unique<Aggregator>(config_, *protocol_);
+  source_ = source ? std::move(source) : makeFrameSource(options_, config_, pnh_);
   aggregator_->setRejectHook([this](Reject why, const can::Received& r, const std::string& detail) {
-    std::string where = r.iface;
-    if (auto* f = dynamic_cast<can::CandumpSource*>(source_.get()))
-      where = options_.candump_file + ":" + std::to_string(f->lineNumber());
-    last_reject_ = where + ": " + rejectName(why) + (detail.empty() ? "" : " (" + detail + ")");
+    last_reject_ = source_->where(r) + ": " + rejectName(why) + (detail.empty() ? "" : " (" + detail + ")");
     if (isError(why)) ROS_WARN_THROTTLE(5.0, "radar frame rejected: %s", last_reject_.c_str());
   });
+  AggregatorRunnerOptions ro;
+  ro.restamp = options_.restamp;  // never for a live bus (its kernel stamps are wall time)
+  ro.loop = options_.loop;
+  runner_ = std::make_unique<AggregatorRunner>(*aggregator_, *source_, ro);
 
-  if (!options_.candump_file.empty()) {
-    can::CandumpSourceOptions so;
-    so.path = options_.candump_file;
-    so.realtime = options_.realtime;
-    so.rate = options_.replay_rate;
-    source_ = std::make_unique<can::CandumpSource>(so);
-  } else {
-    can::SocketCanOptions so;
-    std::vector<std::string> ifaces;
-    for (const auto& u : config_.units)
-      if (std::find(ifaces.begin(), ifaces.end(), u.can_interface) == ifaces.end()) ifaces.push_back(u.can_interface);
-    pnh_.param("interfaces", ifaces, ifaces);
-    so.interfaces = ifaces;
-    so.fd_frames = options_.fd_frames;
-    source_ = std::make_unique<can::SocketCanSource>(so);
-    options_.restamp = false;  // kernel timestamps are already wall time
-  }
-
-  clock_ = ReplayClock(options_.restamp);
   points_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("radar/points", 10);
   detections_pub_ = nh_.advertise<radar_slam::RadarDetectionArray>("radar/detections", 40);
   twist_pub_ = nh_.advertise<geometry_msgs::TwistWithCovarianceStamped>("vehicle/twist", 50);
@@ -102,7 +106,7 @@ AggregatorRos::AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   last_diag_ = ros::WallTime::now();
   diag_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
 
-  if (options_.publish_static_tf && options_.candump_file.empty())
+  if (options_.publish_static_tf && source_->liveStamps())
     static_tf_.sendTransform(ros_conv::radarStaticTransforms(config_, ros::Time::now().toSec()));
 
   ROS_INFO("can_aggregator: %zu radar units from %s, reading %s", config_.units.size(), options_.config.c_str(),
@@ -115,64 +119,31 @@ AggregatorRos::~AggregatorRos() {
   if (thread_.joinable()) thread_.join();
 }
 
-ros::Time AggregatorRos::stampOf(Time t) const { return ros_conv::toRos(t + clock_.offset()); }
+ros::Time AggregatorRos::stampOf(Time t) const { return ros_conv::toRos(t + runner_->offset()); }
 
 void AggregatorRos::run() {
+  // The loop's policy (stamps, quiet bus, looping, the end) is AggregatorRunner's.
+  using Step = AggregatorRunner::Step;
   Aggregator::Output out;
-  can::Received r;
-  ros::WallTime last_frame_wall = ros::WallTime::now();
   while (!stop_ && ros::ok()) {
-    can::FrameSource::Result st;
-    bool failed = false;
-    try {
-      st = source_->read(r, 0.05);
-    } catch (const std::exception& e) {  // a truncated or corrupt .gz log: file, line and reason
-      std::lock_guard<std::mutex> lock(mutex_);
-      ++source_errors_;
-      last_reject_ = e.what();
-      ROS_ERROR("can_aggregator: %s", e.what());
-      st = can::FrameSource::Result::kEnd;
-      failed = true;
-    }
+    const auto r = runner_->read(0.05);  // without the lock: a paced replay sleeps here
     std::lock_guard<std::mutex> lock(mutex_);
-    if (st == can::FrameSource::Result::kFrame) {
-      if (clock_.awaitingFirstFrame()) {
-        clock_.stamp(can::toSeconds(r.stamp_us), ros::Time::now().toSec());
-        if (options_.publish_static_tf && !options_.candump_file.empty())
-          static_tf_.sendTransform(ros_conv::radarStaticTransforms(config_, can::toSeconds(r.stamp_us) + clock_.offset()));
-      } else {
-        clock_.stamp(can::toSeconds(r.stamp_us), 0.0);
-      }
-      aggregator_->push(r, out);
-      last_frame_wall = ros::WallTime::now();
-    } else if (st == can::FrameSource::Result::kBadInput) {
-      ++source_errors_;
-      last_reject_ = source_->lastError();
-      ROS_WARN_THROTTLE(5.0, "%s", last_reject_.c_str());
-    } else if (st == can::FrameSource::Result::kEnd) {
-      aggregator_->finish(out);
-      publish(out);
-      if (options_.loop && !failed) {
-        can::CandumpSourceOptions so;
-        so.path = options_.candump_file;
-        so.realtime = options_.realtime;
-        so.rate = options_.replay_rate;
-        source_ = std::make_unique<can::CandumpSource>(so);
-        aggregator_->restart();
-        clock_.wrap();  // the next pass is stamped on from where this one ended
-        continue;
-      }
+    const uint64_t errors_before = runner_->sourceErrors();
+    const Step step = runner_->handle(r, ros::WallTime::now().toSec(), ros::Time::now().toSec(), out);
+    if (runner_->sourceErrors() != errors_before) last_reject_ = runner_->lastError();
+    if (step == Step::kFrame && runner_->firstOfPass() && options_.publish_static_tf && !source_->liveStamps())
+      static_tf_.sendTransform(ros_conv::radarStaticTransforms(config_, runner_->lastLogTime() + runner_->offset()));
+    if (step == Step::kBadInput) ROS_WARN_THROTTLE(5.0, "%s", last_reject_.c_str());
+    if (step == Step::kEnded && runner_->failed()) ROS_ERROR("can_aggregator: %s", last_reject_.c_str());
+    publish(out);
+    if (step == Step::kEnded) {
       ended_ = true;
-      ROS_INFO("can_aggregator: end of %s (%lu frames, %lu clouds)", options_.candump_file.c_str(),
+      ROS_INFO("can_aggregator: end of %s (%lu frames, %lu clouds)", source_->describe().c_str(),
                static_cast<unsigned long>(aggregator_->stats().frames),
                static_cast<unsigned long>(aggregator_->stats().clouds));
       if (options_.shutdown_at_end) ros::requestShutdown();
       return;
-    } else if (aggregator_->lastStamp() >= 0.0) {
-      // The bus is quiet: close what is due by the time that has passed.
-      aggregator_->flush(aggregator_->lastStamp() + (ros::WallTime::now() - last_frame_wall).toSec(), out);
     }
-    publish(out);
   }
 }
 
@@ -207,7 +178,7 @@ void AggregatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   const auto& st = aggregator_->stats();
   s.add("source", source_->describe());
   for (const auto& kv : source_->counters()) s.add("source " + kv.first, kv.second);
-  s.add("source errors", source_errors_);
+  s.add("source errors", runner_->sourceErrors());
   s.add("frames", st.frames);
   s.add("frames used", st.used);
   s.add("frames padded beyond the DBC length (accepted)", st.padded);
@@ -226,10 +197,10 @@ void AggregatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   const double dt = (now - last_diag_).toSec();
   if (dt > 0.5) {
     window_errors_ = errors - last_errors_;
-    window_source_errors_ = source_errors_ - last_source_errors_;
+    window_source_errors_ = runner_->sourceErrors() - last_source_errors_;
     window_s_ = dt;
     last_errors_ = errors;
-    last_source_errors_ = source_errors_;
+    last_source_errors_ = runner_->sourceErrors();
     last_diag_ = now;
   }
   if (ended_) {

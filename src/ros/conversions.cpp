@@ -220,12 +220,7 @@ nav_msgs::Odometry toOdometry(const EkfState& s, const std::string& odom_frame, 
   o.child_frame_id = base_frame;
   o.pose.pose.position.x = s.x(0);
   o.pose.pose.position.y = s.x(1);
-  tf2::Quaternion q;
-  q.setRPY(0, 0, s.x(2));
-  o.pose.pose.orientation.x = q.x();
-  o.pose.pose.orientation.y = q.y();
-  o.pose.pose.orientation.z = q.z();
-  o.pose.pose.orientation.w = q.w();
+  o.pose.pose.orientation = toQuaternion(s.x(2));
   o.twist.twist.linear.x = s.x(3);
   o.twist.twist.angular.z = s.x(4);
   // 6x6 row-major (x y z roll pitch yaw); planar: z/roll/pitch fixed.
@@ -249,13 +244,71 @@ geometry_msgs::TransformStamped toTransform(const Pose2D& p, Time t, const std::
   m.transform.translation.x = p.x;
   m.transform.translation.y = p.y;
   m.transform.translation.z = z;
-  tf2::Quaternion q;
-  q.setRPY(0, 0, p.yaw);
-  m.transform.rotation.x = q.x();
-  m.transform.rotation.y = q.y();
-  m.transform.rotation.z = q.z();
-  m.transform.rotation.w = q.w();
+  m.transform.rotation = toQuaternion(p.yaw);
   return m;
+}
+
+geometry_msgs::Quaternion toQuaternion(double yaw) {
+  tf2::Quaternion q;
+  q.setRPY(0, 0, yaw);
+  geometry_msgs::Quaternion m;
+  m.x = q.x();
+  m.y = q.y();
+  m.z = q.z();
+  m.w = q.w();
+  return m;
+}
+
+nav_msgs::OccupancyGrid toOccupancyGrid(const slam::GridMap& g, const std::string& frame_id, const ros::Time& stamp) {
+  nav_msgs::OccupancyGrid m;
+  m.header.stamp = stamp;
+  m.header.frame_id = frame_id;
+  m.info.map_load_time = stamp;
+  m.info.resolution = float(g.resolution);
+  m.info.width = uint32_t(g.width);
+  m.info.height = uint32_t(g.height);
+  m.info.origin.position.x = g.origin_x;
+  m.info.origin.position.y = g.origin_y;
+  m.info.origin.orientation.w = 1.0;
+  m.data = g.data;
+  return m;
+}
+
+bool fromOccupancyGrid(const nav_msgs::OccupancyGrid& m, slam::GridMap& out, std::string* error) {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  const auto& i = m.info;
+  if (uint64_t(i.width) * i.height != m.data.size())
+    return fail("data has " + std::to_string(m.data.size()) + " cells, width x height is " +
+                std::to_string(uint64_t(i.width) * i.height));
+  if (!(i.resolution > 0.0f) || !std::isfinite(i.resolution)) return fail("resolution is not a positive number");
+  if (std::fabs(yawOf(i.origin.orientation)) > 1e-9) return fail("the origin is rotated");
+  out.resolution = i.resolution;
+  out.width = int(i.width);
+  out.height = int(i.height);
+  out.origin_x = i.origin.position.x;
+  out.origin_y = i.origin.position.y;
+  out.data = m.data;
+  return true;
+}
+
+nav_msgs::Path toPath(const std::vector<StampedPose>& poses, const std::string& frame_id, const ros::Time& stamp) {
+  nav_msgs::Path path;
+  path.header.stamp = stamp;
+  path.header.frame_id = frame_id;
+  path.poses.reserve(poses.size());
+  for (const StampedPose& p : poses) {
+    geometry_msgs::PoseStamped ps;
+    ps.header.frame_id = frame_id;
+    ps.header.stamp = toRos(p.t);
+    ps.pose.position.x = p.pose.x;
+    ps.pose.position.y = p.pose.y;
+    ps.pose.orientation = toQuaternion(p.pose.yaw);
+    path.poses.push_back(ps);
+  }
+  return path;
 }
 
 double yawOf(const geometry_msgs::Quaternion& q) {

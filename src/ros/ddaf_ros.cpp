@@ -88,7 +88,8 @@ DdafRos::DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh)
       tf_buffer_(ros::Duration(15.0)),
       tf_listener_(tf_buffer_, nh),
       reconfigure_(reconfigure_mutex_, pnh),
-      updater_(nh, pnh) {
+      updater_(nh, pnh),
+      pending_(options_.tf_tolerance) {
   if (options_.doppler.enabled)
     doppler_ = std::make_unique<DopplerFilter>(EgoMotionEstimator::mountsOf(loadVehicleConfig(options_.config)),
                                                options_.doppler);
@@ -174,51 +175,34 @@ void DdafRos::onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     }
   }
   if (doppler_) doppler_->apply(c);  // ghost rejection before the converter (counted by the filter)
-  if (!pending_.empty() && c.stamp < pending_.back().stamp) {
-    ++time_resets_;
-    pending_.clear();
-  }
-  pending_.push_back(std::move(c));
+  if (!pending_.push(std::move(c))) ROS_WARN("ddaf: time went backwards (a looping replay?): waiting clouds dropped");
   processPending();
 }
 
 void DdafRos::processPending() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   const TfPoseLookup odom(tf_buffer_, options_.odom_frame, options_.base_frame);
-  while (!pending_.empty()) {
-    const Cloud& c = pending_.front();
-    const uint64_t resets_before = converter_->stats().resets;
-    const auto st = converter_->addCloud(c, odom, out_);
-    if (st == ScanConverter::Status::kNeedOdometry) {
-      const double waited = (ros::Time::now() - ros_conv::toRos(c.stamp)).toSec();
-      if (waited <= options_.tf_tolerance) {
-        ++tf_waits_;
-        return;  // try again when tf has moved on
-      }
-      ++tf_drops_;
-      last_problem_ = "no tf " + options_.odom_frame + " -> " + options_.base_frame + " within " +
-                      std::to_string(options_.tf_tolerance) + " s of a cloud: dropped";
-      ROS_WARN_THROTTLE(5.0, "ddaf: %s", last_problem_.c_str());
-      pending_.pop_front();
-      continue;
-    }
-    if (st == ScanConverter::Status::kNoOdometry) {
-      ++tf_drops_;
-      last_problem_ = "no tf " + options_.odom_frame + " -> " + options_.base_frame + " at the cloud's times (" +
-                      odom.lastError() + "): dropped";
-      ROS_WARN_THROTTLE(5.0, "ddaf: %s", last_problem_.c_str());
-    } else if (st == ScanConverter::Status::kTimeBackwards || converter_->stats().resets > resets_before) {
-      ++time_resets_;
-      ROS_WARN("ddaf: time went backwards (a looping replay?): buffer cleared");
-    } else if (st == ScanConverter::Status::kScan) {
-      scan_pub_.publish(ros_conv::toLaserScan(out_.scan, options_.base_frame));
-      if (options_.publish_points && points_pub_.getNumSubscribers() > 0) {
-        points_pub_.publish(ros_conv::beamPointsToPointCloud2(out_.points, out_.scan.stamp, options_.odom_frame));
-      }
-      ++published_;
-    }
-    pending_.pop_front();
-  }
+  // The policy (wait, drop, reset) is CloudQueue's; here it is published and said.
+  pending_.process(*converter_, odom, ros_conv::fromRos(ros::Time::now()),
+                   [&](CloudQueue::Event e, const ScanOutput& out) {
+                     using E = CloudQueue::Event;
+                     if (e == E::kDroppedWaiting) {
+                       last_problem_ = "no tf " + options_.odom_frame + " -> " + options_.base_frame + " within " +
+                                       std::to_string(options_.tf_tolerance) + " s of a cloud: dropped";
+                       ROS_WARN_THROTTLE(5.0, "ddaf: %s", last_problem_.c_str());
+                     } else if (e == E::kDroppedNoOdometry) {
+                       last_problem_ = "no tf " + options_.odom_frame + " -> " + options_.base_frame +
+                                       " at the cloud's times (" + odom.lastError() + "): dropped";
+                       ROS_WARN_THROTTLE(5.0, "ddaf: %s", last_problem_.c_str());
+                     } else if (e == E::kTimeReset) {
+                       ROS_WARN("ddaf: time went backwards (a looping replay?): buffer cleared");
+                     } else if (e == E::kScan) {
+                       scan_pub_.publish(ros_conv::toLaserScan(out.scan, options_.base_frame));
+                       if (options_.publish_points && points_pub_.getNumSubscribers() > 0)
+                         points_pub_.publish(
+                             ros_conv::beamPointsToPointCloud2(out.points, out.scan.stamp, options_.odom_frame));
+                     }
+                   });
 }
 
 void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
@@ -226,8 +210,8 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   const ros::WallTime now = ros::WallTime::now();
   const double dt = (now - rate_t0_).toSec();
   if (dt > 0.5) {
-    rate_ = static_cast<double>(published_ - rate_n0_) / dt;
-    rate_n0_ = published_;
+    rate_ = static_cast<double>(pending_.stats().scans - rate_n0_) / dt;
+    rate_n0_ = pending_.stats().scans;
     rate_t0_ = now;
   }
   const auto& st = converter_->stats();
@@ -242,22 +226,24 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("scan timing", options_.converter.scan_timing);
   s.add("buffer fill", std::to_string(converter_->bufferFill()) + " / " + std::to_string(options_.converter.buffer_size));
   s.add("clouds received", received_);
+  const CloudQueueStats& q = pending_.stats();
   s.add("clouds waiting for tf", pending_.size());
-  s.add("tf waits", tf_waits_);
-  s.add("clouds dropped: no tf", tf_drops_);
+  s.add("tf waits", q.waits);
+  s.add("clouds dropped: no tf", q.dropped_waiting + q.dropped_no_odometry);
   s.add("clouds dropped: unreadable", bad_clouds_);
   s.add("clouds without t field", no_t_clouds_);
   s.add("non-finite points dropped", non_finite_ + st.non_finite);
   s.add("points dropped: t out of range", t_out_of_range_);
-  s.add("time resets", time_resets_);
-  s.add("scans published", published_);
+  s.add("time resets", q.time_resets);
+  s.add("scans published", q.scans);
   s.add("output rate (Hz)", rate_);
   s.add("valid beams per scan", st.scans ? static_cast<double>(st.beams_valid) / st.scans : 0.0);
   s.add("last problem", last_problem_);
   if (received_ == 0)
     s.summary(diagnostic_msgs::DiagnosticStatus::WARN, sub_ ? "no radar/points yet" : "idle (lazy: no subscribers)");
-  else if (tf_drops_ > 0 || bad_clouds_ > 0)
-    s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%lu clouds dropped", static_cast<unsigned long>(tf_drops_ + bad_clouds_));
+  else if (q.dropped_waiting + q.dropped_no_odometry > 0 || bad_clouds_ > 0)
+    s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%lu clouds dropped",
+               static_cast<unsigned long>(q.dropped_waiting + q.dropped_no_odometry + bad_clouds_));
   else
     s.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
 }

@@ -179,16 +179,12 @@ void SlamRos::pollTfOdometry() {
 void SlamRos::onScan(const sensor_msgs::LaserScan::ConstPtr& m) {
   std::lock_guard<std::mutex> lock(mutex_);
   // Scans the subscriber queue discarded while we were busy leave a gap in
-  // the publisher's sequence numbers; count them (a restarted publisher
-  // starts again lower, which is not a loss).
-  if (seen_seq_ && m->header.seq > last_seq_ + 1) {
-    const size_t lost = size_t(m->header.seq - last_seq_ - 1);
-    pipeline_->drop("lost_in_subscriber_queue", lost);
+  // the publisher's sequence numbers (SequenceGap counts them).
+  if (const uint64_t lost = scan_seq_.observe(m->header.seq)) {
+    pipeline_->drop("lost_in_subscriber_queue", size_t(lost));
     last_event_ = std::to_string(lost) + " scan(s) lost in the subscriber queue (processing behind the input)";
     ROS_WARN_THROTTLE(5.0, "mrpt_graphslam: %s", last_event_.c_str());
   }
-  seen_seq_ = true;
-  last_seq_ = m->header.seq;
   const std::string& frame = m->header.frame_id;
   auto it = scan_frames_.find(frame);
   if (it == scan_frames_.end()) {
@@ -249,32 +245,9 @@ void SlamRos::publishMap() {
   const auto start = std::chrono::steady_clock::now();
   if (start < map_hold_until_) return;
   const ros::Time now = ros::Time::now();
-  const slam::GridMap g = e.map();
-  nav_msgs::OccupancyGrid m;
-  m.header.stamp = now;
-  m.header.frame_id = options_.anchor_frame;
-  m.info.map_load_time = now;
-  m.info.resolution = float(g.resolution);
-  m.info.width = uint32_t(g.width);
-  m.info.height = uint32_t(g.height);
-  m.info.origin.position.x = g.origin_x;
-  m.info.origin.position.y = g.origin_y;
-  m.info.origin.orientation.w = 1.0;
-  m.data = g.data;
+  const nav_msgs::OccupancyGrid m = ros_conv::toOccupancyGrid(e.map(), options_.anchor_frame, now);
   map_pub_.publish(m);
-  nav_msgs::Path path;
-  path.header = m.header;
-  for (const StampedPose& p : e.trajectory()) {
-    geometry_msgs::PoseStamped ps;
-    ps.header.frame_id = options_.anchor_frame;
-    ps.header.stamp = ros_conv::toRos(p.t);
-    ps.pose.position.x = p.pose.x;
-    ps.pose.position.y = p.pose.y;
-    ps.pose.orientation.z = std::sin(0.5 * p.pose.yaw);
-    ps.pose.orientation.w = std::cos(0.5 * p.pose.yaw);
-    path.poses.push_back(ps);
-  }
-  path_pub_.publish(path);
+  path_pub_.publish(ros_conv::toPath(e.trajectory(), options_.anchor_frame, now));
   ++map_updates_;
   const auto took = std::chrono::steady_clock::now() - start;
   map_build_s_ = std::chrono::duration<double>(took).count();

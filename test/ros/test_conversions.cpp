@@ -217,3 +217,75 @@ TEST(Conversions, LaserScanLayoutIsChecked) {
     EXPECT_FALSE(err.empty()) << i;
   }
 }
+
+// The SLAM map as OccupancyGrid: the cell at column c, row r of the grid
+// (row 0 at origin_y) is the message's cell index r * width + c, whose centre
+// is origin + (c + 0.5, r + 0.5) * resolution (the message's definition).
+TEST(Conversions, OccupancyGridRoundTripAndGeometry) {
+  slam::GridMap g;
+  g.resolution = 0.05;
+  g.origin_x = -3.2;
+  g.origin_y = 1.5;
+  g.width = 7;
+  g.height = 4;
+  g.data.assign(size_t(g.width * g.height), -1);
+  g.data[size_t(1 * g.width + 3)] = 100;  // a wall cell at column 3, row 1
+  g.data[0] = 0;                          // free at the lower-left corner
+  const ros::Time stamp(1700000000, 5000);
+  const nav_msgs::OccupancyGrid m = ros_conv::toOccupancyGrid(g, "map", stamp);
+  EXPECT_EQ(m.header.frame_id, "map");
+  EXPECT_EQ(m.header.stamp, stamp);
+  EXPECT_EQ(m.info.width, 7u);
+  EXPECT_EQ(m.info.height, 4u);
+  EXPECT_FLOAT_EQ(m.info.resolution, 0.05f);
+  EXPECT_EQ(m.info.origin.orientation.w, 1.0);
+  // Where the occupied cell lies in the map frame, from the message alone.
+  size_t occupied = 0, index = 0;
+  for (size_t i = 0; i < m.data.size(); ++i)
+    if (m.data[i] == 100) ++occupied, index = i;
+  ASSERT_EQ(occupied, 1u);
+  const double cx = m.info.origin.position.x + (double(index % m.info.width) + 0.5) * m.info.resolution;
+  const double cy = m.info.origin.position.y + (double(index / m.info.width) + 0.5) * m.info.resolution;
+  EXPECT_NEAR(cx, -3.2 + 3.5 * 0.05, 1e-6);
+  EXPECT_NEAR(cy, 1.5 + 1.5 * 0.05, 1e-6);
+  EXPECT_EQ(m.data[0], 0);
+
+  slam::GridMap back;
+  std::string err;
+  ASSERT_TRUE(ros_conv::fromOccupancyGrid(m, back, &err)) << err;
+  EXPECT_EQ(back.width, g.width);
+  EXPECT_EQ(back.height, g.height);
+  EXPECT_EQ(back.origin_x, g.origin_x);
+  EXPECT_EQ(back.origin_y, g.origin_y);
+  EXPECT_EQ(back.resolution, double(float(g.resolution)));  // float32 in the message
+  EXPECT_EQ(back.data, g.data);
+
+  nav_msgs::OccupancyGrid bad = m;
+  bad.data.pop_back();
+  EXPECT_FALSE(ros_conv::fromOccupancyGrid(bad, back, &err));
+  EXPECT_NE(err.find("27 cells"), std::string::npos) << err;
+  bad = m;
+  bad.info.origin.orientation = ros_conv::toQuaternion(0.3);
+  EXPECT_FALSE(ros_conv::fromOccupancyGrid(bad, back, &err));
+  EXPECT_NE(err.find("rotated"), std::string::npos) << err;
+}
+
+TEST(Conversions, PathCarriesEveryPoseWithItsOwnStamp) {
+  const std::vector<StampedPose> poses = {{10.0, {1.0, 2.0, 0.5}}, {10.25, {1.5, 2.5, -3.0}}, {10.5, {2.0, 2.0, 3.1}}};
+  const ros::Time now(20.0);
+  const nav_msgs::Path p = ros_conv::toPath(poses, "map", now);
+  EXPECT_EQ(p.header.frame_id, "map");
+  EXPECT_EQ(p.header.stamp, now);
+  ASSERT_EQ(p.poses.size(), 3u);
+  for (size_t i = 0; i < poses.size(); ++i) {
+    EXPECT_EQ(p.poses[i].header.frame_id, "map");
+    EXPECT_NEAR(p.poses[i].header.stamp.toSec(), poses[i].t, 1e-9);
+    EXPECT_EQ(p.poses[i].pose.position.x, poses[i].pose.x);
+    EXPECT_EQ(p.poses[i].pose.position.y, poses[i].pose.y);
+    EXPECT_NEAR(ros_conv::yawOf(p.poses[i].pose.orientation), poses[i].pose.yaw, 1e-12);
+    // A unit quaternion about z, the same as the one toTransform writes.
+    const auto& q = p.poses[i].pose.orientation;
+    EXPECT_NEAR(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w, 1.0, 1e-12);
+    EXPECT_EQ(q.z, ros_conv::toTransform(poses[i].pose, poses[i].t, "a", "b").transform.rotation.z);
+  }
+}

@@ -31,8 +31,11 @@ class CandumpSource : public FrameSource {
   const std::string& lastError() const override { return error_; }
   std::string describe() const override { return "candump file " + options_.path; }
   std::map<std::string, uint64_t> counters() const override;
+  std::string where(const Received&) const override { return options_.path + ":" + std::to_string(lineNumber()); }
+  // Reopens the log at its first line (pacing starts over; counters go on).
+  bool rewind() override;
 
-  size_t lineNumber() const { return reader_.lineNumber(); }
+  size_t lineNumber() const { return reader_->lineNumber(); }
   // Fraction of the file read so far (0..1), for progress output.
   double fractionRead() const;
   // For tests: replace the sleep used for pacing.
@@ -41,8 +44,8 @@ class CandumpSource : public FrameSource {
 
  private:
   CandumpSourceOptions options_;
-  TextInput input_;  // plain or gzip
-  CandumpReader reader_;
+  std::unique_ptr<TextInput> input_;  // plain or gzip
+  std::unique_ptr<CandumpReader> reader_;
   std::string error_;
   uint64_t frames_ = 0;
   uint64_t bad_lines_ = 0;

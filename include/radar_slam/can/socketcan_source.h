@@ -53,6 +53,7 @@ class SocketCanSource : public FrameSource {
   const std::string& lastError() const override { return error_; }
   std::string describe() const override;
   std::map<std::string, uint64_t> counters() const override;
+  bool liveStamps() const override { return true; }  // kernel timestamps
 
   // Is the interface's descriptor open (false while waiting to reconnect)?
   bool isUp(const std::string& iface) const;

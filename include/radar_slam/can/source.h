@@ -25,6 +25,15 @@ class FrameSource {
   virtual std::string describe() const = 0;
   // Counters by name (rejected lines, reconnects, ...), for diagnostics.
   virtual std::map<std::string, uint64_t> counters() const = 0;
+  // Where the frame just read came from, for messages: "FILE:LINE" of a log,
+  // the interface of a live bus.
+  virtual std::string where(const Received& r) const { return r.iface; }
+  // Starts again from the first frame (a looping replay); false when the
+  // source cannot (a live bus).
+  virtual bool rewind() { return false; }
+  // True when the frames' stamps are wall time already (kernel timestamps of
+  // a live bus), so a replay clock must not shift them.
+  virtual bool liveStamps() const { return false; }
 };
 
 }  // namespace can

@@ -17,7 +17,7 @@
 #include <thread>
 
 #include "radar_slam/aggregator/aggregator.h"
-#include "radar_slam/aggregator/replay_clock.h"
+#include "radar_slam/aggregator/runner.h"
 #include "radar_slam/can/source.h"
 
 namespace radar_slam {
@@ -42,10 +42,18 @@ struct AggregatorRosOptions {
   static std::vector<ParamDoc> docs();  // for --help and the README check (the table and ~interfaces)
 };
 
+// The node's frame source from its options: the candump log, or SocketCAN on
+// ~interfaces (default: the configuration's).
+std::unique_ptr<can::FrameSource> makeFrameSource(const AggregatorRosOptions& o, const VehicleConfig& config,
+                                                 const ros::NodeHandle& pnh);
+
 class AggregatorRos {
  public:
   // Throws std::runtime_error (one line naming the file/field) on bad config.
+  // The frames come from ~candump_file or the configuration's interfaces
+  // (makeFrameSource), or from `source` when one is given (tests, adapters).
   AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+  AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, std::unique_ptr<can::FrameSource> source);
   ~AggregatorRos();
 
  private:
@@ -61,6 +69,7 @@ class AggregatorRos {
   std::unique_ptr<can::RadarProtocol> protocol_;
   std::unique_ptr<Aggregator> aggregator_;
   std::unique_ptr<can::FrameSource> source_;
+  std::unique_ptr<AggregatorRunner> runner_;  // the read loop's policy
   ros::Publisher points_pub_, detections_pub_, twist_pub_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
   diagnostic_updater::Updater updater_;
@@ -70,9 +79,7 @@ class AggregatorRos {
   std::thread thread_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> ended_{false};
-  ReplayClock clock_{false};  // log time -> published stamp (restamp, loop wraps)
   std::string last_reject_;
-  uint64_t source_errors_ = 0;
   // Per-unit rate windows (each unit its own, so one unit's update cannot
   // shorten another's window) and the aggregator's rejection window.
   std::vector<uint64_t> last_cycles_;

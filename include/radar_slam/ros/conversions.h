@@ -5,7 +5,9 @@
 
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/TwistWithCovarianceStamped.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
 #include <ros/time.h>
 #include <sensor_msgs/LaserScan.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -20,6 +22,7 @@
 #include "radar_slam/ekf/dead_reckoning_ekf.h"
 #include "radar_slam/geometry.h"
 #include "radar_slam/scan.h"
+#include "radar_slam/slam/slam_engine.h"  // GridMap (a plain struct; MRPT stays behind the engine's pimpl)
 
 namespace radar_slam {
 namespace ros_conv {
@@ -69,6 +72,19 @@ geometry_msgs::TransformStamped toTransform(const Pose2D& p, Time t, const std::
                                             const std::string& child, double z = 0.0);
 Pose2D fromTransform(const geometry_msgs::Transform& t);
 double yawOf(const geometry_msgs::Quaternion& q);
+// The rotation by `yaw` about z (the one yaw-to-quaternion of the package).
+geometry_msgs::Quaternion toQuaternion(double yaw);
+
+// The SLAM map as nav_msgs/OccupancyGrid (map_server's layout: row-major from
+// the lower-left cell, origin the lower-left corner, -1 unknown, 0..100
+// occupied) and back; the grid's resolution is stored as float32, so it comes
+// back rounded to float.
+nav_msgs::OccupancyGrid toOccupancyGrid(const slam::GridMap& g, const std::string& frame_id, const ros::Time& stamp);
+// False, with the reason, when the data does not fit width x height or the
+// origin is rotated (the grid has no rotation).
+bool fromOccupancyGrid(const nav_msgs::OccupancyGrid& m, slam::GridMap& out, std::string* error);
+// Poses as nav_msgs/Path (robot_trajectory): each pose stamped with its own time.
+nav_msgs::Path toPath(const std::vector<StampedPose>& poses, const std::string& frame_id, const ros::Time& stamp);
 
 // Static base_link -> radar_* transforms of the configuration.
 std::vector<geometry_msgs::TransformStamped> radarStaticTransforms(const VehicleConfig& c, Time stamp);

@@ -22,6 +22,7 @@
 #include <boost/thread/recursive_mutex.hpp>
 
 #include "radar_slam/DdafConfig.h"
+#include "radar_slam/ddaf/cloud_queue.h"
 #include "radar_slam/ddaf/scan_converter.h"
 #include "radar_slam/ego/doppler_filter.h"
 
@@ -76,12 +77,9 @@ class DdafRos {
   ros::WallTimer diag_timer_;
 
   std::recursive_mutex mutex_;
-  std::deque<Cloud> pending_;  // clouds waiting for tf
-  ScanOutput out_;
+  CloudQueue pending_;  // clouds waiting for tf (its policy and counts)
   bool warned_no_t_ = false;
-  uint64_t received_ = 0, bad_clouds_ = 0, tf_waits_ = 0, tf_drops_ = 0, no_t_clouds_ = 0,
-           non_finite_ = 0, time_resets_ = 0, published_ = 0,
-           t_out_of_range_ = 0;
+  uint64_t received_ = 0, bad_clouds_ = 0, no_t_clouds_ = 0, non_finite_ = 0, t_out_of_range_ = 0;
   std::string last_problem_;
   ros::WallTime rate_t0_;
   uint64_t rate_n0_ = 0;

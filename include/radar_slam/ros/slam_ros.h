@@ -24,6 +24,7 @@
 
 #include "radar_slam/options_table.h"
 #include "radar_slam/param_doc.h"
+#include "radar_slam/sequence_gap.h"
 #include "radar_slam/slam/pipeline.h"
 
 namespace radar_slam {
@@ -86,8 +87,7 @@ class SlamRos {
   std::string last_event_;
   Time last_tf_odom_ = -1.0;
   double processing_s_ = 0.0;
-  bool seen_seq_ = false;
-  uint32_t last_seq_ = 0;
+  SequenceGap scan_seq_;  // scans lost in the subscriber queue
   std::chrono::steady_clock::time_point map_hold_until_{};
   double map_build_s_ = 0.0;
   size_t map_updates_ = 0;

@@ -105,9 +105,24 @@ bool Aggregator::duplicateFrame(const can::Received& r) {
   return false;
 }
 
-void Aggregator::push(const can::Received& r, Output& out) {
-  ++stats_.frames;
-  const Time t = can::toSeconds(r.stamp_us);
+bool Aggregator::decodedOrRejected(can::DecodeStatus st, int pos, const can::Received& r, const std::string& why) {
+  if (st == can::DecodeStatus::kOk) return true;
+  reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, pos, r, why);
+  return false;
+}
+
+void Aggregator::countPadding(can::FrameKind kind, int pos, const can::Received& r) {
+  if (r.frame.len <= protocol_.dbcLength(kind)) return;
+  ++stats_.padded;
+  if (pos >= 0) ++stats_.units[static_cast<size_t>(pos)].padded_frames;
+}
+
+void Aggregator::accept(can::FrameKind kind, int pos, const can::Received& r) {
+  ++stats_.used;
+  countPadding(kind, pos, r);
+}
+
+void Aggregator::noteTime(const can::Received& r, Time t, Output& out) {
   if (last_stamp_ >= 0.0 && t < last_stamp_ - options_.backwards_tolerance) {
     char d[96];
     std::snprintf(d, sizeof(d), "time jumped back %.3f s; assembly reset", last_stamp_ - t);
@@ -117,174 +132,167 @@ void Aggregator::push(const can::Received& r, Output& out) {
   }
   if (t > last_stamp_) last_stamp_ = t;
   expire(t, out);
+}
 
-  const can::Classified cls = protocol_.classify(r.frame);
-  if (cls.kind == can::FrameKind::kUnknown) {
-    const bool special = r.frame.rtr || r.frame.error || r.frame.fd;
-    if (special) {
-      // A classic data frame's id could still be mapped: say so by name.
-      can::Frame plain = r.frame;
-      plain.rtr = plain.error = plain.fd = false;
-      if (protocol_.classify(plain).kind != can::FrameKind::kUnknown) {
-        reject(Reject::kCanFrameType, -1, r, "RTR, error or CAN FD frame on a mapped classic id");
-        return;
-      }
+bool Aggregator::rejectedUnmapped(const can::Classified& cls, const can::Received& r) {
+  if (cls.kind != can::FrameKind::kUnknown) return false;
+  if (r.frame.rtr || r.frame.error || r.frame.fd) {
+    // A classic data frame's id could still be mapped: say so by name.
+    can::Frame plain = r.frame;
+    plain.rtr = plain.error = plain.fd = false;
+    if (protocol_.classify(plain).kind != can::FrameKind::kUnknown) {
+      reject(Reject::kCanFrameType, -1, r, "RTR, error or CAN FD frame on a mapped classic id");
+      return true;
     }
-    reject(Reject::kUnknownId, -1, r, "");
-    return;
   }
-  if (duplicateFrame(r)) {
-    char id[16];
-    std::snprintf(id, sizeof(id), "0x%03X", r.frame.id);
-    reject(Reject::kDuplicateFrame, -1, r,
-           std::string("CAN id ") + id + " on " + r.iface + ": same payload at the same time again");
-    return;
-  }
-  if (cls.kind == can::FrameKind::kSpeed || cls.kind == can::FrameKind::kYawRate) {
-    pushVehicle(cls, r, t, out);
-    return;
-  }
+  reject(Reject::kUnknownId, -1, r, "");
+  return true;
+}
 
+bool Aggregator::rejectedDuplicate(const can::Received& r) {
+  if (!duplicateFrame(r)) return false;
+  char id[16];
+  std::snprintf(id, sizeof(id), "0x%03X", r.frame.id);
+  reject(Reject::kDuplicateFrame, -1, r,
+         std::string("CAN id ") + id + " on " + r.iface + ": same payload at the same time again");
+  return true;
+}
+
+void Aggregator::push(const can::Received& r, Output& out) {
+  ++stats_.frames;
+  const Time t = can::toSeconds(r.stamp_us);
+  noteTime(r, t, out);
+  const can::Classified cls = protocol_.classify(r.frame);
+  if (rejectedUnmapped(cls, r) || rejectedDuplicate(r)) return;
+  if (cls.kind == can::FrameKind::kSpeed || cls.kind == can::FrameKind::kYawRate) return pushVehicle(cls, r, t, out);
   const int pos = unitPosition(r, cls.sensor_id);
   if (pos < 0) return;
-  OpenCycle& oc = open_[static_cast<size_t>(pos)];
-  const UnitConfig& unit = config_.units[static_cast<size_t>(pos)];
-  UnitStats& us = stats_.units[static_cast<size_t>(pos)];
-  std::string bad;
-  auto failed = [&](can::DecodeStatus st) {
-    reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, pos, r, bad);
-  };
-  auto accepted = [&]() {
-    ++stats_.used;
-    if (r.frame.len > protocol_.dbcLength(cls.kind)) {
-      ++stats_.padded;
-      ++us.padded_frames;
-    }
-  };
-
   switch (cls.kind) {
     case can::FrameKind::kRadarState:
     case can::FrameKind::kVersion:
-    case can::FrameKind::kObjectList:
-      pushUnitInfo(cls, pos, r, t);
-      return;
-    default:
+    case can::FrameKind::kObjectList: return pushUnitInfo(cls, pos, r, t);
+    case can::FrameKind::kCycleStart: return pushStatus(pos, r, t, out);
+    case can::FrameKind::kDetection: return pushDetection(pos, r, t, out);
+    case can::FrameKind::kQuality: return pushQuality(pos, r, t, out);
+    default: return;
+  }
+}
+
+void Aggregator::pushStatus(int pos, const can::Received& r, Time t, Output& out) {
+  can::StatusFields sf;
+  std::string bad;
+  if (!decodedOrRejected(protocol_.decodeStatus(r.frame, sf, &bad), pos, r, bad)) return;
+  accept(can::FrameKind::kCycleStart, pos, r);
+  OpenCycle& oc = open_[static_cast<size_t>(pos)];
+  const UnitConfig& unit = config_.units[static_cast<size_t>(pos)];
+  if (oc.open) closeCycle(pos, false, out);  // the next status came first (short if detections are missing)
+  oc.open = true;
+  oc.last_id = -1;
+  oc.seen.fill(0);
+  oc.with_quality = 0;
+  oc.last_detection = t;
+  oc.early_quality.clear();
+  oc.early_frames.clear();
+  oc.cycle = UnitCycle();
+  oc.cycle.unit = unit.index;
+  oc.cycle.status_stamp = t;
+  oc.cycle.meas_time = t - unit.latency;
+  oc.cycle.announced = sf.count;
+  oc.cycle.counter = sf.counter;
+  oc.cycle.detections.reserve(sf.count);
+  maybeClose(pos, out);
+}
+
+void Aggregator::pushDetection(int pos, const can::Received& r, Time t, Output& out) {
+  can::DetectionFields df;
+  std::string bad;
+  if (!decodedOrRejected(protocol_.decodeDetection(r.frame, df, &bad), pos, r, bad)) return;
+  OpenCycle& oc = open_[static_cast<size_t>(pos)];
+  const UnitConfig& unit = config_.units[static_cast<size_t>(pos)];
+  UnitStats& us = stats_.units[static_cast<size_t>(pos)];
+  if (!oc.open) {
+    const bool extra = oc.last_closed_complete && t - oc.last_closed_status <= options_.cycle_timeout;
+    reject(extra ? Reject::kExtraDetection : Reject::kNoCycle, pos, r,
+           unit.name + " detection id " + std::to_string(df.id));
+    return;
+  }
+  const unsigned id = df.id & 0xFFu;
+  if (oc.seen[id / 64] & (1ull << (id % 64))) {
+    reject(Reject::kDuplicateDetection, pos, r, unit.name + " detection id " + std::to_string(df.id));
+    return;
+  }
+  if (static_cast<int>(df.id) < oc.last_id) {
+    reject(Reject::kOutOfOrderDetection, pos, r,
+           unit.name + " detection id " + std::to_string(df.id) + " after " + std::to_string(oc.last_id));
+    return;
+  }
+  if (oc.cycle.detections.size() >= oc.cycle.announced) {
+    reject(Reject::kExtraDetection, pos, r, unit.name + " detection id " + std::to_string(df.id));
+    return;
+  }
+  accept(can::FrameKind::kDetection, pos, r);
+  oc.seen[id / 64] |= 1ull << (id % 64);
+  oc.last_id = static_cast<int>(df.id);
+  Detection d;
+  d.fields = df;
+  for (size_t k = 0; k < oc.early_quality.size(); ++k) {
+    if (oc.early_quality[k].id == df.id) {
+      d.has_quality = true;
+      d.quality = oc.early_quality[k];
+      ++oc.with_quality;
+      ++us.quality_frames;
+      ++stats_.used;  // the held quality frame is used now
+      oc.early_quality.erase(oc.early_quality.begin() + static_cast<long>(k));
+      oc.early_frames.erase(oc.early_frames.begin() + static_cast<long>(k));
       break;
+    }
   }
+  oc.cycle.detections.push_back(d);
+  oc.last_detection = t;
+  maybeClose(pos, out);
+}
 
-  if (cls.kind == can::FrameKind::kCycleStart) {
-    can::StatusFields sf;
-    const auto st = protocol_.decodeStatus(r.frame, sf, &bad);
-    if (st != can::DecodeStatus::kOk) return failed(st);
-    accepted();
-    if (oc.open) closeCycle(pos, false, out);  // the next status came first (short if detections are missing)
-    oc.open = true;
-    oc.last_id = -1;
-    oc.seen.fill(0);
-    oc.with_quality = 0;
-    oc.last_detection = t;
-    oc.early_quality.clear();
-    oc.early_frames.clear();
-    oc.cycle = UnitCycle();
-    oc.cycle.unit = unit.index;
-    oc.cycle.status_stamp = t;
-    oc.cycle.meas_time = t - unit.latency;
-    oc.cycle.announced = sf.count;
-    oc.cycle.counter = sf.counter;
-    oc.cycle.detections.reserve(sf.count);
-    maybeClose(pos, out);
-    return;
-  }
-
-  if (cls.kind == can::FrameKind::kDetection) {
-    can::DetectionFields df;
-    const auto st = protocol_.decodeDetection(r.frame, df, &bad);
-    if (st != can::DecodeStatus::kOk) return failed(st);
-    if (!oc.open) {
-      const bool extra = oc.last_closed_complete && t - oc.last_closed_status <= options_.cycle_timeout;
-      reject(extra ? Reject::kExtraDetection : Reject::kNoCycle, pos, r,
-             unit.name + " detection id " + std::to_string(df.id));
-      return;
-    }
-    const unsigned id = df.id & 0xFFu;
-    if (oc.seen[id / 64] & (1ull << (id % 64))) {
-      reject(Reject::kDuplicateDetection, pos, r, unit.name + " detection id " + std::to_string(df.id));
-      return;
-    }
-    if (static_cast<int>(df.id) < oc.last_id) {
-      reject(Reject::kOutOfOrderDetection, pos, r,
-             unit.name + " detection id " + std::to_string(df.id) + " after " + std::to_string(oc.last_id));
-      return;
-    }
-    if (oc.cycle.detections.size() >= oc.cycle.announced) {
-      reject(Reject::kExtraDetection, pos, r, unit.name + " detection id " + std::to_string(df.id));
-      return;
-    }
-    accepted();
-    oc.seen[id / 64] |= 1ull << (id % 64);
-    oc.last_id = static_cast<int>(df.id);
-    Detection d;
-    d.fields = df;
-    for (size_t k = 0; k < oc.early_quality.size(); ++k) {
-      if (oc.early_quality[k].id == df.id) {
-        d.has_quality = true;
-        d.quality = oc.early_quality[k];
-        ++oc.with_quality;
-        ++us.quality_frames;
-        ++stats_.used;  // the held quality frame is used now
-        oc.early_quality.erase(oc.early_quality.begin() + static_cast<long>(k));
-        oc.early_frames.erase(oc.early_frames.begin() + static_cast<long>(k));
-        break;
-      }
-    }
-    oc.cycle.detections.push_back(d);
-    oc.last_detection = t;
-    maybeClose(pos, out);
-    return;
-  }
-
-  if (cls.kind == can::FrameKind::kQuality) {
-    can::QualityFields q;
-    const auto st = protocol_.decodeQuality(r.frame, q, &bad);
-    if (st != can::DecodeStatus::kOk) return failed(st);
-    if (oc.open) {
-      for (auto& d : oc.cycle.detections) {
-        if (d.fields.id != q.id) continue;
-        if (d.has_quality) {
-          reject(Reject::kQualityWithoutDetection, pos, r,
-                 unit.name + " second quality frame for detection id " + std::to_string(q.id));
-          return;
-        }
-        accepted();
-        d.has_quality = true;
-        d.quality = q;
-        ++oc.with_quality;
-        ++us.quality_frames;
-        maybeClose(pos, out);
+void Aggregator::pushQuality(int pos, const can::Received& r, Time t, Output& out) {
+  can::QualityFields q;
+  std::string bad;
+  if (!decodedOrRejected(protocol_.decodeQuality(r.frame, q, &bad), pos, r, bad)) return;
+  OpenCycle& oc = open_[static_cast<size_t>(pos)];
+  const UnitConfig& unit = config_.units[static_cast<size_t>(pos)];
+  UnitStats& us = stats_.units[static_cast<size_t>(pos)];
+  if (oc.open) {
+    for (auto& d : oc.cycle.detections) {
+      if (d.fields.id != q.id) continue;
+      if (d.has_quality) {
+        reject(Reject::kQualityWithoutDetection, pos, r,
+               unit.name + " second quality frame for detection id " + std::to_string(q.id));
         return;
       }
-      if (oc.cycle.detections.size() < oc.cycle.announced) {
-        // Its detection may still come: hold it (counted when matched or rejected at close).
-        if (r.frame.len > protocol_.dbcLength(cls.kind)) {
-          ++stats_.padded;
-          ++us.padded_frames;
-        }
-        oc.early_quality.push_back(q);
-        oc.early_frames.push_back(r);
-        return;
-      }
-    } else {
-      const unsigned id = q.id & 0xFFu;
-      const bool of_last = (oc.last_closed_ids[id / 64] >> (id % 64)) & 1u;
-      if (of_last && t - oc.last_closed_status <= options_.cycle_timeout) {
-        us.sends_quality = 1;  // learned: the next cycle waits for its quality frames
-        reject(Reject::kLateQuality, pos, r,
-               unit.name + " quality for detection id " + std::to_string(q.id) + " after its cycle closed");
-        return;
-      }
+      accept(can::FrameKind::kQuality, pos, r);
+      d.has_quality = true;
+      d.quality = q;
+      ++oc.with_quality;
+      ++us.quality_frames;
+      maybeClose(pos, out);
+      return;
     }
-    reject(Reject::kQualityWithoutDetection, pos, r, unit.name + " quality for detection id " + std::to_string(q.id));
+    if (oc.cycle.detections.size() < oc.cycle.announced) {
+      // Its detection may still come: hold it (counted when matched or rejected at close).
+      countPadding(can::FrameKind::kQuality, pos, r);
+      oc.early_quality.push_back(q);
+      oc.early_frames.push_back(r);
+      return;
+    }
+  } else {
+    const unsigned id = q.id & 0xFFu;
+    const bool of_last = (oc.last_closed_ids[id / 64] >> (id % 64)) & 1u;
+    if (of_last && t - oc.last_closed_status <= options_.cycle_timeout) {
+      us.sends_quality = 1;  // learned: the next cycle waits for its quality frames
+      reject(Reject::kLateQuality, pos, r,
+             unit.name + " quality for detection id " + std::to_string(q.id) + " after its cycle closed");
+      return;
+    }
   }
+  reject(Reject::kQualityWithoutDetection, pos, r, unit.name + " quality for detection id " + std::to_string(q.id));
 }
 
 void Aggregator::pushVehicle(const can::Classified& cls, const can::Received& r, Time t, Output& out) {
@@ -308,34 +316,22 @@ void Aggregator::pushVehicle(const can::Classified& cls, const can::Received& r,
       return;
     }
   }
-  auto accepted = [&]() {
-    ++stats_.used;
-    if (r.frame.len > protocol_.dbcLength(cls.kind)) ++stats_.padded;
-  };
   if (speed) {
     double v = 0.0;
-    const auto st = protocol_.decodeSpeed(r.frame, v, &bad);
-    if (st != can::DecodeStatus::kOk) {
-      reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, -1, r, bad);
-      return;
-    }
-    accepted();
+    if (!decodedOrRejected(protocol_.decodeSpeed(r.frame, v, &bad), -1, r, bad)) return;
+    accept(cls.kind, -1, r);
     last_speed_ = v;
     last_speed_stamp_ = t;
     return;
   }
   double w = 0.0;
-  const auto st = protocol_.decodeYawRate(r.frame, w, &bad);
-  if (st != can::DecodeStatus::kOk) {
-    reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, -1, r, bad);
-    return;
-  }
+  if (!decodedOrRejected(protocol_.decodeYawRate(r.frame, w, &bad), -1, r, bad)) return;
   if (last_speed_stamp_ < 0.0 || t - last_speed_stamp_ > options_.vehicle_speed_timeout) {
     reject(Reject::kYawWithoutSpeed, -1, r,
            "no speed frame in the last " + std::to_string(options_.vehicle_speed_timeout) + " s");
     return;
   }
-  accepted();
+  accept(cls.kind, -1, r);
   out.twists.push_back({t, last_speed_, w});
   ++stats_.twists;
 }
@@ -344,13 +340,6 @@ void Aggregator::pushUnitInfo(const can::Classified& cls, int pos, const can::Re
   UnitStats& us = stats_.units[static_cast<size_t>(pos)];
   const UnitConfig& unit = config_.units[static_cast<size_t>(pos)];
   std::string bad;
-  auto accepted = [&]() {
-    ++stats_.used;
-    if (r.frame.len > protocol_.dbcLength(cls.kind)) {
-      ++stats_.padded;
-      ++us.padded_frames;
-    }
-  };
   if (cls.kind == can::FrameKind::kObjectList) {
     reject(Reject::kObjectList, pos, r,
            unit.name + " sends its object list, not clusters: set its output type to clusters "
@@ -359,24 +348,16 @@ void Aggregator::pushUnitInfo(const can::Classified& cls, int pos, const can::Re
   }
   if (cls.kind == can::FrameKind::kRadarState) {
     can::RadarStateFields f;
-    const auto st = protocol_.decodeRadarState(r.frame, f, &bad);
-    if (st != can::DecodeStatus::kOk) {
-      reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, pos, r, bad);
-      return;
-    }
-    accepted();
+    if (!decodedOrRejected(protocol_.decodeRadarState(r.frame, f, &bad), pos, r, bad)) return;
+    accept(cls.kind, pos, r);
     us.state = f;
     us.state_stamp = t;
     ++us.state_frames;
     return;
   }
   can::VersionFields v;
-  const auto st = protocol_.decodeVersion(r.frame, v, &bad);
-  if (st != can::DecodeStatus::kOk) {
-    reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, pos, r, bad);
-    return;
-  }
-  accepted();
+  if (!decodedOrRejected(protocol_.decodeVersion(r.frame, v, &bad), pos, r, bad)) return;
+  accept(cls.kind, pos, r);
   us.version = v;
   ++us.version_frames;
 }

@@ -96,28 +96,16 @@ void writeTum(std::ofstream& f, const nav_msgs::Odometry& o) {
   writeTumLine(f, ros_conv::fromRos(o.header.stamp), {p.position.x, p.position.y, ros_conv::yawOf(p.orientation)});
 }
 
-}  // namespace
-
-OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  o.converter.validate();
-  const VehicleConfig vc = loadVehicleConfig(o.config);
-  rosbag::Bag bag;
-  try {
-    bag.open(o.bag, rosbag::bagmode::Read);
-  } catch (const rosbag::BagException& e) {
-    throw std::runtime_error(o.bag + ": cannot read bag (" + e.what() + ")");
-  }
-  if (isScanBag(bag, o)) return runScanBag(o, vc, bag, sink);  // LaserScan input: no converter stage
-  OfflineReport rep;
-
-  // Pass 1: odometry (a node would wait for it on tf; offline it is all there).
+// Pass 1: odometry from the bag's odometry topic, or its /tf odom -> base_link
+// when that topic is missing (a node would wait for it on tf; offline it is
+// all there), written to odometry.tum. A pose with a NaN or Inf is refused
+// (counted, the first one named), never interpolated into a scan or written.
+PoseHistory readOdometry(const OfflineOptions& o, const VehicleConfig& vc, rosbag::Bag& bag, OfflineReport& rep,
+                         ScanSink* sink) {
   PoseHistory odom(1e12);
   std::vector<std::pair<Time, double>> yaw_var;  // the messages' yaw variance, when they carry one
   std::ofstream tum(o.out_dir + "/odometry.tum");
   if (!tum) throw std::runtime_error(o.out_dir + "/odometry.tum: cannot write");
-  // A pose with a NaN or Inf is refused (counted, the first one named), never
-  // interpolated into a scan or written to odometry.tum.
   auto finitePose = [&](const ros::Time& stamp, const Pose2D& q, const std::string& topic) {
     if (std::isfinite(stamp.toSec()) && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.yaw)) return true;
     if (rep.odometry_non_finite++ == 0)
@@ -163,158 +151,220 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   if (odom.empty())
     throw std::runtime_error(o.bag + ": no odometry (topic '" + o.odom_topic + "' or /tf " + vc.odom_frame + " -> " +
                              vc.base_frame + ")");
+  return odom;
+}
 
-  Labels labels;
-  if (!o.labels.empty()) {
-    labels = loadLabels(o.labels);
-    rep.have_labels = true;
-  }
+// --scans-bag: written under a temporary name (renamed by commit()), with
+// the input's /tf_static, /tf and odometry copied first.
+struct ScansBag {
+  std::unique_ptr<AtomicOutput> file;  // declared first: the bag is closed before its file is let go
+  std::unique_ptr<rosbag::Bag> bag;
 
-  // Both converters always run: the primary feeds SLAM and the scans bag, the
-  // counts of both go into the summary (raw / standard / DDAF, as the thesis).
-  ConverterOptions od = o.converter, oc = o.converter;
-  if (!o.scan_time_set) od.scan_time = oc.scan_time = 1.0 / vc.aggregation.rate;  // the configured cycle
-  od.converter = "ddaf";
-  oc.converter = "closest";
-  ScanConverter ddaf(od), closest(oc);
-  const bool primary_ddaf = o.converter.ddaf();
-  std::unique_ptr<DopplerFilter> doppler;
-  if (o.doppler.enabled) doppler = std::make_unique<DopplerFilter>(EgoMotionEstimator::mountsOf(vc), o.doppler);
-  std::vector<uint8_t> kept;
-
-  std::unique_ptr<rosbag::Bag> out_bag;
-  std::unique_ptr<AtomicOutput> out_file;
-  if (!o.scans_bag.empty()) {
+  ScansBag(const OfflineOptions& o, rosbag::Bag& in) {
+    if (o.scans_bag.empty()) return;
     refuseOutputOverInput(o.scans_bag, {o.bag, o.labels, o.config});
-    out_file = std::make_unique<AtomicOutput>(o.scans_bag);
-    out_bag = std::make_unique<rosbag::Bag>();
+    file = std::make_unique<AtomicOutput>(o.scans_bag);
+    bag = std::make_unique<rosbag::Bag>();
     try {
-      out_bag->open(out_file->tempPath(), rosbag::bagmode::Write);
+      bag->open(file->tempPath(), rosbag::bagmode::Write);
     } catch (const rosbag::BagException& e) {
       throw std::runtime_error(o.scans_bag + ": cannot write (" + e.what() + ")");
     }
-    out_bag->setCompression(rosbag::compression::LZ4);
-    rosbag::View st(bag, rosbag::TopicQuery(std::vector<std::string>{"/tf_static", "/tf", o.odom_topic}));
-    for (const auto& m : st) out_bag->write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
+    bag->setCompression(rosbag::compression::LZ4);
+    rosbag::View st(in, rosbag::TopicQuery(std::vector<std::string>{"/tf_static", "/tf", o.odom_topic}));
+    for (const auto& m : st) bag->write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
   }
+  void commit() {
+    if (!bag) return;
+    bag->close();
+    file->commit();
+  }
+};
 
-  rosbag::View clouds(bag, rosbag::TopicQuery(o.points_topic));
-  if (clouds.size() == 0) throw std::runtime_error(o.bag + ": no messages on '" + o.points_topic + "'");
-  const double t_begin = clouds.getBeginTime().toSec(), t_end = clouds.getEndTime().toSec();
-  // Per detection, with labels only (a 30-minute drive has ~3.4 M): its
-  // class as an index into class_names (0: unlabelled) and whether it
-  // reached a scan. Without labels the converters track no tags at all.
+// Ghost survival with --labels: per detection (a 30-minute drive has ~3.4 M)
+// its class as an index into class_names (0: unlabelled) and whether it
+// reached a scan. Without labels the converters track no tags at all.
+struct LabelBook {
+  const Labels& labels;
   std::vector<std::string> class_names{""};
   std::map<std::string, uint8_t> class_index{{"", 0}};
   std::vector<uint8_t> tag_class;
   std::vector<uint8_t> survived;  // bit 0: DDAF, bit 1: closest
-  ScanOutput out_d, out_c;
-  std::vector<uint32_t> tags;
-  size_t n_msg = 0;
-  for (const auto& m : clouds) {
-    const auto msg = m.instantiate<sensor_msgs::PointCloud2>();
-    if (!msg) continue;
-    Cloud c;
-    ros_conv::CloudReadStats st;
-    std::string err;
-    if (!ros_conv::fromPointCloud2(*msg, c, st, &err)) {
-      // Refused whole (its layout does not fit its data): counted by reason.
-      if (rep.bad_clouds++ == 0)
-        rep.warnings.push_back(o.bag + ": " + o.points_topic + " at " + std::to_string(m.getTime().toSec()) +
-                               ": cloud refused: " + err);
-      ++rep.dropped_clouds[st.reject_reason];
-      continue;
-    }
-    rep.non_finite += st.non_finite;
-    if (st.t_out_of_range && rep.t_out_of_range == 0)
-      rep.warnings.push_back(o.bag + ": " + o.points_topic + " at " + std::to_string(m.getTime().toSec()) +
-                             ": points with t outside [0, " + std::to_string(ros_conv::kMaxPointTime) + "] s dropped");
-    rep.t_out_of_range += st.t_out_of_range;
-    ++rep.clouds;
-    rep.raw_detections += c.points.size();
-    if (rep.have_labels) {
-      tags.resize(c.points.size());
-      const uint32_t first_tag = static_cast<uint32_t>(tag_class.size());
-      for (size_t i = 0; i < c.points.size(); ++i) tags[i] = first_tag + static_cast<uint32_t>(i);
-      // k-th detection of a unit in the cloud = the k-th label of that unit's cycle (id order).
-      std::map<std::pair<int64_t, int>, size_t> next;
-      for (const auto& p : c.points) {
-        const std::pair<int64_t, int> key{std::llround((c.stamp + p.t) * 1e6), p.unit};
-        const auto it = labels.by_cycle.find(key);
-        const size_t k = next[key]++;
-        if (it == labels.by_cycle.end() || k >= it->second.size()) {
-          ++rep.unmatched;
-          tag_class.push_back(0);
-        } else {
-          const std::string& name = it->second[k];
-          auto ci = class_index.find(name);
-          if (ci == class_index.end()) {
-            if (class_names.size() > 255) throw std::runtime_error(o.labels + ": more than 255 detection classes");
-            ci = class_index.emplace(name, uint8_t(class_names.size())).first;
-            class_names.push_back(name);
-          }
-          tag_class.push_back(ci->second);
-          ++rep.labelled;
-          ++rep.by_class[name];
-        }
-      }
-      survived.resize(tag_class.size(), 0);
-    }
-    if (doppler) {  // ghost rejection before both converters: the dropped points' tags go with them
-      doppler->apply(c, &kept);
-      if (rep.have_labels) {
-        size_t w = 0;
-        for (size_t i = 0; i < kept.size(); ++i) {
-          if (kept[i]) tags[w++] = tags[i];
-          else if (tag_class[tags[i]]) ++rep.doppler_dropped[class_names[tag_class[tags[i]]]];
-        }
-        tags.resize(w);
-      }
-    }
-    const std::vector<uint32_t>* tp = rep.have_labels ? &tags : nullptr;
+  std::vector<uint32_t> tags;     // of the current cloud's points
 
-    const auto sd = ddaf.addCloud(c, odom, out_d, tp);
-    const auto sc = closest.addCloud(c, odom, out_c, tp);
-    if (rep.have_labels && sd == ScanConverter::Status::kScan)
-      for (uint32_t t : out_d.used_tags) survived[t] |= 1u;
-    if (rep.have_labels && sc == ScanConverter::Status::kScan)
-      for (uint32_t t : out_c.used_tags) survived[t] |= 2u;
-    const auto st_p = primary_ddaf ? sd : sc;
-    const ScanOutput& po = primary_ddaf ? out_d : out_c;
-    if (st_p == ScanConverter::Status::kScan) {
-      ++rep.scans;
-      if (sink) sink->onScan(po.scan, odom);
-      if (out_bag) {
-        const ros::Time t = ros_conv::toRos(po.scan.stamp);
-        out_bag->write("scan", m.getTime() < t ? t : m.getTime(), ros_conv::toLaserScan(po.scan, vc.base_frame));
-        out_bag->write("ddaf/points", m.getTime() < t ? t : m.getTime(),
-                       ros_conv::beamPointsToPointCloud2(po.points, po.scan.stamp, vc.odom_frame));
+  explicit LabelBook(const Labels& l) : labels(l) {}
+
+  // Tags the cloud's points: the k-th detection of a unit in the cloud is the
+  // k-th label of that unit's cycle (id order).
+  void tag(const Cloud& c, const std::string& labels_file, OfflineReport& rep) {
+    tags.resize(c.points.size());
+    const uint32_t first_tag = static_cast<uint32_t>(tag_class.size());
+    for (size_t i = 0; i < c.points.size(); ++i) tags[i] = first_tag + static_cast<uint32_t>(i);
+    std::map<std::pair<int64_t, int>, size_t> next;
+    for (const auto& p : c.points) {
+      const std::pair<int64_t, int> key{std::llround((c.stamp + p.t) * 1e6), p.unit};
+      const auto it = labels.by_cycle.find(key);
+      const size_t k = next[key]++;
+      if (it == labels.by_cycle.end() || k >= it->second.size()) {
+        ++rep.unmatched;
+        tag_class.push_back(0);
+      } else {
+        const std::string& name = it->second[k];
+        auto ci = class_index.find(name);
+        if (ci == class_index.end()) {
+          if (class_names.size() > 255) throw std::runtime_error(labels_file + ": more than 255 detection classes");
+          ci = class_index.emplace(name, uint8_t(class_names.size())).first;
+          class_names.push_back(name);
+        }
+        tag_class.push_back(ci->second);
+        ++rep.labelled;
+        ++rep.by_class[name];
       }
     }
-    if (out_bag) out_bag->write(o.points_topic, m.getTime(), *msg);
-    if (o.progress && (++n_msg % 50) == 0 && t_end > t_begin)
-      o.progress((msg->header.stamp.toSec() - t_begin) / (t_end - t_begin));
+    survived.resize(tag_class.size(), 0);
   }
-  if (o.progress) o.progress(1.0);
-  rep.beams_ddaf = ddaf.stats().beams_valid;
-  rep.beams_closest = closest.stats().beams_valid;
-  const ScanConverter& prim = primary_ddaf ? ddaf : closest;
-  rep.dropped_no_odom = prim.stats().dropped_no_odom;
-  rep.resets = prim.stats().resets;
-  rep.non_finite += prim.stats().non_finite;
-  rep.data_time = t_end - t_begin;
-  if (doppler) rep.doppler = doppler->stats();
-  if (rep.have_labels) {
+  // The Doppler stage dropped the points not `kept`: their tags go with them, counted by class.
+  void dropped(const std::vector<uint8_t>& kept, OfflineReport& rep) {
+    size_t w = 0;
+    for (size_t i = 0; i < kept.size(); ++i) {
+      if (kept[i]) tags[w++] = tags[i];
+      else if (tag_class[tags[i]]) ++rep.doppler_dropped[class_names[tag_class[tags[i]]]];
+    }
+    tags.resize(w);
+  }
+  void reached(const std::vector<uint32_t>& used_tags, uint8_t bit) {
+    for (uint32_t t : used_tags) survived[t] |= bit;
+  }
+  void count(OfflineReport& rep) const {
     for (size_t i = 0; i < tag_class.size(); ++i) {
       if (tag_class[i] == 0) continue;
       if (survived[i] & 1u) ++rep.survived_ddaf[class_names[tag_class[i]]];
       if (survived[i] & 2u) ++rep.survived_closest[class_names[tag_class[i]]];
     }
   }
-  if (out_bag) {
-    out_bag->close();
-    out_file->commit();
+};
+
+// One radar/points message as a Cloud; false (counted by reason, the first
+// named) when it is refused whole. Non-finite points and points with t out
+// of range are dropped by the reader and counted.
+bool readCloud(const rosbag::MessageInstance& m, const sensor_msgs::PointCloud2& msg, const OfflineOptions& o,
+               Cloud& c, OfflineReport& rep) {
+  ros_conv::CloudReadStats st;
+  std::string err;
+  if (!ros_conv::fromPointCloud2(msg, c, st, &err)) {
+    // Refused whole (its layout does not fit its data): counted by reason.
+    if (rep.bad_clouds++ == 0)
+      rep.warnings.push_back(o.bag + ": " + o.points_topic + " at " + std::to_string(m.getTime().toSec()) +
+                             ": cloud refused: " + err);
+    ++rep.dropped_clouds[st.reject_reason];
+    return false;
   }
+  rep.non_finite += st.non_finite;
+  if (st.t_out_of_range && rep.t_out_of_range == 0)
+    rep.warnings.push_back(o.bag + ": " + o.points_topic + " at " + std::to_string(m.getTime().toSec()) +
+                           ": points with t outside [0, " + std::to_string(ros_conv::kMaxPointTime) + "] s dropped");
+  rep.t_out_of_range += st.t_out_of_range;
+  ++rep.clouds;
+  rep.raw_detections += c.points.size();
+  return true;
+}
+
+// Both converters always run: the primary feeds SLAM and the scans bag, the
+// counts of both go into the summary (raw / standard / DDAF, as the thesis).
+struct Converters {
+  ScanConverter ddaf, closest;
+  bool primary_ddaf;
+  ScanOutput out_d, out_c;
+
+  static ConverterOptions as(const OfflineOptions& o, const VehicleConfig& vc, const char* which) {
+    ConverterOptions c = o.converter;
+    if (!o.scan_time_set) c.scan_time = 1.0 / vc.aggregation.rate;  // the configured cycle
+    c.converter = which;
+    return c;
+  }
+  Converters(const OfflineOptions& o, const VehicleConfig& vc)
+      : ddaf(as(o, vc, "ddaf")), closest(as(o, vc, "closest")), primary_ddaf(o.converter.ddaf()) {}
+
+  const ScanConverter& primary() const { return primary_ddaf ? ddaf : closest; }
+  // Both converters on one cloud; true when the primary gave a scan (primaryOut()).
+  bool add(const Cloud& c, const PoseLookup& odom, LabelBook* book) {
+    const std::vector<uint32_t>* tp = book ? &book->tags : nullptr;
+    const auto sd = ddaf.addCloud(c, odom, out_d, tp);
+    const auto sc = closest.addCloud(c, odom, out_c, tp);
+    if (book && sd == ScanConverter::Status::kScan) book->reached(out_d.used_tags, 1u);
+    if (book && sc == ScanConverter::Status::kScan) book->reached(out_c.used_tags, 2u);
+    return (primary_ddaf ? sd : sc) == ScanConverter::Status::kScan;
+  }
+  const ScanOutput& primaryOut() const { return primary_ddaf ? out_d : out_c; }
+};
+
+}  // namespace
+
+OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  o.converter.validate();
+  const VehicleConfig vc = loadVehicleConfig(o.config);
+  rosbag::Bag bag;
+  try {
+    bag.open(o.bag, rosbag::bagmode::Read);
+  } catch (const rosbag::BagException& e) {
+    throw std::runtime_error(o.bag + ": cannot read bag (" + e.what() + ")");
+  }
+  if (isScanBag(bag, o)) return runScanBag(o, vc, bag, sink);  // LaserScan input: no converter stage
+  OfflineReport rep;
+  const PoseHistory odom = readOdometry(o, vc, bag, rep, sink);
+  Labels labels;
+  if (!o.labels.empty()) {
+    labels = loadLabels(o.labels);
+    rep.have_labels = true;
+  }
+  Converters conv(o, vc);
+  std::unique_ptr<DopplerFilter> doppler;
+  if (o.doppler.enabled) doppler = std::make_unique<DopplerFilter>(EgoMotionEstimator::mountsOf(vc), o.doppler);
+  ScansBag out(o, bag);
+
+  rosbag::View clouds(bag, rosbag::TopicQuery(o.points_topic));
+  if (clouds.size() == 0) throw std::runtime_error(o.bag + ": no messages on '" + o.points_topic + "'");
+  const double t_begin = clouds.getBeginTime().toSec(), t_end = clouds.getEndTime().toSec();
+  LabelBook book(labels);
+  LabelBook* tagged = rep.have_labels ? &book : nullptr;
+  std::vector<uint8_t> kept;
+  size_t n_msg = 0;
+  for (const auto& m : clouds) {
+    const auto msg = m.instantiate<sensor_msgs::PointCloud2>();
+    if (!msg) continue;
+    Cloud c;
+    if (!readCloud(m, *msg, o, c, rep)) continue;
+    if (tagged) tagged->tag(c, o.labels, rep);
+    if (doppler) {  // ghost rejection before both converters: the dropped points' tags go with them
+      doppler->apply(c, &kept);
+      if (tagged) tagged->dropped(kept, rep);
+    }
+    if (conv.add(c, odom, tagged)) {
+      const ScanOutput& po = conv.primaryOut();
+      ++rep.scans;
+      if (sink) sink->onScan(po.scan, odom);
+      if (out.bag) {
+        const ros::Time t = ros_conv::toRos(po.scan.stamp);
+        out.bag->write("scan", m.getTime() < t ? t : m.getTime(), ros_conv::toLaserScan(po.scan, vc.base_frame));
+        out.bag->write("ddaf/points", m.getTime() < t ? t : m.getTime(),
+                       ros_conv::beamPointsToPointCloud2(po.points, po.scan.stamp, vc.odom_frame));
+      }
+    }
+    if (out.bag) out.bag->write(o.points_topic, m.getTime(), *msg);
+    if (o.progress && (++n_msg % 50) == 0 && t_end > t_begin)
+      o.progress((msg->header.stamp.toSec() - t_begin) / (t_end - t_begin));
+  }
+  if (o.progress) o.progress(1.0);
+  rep.beams_ddaf = conv.ddaf.stats().beams_valid;
+  rep.beams_closest = conv.closest.stats().beams_valid;
+  rep.dropped_no_odom = conv.primary().stats().dropped_no_odom;
+  rep.resets = conv.primary().stats().resets;
+  rep.non_finite += conv.primary().stats().non_finite;
+  rep.data_time = t_end - t_begin;
+  if (doppler) rep.doppler = doppler->stats();
+  if (tagged) tagged->count(rep);
+  out.commit();
   rep.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return rep;
 }

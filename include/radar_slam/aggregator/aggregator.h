@@ -161,8 +161,22 @@ class Aggregator {
   void maybeClose(int unit_pos, Output& out);
   bool expectQuality(int unit_pos) const;
   bool qualityUnknown(int unit_pos) const;
+  // push()'s steps: the time reference, refusals before the unit is known,
+  // then one handler per kind of frame.
+  void noteTime(const can::Received& r, Time t, Output& out);
+  bool rejectedUnmapped(const can::Classified& cls, const can::Received& r);
+  bool rejectedDuplicate(const can::Received& r);
   void pushVehicle(const can::Classified& cls, const can::Received& r, Time t, Output& out);
   void pushUnitInfo(const can::Classified& cls, int pos, const can::Received& r, Time t);
+  void pushStatus(int pos, const can::Received& r, Time t, Output& out);
+  void pushDetection(int pos, const can::Received& r, Time t, Output& out);
+  void pushQuality(int pos, const can::Received& r, Time t, Output& out);
+  // The one decode-or-reject step: true when decoded, else rejected as
+  // wrong_dlc or signal_out_of_range with the decoder's reason.
+  bool decodedOrRejected(can::DecodeStatus st, int pos, const can::Received& r, const std::string& why);
+  // A frame used (and counted as padded when longer than its DBC message).
+  void accept(can::FrameKind kind, int pos, const can::Received& r);
+  void countPadding(can::FrameKind kind, int pos, const can::Received& r);
   bool duplicateFrame(const can::Received& r);
   void addToCloud(int unit_pos, const UnitCycle& c, Output& out);
   void publishPending(Output& out);

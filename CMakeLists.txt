@@ -322,7 +322,8 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_slam_deskew test/slam/test_deskew.cpp)
   target_link_libraries(test_slam_deskew radar_slam_slam ${GTEST_MAIN_LIBRARIES})
 
-  catkin_add_gtest(test_slam_matching test/slam/test_line_map.cpp test/slam/test_radar_gso.cpp test/slam/test_decisions.cpp)
+  catkin_add_gtest(test_slam_matching test/slam/test_line_map.cpp test/slam/test_radar_gso.cpp test/slam/test_decisions.cpp
+    test/slam/test_decider_params.cpp)
   target_link_libraries(test_slam_matching radar_slam_slam ${GTEST_MAIN_LIBRARIES})
   target_include_directories(test_slam_matching PRIVATE src/slam)
 

@@ -92,7 +92,7 @@ RadarProtocol::RadarProtocol(const Database& db, const std::string& mapping_yaml
     det_range_ = bind(db, detection_, r.get<std::string>(d, "range", "detection.range"), "detection.range", source, true);
     det_azimuth_ =
         bind(db, detection_, r.get<std::string>(d, "azimuth", "detection.azimuth"), "detection.azimuth", source, true);
-    azimuth_scale_ = r.getOr<double>(d, "azimuth_scale", "detection.azimuth_scale", 1.0);
+    azimuth_scale_ = r.getOr<double>(d, "azimuth_scale", "detection.azimuth_scale", azimuth_scale_);
   } else {
     throw ConfigError(source, "detection.position", "must be 'cartesian' or 'polar'");
   }
@@ -144,14 +144,14 @@ RadarProtocol::RadarProtocol(const Database& db, const std::string& mapping_yaml
       speed_ = bind(db, speed_msg_, r.get<std::string>(sp, "signal", "vehicle.speed.signal"), "vehicle.speed.signal", source, true);
       speed_dir_ = bind(db, speed_msg_, r.getOr<std::string>(sp, "direction_signal", "vehicle.speed.direction_signal", ""),
                         "vehicle.speed.direction_signal", source, false);
-      backward_value_ = r.getOr<int>(sp, "backward_value", "vehicle.speed.backward_value", 2);
-      speed_scale_ = r.getOr<double>(sp, "scale", "vehicle.speed.scale", 1.0);
+      backward_value_ = r.getOr<int>(sp, "backward_value", "vehicle.speed.backward_value", backward_value_);
+      speed_scale_ = r.getOr<double>(sp, "scale", "vehicle.speed.scale", speed_scale_);
     }
     const YAML::Node yr = v["yaw_rate"];
     if (yr) {
       yaw_msg_ = bindMessage(db, r.get<std::string>(yr, "message", "vehicle.yaw_rate.message"), "vehicle.yaw_rate.message", source);
       yaw_ = bind(db, yaw_msg_, r.get<std::string>(yr, "signal", "vehicle.yaw_rate.signal"), "vehicle.yaw_rate.signal", source, true);
-      yaw_scale_ = r.getOr<double>(yr, "scale", "vehicle.yaw_rate.scale", 1.0);
+      yaw_scale_ = r.getOr<double>(yr, "scale", "vehicle.yaw_rate.scale", yaw_scale_);
     }
   }
 
@@ -179,7 +179,8 @@ RadarProtocol::RadarProtocol(const Database& db, const std::string& mapping_yaml
               "radar_power", "rcs_threshold", "ctrl_relay", "nvm_read", "nvm_write", "persistent_error", "interference",
               "temperature_error", "temporary_error", "voltage_error"});
   if (root["radar_state"])
-    cluster_output_type_ = r.getOr<int>(root["radar_state"], "cluster_output_type", "radar_state.cluster_output_type", 2);
+    cluster_output_type_ =
+        r.getOr<int>(root["radar_state"], "cluster_output_type", "radar_state.cluster_output_type", cluster_output_type_);
   bindFields("version", version_, version_sigs_, {"major", "minor", "patch", "extended_range", "country_code"});
   {
     std::vector<std::string> known;

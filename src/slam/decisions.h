@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 
+#include <cmath>
 #include <deque>
 #include <map>
 #include <string>
@@ -68,7 +69,7 @@ class OdometryNoiseEstimator {
     int min_samples = 10;
     double min_distance = 0.2;  // m: shorter increments say too little
     double min_ratio = 3.0;     // an estimate replaces the prior only above min_ratio x prior
-    double yaw_prior = 0.00087, yaw_max = 0.052;  // rad per sqrt(m): floor (prior) and bound
+    double yaw_prior = 0.00087, yaw_max = 3.0 * M_PI / 180.0;  // rad per sqrt(m): floor (prior) and bound (3 deg)
     double xy_prior = 0.02, xy_max = 0.1;         // m per m
   };
   OdometryNoiseEstimator() = default;

@@ -261,8 +261,8 @@ CPose2D odometryIncrement(const mrpt::obs::CActionCollection::Ptr& action) {
 void OdometryNoise::load(const mrpt::config::CConfigFileBase& c, const std::string& section) {
   xy_rel = c.read_double(section, "odom_sigma_xy_per_m", xy_rel, false);
   xy_min = c.read_double(section, "odom_sigma_xy_min", xy_min, false);
-  yaw_per_sqrt_m = readDeg(c, section, "odom_sigma_yaw_deg_per_sqrt_m", yaw_per_sqrt_m * 180.0 / M_PI);
-  yaw_min = readDeg(c, section, "odom_sigma_yaw_min_deg", yaw_min * 180.0 / M_PI);
+  readDeg(c, section, "odom_sigma_yaw_deg_per_sqrt_m", yaw_per_sqrt_m);
+  readDeg(c, section, "odom_sigma_yaw_min_deg", yaw_min);
   yaw_per_rad = c.read_double(section, "odom_sigma_yaw_per_rad", yaw_per_rad, false);
 }
 
@@ -271,9 +271,9 @@ mrpt::poses::CPosePDFGaussianInf OdometryNoise::edge(const CPose2D& mean, double
   return makeEdge(mean, std::max(xy_min, xy_rel * dist), std::max(yaw_min, std::sqrt(walk * walk + scale * scale)));
 }
 
-double readDeg(const mrpt::config::CConfigFileBase& c, const std::string& section, const std::string& key,
-               double dflt_deg) {
-  return c.read_double(section, key, dflt_deg, false) * M_PI / 180.0;
+void readDeg(const mrpt::config::CConfigFileBase& c, const std::string& section, const std::string& key,
+             double& rad) {
+  if (c.keyExists(section, key)) rad = c.read_double(section, key, 0.0, false) * M_PI / 180.0;
 }
 
 }  // namespace slam

@@ -126,8 +126,10 @@ struct OdometryNoise {
   mrpt::poses::CPosePDFGaussianInf edge(const mrpt::poses::CPose2D& mean, double dist) const;
 };
 
-double readDeg(const mrpt::config::CConfigFileBase& c, const std::string& section, const std::string& key,
-               double dflt_deg);
+// An angle given in degrees in the .ini, stored in radians; left as it is
+// (the struct's default, the only default) when the key is not given.
+void readDeg(const mrpt::config::CConfigFileBase& c, const std::string& section, const std::string& key,
+             double& rad);
 
 }  // namespace slam
 }  // namespace radar_slam

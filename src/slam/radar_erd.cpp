@@ -27,23 +27,22 @@ void CRadarERD::loadParams(const std::string& fname) {
   p.lc_candidate_spacing = c.read_int(s, "lc_candidate_spacing", p.lc_candidate_spacing, false);
   p.lc_submap_halfwidth = c.read_int(s, "lc_submap_halfwidth", p.lc_submap_halfwidth, false);
   p.query_keyframes = c.read_int(s, "query_keyframes", p.query_keyframes, false);
-  p.match.max_dist = 1.5;
   p.match.load(c, s, "match_");
   p.keyframe_scans = c.read_int(s, "keyframe_scans", p.keyframe_scans, false);
   p.min_conditioning = c.read_double(s, "min_conditioning", p.min_conditioning, false);
   p.information_inflation = c.read_double(s, "information_inflation", p.information_inflation, false);
   p.min_inlier_fraction = c.read_double(s, "min_inlier_fraction", p.min_inlier_fraction, false);
   p.gate_xy = c.read_double(s, "gate_xy", p.gate_xy, false);
-  p.gate_yaw = readDeg(c, s, "gate_yaw_deg", 10.0);
+  readDeg(c, s, "gate_yaw_deg", p.gate_yaw);
   p.consistency_xy = c.read_double(s, "consistency_xy", p.consistency_xy, false);
-  p.consistency_yaw = readDeg(c, s, "consistency_yaw_deg", 3.0);
+  readDeg(c, s, "consistency_yaw_deg", p.consistency_yaw);
   p.min_support = c.read_int(s, "min_support", p.min_support, false);
   p.carry_forward_nodes = c.read_int(s, "carry_forward_nodes", p.carry_forward_nodes, false);
   p.sigma_xy = c.read_double(s, "lc_sigma_xy", p.sigma_xy, false);
-  p.sigma_yaw = readDeg(c, s, "lc_sigma_yaw_deg", 0.2);
+  readDeg(c, s, "lc_sigma_yaw_deg", p.sigma_yaw);
   p.max_edges_per_node = c.read_int(s, "max_edges_per_node", p.max_edges_per_node, false);
   p.gate_sigmas = c.read_double(s, "gate_sigmas", p.gate_sigmas, false);
-  p.gate_yaw_max = readDeg(c, s, "gate_yaw_max_deg", 45.0);
+  readDeg(c, s, "gate_yaw_max_deg", p.gate_yaw_max);
   this->setMinLoggingLevel(mrpt::system::VerbosityLevel(c.read_int(s, "class_verbosity", 1, false)));
 }
 

@@ -10,6 +10,7 @@
 // accepts any ICP match on goodness alone.
 #pragma once
 
+#include <cmath>
 #include <mrpt/graphslam/interfaces/CEdgeRegistrationDecider.h>
 
 #include "decisions.h"
@@ -41,23 +42,23 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
     int lc_submap_halfwidth = 3;        // keyframes on each side of a candidate
     int query_keyframes = 3;
     int keyframe_scans = 3;             // scans per keyframe (0: all since the last node)
-    MatchOptions match;                 // keys match_* of the section
+    MatchOptions match{/*max_dist=*/1.5};  // keys match_* of the section
     double min_inlier_fraction = 0.5;
     double gate_xy = 2.5;               // m: largest correction of the graph accepted
-    double gate_yaw = 0.17;             // rad (10 deg)
+    double gate_yaw = 10.0 * M_PI / 180.0;      // rad (gate_yaw_deg)
     double consistency_xy = 0.3;        // m between implied poses
-    double consistency_yaw = 0.05;      // rad (3 deg)
+    double consistency_yaw = 3.0 * M_PI / 180.0;  // rad (consistency_yaw_deg)
     int min_support = 2;
     int carry_forward_nodes = 3;        // a closure this recent supports the next ones
     double min_conditioning = 0.05;     // reject matches that leave a direction unconstrained
     double information_inflation = 2.0;
-    double sigma_xy = 0.02, sigma_yaw = 0.0035;  // m, rad: floor of a closure's uncertainty
+    double sigma_xy = 0.02, sigma_yaw = 0.2 * M_PI / 180.0;  // m, rad (lc_sigma_yaw_deg): floor of a closure's uncertainty
     int max_edges_per_node = 3;
     // The yaw gate also opens to gate_sigmas standard deviations of the
     // heading drift the odometry noise in use (CRadarNRD's) allows over the
     // chain between the two nodes, up to gate_yaw_max (0: the fixed gate).
     double gate_sigmas = 4.0;
-    double gate_yaw_max = 0.785;        // rad (45 deg)
+    double gate_yaw_max = 45.0 * M_PI / 180.0;  // rad (gate_yaw_max_deg)
   } params;
 
   // The odometry noise in use (CRadarNRD's estimate), for the yaw gate.

@@ -18,6 +18,7 @@
 // distance of 0.18 from odometry.
 #pragma once
 
+#include <cmath>
 #include <mrpt/graphslam/interfaces/CNodeRegistrationDecider.h>
 
 #include "decisions.h"
@@ -36,17 +37,17 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
 
   struct Params {
     double registration_max_distance = 1.0;  // m
-    double registration_max_angle = 0.26;    // rad (15 deg in the .ini)
+    double registration_max_angle = 15.0 * M_PI / 180.0;  // rad (given in deg)
     int submap_keyframes = 6;
     int keyframe_scans = 1;                  // scans per keyframe (0: all since the last node)
     int query_scans = 3;                     // the latest scans matched (the node's own first)
-    MatchOptions match;                      // keys match_* of the section
+    MatchOptions match{/*max_dist=*/0.6};    // keys match_* of the section
     double inlier_distance = 0.3;            // m
     double min_inlier_fraction = 0.45;
     double gate_xy_abs = 0.15, gate_xy_per_m = 0.05;      // m, m per m travelled
-    double gate_yaw_abs = 0.035, gate_yaw_per_m = 0.017;  // rad, rad per m
+    double gate_yaw_abs = 2.0 * M_PI / 180.0, gate_yaw_per_m = 1.0 * M_PI / 180.0;  // rad, rad per m (given in deg)
     double information_inflation = 2.0;      // scan-match information divided by this
-    double floor_xy = 0.005, floor_yaw = 0.0009;  // m, rad: smallest edge uncertainty
+    double floor_xy = 0.005, floor_yaw = 0.05 * M_PI / 180.0;  // m, rad (floor_sigma_yaw_deg): smallest edge uncertainty
     OdometryNoise odometry;                  // the prior (data sheet); xy_rel and yaw_per_sqrt_m are re-estimated
     // The gates also open to gate_sigmas standard deviations of the odometry
     // increment under the noise in use (0: the fixed gates alone).

@@ -1,0 +1,78 @@
+// The deciders' .ini loaders: a key that is not given leaves the struct's
+// default (the only default, no literal of the loader's own), and an angle
+// given in degrees is stored in radians.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "radar_erd.h"
+#include "radar_nrd.h"
+
+using namespace radar_slam::slam;
+
+namespace {
+const double kDeg = M_PI / 180.0;
+
+std::string writeIni(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+}  // namespace
+
+TEST(DeciderParams, KeysNotGivenKeepTheStructDefaults) {
+  const std::string ini = writeIni("decider_defaults.ini",
+                                   "[NodeRegistrationDeciderParameters]\nquery_scans = 3\n"
+                                   "[EdgeRegistrationDeciderParameters]\nmin_support = 2\n");
+  const CRadarERD::Params erd_default;
+  CRadarERD erd;
+  erd.loadParams(ini);
+  EXPECT_EQ(erd.params.gate_yaw, erd_default.gate_yaw);
+  EXPECT_EQ(erd.params.consistency_yaw, erd_default.consistency_yaw);
+  EXPECT_EQ(erd.params.sigma_yaw, erd_default.sigma_yaw);
+  EXPECT_EQ(erd.params.gate_yaw_max, erd_default.gate_yaw_max);
+  EXPECT_EQ(erd.params.match.max_dist, erd_default.match.max_dist);
+  // The documented defaults: 10, 3, 0.2 and 45 degrees; ICP from 1.5 m.
+  EXPECT_DOUBLE_EQ(erd_default.gate_yaw, 10.0 * kDeg);
+  EXPECT_DOUBLE_EQ(erd_default.consistency_yaw, 3.0 * kDeg);
+  EXPECT_DOUBLE_EQ(erd_default.sigma_yaw, 0.2 * kDeg);
+  EXPECT_DOUBLE_EQ(erd_default.gate_yaw_max, 45.0 * kDeg);
+  EXPECT_EQ(erd_default.match.max_dist, 1.5);
+
+  const CRadarNRD::Params nrd_default;
+  CRadarNRD nrd;
+  nrd.loadParams(ini);
+  EXPECT_EQ(nrd.params.registration_max_angle, nrd_default.registration_max_angle);
+  EXPECT_EQ(nrd.params.gate_yaw_abs, nrd_default.gate_yaw_abs);
+  EXPECT_EQ(nrd.params.gate_yaw_per_m, nrd_default.gate_yaw_per_m);
+  EXPECT_EQ(nrd.params.floor_yaw, nrd_default.floor_yaw);
+  EXPECT_EQ(nrd.params.noise.yaw_max, nrd_default.noise.yaw_max);
+  EXPECT_EQ(nrd.params.odometry.yaw_per_sqrt_m, nrd_default.odometry.yaw_per_sqrt_m);  // no round trip through degrees
+  EXPECT_EQ(nrd.params.odometry.yaw_min, nrd_default.odometry.yaw_min);
+  EXPECT_EQ(nrd.params.match.max_dist, nrd_default.match.max_dist);
+  EXPECT_DOUBLE_EQ(nrd_default.registration_max_angle, 15.0 * kDeg);
+  EXPECT_EQ(nrd_default.match.max_dist, 0.6);
+  std::remove(ini.c_str());
+}
+
+TEST(DeciderParams, AnglesGivenInDegreesAreStoredInRadians) {
+  const std::string ini = writeIni("decider_degrees.ini",
+                                   "[NodeRegistrationDeciderParameters]\nregistration_max_angle = 20\n"
+                                   "gate_yaw_abs_deg = 1.5\nodom_sigma_yaw_deg_per_sqrt_m = 0.25\nmatch_max_dist = 0.8\n"
+                                   "[EdgeRegistrationDeciderParameters]\ngate_yaw_deg = 7\nlc_sigma_yaw_deg = 0.5\n");
+  CRadarERD erd;
+  erd.loadParams(ini);
+  EXPECT_EQ(erd.params.gate_yaw, 7.0 * M_PI / 180.0);
+  EXPECT_EQ(erd.params.sigma_yaw, 0.5 * M_PI / 180.0);
+  CRadarNRD nrd;
+  nrd.loadParams(ini);
+  EXPECT_EQ(nrd.params.registration_max_angle, 20.0 * M_PI / 180.0);
+  EXPECT_EQ(nrd.params.gate_yaw_abs, 1.5 * M_PI / 180.0);
+  EXPECT_EQ(nrd.params.odometry.yaw_per_sqrt_m, 0.25 * M_PI / 180.0);
+  EXPECT_EQ(nrd.params.noise.yaw_prior, 0.25 * M_PI / 180.0);  // the estimator's floor follows the prior
+  EXPECT_EQ(nrd.params.match.max_dist, 0.8);
+  std::remove(ini.c_str());
+}

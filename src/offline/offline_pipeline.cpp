@@ -91,11 +91,6 @@ Labels loadLabels(const std::string& path) {
   return out;
 }
 
-void writeTum(std::ofstream& f, const nav_msgs::Odometry& o) {
-  const auto& p = o.pose.pose;
-  writeTumLine(f, ros_conv::fromRos(o.header.stamp), {p.position.x, p.position.y, ros_conv::yawOf(p.orientation)});
-}
-
 // Pass 1: odometry from the bag's odometry topic, or its /tf odom -> base_link
 // when that topic is missing (a node would wait for it on tf; offline it is
 // all there), written to odometry.tum. A pose with a NaN or Inf is refused
@@ -118,10 +113,10 @@ PoseHistory readOdometry(const OfflineOptions& o, const VehicleConfig& vc, rosba
     for (const auto& m : v) {
       const auto od = m.instantiate<nav_msgs::Odometry>();
       if (!od) continue;
-      const Pose2D q{od->pose.pose.position.x, od->pose.pose.position.y, ros_conv::yawOf(od->pose.pose.orientation)};
+      const Pose2D q = ros_conv::fromPose(od->pose.pose);
       if (!finitePose(od->header.stamp, q, o.odom_topic)) continue;
       if (odom.add(ros_conv::fromRos(od->header.stamp), q)) {
-        writeTum(tum, *od);
+        writeTumLine(tum, ros_conv::fromRos(od->header.stamp), q);
         const double v = od->pose.covariance[35];
         if (std::isfinite(v) && v > 0.0) yaw_var.push_back({ros_conv::fromRos(od->header.stamp), v});
       }
@@ -134,15 +129,9 @@ PoseHistory readOdometry(const OfflineOptions& o, const VehicleConfig& vc, rosba
       if (!tf) continue;
       for (const auto& t : tf->transforms) {
         if (t.header.frame_id != vc.odom_frame || t.child_frame_id != vc.base_frame) continue;
-        if (!finitePose(t.header.stamp, ros_conv::fromTransform(t.transform), "/tf")) continue;
-        if (odom.add(ros_conv::fromRos(t.header.stamp), ros_conv::fromTransform(t.transform))) {
-          nav_msgs::Odometry od;
-          od.header = t.header;
-          od.pose.pose.position.x = t.transform.translation.x;
-          od.pose.pose.position.y = t.transform.translation.y;
-          od.pose.pose.orientation = t.transform.rotation;
-          writeTum(tum, od);
-        }
+        const Pose2D q = ros_conv::fromTransform(t.transform);
+        if (!finitePose(t.header.stamp, q, "/tf")) continue;
+        if (odom.add(ros_conv::fromRos(t.header.stamp), q)) writeTumLine(tum, ros_conv::fromRos(t.header.stamp), q);
       }
     }
   }

@@ -113,7 +113,7 @@ OfflineReport runScanBag(const OfflineOptions& o, const VehicleConfig& vc, const
       const Time t = ros_conv::fromRos(od->header.stamp);
       if (!odom.empty() && t < odom.latest())
         throw std::runtime_error(at + "header.stamp " + num(t) + " is before the previous one (" + num(odom.latest()) + ")");
-      const Pose2D q{p.position.x, p.position.y, ros_conv::yawOf(p.orientation)};
+      const Pose2D q = ros_conv::fromPose(p);
       if (odom.add(t, q)) {
         writeTumLine(tum, t, q);
         const double v = od->pose.covariance[35];

@@ -317,6 +317,8 @@ double yawOf(const geometry_msgs::Quaternion& q) {
 
 Pose2D fromTransform(const geometry_msgs::Transform& t) { return {t.translation.x, t.translation.y, yawOf(t.rotation)}; }
 
+Pose2D fromPose(const geometry_msgs::Pose& p) { return {p.position.x, p.position.y, yawOf(p.orientation)}; }
+
 std::vector<geometry_msgs::TransformStamped> radarStaticTransforms(const VehicleConfig& c, Time stamp) {
   std::vector<geometry_msgs::TransformStamped> out;
   for (const auto& u : c.units)

@@ -154,12 +154,8 @@ void SlamRos::addOdometry(Time t, const Pose2D& p, double yaw_variance) {
 
 void SlamRos::onOdometry(const nav_msgs::Odometry::ConstPtr& m) {
   std::lock_guard<std::mutex> lock(mutex_);
-  geometry_msgs::Transform tr;
-  tr.translation.x = m->pose.pose.position.x;
-  tr.translation.y = m->pose.pose.position.y;
-  tr.rotation = m->pose.pose.orientation;
   const double v = m->pose.covariance[35];  // yaw-yaw, when the odometry carries one
-  addOdometry(ros_conv::fromRos(m->header.stamp), ros_conv::fromTransform(tr), std::isfinite(v) && v > 0.0 ? v : -1.0);
+  addOdometry(ros_conv::fromRos(m->header.stamp), ros_conv::fromPose(m->pose.pose), std::isfinite(v) && v > 0.0 ? v : -1.0);
 }
 
 void SlamRos::pollTfOdometry() {

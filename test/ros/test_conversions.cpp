@@ -289,3 +289,18 @@ TEST(Conversions, PathCarriesEveryPoseWithItsOwnStamp) {
     EXPECT_EQ(q.z, ros_conv::toTransform(poses[i].pose, poses[i].t, "a", "b").transform.rotation.z);
   }
 }
+
+TEST(Conversions, PoseRoundTripThroughOdometryAndTransform) {
+  EkfState s;
+  s.stamp = 12.5;
+  s.x << 3.25, -1.5, -2.9, 1.0, 0.1;
+  const auto o = ros_conv::toOdometry(s, "odom", "base_link");
+  const Pose2D p = ros_conv::fromPose(o.pose.pose);
+  EXPECT_EQ(p.x, 3.25);
+  EXPECT_EQ(p.y, -1.5);
+  EXPECT_NEAR(p.yaw, -2.9, 1e-12);
+  const Pose2D q = ros_conv::fromTransform(ros_conv::toTransform(p, s.stamp, "odom", "base_link").transform);
+  EXPECT_EQ(q.x, p.x);
+  EXPECT_EQ(q.y, p.y);
+  EXPECT_NEAR(q.yaw, p.yaw, 1e-12);
+}

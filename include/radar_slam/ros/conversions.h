@@ -71,6 +71,8 @@ nav_msgs::Odometry toOdometry(const EkfState& s, const std::string& odom_frame, 
 geometry_msgs::TransformStamped toTransform(const Pose2D& p, Time t, const std::string& parent,
                                             const std::string& child, double z = 0.0);
 Pose2D fromTransform(const geometry_msgs::Transform& t);
+// A message pose (nav_msgs/Odometry's pose.pose) as x, y and the yaw of its orientation.
+Pose2D fromPose(const geometry_msgs::Pose& p);
 double yawOf(const geometry_msgs::Quaternion& q);
 // The rotation by `yaw` about z (the one yaw-to-quaternion of the package).
 geometry_msgs::Quaternion toQuaternion(double yaw);

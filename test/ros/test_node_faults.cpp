@@ -176,7 +176,7 @@ TEST(NodeFaults, SilentRadarIsNamedAndTheOthersGoOn) {
   // the node reads, and the ROS-free aggregator on the same frames.
   VehicleConfig config = loadVehicleConfig(kConfig);
   can::RadarProtocol protocol = can::RadarProtocol::load(config.dbc_file, config.mapping_file);
-  Aggregator agg(config, protocol, AggregatorOptions::fromConfig(config));
+  Aggregator agg(config, protocol, config.aggregation);
   Aggregator::Output out;
   std::vector<uint64_t> status_frames(config.units.size(), 0);
   for (const auto& r : frames) {

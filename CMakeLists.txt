@@ -267,6 +267,8 @@ endif()
 # nodelet, and their tests.
 find_package(mrpt-graphslam REQUIRED)
 find_package(mrpt-ros1bridge REQUIRED)
+# The Ceres back end of the whole-graph optimisation (src/slam/graph_optimizer_ceres.cpp).
+find_package(Ceres REQUIRED)
 
 add_library(radar_slam_slam
   src/slam/deskew.cpp
@@ -277,6 +279,8 @@ add_library(radar_slam_slam
   src/slam/radar_nrd.cpp
   src/slam/radar_erd.cpp
   src/slam/radar_gso.cpp
+  src/slam/graph_optimizer.cpp
+  src/slam/graph_optimizer_ceres.cpp
   src/slam/deciders.cpp
   src/slam/loop_closer_erd.cpp
   src/slam/engine.cpp
@@ -287,13 +291,20 @@ add_library(radar_slam_slam
   src/slam/metrics.cpp
   src/slam/synthetic_garage.cpp
 )
-target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam)
+target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam Ceres::ceres)
 # DESIGN.md: CLoopCloserERD segfaults when its headers are compiled at -O2
 # (GCC's SLP vectoriser); test_slam_engine runs it.
 set_source_files_properties(src/slam/loop_closer_erd.cpp PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)
 
 add_executable(slam_synthetic_bench src/nodes/slam_synthetic_bench_main.cpp)
 target_link_libraries(slam_synthetic_bench radar_slam_slam)
+if(benchmark_FOUND)
+  # Whole-graph optimisation, levmarq against Ceres, 1,000 and 5,000 nodes (make bench).
+  add_executable(bench_graph_optimizer EXCLUDE_FROM_ALL test/bench/bench_graph_optimizer.cpp)
+  target_link_libraries(bench_graph_optimizer radar_slam_slam benchmark::benchmark)
+  target_include_directories(bench_graph_optimizer PRIVATE src/slam)
+  add_dependencies(radar_slam_benchmarks bench_graph_optimizer)
+endif()
 
 # ROS glue: the node mrpt_graphslam and the nodelet (added to the package's
 # nodelet library, listed in nodelets.xml).
@@ -315,7 +326,8 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_slam_deskew test/slam/test_deskew.cpp)
   target_link_libraries(test_slam_deskew radar_slam_slam ${GTEST_MAIN_LIBRARIES})
 
-  catkin_add_gtest(test_slam_matching test/slam/test_line_map.cpp test/slam/test_radar_gso.cpp test/slam/test_decisions.cpp)
+  catkin_add_gtest(test_slam_matching test/slam/test_line_map.cpp test/slam/test_radar_gso.cpp test/slam/test_decisions.cpp
+    test/slam/test_graph_optimizer.cpp)
   target_link_libraries(test_slam_matching radar_slam_slam ${GTEST_MAIN_LIBRARIES})
   target_include_directories(test_slam_matching PRIVATE src/slam)
 

@@ -40,6 +40,7 @@
        scripts/setup.sh installs them). -->
   <depend>mrpt2</depend>
   <depend>eigen</depend>
+  <depend>libceres-dev</depend>
   <depend>yaml-cpp</depend>
   <depend>zlib</depend>
   <depend>boost</depend>

@@ -31,6 +31,8 @@ packages=(
   rviz
   # MRPT 2.5.8
   libmrpt-graphslam-dev libmrpt-ros1bridge-dev
+  # Ceres with SuiteSparse (CHOLMOD): the whole-graph optimiser full_optimizer=ceres
+  libceres-dev libsuitesparse-dev
   # PCL and its ROS conversions (the registered radar point types)
   libpcl-dev libpcl-conversions-dev
   # C++ libraries and test tools

@@ -5,10 +5,26 @@
 #include <mrpt/obs/obs_utils.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace radar_slam {
 namespace slam {
+
+namespace {
+
+// Same nodes at the same poses and the same edges (ids and means).
+bool sameGraph(const Graph2D& a, const Graph2D& b) {
+  if (a.nodes.size() != b.nodes.size() || a.edges.size() != b.edges.size()) return false;
+  for (auto i = a.nodes.begin(), j = b.nodes.begin(); i != a.nodes.end(); ++i, ++j)
+    if (i->first != j->first || !(i->second == j->second)) return false;
+  for (auto i = a.edges.begin(), j = b.edges.begin(); i != a.edges.end(); ++i, ++j)
+    if (i->first != j->first || !(i->second.mean == j->second.mean) || !(i->second.cov_inv == j->second.cov_inv))
+      return false;
+  return true;
+}
+
+}  // namespace
 
 RadarGraphSlamEngine::RadarGraphSlamEngine(const std::string& ini,
                                            mrpt::graphslam::deciders::CNodeRegistrationDecider<Graph2D>* nrd,
@@ -133,10 +149,24 @@ std::pair<double, double> RadarGraphSlamEngine::closureResidual(mrpt::graphs::TN
 void RadarGraphSlamEngine::optimizeFully() {
   std::lock_guard<std::mutex> lock(m_graph_section);
   if (m_graph.nodeCount() < 3) return;
-  mrpt::graphslam::TResultInfoSpaLevMarq info;
-  mrpt::graphslam::optimize_graph_spa_levmarq(m_graph, info, nullptr);  // defaults: 100 iterations
+  // Incremental: the optimum of an unchanged graph is where it already is.
+  if (have_last_optimized_ && sameGraph(m_graph, last_optimized_)) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    optimizeGraph(m_graph, full_opt_);  // 100 iterations, as levmarq's default
+  } catch (const GraphOptimizerError& e) {
+    ++full_opt_errors_[e.reason()];
+    MRPT_LOG_WARN_STREAM("full optimisation skipped: " << e.what());
+    return;
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  full_opt_seconds_total_ += s;
+  full_opt_seconds_max_ = std::max(full_opt_seconds_max_, s);
   ++full_optimizations_;
   m_map_is_cached = false;
+  last_optimized_.nodes = m_graph.nodes;
+  last_optimized_.edges = m_graph.edges;
+  have_last_optimized_ = true;
 }
 
 std::map<std::string, int> RadarGraphSlamEngine::edgeStats() const {

@@ -24,7 +24,10 @@
 
 #include <mrpt/graphslam/CGraphSlamEngine.h>
 
+#include <map>
 #include <string>
+
+#include "graph_optimizer.h"
 
 namespace radar_slam {
 namespace slam {
@@ -44,8 +47,16 @@ class RadarGraphSlamEngine : public mrpt::graphslam::CGraphSlamEngine<Graph2D> {
   bool _execGraphSlamStep(mrpt::obs::CActionCollection::Ptr& action, mrpt::obs::CSensoryFrame::Ptr& observations,
                           mrpt::obs::CObservation::Ptr& observation, size_t& rawlog_entry) override;
 
-  // A full levmarq optimisation of the whole graph (MRPT's optimiser).
+  // A full optimisation of the whole graph, by the back end
+  // setFullOptimizer() chose (graph_optimizer.h: MRPT's levmarq, or Ceres).
+  // Skipped when nothing changed since the last one (no new node or edge, no
+  // pose moved); a graph the optimiser refuses is left as it is and counted
+  // by reason (fullOptimizationErrors()).
   void optimizeFully();
+  void setFullOptimizer(const GraphOptimizerOptions& o) { full_opt_ = o; }
+  const std::map<std::string, size_t>& fullOptimizationErrors() const { return full_opt_errors_; }
+  double fullOptimizationSecondsTotal() const { return full_opt_seconds_total_; }
+  double fullOptimizationSecondsMax() const { return full_opt_seconds_max_; }
   const nodes_to_scans2D_t& nodeScans() const { return m_nodes_to_laser_scans2D; }
   Graph2D& graph() { return m_graph; }
   std::map<std::string, int> edgeStats() const;
@@ -65,6 +76,11 @@ class RadarGraphSlamEngine : public mrpt::graphslam::CGraphSlamEngine<Graph2D> {
   bool full_opt_on_lc_;
   double full_min_xy_, full_min_yaw_;
   size_t full_optimizations_ = 0;
+  GraphOptimizerOptions full_opt_;
+  std::map<std::string, size_t> full_opt_errors_;
+  double full_opt_seconds_total_ = 0.0, full_opt_seconds_max_ = 0.0;
+  Graph2D last_optimized_;  // the graph as the last full optimisation left it
+  bool have_last_optimized_ = false;
 };
 
 }  // namespace slam

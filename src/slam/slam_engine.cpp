@@ -147,6 +147,12 @@ SlamEngine::SlamEngine(const EngineOptions& options) : impl_(new Impl) {
   // Quiet (unless options.mrpt_log) from the deciders' constructors on: they
   // and the engine print their start-up banners to the console.
   std::unique_ptr<StdinFromDevNull> guard(new StdinFromDevNull(!options.mrpt_log));
+  {
+    const auto& b = graphOptimizerBackends();
+    if (std::find(b.begin(), b.end(), options.full_optimizer) == b.end())
+      throw SlamConfigError("full_optimizer: unknown back end '" + options.full_optimizer + "' (known: " + joined(b) +
+                            ")");
+  }
   impl_->nrd.reset(createNodeDecider(options.nrd));
   impl_->erd.reset(createEdgeDecider(options.erd));
   impl_->gso.reset(createOptimizer(options.gso));
@@ -179,6 +185,9 @@ SlamEngine::SlamEngine(const EngineOptions& options) : impl_(new Impl) {
                                                  options.full_optimization_min_residual_xy,
                                                  options.full_optimization_min_residual_yaw));
     impl_->engine->logging_enable_console_output = options.mrpt_log;
+    GraphOptimizerOptions fo;
+    fo.backend = options.full_optimizer;
+    impl_->engine->setFullOptimizer(fo);
     guard.reset();
   } catch (const std::exception& e) {
     guard.reset();
@@ -328,6 +337,9 @@ EngineStats SlamEngine::stats() const {
     if (std::abs(long(e.first.first) - long(e.first.second)) >= 10) ++s.loop_closures;
   s.edge_types = impl_->engine->edgeStats();
   s.full_optimizations = impl_->engine->fullOptimizations();
+  s.full_optimization_seconds_total = impl_->engine->fullOptimizationSecondsTotal();
+  s.full_optimization_seconds_max = impl_->engine->fullOptimizationSecondsMax();
+  s.full_optimization_errors = impl_->engine->fullOptimizationErrors();
   if (auto* nrd = dynamic_cast<const CRadarNRD*>(impl_->nrd.get())) {
     s.edge_types["NRD_icp"] = int(nrd->timesUsedIcp());
     s.edge_types["NRD_odometry"] = int(nrd->timesUsedOdometry());

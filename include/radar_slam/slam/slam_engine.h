@@ -45,6 +45,10 @@ struct EngineOptions {
   // full optimisations for the closures that move the graph (a handful).
   double full_optimization_min_residual_xy = 0.1;
   double full_optimization_min_residual_yaw = 0.01745;  // 1 deg
+  // The back end of those whole-graph optimisations (and of finish()'s):
+  // "levmarq" (MRPT 2.5.8's optimize_graph_spa_levmarq) or "ceres" (Ceres LM,
+  // sparse Cholesky on SuiteSparse). Same cost, no robust kernel in either.
+  std::string full_optimizer = "levmarq";
   double map_resolution = 0.05;         // m per cell
   double map_max_insertion_range = 12;  // m: longer beams are not inserted
   double map_margin = 13.0;             // m around the node poses
@@ -71,6 +75,8 @@ struct EngineStats {
   size_t edges = 0;
   size_t loop_closures = 0;  // edges between nodes far apart in the chain
   size_t full_optimizations = 0;  // of the whole graph, by our engine (a GSO's own not counted)
+  double full_optimization_seconds_total = 0.0, full_optimization_seconds_max = 0.0;  // wall clock
+  std::map<std::string, size_t> full_optimization_errors;  // refused graphs, by reason
   std::map<std::string, int> edge_types;  // as reported by the edge decider
   // "Say why", per decider of ours (CRadarNRD, CRadarERD): candidate
   // constraints "tried", "accepted" and "rejected_by_GATE" (the first gate

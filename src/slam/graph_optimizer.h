@@ -1,0 +1,74 @@
+// Whole-graph (or free-subset) optimisation of a 2D pose graph, by one of two
+// back ends chosen by name: MRPT 2.5.8's sparse levmarq
+// (optimize_graph_spa_levmarq) or Ceres (Levenberg-Marquardt trust region,
+// SPARSE_NORMAL_CHOLESKY on SuiteSparse/CHOLMOD). Internal to src/slam.
+//
+// Both minimise the same cost, MRPT's: for every edge i -> j with mean z and
+// information Λ,  e = pseudo-log(z⁻¹ ⊕ (x_i⁻¹ ⊕ x_j)) = [x, y, wrap(φ)],
+// cost = Σ eᵀ Λ e, the root (or every node outside `free`) held fixed. No
+// robust kernel: levmarq has none, so the two agree on the same minimum and
+// a closure the deciders accepted pulls with its full information in either.
+//
+// Before either runs, the graph is checked; a degenerate one is refused with
+// a GraphOptimizerError naming the reason and the node or edge, and the
+// graph is left untouched.
+#pragma once
+
+#include <mrpt/graphs/CNetworkOfPoses.h>
+
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace radar_slam {
+namespace slam {
+
+using Graph2DOpt = mrpt::graphs::CNetworkOfPoses2DInf;
+
+class GraphOptimizerError : public std::runtime_error {
+ public:
+  // reason: too_few_nodes, no_free_node, missing_node, non_finite_pose,
+  // non_finite_edge, non_finite_information, information_not_positive_definite,
+  // unknown_backend
+  GraphOptimizerError(const std::string& reason, const std::string& what)
+      : std::runtime_error(reason + ": " + what), reason_(reason) {}
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string reason_;
+};
+
+struct GraphOptimizerOptions {
+  std::string backend = "levmarq";  // "levmarq" or "ceres"
+  int max_iterations = 100;         // levmarq's default
+};
+
+struct GraphOptimizerResult {
+  int iterations = 0;
+  double initial_cost = 0.0, final_cost = 0.0;  // Σ eᵀ Λ e
+  size_t edges = 0;                             // in the problem (touching a free node)
+  size_t free_nodes = 0;
+};
+
+const std::vector<std::string>& graphOptimizerBackends();  // {"levmarq", "ceres"}
+
+// Throws GraphOptimizerError when the graph cannot be optimised.
+void checkGraph(const Graph2DOpt& g, const std::set<mrpt::graphs::TNodeID>* free = nullptr);
+
+// Σ eᵀ Λ e over the edges touching a free node (every node but the root when
+// free is null).
+double graphCost(const Graph2DOpt& g, const std::set<mrpt::graphs::TNodeID>* free = nullptr);
+
+// Optimises g in place (warm start: the current poses are the initial guess).
+// free: the nodes to move (null: every node but g.root). Throws
+// GraphOptimizerError before touching the graph.
+GraphOptimizerResult optimizeGraph(Graph2DOpt& g, const GraphOptimizerOptions& o,
+                                   const std::set<mrpt::graphs::TNodeID>* free = nullptr);
+
+// The Ceres back end alone (graph_optimizer_ceres.cpp); optimizeGraph checks first.
+GraphOptimizerResult optimizeGraphCeres(Graph2DOpt& g, int max_iterations,
+                                        const std::set<mrpt::graphs::TNodeID>* free);
+
+}  // namespace slam
+}  // namespace radar_slam

@@ -9,8 +9,10 @@
 #include <chrono>
 #include <cstdio>
 #include <future>
+#include <map>
 
 #include "garage_run.h"
+#include "radar_slam/slam/metrics.h"
 
 using namespace radar_slam;
 using namespace radar_slam::slam;
@@ -87,6 +89,10 @@ TEST(SlamEngine, StartupErrorsAreOneLineNamingTheField) {
   o.gso = "CNoSuchGSO";
   EXPECT_NE(message(o).find("deciders_optimizers/GSO"), std::string::npos);
   o = defaultOptions().engine;
+  o.full_optimizer = "g2o";
+  EXPECT_NE(message(o).find("full_optimizer"), std::string::npos);
+  EXPECT_NE(message(o).find("g2o"), std::string::npos);
+  o = defaultOptions().engine;
   o.ini_file = "/nonexistent/graphslam.ini";
   const std::string m = message(o);
   EXPECT_NE(m.find("ini_file"), std::string::npos);
@@ -111,6 +117,36 @@ TEST(SlamEngine, EveryDeciderCombinationRuns) {
         EXPECT_EQ(p->counters().scans_used, d.scans.size());
         if (nrd != "CEmptyNRD") EXPECT_GE(p->engine().stats().nodes, 5u);
       }
+}
+
+// full_optimizer=ceres in the engine: over a lap and a fifth (the loop
+// closes, a whole-graph optimisation after every closure) none is refused, and
+// the trajectory is as close to the ground truth as levmarq's (ATE raw and
+// aligned within 1 cm of it). The two do not give the same poses: levmarq
+// stops short of the weighted minimum (test_graph_optimizer), and the
+// deciders then work from slightly different poses.
+TEST(SlamEngine, CeresFullOptimizerClosesTheLoopAsWellAsLevmarq) {
+  const GarageData d = shortDrive(1.2);
+  std::map<std::string, AteResult> ate;
+  for (const std::string b : {"levmarq", "ceres"}) {
+    SCOPED_TRACE(b);
+    SlamOptions o = defaultOptions();
+    o.engine.full_optimizer = b;
+    o.engine.full_optimization_min_residual_xy = 0.0;  // after every closure
+    o.engine.full_optimization_min_residual_yaw = 0.0;
+    std::unique_ptr<SlamPipeline> p;
+    ASSERT_NO_THROW(p = runGarage(o, d));
+    const EngineStats st = p->engine().stats();
+    EXPECT_GT(st.loop_closures, 0u);
+    EXPECT_GT(st.full_optimizations, 1u);
+    EXPECT_TRUE(st.full_optimization_errors.empty());
+    EXPECT_GT(st.full_optimization_seconds_total, 0.0);
+    ate[b] = computeAte(p->engine().trajectory(), d.ground_truth);
+    std::printf("%s: %zu full optimisations, ATE %.4f m raw, %.4f m aligned\n", b.c_str(), st.full_optimizations,
+                ate[b].unaligned, ate[b].aligned);
+  }
+  EXPECT_LT(ate["ceres"].unaligned, ate["levmarq"].unaligned + 0.01);
+  EXPECT_LT(ate["ceres"].aligned, ate["levmarq"].aligned + 0.01);
 }
 
 // CLoopCloserERD over a whole lap, loop included (where it crashed at -O2).

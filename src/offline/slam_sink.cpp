@@ -158,10 +158,12 @@ void SlamSink::finish(const std::string& out_dir, std::map<std::string, std::str
   for (const auto& d : st.decisions) dec += std::string(dec.size() > 1 ? ", " : "") + "\"" + d.first + "\": " + countsJson(d.second);
   summary["decisions"] = dec + "}";
   if (st.decisions.count("CRadarNRD")) {
-    char b[200];
-    std::snprintf(b, sizeof(b), "{\"yaw_deg_per_sqrt_m\": %.4f, \"xy_per_m\": %.4f, \"matches\": %zu, \"message_covariance_nodes\": %zu}",
+    char b[400];
+    std::snprintf(b, sizeof(b),
+                  "{\"yaw_deg_per_sqrt_m\": %.4f, \"xy_per_m\": %.4f, \"matches\": %zu, \"message_covariance_nodes\": %zu, "
+                  "\"scale_error\": %.5f, \"scale_matches\": %zu}",
                   st.odom_yaw_noise_deg_per_sqrt_m, st.odom_xy_noise_per_m, st.odom_noise_samples,
-                  st.odom_message_covariance_nodes);
+                  st.odom_message_covariance_nodes, st.odom_scale_error, st.odom_scale_samples);
     summary["odometry_noise_in_use"] = b;
   }
 }

@@ -43,6 +43,12 @@ void CRadarNRD::loadParams(const std::string& fname) {
   p.noise.min_samples = c.read_int(s, "odom_noise_min_samples", p.noise.min_samples, false);
   p.noise.min_ratio = c.read_double(s, "odom_noise_min_ratio", p.noise.min_ratio, false);
   p.use_message_covariance = c.read_bool(s, "odom_use_message_covariance", p.use_message_covariance, false);
+  p.scale_estimate = c.read_bool(s, "odom_scale_estimate", p.scale_estimate, false);
+  p.scale_min_samples = c.read_int(s, "odom_scale_min_samples", p.scale_min_samples, false);
+  p.scale_max = c.read_double(s, "odom_scale_max", p.scale_max, false);
+  if (p.scale_min_samples < 1 || !(p.scale_max >= 0.0 && p.scale_max < 0.5))
+    THROW_EXCEPTION(mrpt::format("%s [%s]: odom_scale_min_samples (%d) must be >= 1 and odom_scale_max (%g) in [0, 0.5)",
+                                 fname.c_str(), s.c_str(), p.scale_min_samples, p.scale_max));
   p.noise.yaw_prior = p.odometry.yaw_per_sqrt_m;
   p.noise.yaw_max = readDeg(c, s, "odom_sigma_yaw_max_deg_per_sqrt_m", 3.0);
   p.noise.xy_prior = p.odometry.xy_rel;
@@ -81,8 +87,19 @@ bool CRadarNRD::updateState(mrpt::obs::CActionCollection::Ptr action, mrpt::obs:
   return registerNode(scan.get());
 }
 
+double CRadarNRD::odometryScaleError() const {
+  if (!params.scale_estimate || scale_n_ < size_t(params.scale_min_samples) || !(scale_w_ > 0.0)) return 0.0;
+  // The matches say the true length is (1 + b) x the odometry's: the
+  // odometry's error is 1 / (1 + b) - 1.
+  const double b = std::max(-params.scale_max, std::min(params.scale_max, scale_wb_ / scale_w_));
+  return 1.0 / (1.0 + b) - 1.0;
+}
+
 bool CRadarNRD::registerNode(const mrpt::obs::CObservation2DRangeScan*) {
-  const CPose2D odo = keyframes_.sinceLast();
+  const CPose2D odo_raw = keyframes_.sinceLast();
+  // The increment corrected by the distance scale estimated so far.
+  const double scale_k = 1.0 / (1.0 + odometryScaleError());
+  const CPose2D odo(odo_raw.x() * scale_k, odo_raw.y() * scale_k, odo_raw.phi());
   const double dist = dist_since_;
   const bool first = m_prev_registered_nodeID == mrpt::graphs::INVALID_NODEID;
   if (first) {
@@ -170,9 +187,27 @@ bool CRadarNRD::registerNode(const mrpt::obs::CObservation2DRangeScan*) {
     }
     if (est->inlier_fraction >= params.min_inlier_fraction &&
         noise_.add(H, P, Eigen::Vector3d(est->pose.x() - odo.x(), est->pose.y() - odo.y(), mrpt::math::wrapToPi(est->pose.phi() - odo.phi())),
-                   dist, params.information_inflation, &nu))
+                   dist, params.information_inflation, &nu)) {
       line << ", prior-free " << std::setprecision(3) << std::hypot(nu(0), nu(1)) << " m " << std::setprecision(2)
            << mrpt::RAD2DEG(nu(2)) << " deg (" << (est == &own ? "own scans" : "query") << ")";
+      // Along track: the prior-free match's length against the raw odometry's,
+      // weighted by the match's along-track information.
+      const double len = odo_raw.norm();
+      if (params.scale_estimate && len >= 0.5) {
+        const Eigen::Vector2d u(odo_raw.x() / len, odo_raw.y() / len);
+        const Eigen::Vector2d m(odo.x() + nu(0), odo.y() + nu(1));  // the prior-free match's translation
+        const Eigen::Matrix2d Hxy = H.topLeftCorner<2, 2>() / params.information_inflation;
+        const double info_along = u.dot(Hxy * u);
+        if (info_along > 0.0 && std::isfinite(info_along)) {
+          const double b = m.dot(u) / len - 1.0, w = info_along * len * len;
+          if (std::fabs(b) < 0.2) {  // a match 20 % off the odometry's length is no scale sample
+            scale_w_ += w;
+            scale_wb_ += w * b;
+            ++scale_n_;
+          }
+        }
+      }
+    }
     log_.accepted(line.str());
     if (std::fabs(noise_.yawPerSqrtM() - yaw_before) > 0.1 * yaw_before || std::fabs(noise_.xyPerM() - xy_before) > 0.1 * xy_before) {
       std::ostringstream n;

@@ -55,6 +55,17 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
     // An odometry edge's yaw sigma is at least what the odometry message's
     // covariance grew by over the increment, when it carries one.
     bool use_message_covariance = true;
+    // [ours] The odometry's distance scale, estimated from the accepted
+    // matches (their prior-free along-track length against the odometry's,
+    // weighted by the match's along-track information) once
+    // odom_scale_min_samples matches of at least 0.5 m agree, within
+    // ±odom_scale_max; the odometry increment (the prior's mean and the
+    // match's seed) is corrected by it. Off: the prior is the raw increment,
+    // and a tyre-radius error the prior treats as noise leaks into the edges
+    // where the scans constrain the motion weakly along track.
+    bool scale_estimate = false;
+    int scale_min_samples = 20;
+    double scale_max = 0.05;  // relative
   } params;
 
   const DecisionLog& decisions() const { return log_; }
@@ -71,6 +82,11 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
     }
   }
 
+  // The distance scale error in use (odometry / matches - 1; 0 until estimated
+  // or when params.scale_estimate is off) and the matches it rests on.
+  double odometryScaleError() const;
+  size_t odometryScaleSamples() const { return scale_n_; }
+
   size_t timesUsedIcp() const { return used_icp_; }
   size_t timesUsedOdometry() const { return used_odom_; }
 
@@ -85,6 +101,8 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
   double msg_var_since_ = 0.0;  // rad^2 of the message's yaw variance since the last node
   bool msg_var_seen_ = false;
   size_t msg_cov_used_ = 0;
+  double scale_w_ = 0.0, scale_wb_ = 0.0;  // Σ w, Σ w·(match/odometry - 1) along track
+  size_t scale_n_ = 0;
 };
 
 }  // namespace slam

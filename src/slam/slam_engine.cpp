@@ -348,6 +348,8 @@ EngineStats SlamEngine::stats() const {
     s.odom_xy_noise_per_m = nrd->noise().xyPerM();
     s.odom_noise_samples = nrd->noise().samples();
     s.odom_message_covariance_nodes = nrd->timesUsedMessageCovariance();
+    s.odom_scale_error = nrd->odometryScaleError();
+    s.odom_scale_samples = nrd->odometryScaleSamples();
   }
   if (auto* erd = dynamic_cast<const CRadarERD*>(impl_->erd.get())) {
     for (const auto& c : erd->candidateStats()) s.edge_types[c.first] = c.second;

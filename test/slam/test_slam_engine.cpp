@@ -9,6 +9,8 @@
 #include <chrono>
 #include <cstdio>
 #include <future>
+#include <sstream>
+#include <fstream>
 #include <map>
 
 #include "garage_run.h"
@@ -147,6 +149,36 @@ TEST(SlamEngine, CeresFullOptimizerClosesTheLoopAsWellAsLevmarq) {
   }
   EXPECT_LT(ate["ceres"].unaligned, ate["levmarq"].unaligned + 0.01);
   EXPECT_LT(ate["ceres"].aligned, ate["levmarq"].aligned + 0.01);
+}
+
+// odom_scale_estimate: the odometry's distance scale error comes out of the
+// matches (synthetic odometry 3 % long: within 1 % of it; exact odometry:
+// within 0.7 % of 0), and is 0 while the key is off (the shipped .ini).
+TEST(SlamEngine, OdometryScaleErrorIsEstimatedWhenAsked) {
+  std::ifstream in(std::string(CONFIG_DIR) + "/graphslam.ini");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string ini = text.str();
+  const std::string off = "odom_scale_estimate = false";
+  ASSERT_NE(ini.find(off), std::string::npos);
+  ini.replace(ini.find(off), off.size(), "odom_scale_estimate = true");
+  const std::string path = ::testing::TempDir() + "/scale_on.ini";
+  std::ofstream(path) << ini;
+  for (double e : {0.03, 0.0}) {
+    SCOPED_TRACE("odometry scale error " + std::to_string(e));
+    GarageOptions g;
+    g.laps = 1.0;
+    g.odom_scale_error = e;
+    const GarageData d = simulateGarage(g);
+    SlamOptions o = defaultOptions();
+    o.engine.ini_file = path;
+    const EngineStats on = runGarage(o, d)->engine().stats();
+    EXPECT_GE(on.odom_scale_samples, 20u);
+    EXPECT_NEAR(on.odom_scale_error, e, e > 0 ? 0.01 : 0.007);
+    std::printf("odometry %.3f: estimated %.4f from %zu matches\n", e, on.odom_scale_error, on.odom_scale_samples);
+    const EngineStats shipped = runGarage(defaultOptions(), d)->engine().stats();
+    EXPECT_EQ(shipped.odom_scale_error, 0.0);
+  }
 }
 
 // CLoopCloserERD over a whole lap, loop included (where it crashed at -O2).

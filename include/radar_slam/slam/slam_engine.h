@@ -88,6 +88,8 @@ struct EngineStats {
   double odom_xy_noise_per_m = 0.0;
   size_t odom_noise_samples = 0;
   size_t odom_message_covariance_nodes = 0;  // edges whose yaw sigma the messages' covariance raised
+  double odom_scale_error = 0.0;  // the odometry's distance scale error in use (odom_scale_estimate; 0: none)
+  size_t odom_scale_samples = 0;
 };
 
 class SlamEngine {

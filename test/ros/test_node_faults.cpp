@@ -341,8 +341,8 @@ TEST(NodeFaults, DdafCountsTfFailuresAndResumes) {
 }
 
 // rosbag play -l: sim time jumps back at every wrap. ddaf and the SLAM each
-// count exactly one reset per wrap this test saw on radar/points, and both
-// publish again after the last wrap.
+// count exactly one reset per wrap this test saw on radar/points, both
+// publish again after the last wrap, and the SLAM keeps one segment a wrap.
 TEST(NodeFaults, LoopingBagResetsTheChainOncePerWrap) {
   ros::NodeHandle nh;
   Diagnostics diag(nh);
@@ -390,6 +390,22 @@ TEST(NodeFaults, LoopingBagResetsTheChainOncePerWrap) {
   EXPECT_EQ(Diagnostics::count(ddaf, "time resets"), seen) << ddaf.name;
   EXPECT_EQ(Diagnostics::count(slam, "resets (time went backwards)"), seen) << slam.name;
   EXPECT_EQ(Diagnostics::count(ddaf, "clouds dropped: no tf"), 0u);
+  // The SLAM kept what it had built before each wrap: exactly one segment a wrap.
+  std::string dir;
+  ASSERT_TRUE(ros::param::get("~output_dir", dir));
+  auto lines = [](const std::string& path) {
+    std::ifstream f(path);
+    size_t n = 0;
+    for (std::string l; std::getline(f, l);) n += !l.empty() && l[0] != '#';
+    return f.eof() ? n : 0;
+  };
+  for (size_t k = 0; k < seen; ++k) {
+    const std::string base = dir + "/segment_" + std::to_string(k);
+    EXPECT_GT(lines(base + ".trajectory.tum"), 10u) << base;
+    EXPECT_EQ(access((base + ".map.pgm").c_str(), R_OK), 0) << base;
+    EXPECT_EQ(access((base + ".graph").c_str(), R_OK), 0) << base;
+  }
+  EXPECT_NE(access((dir + "/segment_" + std::to_string(seen) + ".trajectory.tum").c_str(), F_OK), 0);
 }
 
 int main(int argc, char** argv) {

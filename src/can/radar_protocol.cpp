@@ -232,22 +232,27 @@ RadarProtocol::RadarProtocol(const Database& db, const std::string& mapping_yaml
   }
   // RadarConfiguration is sent to the units, never read: it is not in the id
   // table (a frame at its id is an unknown id, like any other message we send).
-  by_kind_[static_cast<size_t>(FrameKind::kCycleStart)] = &status_;
-  by_kind_[static_cast<size_t>(FrameKind::kDetection)] = &detection_;
-  by_kind_[static_cast<size_t>(FrameKind::kQuality)] = &quality_;
-  by_kind_[static_cast<size_t>(FrameKind::kSpeed)] = &speed_msg_;
-  by_kind_[static_cast<size_t>(FrameKind::kYawRate)] = &yaw_msg_;
-  by_kind_[static_cast<size_t>(FrameKind::kRadarState)] = &state_;
-  by_kind_[static_cast<size_t>(FrameKind::kVersion)] = &version_;
+  by_kind_[static_cast<size_t>(FrameKind::kCycleStart)] = &RadarProtocol::status_;
+  by_kind_[static_cast<size_t>(FrameKind::kDetection)] = &RadarProtocol::detection_;
+  by_kind_[static_cast<size_t>(FrameKind::kQuality)] = &RadarProtocol::quality_;
+  by_kind_[static_cast<size_t>(FrameKind::kSpeed)] = &RadarProtocol::speed_msg_;
+  by_kind_[static_cast<size_t>(FrameKind::kYawRate)] = &RadarProtocol::yaw_msg_;
+  by_kind_[static_cast<size_t>(FrameKind::kRadarState)] = &RadarProtocol::state_;
+  by_kind_[static_cast<size_t>(FrameKind::kVersion)] = &RadarProtocol::version_;
+}
+
+const RadarProtocol::Msg* RadarProtocol::byKind(FrameKind k) const {
+  const auto member = by_kind_[static_cast<size_t>(k)];
+  return member ? &(this->*member) : nullptr;
 }
 
 unsigned RadarProtocol::dbcLength(FrameKind k) const {
-  const Msg* m = by_kind_[static_cast<size_t>(k)];
+  const Msg* m = byKind(k);
   return m && m->present ? m->dlc : 0u;
 }
 
 unsigned RadarProtocol::neededLength(FrameKind k) const {
-  const Msg* m = by_kind_[static_cast<size_t>(k)];
+  const Msg* m = byKind(k);
   return m && m->present ? m->need : 0u;
 }
 

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <memory>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -544,4 +546,31 @@ TEST(ProtocolMapping, QualityExpectAndStateFieldsAreChecked) {
   fails("    output_type: RadarState_OutputTypeCfg", "    output_kind: RadarState_OutputTypeCfg",
         "radar_state.signals.output_kind: unknown field");
   fails("    major: Version_MajorRelease", "    major: Version_Major", "signal 'Version_Major' is not in message");
+}
+
+// A protocol copied or moved out of load() (the nodes' make_unique<RadarProtocol>(
+// RadarProtocol::load(...))) kept a table of addresses into the object it came
+// from: once that was gone, dbcLength() read freed memory (UBSan in the node:
+// "load of value 200, which is not a valid value for type 'bool'"). The source is
+// destroyed and its bytes overwritten here, so the old table reads garbage.
+TEST(ProtocolMapping, ACopiedOrMovedProtocolReadsItsOwnMessages) {
+  const VehicleConfig config = loadVehicleConfig(std::string(CONFIG_DIR) + "/tuktuk.yaml");
+  const can::RadarProtocol fresh = can::RadarProtocol::load(config.dbc_file, config.mapping_file);
+  const can::FrameKind kinds[] = {can::FrameKind::kCycleStart, can::FrameKind::kDetection, can::FrameKind::kQuality,
+                                  can::FrameKind::kSpeed,      can::FrameKind::kYawRate,   can::FrameKind::kRadarState,
+                                  can::FrameKind::kVersion};
+  for (bool move : {false, true}) {
+    SCOPED_TRACE(move ? "moved" : "copied");
+    void* raw = ::operator new(sizeof(can::RadarProtocol));
+    auto* src = new (raw) can::RadarProtocol(can::RadarProtocol::load(config.dbc_file, config.mapping_file));
+    std::unique_ptr<can::RadarProtocol> p(move ? new can::RadarProtocol(std::move(*src)) : new can::RadarProtocol(*src));
+    src->~RadarProtocol();
+    std::memset(raw, 0xC8, sizeof(can::RadarProtocol));
+    for (const auto k : kinds) {
+      EXPECT_EQ(p->dbcLength(k), fresh.dbcLength(k)) << int(k);
+      EXPECT_EQ(p->neededLength(k), fresh.neededLength(k)) << int(k);
+    }
+    EXPECT_GT(p->dbcLength(can::FrameKind::kDetection), 0u);
+    ::operator delete(raw);
+  }
 }

@@ -185,7 +185,11 @@ class RadarProtocol {
 
   Msg status_, detection_, quality_, speed_msg_, yaw_msg_, state_, version_, config_msg_;
   std::vector<Msg> object_msgs_;
-  std::array<const Msg*, static_cast<size_t>(FrameKind::kCount)> by_kind_{};
+  // Member pointers, not addresses: a copied or moved protocol (a node's
+  // make_unique<RadarProtocol>(load(...))) reads its own messages, not those
+  // of the object it came from.
+  std::array<Msg RadarProtocol::*, static_cast<size_t>(FrameKind::kCount)> by_kind_{};
+  const Msg* byKind(FrameKind k) const;
   std::vector<Sig> count_sigs_;
   Sig counter_sig_;
   bool polar_ = false;

@@ -21,6 +21,7 @@ void Keyframes::addScan(const mrpt::obs::CObservation2DRangeScan* scan, const CP
   const CPose2D sensor(scan->sensorPose);
   Recent rec;
   rec.since = since_;
+  rec.t = mrpt::Clock::toDouble(scan->timestamp);
   const double cs = std::cos(sensor.phi()), ss = std::sin(sensor.phi());
   for (size_t k = 0; k < n; ++k) {
     if (!scan->getScanRangeValidity(k)) continue;
@@ -33,6 +34,14 @@ void Keyframes::addScan(const mrpt::obs::CObservation2DRangeScan* scan, const CP
   for (const XY& p : rec.points) pending_.push_back({float(since_.x() + c * p.x - s * p.y), float(since_.y() + s * p.x + c * p.y)});
   recent_.push_back(std::move(rec));
   if (recent_.size() > kRecent) recent_.erase(recent_.begin());
+}
+
+size_t Keyframes::scansWithin(double seconds) const {
+  size_t n = 0;
+  for (size_t i = recent_.size(); i-- > 0;)
+    if (n == 0 || recent_.back().t - recent_[i].t < seconds) ++n;
+    else break;
+  return n;
 }
 
 void Keyframes::recentScans(size_t scans, std::vector<XY>* out) const {

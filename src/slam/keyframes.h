@@ -37,6 +37,9 @@ class Keyframes {
   size_t scansSinceLast() const { return scans_since_; }
   // The points of the latest `scans` scans in the latest scan's frame.
   void recentScans(size_t scans, std::vector<XY>* out) const;
+  // How many of the latest scans were measured less than `seconds` before the
+  // latest one (at least 1 once a scan is in; at most the scans kept).
+  size_t scansWithin(double seconds) const;
   bool has(NodeId id) const { return clouds_.count(id) > 0; }
   const std::vector<XY>& cloud(NodeId id) const { return clouds_.at(id); }
   size_t size() const { return clouds_.size(); }
@@ -54,6 +57,7 @@ class Keyframes {
   std::vector<XY> pending_;  // in the frame of the last keyframe
   struct Recent {
     mrpt::poses::CPose2D since;  // pose in the last keyframe's frame when measured
+    double t = 0.0;              // s, the scan's time
     std::vector<XY> points;      // in its own robot frame
   };
   std::vector<Recent> recent_;   // newest last, at most kRecent

@@ -30,6 +30,7 @@ void CRadarERD::loadParams(const std::string& fname) {
   p.match.max_dist = 1.5;
   p.match.load(c, s, "match_");
   p.keyframe_scans = c.read_int(s, "keyframe_scans", p.keyframe_scans, false);
+  p.keyframe_time = c.read_double(s, "keyframe_time", p.keyframe_time, false);
   p.min_conditioning = c.read_double(s, "min_conditioning", p.min_conditioning, false);
   p.information_inflation = c.read_double(s, "information_inflation", p.information_inflation, false);
   p.min_inlier_fraction = c.read_double(s, "min_inlier_fraction", p.min_inlier_fraction, false);
@@ -39,6 +40,7 @@ void CRadarERD::loadParams(const std::string& fname) {
   p.consistency_yaw = readDeg(c, s, "consistency_yaw_deg", 3.0);
   p.min_support = c.read_int(s, "min_support", p.min_support, false);
   p.carry_forward_nodes = c.read_int(s, "carry_forward_nodes", p.carry_forward_nodes, false);
+  p.second_look = c.read_bool(s, "lc_second_look", p.second_look, false);
   p.sigma_xy = c.read_double(s, "lc_sigma_xy", p.sigma_xy, false);
   p.sigma_yaw = readDeg(c, s, "lc_sigma_yaw_deg", 0.2);
   p.max_edges_per_node = c.read_int(s, "max_edges_per_node", p.max_edges_per_node, false);
@@ -64,7 +66,7 @@ bool CRadarERD::updateState(mrpt::obs::CActionCollection::Ptr action, mrpt::obs:
   path_ += inc.norm();
   if (scan && !seen_first_) {
     seen_first_ = true;
-    keyframes_.close(m_graph->root, size_t(std::max(0, params.keyframe_scans)));  // the engine gives the root node the first scan
+    keyframes_.close(m_graph->root, keyframeScans());  // the engine gives the root node the first scan
     path_at_[m_graph->root] = path_;
     return true;
   }
@@ -72,7 +74,7 @@ bool CRadarERD::updateState(mrpt::obs::CActionCollection::Ptr action, mrpt::obs:
   const size_t count = m_graph->nodeCount();
   if (count <= last_node_count_) return true;
   const NodeId node = NodeId(count - 1);
-  keyframes_.close(node, size_t(std::max(0, params.keyframe_scans)));
+  keyframes_.close(node, keyframeScans());
   path_at_[node] = path_;
   last_node_count_ = count;
   checkLoopClosures(node);
@@ -108,8 +110,10 @@ void CRadarERD::checkLoopClosures(NodeId node) {
   keyframes_.submap(*m_graph, qids, node, &query);
   LineMap ref;
 
+  // One candidate submap matched from a prior; the gates hold the correction
+  // of the graph (`graph_prior`), whatever the match started from.
   std::vector<Candidate> cands;
-  for (NodeId j : chosen) {
+  auto tryCandidate = [&](NodeId j, const CPose2D& start, const char* how) {
     std::vector<NodeId> rids;
     for (int w = -p.lc_submap_halfwidth; w <= p.lc_submap_halfwidth; ++w) {
       const long id = long(j) + w;
@@ -118,11 +122,11 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     keyframes_.submap(*m_graph, rids, j, &ref);
     ref.index(float(p.match.min_dist));
     ref.estimateNormals(p.match.normal_neighbours, p.match.normal_radius);
-    const CPose2D prior = here - m_graph->nodes.at(j);
-    const IcpFit fit = matchPointToLine(ref, query, prior, p.match);
+    const CPose2D graph_prior = here - m_graph->nodes.at(j);
+    const IcpFit fit = matchPointToLine(ref, query, start, p.match);
     candidates_["LC_candidates"]++;
     log_.tried();
-    const CPose2D corr = fit.pose - prior;
+    const CPose2D corr = fit.pose - graph_prior;
     // the yaw gate: fixed, or gate_sigmas x the heading drift the odometry
     // noise in use allows over the chain between the two nodes
     double gate_yaw = p.gate_yaw;
@@ -136,7 +140,7 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     else if (corr.norm() > p.gate_xy) gate = "gate_xy";
     else if (std::fabs(mrpt::math::wrapToPi(corr.phi())) > gate_yaw) gate = "gate_yaw";
     std::ostringstream line;
-    line << std::fixed << std::setprecision(3) << "CRadarERD node " << node << " <- " << j << ": inliers "
+    line << std::fixed << std::setprecision(3) << "CRadarERD node " << node << " <- " << j << how << ": inliers "
          << fit.inlier_fraction << " (min " << p.min_inlier_fraction << "), conditioning " << fit.conditioning
          << " (min " << p.min_conditioning << "), correction " << corr.norm() << " m (gate " << p.gate_xy << ") "
          << std::setprecision(2) << mrpt::RAD2DEG(mrpt::math::wrapToPi(corr.phi())) << " deg (gate "
@@ -144,10 +148,11 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     if (gate) {
       candidates_["LC_rejected"]++;
       log_.rejected(gate, line.str());
-      continue;
+      return;
     }
     cands.push_back({j, fit, m_graph->nodes.at(j) + fit.pose, line.str()});
-  }
+  };
+  for (NodeId j : chosen) tryCandidate(j, here - m_graph->nodes.at(j), "");
   if (cands.empty()) return;
 
   auto agree = [&](const CPose2D& a, const CPose2D& b) {
@@ -161,16 +166,36 @@ void CRadarERD::checkLoopClosures(NodeId node) {
 
   size_t best = 0;
   int best_support = -1;
-  for (size_t a = 0; a < cands.size(); ++a) {
-    int support = 1 + ((have_prev && agree(cands[a].implied, prev_pred)) ? 1 : 0);
-    for (size_t b = 0; b < cands.size(); ++b)
-      if (b != a && std::abs(long(cands[a].from) - long(cands[b].from)) >= p.lc_candidate_spacing &&
-          agree(cands[a].implied, cands[b].implied))
-        ++support;
-    if (support > best_support || (support == best_support && cands[a].fit.inlier_fraction > cands[best].fit.inlier_fraction)) {
-      best_support = support;
-      best = a;
+  auto rank = [&] {
+    best = 0;
+    best_support = -1;
+    for (size_t a = 0; a < cands.size(); ++a) {
+      int support = 1 + ((have_prev && agree(cands[a].implied, prev_pred)) ? 1 : 0);
+      for (size_t b = 0; b < cands.size(); ++b)
+        if (b != a && std::abs(long(cands[a].from) - long(cands[b].from)) >= p.lc_candidate_spacing &&
+            agree(cands[a].implied, cands[b].implied))
+          ++support;
+      if (support > best_support || (support == best_support && cands[a].fit.inlier_fraction > cands[best].fit.inlier_fraction)) {
+        best_support = support;
+        best = a;
+      }
     }
+  };
+  rank();
+  // Second look: when the drift is large (the first return to the start of a
+  // single lap), the other submaps, matched from the graph's pose, fall into
+  // another minimum. Each chosen submap that did not agree with the leading
+  // hypothesis is matched once more from the pose that hypothesis implies; it
+  // supports it only if it then passes every gate and agrees.
+  if (best_support < p.min_support && p.second_look) {
+    const Candidate lead = cands[best];
+    for (NodeId j : chosen) {
+      bool agrees = false;
+      for (const Candidate& c : cands) agrees = agrees || (c.from == j && agree(c.implied, lead.implied));
+      if (agrees || j == lead.from) continue;
+      tryCandidate(j, lead.implied - m_graph->nodes.at(j), " (second look)");
+    }
+    rank();
   }
   if (best_support < p.min_support) {
     candidates_["LC_rejected"] += int(cands.size());

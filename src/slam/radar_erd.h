@@ -40,7 +40,8 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
     int lc_candidate_spacing = 3;       // node ids between chosen candidates
     int lc_submap_halfwidth = 3;        // keyframes on each side of a candidate
     int query_keyframes = 3;
-    int keyframe_scans = 3;             // scans per keyframe (0: all since the last node)
+    int keyframe_scans = 3;             // scans per keyframe (0: all since the last node) ...
+    double keyframe_time = 0.0;         // s: ... or, when > 0, the scans measured less than this before the node's
     MatchOptions match;                 // keys match_* of the section
     double min_inlier_fraction = 0.5;
     double gate_xy = 2.5;               // m: largest correction of the graph accepted
@@ -49,6 +50,7 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
     double consistency_yaw = 0.05;      // rad (3 deg)
     int min_support = 2;
     int carry_forward_nodes = 3;        // a closure this recent supports the next ones
+    bool second_look = true;            // short of support: match the other submaps again from the leading hypothesis
     double min_conditioning = 0.05;     // reject matches that leave a direction unconstrained
     double information_inflation = 2.0;
     double sigma_xy = 0.02, sigma_yaw = 0.0035;  // m, rad: floor of a closure's uncertainty
@@ -71,6 +73,9 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
     std::string line;              // for the debug log
   };
   void checkLoopClosures(NodeId node);
+  size_t keyframeScans() const {
+    return params.keyframe_time > 0.0 ? keyframes_.scansWithin(params.keyframe_time) : size_t(std::max(0, params.keyframe_scans));
+  }
 
   Keyframes keyframes_;
   size_t last_node_count_ = 0;

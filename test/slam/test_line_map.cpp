@@ -120,3 +120,33 @@ TEST(LineMap, EmptyAndDegenerateMaps) {
   EXPECT_EQ(m.nearest(5.f, 5.f, 1.f, &d2), -1);
   EXPECT_EQ(m.nearest(NAN, 1.f, 1.f, &d2), -1);
 }
+
+// A keyframe by time (CRadarERD's keyframe_time): the scans measured less than
+// the window before the latest, the same span at any scan rate.
+#include "keyframes.h"
+namespace {
+size_t scansWithinAt(double period, double window) {
+  radar_slam::slam::Keyframes k;
+  for (int i = 0; i < 8; ++i) {
+    mrpt::obs::CObservation2DRangeScan s;
+    s.aperture = 1.0f;
+    s.resizeScan(3);
+    for (size_t b = 0; b < 3; ++b) {
+      s.setScanRange(b, 5.0f);
+      s.setScanRangeValidity(b, true);
+    }
+    s.timestamp = mrpt::Clock::fromDouble(1700000000.0 + period * i);
+    k.addScan(&s, mrpt::poses::CPose2D(0.1, 0.0, 0.0));
+  }
+  return k.scansWithin(window);
+}
+}  // namespace
+
+TEST(Keyframes, ScansWithinATimeWindow) {
+  EXPECT_EQ(scansWithinAt(0.05, 0.125), 3u);   // 20 Hz: 0, 50, 100 ms
+  EXPECT_EQ(scansWithinAt(0.072, 0.125), 2u);  // the ARS408's 72 ms: 0, 72 ms
+  EXPECT_EQ(scansWithinAt(0.5, 0.125), 1u);    // sparse: the latest alone
+  EXPECT_EQ(scansWithinAt(0.01, 10.0), 8u);    // at most the scans kept
+  radar_slam::slam::Keyframes empty;
+  EXPECT_EQ(empty.scansWithin(1.0), 0u);
+}

@@ -21,7 +21,7 @@ protocol:
   mapping: ars408_mapping.yaml    # which DBC signals mean what
 
 aggregation:
-  rate: 20.0            # Hz, one radar/points cloud per cycle of all units
+  rate: 13.8889         # Hz, one radar/points cloud per cycle of all units: the documented ARS408 cluster cycle of 72 ms
   cycle_timeout: 0.060  # s, a unit cycle still open this long after its status frame is closed (short if detections are missing); below the ~72 ms ARS408 cycle
   silent_after: 0.5     # s without a cycle before a unit is reported silent
   vehicle_speed_timeout: 0.2   # s, a yaw-rate frame pairs with a speed frame at most this old

@@ -17,10 +17,13 @@
   <arg name="slam" default="true" doc="run the SLAM"/>
   <arg name="output_dir" default="" doc="SLAM: write map, trajectory and graph here on shutdown"/>
   <arg name="rviz" default="false" doc="start rviz with config/radar_slam.rviz"/>
+  <arg name="keep_alive" default="false" doc="rosbag play -k: keep the player (and so the launch) alive past the bag's end"/>
 
   <param name="use_sim_time" value="$(arg use_sim_time)"/>
-  <node pkg="rosbag" type="play" name="player" output="screen" required="true"
+  <node unless="$(arg keep_alive)" pkg="rosbag" type="play" name="player" output="screen" required="true"
         args="--clock --quiet -r $(arg rate) -s $(arg start) -d $(arg delay) $(arg bag)"/>
+  <node if="$(arg keep_alive)" pkg="rosbag" type="play" name="player" output="screen" required="true"
+        args="--clock --quiet -k -r $(arg rate) -s $(arg start) -d $(arg delay) $(arg bag)"/>
 
   <node if="$(arg nodelet)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
   <include file="$(find radar_slam)/launch/ddaf.launch">

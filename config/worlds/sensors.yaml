@@ -1,19 +1,17 @@
 # Sensor models of the simulator: the four radar units of config/tuktuk.yaml
 # and the vehicle's wheel-speed and yaw-rate sensors.
 radar:
-  # The documented ARS408 cluster cycle is ~72 ms; the simulator keeps 20 Hz
-  # (README, "Known limits": at 72 ms the SLAM results are not yet as good).
-  cycle: 0.05               # s, 20 Hz; a unit may set its own (units[].cycle)
+  cycle: 0.072              # s, the documented ARS408 cluster cycle (~14 Hz); a unit may set its own (units[].cycle)
   frame_spacing: 0.00025    # s between the frames of a unit's burst (8-byte frames at 500 kbit/s)
   burst_max: 0.027          # s: a longer cluster list (general and quality frames) is sent faster
   send_quality: true        # Cluster_2_Quality after all general frames (a unit may set its own)
   state_period: 1.0         # s, RadarState and VersionID of each unit (0: none)
   pad_dlc8: false           # pad every frame to DLC 8, as some gateways and loggers do
-  units:                    # measurement phase of each unit inside the 50 ms cycle
+  units:                    # measurement phase of each unit inside the 72 ms cycle
     - {name: FL, phase_offset: 0.0000}
-    - {name: FR, phase_offset: 0.0125}
-    - {name: RL, phase_offset: 0.0250}
-    - {name: RR, phase_offset: 0.0375}
+    - {name: FR, phase_offset: 0.0180}
+    - {name: RL, phase_offset: 0.0360}
+    - {name: RR, phase_offset: 0.0540}
   fov_deg: 75.0             # half field of view (+-75 deg)
   max_range: 100.0          # m
   min_range: 0.3            # m
@@ -22,12 +20,12 @@ radar:
   ref_snr_db: -3.0
   ref_rcs_dbsm: 10.0
   ref_range: 60.0
-  threshold_db: 12.0        # on the faded (Swerling-1) SNR
+  threshold_db: 7.0         # on the faded (Swerling-1) SNR
   edge_loss_db: 6.0
   elevation_half_width_deg: 8.0
   radar_height: 0.64        # m, Table 4.1
   range_cell: 0.4           # m: echoes in one range-azimuth cell merge
-  azimuth_cell_deg: 3.2
+  azimuth_cell_deg: 2.0
   max_clusters: 250
   peak_detection: true      # a cell weaker than a neighbouring cell is not a separate detection
   range_sigma: 0.10         # m

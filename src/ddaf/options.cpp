@@ -11,7 +11,7 @@ const OptionTable<ConverterOptions>& ConverterOptions::table() {
     t.choice("converter", [](O& o) -> std::string& { return o.converter; }, {"ddaf", "closest"},
              "ddaf or closest");
     t.integer("buffer_size", [](O& o) -> int& { return o.buffer_size; }, 1, 200, "clouds",
-              "DDAF buffer (1 s at 20 Hz); dynamic_reconfigure", true);
+              "DDAF buffer (1.44 s at the ARS408's ~14 Hz); dynamic_reconfigure", true);
     t.real("angular_resolution", [](O& o) -> double& { return o.angular_resolution; }, 0.25, 45.0, "deg",
            "sector width; must divide 360; dynamic_reconfigure", true);
     t.real("bin_length", [](O& o) -> double& { return o.bin_length; }, 0.05, 250.0, "m",
@@ -24,8 +24,10 @@ const OptionTable<ConverterOptions>& ConverterOptions::table() {
               "least number of detections in the chosen bin; dynamic_reconfigure", true);
     t.choice("scan_timing", [](O& o) -> std::string& { return o.scan_timing; }, {"sweep", "instant"},
              "sweep or instant");
-    t.real("scan_time", [](O& o) -> double& { return o.scan_time; }, 0.0, 1.0, "s", "scan period (publish period)",
-           false, /*min_open=*/true);
+    t.real("scan_time", [](O& o) -> double& { return o.scan_time; }, 0.0, 1.0, "s",
+           "scan period (publish period); unset: 1 / aggregation.rate of the vehicle configuration", false,
+           /*min_open=*/true)
+        .shownAs("1/aggregation.rate");
     return t;
   }();
   return t;

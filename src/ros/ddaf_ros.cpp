@@ -80,6 +80,8 @@ DdafRosOptions DdafRosOptions::fromParams(const ros::NodeHandle& pnh) {
   DdafRosOptions o;
   o.config = configDir() + "/tuktuk.yaml";
   table().read(o, RosParamReader{pnh});
+  // The scan period is the configured cycle of all units unless it is given.
+  if (!pnh.hasParam("scan_time")) o.converter.scan_time = 1.0 / loadVehicleConfig(o.config).aggregation.rate;
   o.converter.validate();
   table().checkBounds(o);
   return o;

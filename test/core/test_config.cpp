@@ -24,7 +24,7 @@ TEST(Config, Table41ConvertsToRep103Boresights) {
   // Table 4.1 itself is kept verbatim.
   EXPECT_DOUBLE_EQ(c.units[0].vcs_ned.yaw_deg, 309.0);
   EXPECT_DOUBLE_EQ(c.units[0].vcs_ned.y, -0.45);
-  EXPECT_DOUBLE_EQ(c.aggregation.rate, 20.0);
+  EXPECT_NEAR(1.0 / c.aggregation.rate, 0.072, 1e-6);  // the documented ARS408 cluster cycle
   EXPECT_DOUBLE_EQ(c.aggregation.cycle_timeout, 0.060);
   EXPECT_EQ(c.aggregation.vehicle_sensor_id, -1);  // auto
 }

@@ -253,8 +253,9 @@ TEST(Ddaf, BeamPointsLandOnTheWorldWhileMovingInBothTimingModes) {
     int checked = 0;
     for (int k = 0; k < 40; ++k) {
       // Only posts within 12 m of the vehicle are binned.
-      if (c.addCloud(cloudOf(0.05 * k, posts, v, w), odom, out) != ScanConverter::Status::kScan) continue;
-      EXPECT_DOUBLE_EQ(out.scan.time_increment, std::string(timing) == "sweep" ? 0.05 / 180 : 0.0);
+      // A cloud every scan period (the default: the documented 72 ms cycle).
+      if (c.addCloud(cloudOf(o.scan_time * k, posts, v, w), odom, out) != ScanConverter::Status::kScan) continue;
+      EXPECT_DOUBLE_EQ(out.scan.time_increment, std::string(timing) == "sweep" ? o.scan_time / 180 : 0.0);
       for (const auto& bp : out.points) {
         // The beam point is at the sector centre: within half a sector of the post.
         double best = 1e9;

@@ -63,6 +63,9 @@ class FaultInjection : public ::testing::Test {
   static int sensorOf(const can::Received& r) { return int((r.frame.id >> 4) & 0x7); }
   static bool isRadar(const can::Received& r) { return r.frame.id >= 0x600 && (r.frame.id & 0xF00) >= 0x600; }
   static size_t rejected(const Outcome& r, Reject why) { return r.stats.rejected[size_t(why)]; }
+  // Clouds expected over `seconds` at the configured rate of all units (the
+  // ARS408's ~14 Hz), times the share the bound allows.
+  size_t clouds(double seconds, double share) const { return size_t(share * seconds * config.aggregation.rate); }
   static size_t cloudsBetween(const Outcome& r, double a, double b) {
     return size_t(std::count_if(r.clouds.begin(), r.clouds.end(), [&](const Cloud& c) {
       return c.stamp - t0() >= a && c.stamp - t0() < b;
@@ -81,7 +84,7 @@ std::vector<can::Received> FaultInjection::frames_;
 TEST_F(FaultInjection, CleanRunIsTheBaseline) {
   ASSERT_GT(frames_.size(), 50000u);
   const Outcome clean = run(frames_);
-  EXPECT_GT(clean.clouds.size(), 700u);  // ~20 Hz over 40 s
+  EXPECT_GT(clean.clouds.size(), clouds(40.0, 0.875));  // ~14 Hz over 40 s
   EXPECT_EQ(clean.stats.resets, 0u);
 }
 
@@ -102,7 +105,7 @@ TEST_F(FaultInjection, ARadarSilentForFiveSecondsIsMissedThenResumes) {
   EXPECT_GT(f.stats.units[fl].missing_in_cloud, clean.stats.units[fl].missing_in_cloud + 50);
   EXPECT_EQ(unitPointsBetween(f, 0, 10.5, 14.5), 0u);
   EXPECT_GT(unitPointsBetween(f, 0, 16.0, 20.0), 0u);      // back
-  EXPECT_GT(cloudsBetween(f, 10.5, 14.5), 60u);           // the others go on at ~20 Hz
+  EXPECT_GT(cloudsBetween(f, 10.5, 14.5), clouds(4.0, 0.75));  // the others go on at ~14 Hz
   for (size_t k = 0; k < kRejectCount; ++k) EXPECT_EQ(f.stats.rejected[k], clean.stats.rejected[k]) << rejectName(Reject(k));
 }
 
@@ -126,8 +129,8 @@ TEST_F(FaultInjection, BurstsOfCorruptFramesAreRejectedByReasonAndAssemblyGoesOn
   // follow a cut status frame have no open cycle.
   EXPECT_GT(wrong_dlc, short_dlc * 9 / 10);
   EXPECT_LE(wrong_dlc, short_dlc);
-  EXPECT_GT(cloudsBetween(f, 6.0, 11.0), 80u);
-  EXPECT_GT(cloudsBetween(f, 21.0, 30.0), 150u);
+  EXPECT_GT(cloudsBetween(f, 6.0, 11.0), clouds(5.0, 0.8));
+  EXPECT_GT(cloudsBetween(f, 21.0, 30.0), clouds(9.0, 0.83));
 }
 
 TEST_F(FaultInjection, BitFlipsNeverCrashAndEveryFrameIsCounted) {
@@ -136,7 +139,7 @@ TEST_F(FaultInjection, BitFlipsNeverCrashAndEveryFrameIsCounted) {
   for (auto& r : in)
     if (rng() % 20 == 0) r.frame.data[rng() % 8] ^= uint8_t(1u << (rng() % 8));
   const Outcome f = run(in);
-  EXPECT_GT(f.clouds.size(), 600u);
+  EXPECT_GT(f.clouds.size(), clouds(40.0, 0.75));
 }
 
 TEST_F(FaultInjection, OutOfOrderDetectionsAreCounted) {
@@ -154,7 +157,7 @@ TEST_F(FaultInjection, OutOfOrderDetectionsAreCounted) {
   ASSERT_GT(swapped, 20u);
   const Outcome f = run(in);
   EXPECT_EQ(rejected(f, Reject::kOutOfOrderDetection) - rejected(clean, Reject::kOutOfOrderDetection), swapped);
-  EXPECT_GT(cloudsBetween(f, 10.0, 20.0), 180u);
+  EXPECT_GT(cloudsBetween(f, 10.0, 20.0), clouds(10.0, 0.9));
 }
 
 TEST_F(FaultInjection, LogTimeJumpingBackResetsAssemblyOnceAndAGapIsBridged) {
@@ -167,11 +170,30 @@ TEST_F(FaultInjection, LogTimeJumpingBackResetsAssemblyOnceAndAGapIsBridged) {
   Outcome f = run(in);
   EXPECT_EQ(f.stats.resets, 1u);
   EXPECT_EQ(rejected(f, Reject::kTimeBackwards), 1u);
-  EXPECT_GT(cloudsBetween(f, 1.0, 19.0), 2 * 330u);  // both passes assembled
-  // A 2 s gap: nothing rejected for it, clouds on both sides.
+  EXPECT_GT(cloudsBetween(f, 1.0, 19.0), 2 * clouds(18.0, 0.915));  // both passes assembled
+  // A 2 s gap inside a unit's cycle (from its third general frame after the
+  // first status frame from 15 s on, once the vehicle frames' copies of every
+  // sensor id are all in; at the 72 ms cycle the bus is idle between the
+  // bursts): nothing rejected for it, clouds on both sides.
+  double t_gap = -1.0;
+  int gap_sensor = -1, generals = 0;
+  size_t vehicle_copies = 0;  // of the latest SpeedInformation/YawRateInformation group
+  for (const auto& r : frames_) {
+    const uint32_t base = r.frame.id & 0xF0F;
+    if (r.frame.id == 0x300) vehicle_copies = 0;  // sensor id 0 first
+    if (base == 0x300 || base == 0x301) ++vehicle_copies;
+    if (at(r) < 15.0 || !isRadar(r)) continue;
+    if (gap_sensor < 0 && base == 0x600) gap_sensor = sensorOf(r);
+    if (gap_sensor >= 0 && sensorOf(r) == gap_sensor && base == 0x701 && ++generals >= 3 &&
+        vehicle_copies == 2 * config.units.size()) {
+      t_gap = at(r);
+      break;
+    }
+  }
+  ASSERT_GT(t_gap, 15.0);
   std::vector<can::Received> gap = frames_;
   for (auto& r : gap)
-    if (at(r) >= 15.0) r.stamp_us += 2000000;
+    if (at(r) >= t_gap) r.stamp_us += 2000000;
   const Outcome clean = run(frames_);
   const Outcome g = run(gap);
   // The cycles open across the gap time out: their detections after it (up
@@ -181,7 +203,7 @@ TEST_F(FaultInjection, LogTimeJumpingBackResetsAssemblyOnceAndAGapIsBridged) {
   size_t split = 0, split_quality = 0;
   bool next_status[8] = {false};
   for (const auto& r : frames_) {
-    if (at(r) < 15.0 || !isRadar(r)) continue;
+    if (at(r) < t_gap || !isRadar(r)) continue;
     const int s = sensorOf(r);
     if ((r.frame.id & 0xF0F) == 0x600) next_status[s] = true;
     if ((r.frame.id & 0xF0F) == 0x701 && !next_status[s]) ++split;
@@ -195,7 +217,7 @@ TEST_F(FaultInjection, LogTimeJumpingBackResetsAssemblyOnceAndAGapIsBridged) {
     EXPECT_EQ(g.stats.rejected[k], clean.stats.rejected[k] + injected) << "gap: " << rejectName(Reject(k));
   }
   EXPECT_EQ(g.stats.resets, 0u);
-  EXPECT_GT(cloudsBetween(g, 17.5, 25.0), 130u);
+  EXPECT_GT(cloudsBetween(g, 17.5, 25.0), clouds(7.5, 0.866));
 }
 
 TEST_F(FaultInjection, FourTimesTheFrameRateForThirtySecondsIsAssembledAndCounted) {

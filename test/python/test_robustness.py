@@ -12,7 +12,7 @@ import subprocess
 
 import pytest
 
-SECONDS = 10.8875  # the first ~11 s of the bundled lap: 217 clouds (the log's density depends on the bus)
+SECONDS = 15.67  # the first ~15.7 s of the bundled lap: 217 clouds at the 72 ms cycle (the log's density depends on the bus)
 
 
 @pytest.fixture(scope="session")

@@ -28,9 +28,10 @@ bool waitFor(Pred p, double seconds) {
 
 TEST(ReplayEndToEnd, MapAndTrajectoryAppearAndFollowTheGroundTruth) {
   ros::NodeHandle nh, pnh("~");
-  double bound = 0.5, min_span = 30.0;
+  double bound = 0.5, min_span = 30.0, settle = 0.0;
   pnh.param("bound", bound, bound);
   pnh.param("min_span", min_span, min_span);
+  pnh.param("settle", settle, settle);  // > 0: judge the trajectory once it has not grown for this long (s)
   std::mutex m;
   nav_msgs::Path path;
   nav_msgs::OccupancyGrid map;
@@ -54,6 +55,21 @@ TEST(ReplayEndToEnd, MapAndTrajectoryAppearAndFollowTheGroundTruth) {
                (path.poses.back().header.stamp - path.poses.front().header.stamp).toSec() >= min_span;
       },
       150.0);
+  if (enough && settle > 0.0) {
+    size_t last = 0;
+    ros::WallTime since = ros::WallTime::now();
+    const ros::WallTime end = since + ros::WallDuration(150.0);
+    while (ros::ok() && ros::WallTime::now() < end && (ros::WallTime::now() - since).toSec() < settle) {
+      {
+        std::lock_guard<std::mutex> l(m);
+        if (path.poses.size() != last) {
+          last = path.poses.size();
+          since = ros::WallTime::now();
+        }
+      }
+      ros::WallDuration(0.05).sleep();
+    }
+  }
   std::lock_guard<std::mutex> l(m);
   ASSERT_TRUE(enough) << "robot_trajectory covered less than " << min_span << " s (" << path.poses.size() << " poses)";
   EXPECT_EQ(path.header.frame_id, "map");

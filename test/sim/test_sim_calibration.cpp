@@ -86,8 +86,15 @@ TEST(SimCalibration, FiveGarageLapsMatchTheThesis) {
   }
   EXPECT_NEAR(total / 5.0, 50.0, 5.0);
   EXPECT_NEAR(r.sum.lap_length, 120.0, 6.0);
+  // Every unit on the documented ~72 ms cluster cycle (the shipped default),
+  // so the thesis's count over five laps is this many detections a unit cycle.
+  const SimSetup setup = loadSetup(defaultWorldsDir(), "garage_cars1_reflectors_low", vehicle(), 1);
+  EXPECT_DOUBLE_EQ(setup.cycle, 0.072);
+  const double duration = r.sum.end - r.sum.start;
+  EXPECT_NEAR(static_cast<double>(r.sum.unit_cycles), 4.0 * duration / setup.cycle, 8.0);
   const double per_cycle = static_cast<double>(r.sum.detections) / r.sum.unit_cycles;
-  EXPECT_NEAR(per_cycle, 23.0, 23.0 * 0.15);
+  const double thesis_per_cycle = 470000.0 * setup.cycle / (4.0 * duration);
+  EXPECT_NEAR(per_cycle, thesis_per_cycle, thesis_per_cycle * 0.15);
   EXPECT_LE(r.sum.max_per_cycle, 250u);
   // Ghosts and clutter: a substantial share, each class present.
   const double ghosts = static_cast<double>(r.sum.by_class[1] + r.sum.by_class[2] + r.sum.by_class[3]);

@@ -12,14 +12,15 @@ namespace radar_slam {
 
 struct ConverterOptions {
   std::string converter = "ddaf";   // "ddaf" (density) or "closest" (thesis Algorithm 1)
-  int buffer_size = 20;             // clouds kept (20 = 1 s at 20 Hz); closest uses only the latest
+  int buffer_size = 20;             // clouds kept (20 = 1.44 s at the ARS408's 72 ms cycle); closest uses only the latest
   double angular_resolution = 2.0;  // deg, sector width; 360 / it beams (must divide 360)
   double bin_length = 0.5;          // m, radial bin length
   double max_range = 12.0;          // m, detections beyond are not binned; LaserScan range_max
   double min_range = 0.1;           // m, detections closer are not binned; LaserScan range_min
   int lnib = 2;                     // least number of detections in the chosen bin
   std::string scan_timing = "sweep";  // "sweep": time_increment = scan_time / N; "instant": 0
-  double scan_time = 0.05;          // s, the publish period (1 / aggregation rate)
+  double scan_time = 0.072;         // s, the publish period; the nodes and tools set 1 / aggregation.rate of the
+                                    // vehicle configuration unless it is given
   bool require_full_buffer = true;  // DDAF publishes once buffer_size clouds are in
 
   // Every key with its bounds, unit and meaning (src/ddaf/options.cpp); the

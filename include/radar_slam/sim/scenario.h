@@ -33,7 +33,7 @@ struct SimSetup {
   World world;
   RadarModelOptions radar;
   OdometryModelOptions odometry;
-  double cycle = 0.05;             // s, the default radar cycle of a unit
+  double cycle = 0.072;            // s, the default radar cycle of a unit (the documented ARS408 cluster cycle)
   double frame_spacing = 0.00025;  // s between frames of a burst on the bus
   double burst_max = 0.027;        // s: longer bursts are sent faster (fit the aggregator's timeout)
   std::vector<double> phase_offset;  // s, by position in VehicleConfig::units

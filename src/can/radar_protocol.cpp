@@ -62,6 +62,22 @@ void RadarProtocol::addId(uint32_t id, bool extended, Classified c, const std::s
   }
 }
 
+namespace {
+// A scale of the mapping: finite and nonzero (NaN, Inf or 0 would silently
+// turn every decoded value into NaN, Inf or 0), named by file, line and key.
+double readScale(const YamlReader& r, const YAML::Node& n, const std::string& key, const std::string& field) {
+  if (!n || !n.IsMap() || !n[key]) return 1.0;
+  const double v = r.get<double>(n, key, field);
+  if (!std::isfinite(v) || v == 0.0) {
+    std::ostringstream got;
+    got << v;
+    throw ConfigError(r.file(), "line " + std::to_string(n[key].Mark().line + 1) + ": " + field,
+                      "must be a finite, nonzero number (got " + got.str() + ")");
+  }
+  return v;
+}
+}  // namespace
+
 RadarProtocol::RadarProtocol(const Database& db, const std::string& mapping_yaml, const std::string& source) {
   const YAML::Node root = YamlReader::loadText(mapping_yaml, source);
   if (!root.IsMap()) throw ConfigError(source, "(top level)", "must be a mapping");
@@ -92,7 +108,7 @@ RadarProtocol::RadarProtocol(const Database& db, const std::string& mapping_yaml
     det_range_ = bind(db, detection_, r.get<std::string>(d, "range", "detection.range"), "detection.range", source, true);
     det_azimuth_ =
         bind(db, detection_, r.get<std::string>(d, "azimuth", "detection.azimuth"), "detection.azimuth", source, true);
-    azimuth_scale_ = r.getOr<double>(d, "azimuth_scale", "detection.azimuth_scale", 1.0);
+    azimuth_scale_ = readScale(r, d, "azimuth_scale", "detection.azimuth_scale");
   } else {
     throw ConfigError(source, "detection.position", "must be 'cartesian' or 'polar'");
   }
@@ -145,13 +161,13 @@ RadarProtocol::RadarProtocol(const Database& db, const std::string& mapping_yaml
       speed_dir_ = bind(db, speed_msg_, r.getOr<std::string>(sp, "direction_signal", "vehicle.speed.direction_signal", ""),
                         "vehicle.speed.direction_signal", source, false);
       backward_value_ = r.getOr<int>(sp, "backward_value", "vehicle.speed.backward_value", 2);
-      speed_scale_ = r.getOr<double>(sp, "scale", "vehicle.speed.scale", 1.0);
+      speed_scale_ = readScale(r, sp, "scale", "vehicle.speed.scale");
     }
     const YAML::Node yr = v["yaw_rate"];
     if (yr) {
       yaw_msg_ = bindMessage(db, r.get<std::string>(yr, "message", "vehicle.yaw_rate.message"), "vehicle.yaw_rate.message", source);
       yaw_ = bind(db, yaw_msg_, r.get<std::string>(yr, "signal", "vehicle.yaw_rate.signal"), "vehicle.yaw_rate.signal", source, true);
-      yaw_scale_ = r.getOr<double>(yr, "scale", "vehicle.yaw_rate.scale", 1.0);
+      yaw_scale_ = readScale(r, yr, "scale", "vehicle.yaw_rate.scale");
     }
   }
 

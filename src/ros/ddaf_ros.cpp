@@ -69,7 +69,7 @@ const OptionTable<DdafRosOptions>& DdafRosOptions::table() {
     t.real("doppler_max_residual", [](O& o) -> double& { return o.doppler.max_residual; }, 0.0, 100.0, "m/s",
            "largest kept |range rate - static-world prediction|", false, true);
     t.text("config", [](O& o) -> std::string& { return o.config; },
-           "vehicle configuration (the units' mounting), for doppler_filter")
+           "vehicle configuration: aggregation.rate for the default scan_time, the units' mounting for doppler_filter")
         .shownAs("config/tuktuk.yaml");
     return t;
   }();

@@ -545,3 +545,49 @@ TEST(ProtocolMapping, QualityExpectAndStateFieldsAreChecked) {
         "radar_state.signals.output_kind: unknown field");
   fails("    major: Version_MajorRelease", "    major: Version_Major", "signal 'Version_Major' is not in message");
 }
+
+// A scale of the mapping that is NaN, Inf or 0 would turn every decoded speed
+// or yaw rate into NaN, Inf or 0: refused in one line naming the file, the
+// line and the key.
+TEST(ProtocolMapping, ScalesMustBeFiniteAndNonzero) {
+  const can::Database db = can::loadDbc(std::string(CONFIG_DIR) + "/ars408.dbc");
+  std::ifstream f(std::string(CONFIG_DIR) + "/ars408_mapping.yaml");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string good = ss.str();
+  auto lineOf = [](const std::string& text, size_t pos) {
+    return std::to_string(1 + std::count(text.begin(), text.begin() + long(pos), '\n'));
+  };
+  auto fails = [&](const std::string& from, const std::string& to, const std::string& key, const std::string& got) {
+    std::string bad = good;
+    const auto p = bad.find(from);
+    ASSERT_NE(p, std::string::npos) << from;
+    bad.replace(p, from.size(), to);
+    const std::string want = "m.yaml: line " + lineOf(bad, p + to.rfind("scale:")) + ": " + key +
+                             ": must be a finite, nonzero number (got " + got + ")";
+    try {
+      can::RadarProtocol(db, bad, "m.yaml");
+      ADD_FAILURE() << "accepted: " << to;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(std::string(e.what()), want);
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    }
+  };
+  const std::string yaw = "    scale: 0.017453292519943295";
+  fails(yaw, "    scale: .nan", "vehicle.yaw_rate.scale", "nan");
+  fails(yaw, "    scale: .inf", "vehicle.yaw_rate.scale", "inf");
+  fails(yaw, "    scale: -.inf", "vehicle.yaw_rate.scale", "-inf");
+  fails(yaw, "    scale: 0", "vehicle.yaw_rate.scale", "0");
+  const std::string speed = "    backward_value: 2";
+  fails(speed, speed + "\n    scale: .NaN", "vehicle.speed.scale", "nan");
+  fails("  position: cartesian", "  position: polar\n  range: Cluster_DistLong\n  azimuth: Cluster_DistLat\n  azimuth_scale: .inf",
+        "detection.azimuth_scale", "inf");
+  // A negative scale (a sign convention) and the shipped ones are taken.
+  std::string neg = good;
+  neg.replace(neg.find(yaw), yaw.size(), "    scale: -0.017453292519943295");
+  EXPECT_NO_THROW(can::RadarProtocol(db, neg, "m.yaml"));
+  // Not a number at all: the wrong type, named.
+  std::string text = good;
+  text.replace(text.find(yaw), yaw.size(), "    scale: nan");
+  EXPECT_THROW(can::RadarProtocol(db, text, "m.yaml"), ConfigError);
+}

@@ -62,7 +62,7 @@ const OptionTable<DdafRosOptions>& DdafRosOptions::table() {
     t.real("doppler_max_residual", [](O& o) -> double& { return o.doppler.max_residual; }, 0.0, 100.0, "m/s",
            "largest kept |range rate - static-world prediction|", false, true);
     t.text("config", [](O& o) -> std::string& { return o.config; },
-           "vehicle configuration (the units' mounting), for doppler_filter")
+           "vehicle configuration: aggregation.rate for the default scan_time, the units' mounting for doppler_filter")
         .shownAs("config/tuktuk.yaml");
     return t;
   }();
@@ -73,6 +73,8 @@ DdafRosOptions DdafRosOptions::fromParams(const ros::NodeHandle& pnh) {
   DdafRosOptions o;
   o.config = configDir() + "/tuktuk.yaml";
   table().read(o, RosParamReader{pnh});
+  // The scan period is the configured cycle of all units unless it is given.
+  if (!pnh.hasParam("scan_time")) o.converter.scan_time = 1.0 / loadVehicleConfig(o.config).aggregation.rate;
   o.converter.validate();
   table().checkBounds(o);
   return o;

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "radar_slam/param_doc.h"
@@ -55,6 +56,10 @@ class OptionTable {
     std::function<int&(T&)> integer;
     std::function<bool&(T&)> flag;
     std::function<std::string&(T&)> text;
+    // Choice and Text: the value as its name, and set by name (a Choice may
+    // be a std::string or an enum; see choice()).
+    std::function<std::string(T&)> get;
+    std::function<void(T&, const std::string&)> put;
   };
 
   OptionTable& real(const std::string& name, std::function<double&(T&)> f, double min, double max,
@@ -88,12 +93,33 @@ class OptionTable {
     Key k = base(name, Kind::Choice, "", meaning, false);
     k.choices = std::move(choices);
     k.text = std::move(f);
+    textAccess(k);
+    keys_.push_back(std::move(k));
+    return *this;
+  }
+  // A choice stored as an enum: each name with its value (the first name of a
+  // value is the one shown).
+  template <class E>
+  OptionTable& choice(const std::string& name, std::function<E&(T&)> f,
+                      std::vector<std::pair<std::string, E>> names, const std::string& meaning) {
+    Key k = base(name, Kind::Choice, "", meaning, false);
+    for (const auto& n : names) k.choices.push_back(n.first);
+    k.get = [f, names](T& o) -> std::string {
+      for (const auto& n : names)
+        if (n.second == f(o)) return n.first;
+      return "(" + std::to_string(static_cast<long long>(f(o))) + ")";  // not a named value
+    };
+    k.put = [f, names](T& o, const std::string& v) {
+      for (const auto& n : names)
+        if (n.first == v) f(o) = n.second;
+    };
     keys_.push_back(std::move(k));
     return *this;
   }
   OptionTable& text(const std::string& name, std::function<std::string&(T&)> f, const std::string& meaning) {
     Key k = base(name, Kind::Text, "", meaning, false);
     k.text = std::move(f);
+    textAccess(k);
     keys_.push_back(std::move(k));
     return *this;
   }
@@ -132,6 +158,8 @@ class OptionTable {
       if (s.integer) k.integer = [member, f = s.integer](T& o) -> int& { return f(member(o)); };
       if (s.flag) k.flag = [member, f = s.flag](T& o) -> bool& { return f(member(o)); };
       if (s.text) k.text = [member, f = s.text](T& o) -> std::string& { return f(member(o)); };
+      if (s.get) k.get = [member, f = s.get](T& o) { return f(member(o)); };
+      if (s.put) k.put = [member, f = s.put](T& o, const std::string& v) { f(member(o), v); };
       keys_.push_back(std::move(k));
     }
     return *this;
@@ -188,10 +216,10 @@ class OptionTable {
         break;
       case Kind::Choice:
         checkChoice(*k, value, prefix);
-        k->text(o) = value;
+        k->put(o, value);
         break;
       case Kind::Text:
-        k->text(o) = value;
+        k->put(o, value);
         break;
     }
   }
@@ -202,14 +230,16 @@ class OptionTable {
     for (const auto& k : keys_) {
       if (k.kind == Kind::Real) check(k, k.real(m) / k.scale, prefix);
       else if (k.kind == Kind::Integer) check(k, k.integer(m), prefix);
-      else if (k.kind == Kind::Choice) checkChoice(k, k.text(m), prefix);
+      else if (k.kind == Kind::Choice) checkChoice(k, k.get(m), prefix);
     }
   }
 
   // Reads every option through `reader`, which is called as
   // reader(name, double&), (name, int&), (name, bool&), (name, std::string&)
   // and leaves the value as it is when the option is not given (rosparam's
-  // param(name, v, v)). Bounds are checked afterwards by the caller's validate().
+  // param(name, v, v)). Bounds are checked afterwards by the caller's
+  // validate(), but for a choice, which must be one of its names to be stored
+  // (OptionError naming the parameter).
   template <class Reader>
   void read(T& o, Reader&& reader) const {
     for (const auto& k : keys_) {
@@ -224,7 +254,13 @@ class OptionTable {
         }
         case Kind::Integer: reader(name, k.integer(o)); break;
         case Kind::Flag: reader(name, k.flag(o)); break;
-        case Kind::Choice:
+        case Kind::Choice: {
+          std::string v = k.get(o);
+          reader(name, v);
+          checkChoice(k, v, "");
+          k.put(o, v);
+          break;
+        }
         case Kind::Text: reader(name, k.text(o)); break;
       }
     }
@@ -250,7 +286,7 @@ class OptionTable {
           break;
         case Kind::Flag: p.value = docValue(k.flag(d)); break;
         case Kind::Choice:
-        case Kind::Text: p.value = docValue(k.text(d)); break;
+        case Kind::Text: p.value = docValue(k.get(d)); break;
       }
       if (!k.doc_default.empty()) p.value = k.doc_default;
       out.push_back(std::move(p));
@@ -268,6 +304,10 @@ class OptionTable {
     k.meaning = meaning;
     k.reconfigurable = reconfigurable;
     return k;
+  }
+  static void textAccess(Key& k) {
+    k.get = [f = k.text](T& o) { return f(o); };
+    k.put = [f = k.text](T& o, const std::string& v) { f(o) = v; };
   }
   // "--set ddaf.lnib" with a prefix, "parameter 'lnib'" (its rosparam name) without.
   static std::string label(const Key& k, const std::string& prefix) {

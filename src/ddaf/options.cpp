@@ -8,8 +8,8 @@ const OptionTable<ConverterOptions>& ConverterOptions::table() {
   using O = ConverterOptions;
   static const OptionTable<O> t = [] {
     OptionTable<O> t;
-    t.choice("converter", [](O& o) -> std::string& { return o.converter; }, {"ddaf", "closest"},
-             "ddaf or closest");
+    t.choice<ConverterKind>("converter", [](O& o) -> ConverterKind& { return o.converter; },
+                            {{"ddaf", ConverterKind::kDdaf}, {"closest", ConverterKind::kClosest}}, "ddaf or closest");
     t.integer("buffer_size", [](O& o) -> int& { return o.buffer_size; }, 1, 200, "clouds",
               "DDAF buffer (1 s at 20 Hz); dynamic_reconfigure", true);
     t.real("angular_resolution", [](O& o) -> double& { return o.angular_resolution; }, 0.25, 45.0, "deg",
@@ -22,8 +22,8 @@ const OptionTable<ConverterOptions>& ConverterOptions::table() {
            "nearest binned detection, range_min");
     t.integer("lnib", [](O& o) -> int& { return o.lnib; }, 1, 10000, "detections",
               "least number of detections in the chosen bin; dynamic_reconfigure", true);
-    t.choice("scan_timing", [](O& o) -> std::string& { return o.scan_timing; }, {"sweep", "instant"},
-             "sweep or instant");
+    t.choice<ScanTiming>("scan_timing", [](O& o) -> ScanTiming& { return o.scan_timing; },
+                         {{"sweep", ScanTiming::kSweep}, {"instant", ScanTiming::kInstant}}, "sweep or instant");
     t.real("scan_time", [](O& o) -> double& { return o.scan_time; }, 0.0, 1.0, "s", "scan period (publish period)",
            false, /*min_open=*/true);
     return t;

@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
     o.bag = cli.require("bag");
     o.out_dir = cli.require("out");
     o.config = cli.get("config", radar_slam::configDir() + "/tuktuk.yaml");
-    o.converter.converter = cli.get("converter", "ddaf");
+    radar_slam::ConverterOptions::table().set(o.converter, "converter", cli.get("converter", "ddaf"), "--");
     o.scans_bag = cli.get("scans-bag");
     o.labels = cli.get("labels");
     radar_slam::slam::SlamOptions slam_options;

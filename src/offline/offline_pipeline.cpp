@@ -265,14 +265,15 @@ struct Converters {
   bool primary_ddaf;
   ScanOutput out_d, out_c;
 
-  static ConverterOptions as(const OfflineOptions& o, const VehicleConfig& vc, const char* which) {
+  static ConverterOptions as(const OfflineOptions& o, const VehicleConfig& vc, ConverterKind which) {
     ConverterOptions c = o.converter;
     if (!o.scan_time_set) c.scan_time = 1.0 / vc.aggregation.rate;  // the configured cycle
     c.converter = which;
     return c;
   }
   Converters(const OfflineOptions& o, const VehicleConfig& vc)
-      : ddaf(as(o, vc, "ddaf")), closest(as(o, vc, "closest")), primary_ddaf(o.converter.ddaf()) {}
+      : ddaf(as(o, vc, ConverterKind::kDdaf)), closest(as(o, vc, ConverterKind::kClosest)),
+        primary_ddaf(o.converter.ddaf()) {}
 
   const ScanConverter& primary() const { return primary_ddaf ? ddaf : closest; }
   // Both converters on one cloud; true when the primary gave a scan (primaryOut()).
@@ -376,8 +377,8 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
   f << "  \"input\": \"" << r.input << "\",\n";
   if (r.input == "laser_scan") f << "  \"beams_valid\": " << r.beams_valid << ",\n";
   if (r.input != "laser_scan") {  // a LaserScan bag has no converter stage
-    f << "  \"converter\": \"" << o.converter.converter << "\",\n";
-    f << "  \"scan_timing\": \"" << o.converter.scan_timing << "\",\n";
+    f << "  \"converter\": \"" << o.converter.converterName() << "\",\n";
+    f << "  \"scan_timing\": \"" << o.converter.timingName() << "\",\n";
     f << "  \"ddaf\": {\"buffer_size\": " << o.converter.buffer_size << ", \"angular_resolution_deg\": "
       << o.converter.angular_resolution << ", \"bin_length_m\": " << o.converter.bin_length
       << ", \"max_range_m\": " << o.converter.max_range << ", \"lnib\": " << o.converter.lnib << "},\n";

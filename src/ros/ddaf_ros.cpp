@@ -105,13 +105,13 @@ DdafRos::DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   }
   reconfigure_.setCallback([this](radar_slam::DdafConfig& c, uint32_t level) { onReconfigure(c, level); });
   retry_timer_ = nh_.createTimer(ros::Duration(0.01), [this](const ros::TimerEvent&) { processPending(); });
-  updater_.setHardwareID("radar_slam " + options_.converter.converter + " converter");
-  updater_.add("Radar to LaserScan (" + options_.converter.converter + ")", this, &DdafRos::diagnose);
+  updater_.setHardwareID("radar_slam " + options_.converter.converterName() + " converter");
+  updater_.add("Radar to LaserScan (" + options_.converter.converterName() + ")", this, &DdafRos::diagnose);
   diag_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
   rate_t0_ = ros::WallTime::now();
   connectCb();
-  ROS_INFO("ddaf: %s converter, %d beams, %s timing, buffer %d", options_.converter.converter.c_str(),
-           options_.converter.beams(), options_.converter.scan_timing.c_str(), options_.converter.buffer_size);
+  ROS_INFO("ddaf: %s converter, %d beams, %s timing, buffer %d", options_.converter.converterName().c_str(),
+           options_.converter.beams(), options_.converter.timingName().c_str(), options_.converter.buffer_size);
 }
 
 void DdafRos::connectCb() {
@@ -213,7 +213,7 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
     rate_t0_ = now;
   }
   const auto& st = converter_->stats();
-  s.add("converter", options_.converter.converter);
+  s.add("converter", options_.converter.converterName());
   if (doppler_) {
     const DopplerFilterStats& d = doppler_->stats();
     s.add("doppler: kept", d.kept);
@@ -221,7 +221,7 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
     s.add("doppler: kept unjudged (no ego-motion)", d.kept_unjudged);
     s.add("doppler: clouds without ego-motion", d.clouds_unjudged);
   }
-  s.add("scan timing", options_.converter.scan_timing);
+  s.add("scan timing", options_.converter.timingName());
   s.add("buffer fill", std::to_string(converter_->bufferFill()) + " / " + std::to_string(options_.converter.buffer_size));
   s.add("clouds received", received_);
   const CloudQueueStats& q = pending_.stats();

@@ -27,7 +27,7 @@ Stream& stream(const std::string& scene = "random") {
 void runConverter(benchmark::State& state, const char* which, const char* scene = "random") {
   auto& s = stream(scene);
   ConverterOptions o;
-  o.converter = which;
+  ConverterOptions::table().set(o, "converter", which);
   ScanConverter conv(o);
   ScanOutput out;
   size_t k = 0;

@@ -49,11 +49,11 @@ __attribute__((noinline)) float runNaive(const std::vector<float>& xs, const std
 int main(int argc, char** argv) {
   const std::string scene = argc > 1 ? argv[1] : "random";
   ConverterOptions o;
-  o.converter = argc > 2 ? argv[2] : "ddaf";
+  const std::string which = argc > 2 ? argv[2] : "ddaf";  // ddaf, closest or naive (this tool's reference loop)
   const size_t scans = argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 200;
   const bench::Stream s(scene);
   if (scans + 20 > s.clouds.size()) return 2;
-  if (o.converter == "naive") {
+  if (which == "naive") {
     std::vector<float> xs, ys;
     for (size_t i = 0; i < 20; ++i)
       for (const auto& p : s.clouds[i].points) {
@@ -64,11 +64,12 @@ int main(int argc, char** argv) {
     std::printf("naive: %zu times over %zu points (%g)\n", scans, xs.size(), static_cast<double>(acc));
     return 0;
   }
+  ConverterOptions::table().set(o, "converter", which);
   ScanConverter conv(o);
   ScanOutput out;
   for (size_t k = 0; k < 20; ++k) conv.addCloud(s.clouds[k], s.odom, out);
   const size_t beams = runScans(conv, s, 20, scans, out);
   std::printf("%s %s: %zu scans, %.1f finite beams per scan, %zu clouds buffered\n", scene.c_str(),
-              o.converter.c_str(), scans, static_cast<double>(beams) / scans, conv.bufferFill());
+              o.converterName().c_str(), scans, static_cast<double>(beams) / scans, conv.bufferFill());
   return 0;
 }

@@ -56,7 +56,7 @@ int sectorOf(double angle, double alpha_deg = 2.0) {
 
 ConverterOptions ddafOptions() {
   ConverterOptions o;
-  o.scan_timing = "instant";
+  o.scan_timing = ScanTiming::kInstant;
   return o;
 }
 
@@ -102,15 +102,34 @@ TEST(Ddaf, OptionsOutOfRangeAreRefusedByName) {
   refused([](ConverterOptions& o) { o.bin_length = 0.0; }, "bin_length");
   refused([](ConverterOptions& o) { o.max_range = -1.0; }, "max_range");
   refused([](ConverterOptions& o) { o.lnib = 0; }, "lnib");
-  refused([](ConverterOptions& o) { o.converter = "median"; }, "converter");
-  refused([](ConverterOptions& o) { o.scan_timing = "late"; }, "scan_timing");
+  // The modes are enums: a name that is not one is refused where it is parsed,
+  // and a value that names none (a cast) by validate().
+  for (const auto& kv : std::vector<std::pair<std::string, std::string>>{{"converter", "median"}, {"scan_timing", "late"}}) {
+    ConverterOptions o;
+    try {
+      ConverterOptions::table().set(o, kv.first, kv.second);
+      ADD_FAILURE() << kv.first << "=" << kv.second << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + kv.first + "'"), std::string::npos) << e.what();
+    }
+  }
+  refused([](ConverterOptions& o) { o.converter = static_cast<ConverterKind>(7); }, "converter");
+  refused([](ConverterOptions& o) { o.scan_timing = static_cast<ScanTiming>(-1); }, "scan_timing");
   ConverterOptions d;
   EXPECT_EQ(d.buffer_size, 20);
   EXPECT_DOUBLE_EQ(d.angular_resolution, 2.0);
   EXPECT_DOUBLE_EQ(d.bin_length, 0.5);
   EXPECT_DOUBLE_EQ(d.max_range, 12.0);
   EXPECT_EQ(d.lnib, 2);
-  EXPECT_EQ(d.scan_timing, "sweep");
+  EXPECT_EQ(d.scan_timing, ScanTiming::kSweep);
+  EXPECT_EQ(d.timingName(), "sweep");
+  EXPECT_EQ(d.converterName(), "ddaf");
+  ConverterOptions::table().set(d, "converter", "closest");
+  ConverterOptions::table().set(d, "scan_timing", "instant");
+  EXPECT_EQ(d.converter, ConverterKind::kClosest);
+  EXPECT_EQ(d.scan_timing, ScanTiming::kInstant);
+  for (const auto& doc : ConverterOptions::table().docs(false))
+    if (doc.name == "converter") EXPECT_EQ(doc.value, "ddaf");  // --help shows the default by name
   EXPECT_EQ(d.beams(), 180);
 }
 
@@ -124,7 +143,7 @@ TEST(Ddaf, StraightWallGivesConsecutiveRangesWhereClosestHasGapsAndJumps) {
   const PoseHistory odom = trajectory(0.0, 0.0, -1.0, 10.0);
   ConverterOptions od = ddafOptions();
   ConverterOptions oc = od;
-  oc.converter = "closest";
+  oc.converter = ConverterKind::kClosest;
   ScanConverter ddaf(od), closest(oc);
   ScanOutput sd, sc;
   int ddaf_scans = 0;
@@ -238,7 +257,7 @@ TEST(Ddaf, RangeIsTheBinMeanAndRcsTheBinMaximum) {
 TEST(Ddaf, BeamPointsLandOnTheWorldWhileMovingInBothTimingModes) {
   const double v = 6.0, w = 1.0;
   const PoseHistory odom = trajectory(v, w, -0.5, 6.0, 0.005);
-  for (const char* timing : {"sweep", "instant"}) {
+  for (const ScanTiming timing : {ScanTiming::kSweep, ScanTiming::kInstant}) {
     ConverterOptions o;
     o.scan_timing = timing;
     o.buffer_size = 10;
@@ -254,17 +273,17 @@ TEST(Ddaf, BeamPointsLandOnTheWorldWhileMovingInBothTimingModes) {
     for (int k = 0; k < 40; ++k) {
       // Only posts within 12 m of the vehicle are binned.
       if (c.addCloud(cloudOf(0.05 * k, posts, v, w), odom, out) != ScanConverter::Status::kScan) continue;
-      EXPECT_DOUBLE_EQ(out.scan.time_increment, std::string(timing) == "sweep" ? 0.05 / 180 : 0.0);
+      EXPECT_DOUBLE_EQ(out.scan.time_increment, timing == ScanTiming::kSweep ? 0.05 / 180 : 0.0);
       for (const auto& bp : out.points) {
         // The beam point is at the sector centre: within half a sector of the post.
         double best = 1e9;
         for (const auto& p : posts) best = std::min(best, std::hypot(bp.x - p.x, bp.y - p.y));
         const double r_max = 12.0;
-        EXPECT_LT(best, r_max * deg2rad(1.0) + 0.02) << timing;
+        EXPECT_LT(best, r_max * deg2rad(1.0) + 0.02) << static_cast<int>(timing);
         ++checked;
       }
     }
-    EXPECT_GT(checked, 100) << timing;
+    EXPECT_GT(checked, 100) << static_cast<int>(timing);
   }
 }
 
@@ -326,7 +345,7 @@ TEST(Ddaf, TagsOfTheChosenBinComeBack) {
   EXPECT_EQ(out.used_tags, (std::vector<uint32_t>{10, 11}));
 
   ConverterOptions oc = o;
-  oc.converter = "closest";
+  oc.converter = ConverterKind::kClosest;
   ScanConverter cc(oc);
   ASSERT_EQ(cc.addCloud(cl, odom, out, &tags), ScanConverter::Status::kScan);
   EXPECT_EQ(out.used_tags, (std::vector<uint32_t>{10}));

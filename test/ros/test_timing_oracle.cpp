@@ -55,7 +55,7 @@ TEST_P(TimingOracle, LaserGeometryLandsOnDdafPoints) {
   std::vector<Point2D> posts;
   for (int i = 0; i < 40; ++i) posts.push_back({3.0 + 7.0 * std::cos(i * 0.157), 4.0 + 7.0 * std::sin(i * 0.157)});
   ConverterOptions o;
-  o.scan_timing = GetParam();
+  ConverterOptions::table().set(o, "scan_timing", GetParam());
   o.lnib = 1;
   o.buffer_size = 5;
   ScanConverter conv(o);

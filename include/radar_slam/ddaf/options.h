@@ -10,15 +10,20 @@
 
 namespace radar_slam {
 
+// Which converter: DDAF (density) or the standard closest-point converter (thesis Algorithm 1).
+enum class ConverterKind { kDdaf, kClosest };
+// LaserScan timing: "sweep" (time_increment = scan_time / N) or "instant" (0).
+enum class ScanTiming { kSweep, kInstant };
+
 struct ConverterOptions {
-  std::string converter = "ddaf";   // "ddaf" (density) or "closest" (thesis Algorithm 1)
+  ConverterKind converter = ConverterKind::kDdaf;  // key "converter": ddaf or closest
   int buffer_size = 20;             // clouds kept (20 = 1 s at 20 Hz); closest uses only the latest
   double angular_resolution = 2.0;  // deg, sector width; 360 / it beams (must divide 360)
   double bin_length = 0.5;          // m, radial bin length
   double max_range = 12.0;          // m, detections beyond are not binned; LaserScan range_max
   double min_range = 0.1;           // m, detections closer are not binned; LaserScan range_min
   int lnib = 2;                     // least number of detections in the chosen bin
-  std::string scan_timing = "sweep";  // "sweep": time_increment = scan_time / N; "instant": 0
+  ScanTiming scan_timing = ScanTiming::kSweep;  // key "scan_timing": sweep or instant
   double scan_time = 0.05;          // s, the publish period (1 / aggregation rate)
   bool require_full_buffer = true;  // DDAF publishes once buffer_size clouds are in
 
@@ -31,8 +36,11 @@ struct ConverterOptions {
   // out of range: the table's bounds, then the checks across options.
   void validate() const;
   int beams() const;
-  bool sweep() const { return scan_timing == "sweep"; }
-  bool ddaf() const { return converter == "ddaf"; }
+  bool sweep() const { return scan_timing == ScanTiming::kSweep; }
+  bool ddaf() const { return converter == ConverterKind::kDdaf; }
+  // The keys' names of the values in use ("ddaf", "sweep"), for logs and summaries.
+  std::string converterName() const { return ddaf() ? "ddaf" : "closest"; }
+  std::string timingName() const { return sweep() ? "sweep" : "instant"; }
 };
 
 }  // namespace radar_slam

@@ -351,6 +351,9 @@ if(CATKIN_ENABLE_TESTING)
 
   # The product end to end on the bundled lap: replay.launch as nodes and as nodelets.
   # Node-level faults (issue 12): one binary, a launch file per fault.
+  add_rostest_gtest(test_ddaf_scan_time test/launch/ddaf_scan_time.test test/ros/test_ddaf_scan_time.cpp)
+  target_link_libraries(test_ddaf_scan_time radar_slam_ros)
+  add_dependencies(test_ddaf_scan_time ddaf)
   add_rostest_gtest(test_node_faults test/launch/node_fault_silent_radar.test test/ros/test_node_faults.cpp)
   target_link_libraries(test_node_faults radar_slam_ros)
   target_compile_definitions(test_node_faults PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"

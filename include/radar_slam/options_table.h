@@ -140,6 +140,12 @@ class OptionTable {
     keys_.back().word_value = value;
     return *this;
   }
+  // The default --help shows for the key `name` (one included from another table).
+  OptionTable& shownAs(const std::string& name, const std::string& doc_default) {
+    for (auto& k : keys_)
+      if (k.name == name) k.doc_default = doc_default;
+    return *this;
+  }
   // The value is given and shown in degrees and stored in radians (bounds in degrees).
   OptionTable& degrees() {
     keys_.back().scale = 3.14159265358979323846 / 180.0;

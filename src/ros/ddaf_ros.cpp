@@ -50,6 +50,7 @@ const OptionTable<DdafRosOptions>& DdafRosOptions::table() {
   static const OptionTable<O> t = [] {
     OptionTable<O> t;
     t.include(ConverterOptions::table(), [](O& o) -> ConverterOptions& { return o.converter; });
+    t.shownAs("scan_time", "1 / aggregation.rate");  // of ~config, unless given
     t.text("odom_frame", [](O& o) -> std::string& { return o.odom_frame; }, "odometry frame");
     t.text("base_frame", [](O& o) -> std::string& { return o.base_frame; }, "scan frame");
     t.real("tf_tolerance", [](O& o) -> double& { return o.tf_tolerance; }, 0.0, 10.0, "s",
@@ -62,7 +63,7 @@ const OptionTable<DdafRosOptions>& DdafRosOptions::table() {
     t.real("doppler_max_residual", [](O& o) -> double& { return o.doppler.max_residual; }, 0.0, 100.0, "m/s",
            "largest kept |range rate - static-world prediction|", false, true);
     t.text("config", [](O& o) -> std::string& { return o.config; },
-           "vehicle configuration (the units' mounting), for doppler_filter")
+           "vehicle configuration: the units' mounting (doppler_filter) and the aggregation cycle (scan_time)")
         .shownAs("config/tuktuk.yaml");
     return t;
   }();
@@ -73,6 +74,8 @@ DdafRosOptions DdafRosOptions::fromParams(const ros::NodeHandle& pnh) {
   DdafRosOptions o;
   o.config = configDir() + "/tuktuk.yaml";
   table().read(o, RosParamReader{pnh});
+  // The publish period is the configured aggregation cycle unless ~scan_time is given.
+  if (!pnh.hasParam("scan_time")) o.converter.scan_time = 1.0 / loadVehicleConfig(o.config).aggregation.rate;
   o.converter.validate();
   table().checkBounds(o);
   return o;

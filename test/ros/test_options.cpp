@@ -191,3 +191,12 @@ TEST(Options, EkfEgoAndAggregatorNodesIncludeTheirComponentsTables) {
   EXPECT_EQ(g.ego.min_inliers, 5);
   EXPECT_THROW(radar_slam::EgoMotionRosOptions::table().set(g, "min_inliers", "2"), OptionError);
 }
+
+// The ddaf node's publish period is the configured aggregation cycle unless
+// ~scan_time is given; --help says so instead of a number.
+TEST(Options, DdafScanTimeIsShownAsTheConfiguredCycle) {
+  for (const auto& d : radar_slam::DdafRosOptions::docs())
+    if (d.name == "scan_time") EXPECT_EQ(d.value, "1 / aggregation.rate");
+  for (const auto& d : ConverterOptions::table().docs(false))
+    if (d.name == "scan_time") EXPECT_EQ(d.value, "0.05");  // the converter's own default, for --set ddaf.scan_time
+}

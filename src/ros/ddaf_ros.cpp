@@ -50,6 +50,7 @@ const OptionTable<DdafRosOptions>& DdafRosOptions::table() {
   static const OptionTable<O> t = [] {
     OptionTable<O> t;
     t.include(ConverterOptions::table(), [](O& o) -> ConverterOptions& { return o.converter; });
+    t.shownAs("scan_time", "1 / aggregation.rate");  // of ~config, unless given
     t.text("odom_frame", [](O& o) -> std::string& { return o.odom_frame; }, "odometry frame");
     t.text("base_frame", [](O& o) -> std::string& { return o.base_frame; }, "scan frame");
     t.real("tf_tolerance", [](O& o) -> double& { return o.tf_tolerance; }, 0.0, 10.0, "s",
@@ -62,7 +63,7 @@ const OptionTable<DdafRosOptions>& DdafRosOptions::table() {
     t.real("doppler_max_residual", [](O& o) -> double& { return o.doppler.max_residual; }, 0.0, 100.0, "m/s",
            "largest kept |range rate - static-world prediction|", false, true);
     t.text("config", [](O& o) -> std::string& { return o.config; },
-           "vehicle configuration: aggregation.rate for the default scan_time, the units' mounting for doppler_filter")
+           "vehicle configuration: the units' mounting (doppler_filter) and the aggregation cycle (scan_time)")
         .shownAs("config/tuktuk.yaml");
     return t;
   }();
@@ -73,7 +74,7 @@ DdafRosOptions DdafRosOptions::fromParams(const ros::NodeHandle& pnh) {
   DdafRosOptions o;
   o.config = configDir() + "/tuktuk.yaml";
   table().read(o, RosParamReader{pnh});
-  // The scan period is the configured cycle of all units unless it is given.
+  // The publish period is the configured aggregation cycle unless ~scan_time is given.
   if (!pnh.hasParam("scan_time")) o.converter.scan_time = 1.0 / loadVehicleConfig(o.config).aggregation.rate;
   o.converter.validate();
   table().checkBounds(o);
@@ -107,13 +108,13 @@ DdafRos::DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   }
   reconfigure_.setCallback([this](radar_slam::DdafConfig& c, uint32_t level) { onReconfigure(c, level); });
   retry_timer_ = nh_.createTimer(ros::Duration(0.01), [this](const ros::TimerEvent&) { processPending(); });
-  updater_.setHardwareID("radar_slam " + options_.converter.converter + " converter");
-  updater_.add("Radar to LaserScan (" + options_.converter.converter + ")", this, &DdafRos::diagnose);
+  updater_.setHardwareID("radar_slam " + options_.converter.converterName() + " converter");
+  updater_.add("Radar to LaserScan (" + options_.converter.converterName() + ")", this, &DdafRos::diagnose);
   diag_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
   rate_t0_ = ros::WallTime::now();
   connectCb();
-  ROS_INFO("ddaf: %s converter, %d beams, %s timing, buffer %d", options_.converter.converter.c_str(),
-           options_.converter.beams(), options_.converter.scan_timing.c_str(), options_.converter.buffer_size);
+  ROS_INFO("ddaf: %s converter, %d beams, %s timing, buffer %d", options_.converter.converterName().c_str(),
+           options_.converter.beams(), options_.converter.timingName().c_str(), options_.converter.buffer_size);
 }
 
 void DdafRos::connectCb() {
@@ -215,7 +216,7 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
     rate_t0_ = now;
   }
   const auto& st = converter_->stats();
-  s.add("converter", options_.converter.converter);
+  s.add("converter", options_.converter.converterName());
   if (doppler_) {
     const DopplerFilterStats& d = doppler_->stats();
     s.add("doppler: kept", d.kept);
@@ -223,7 +224,7 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
     s.add("doppler: kept unjudged (no ego-motion)", d.kept_unjudged);
     s.add("doppler: clouds without ego-motion", d.clouds_unjudged);
   }
-  s.add("scan timing", options_.converter.scan_timing);
+  s.add("scan timing", options_.converter.timingName());
   s.add("buffer fill", std::to_string(converter_->bufferFill()) + " / " + std::to_string(options_.converter.buffer_size));
   s.add("clouds received", received_);
   const CloudQueueStats& q = pending_.stats();

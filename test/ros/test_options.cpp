@@ -98,7 +98,7 @@ TEST(Options, SetParsesStrictlyAndNamesTheOption) {
   radar_slam::applyConverterSetting(c, "converter", "closest");
   EXPECT_EQ(c.buffer_size, 12);
   EXPECT_EQ(c.max_range, 15.5);
-  EXPECT_EQ(c.converter, "closest");
+  EXPECT_EQ(c.converter, radar_slam::ConverterKind::kClosest);
   // Each refusal is one line naming the option.
   for (const auto& kv : std::vector<std::pair<std::string, std::string>>{
            {"buffer_size", "4294967297"},  // wrapped to 1 before the tables
@@ -190,4 +190,13 @@ TEST(Options, EkfEgoAndAggregatorNodesIncludeTheirComponentsTables) {
   radar_slam::EgoMotionRosOptions::table().set(g, "min_inliers", "5");
   EXPECT_EQ(g.ego.min_inliers, 5);
   EXPECT_THROW(radar_slam::EgoMotionRosOptions::table().set(g, "min_inliers", "2"), OptionError);
+}
+
+// The ddaf node's publish period is the configured aggregation cycle unless
+// ~scan_time is given; --help says so instead of a number.
+TEST(Options, DdafScanTimeIsShownAsTheConfiguredCycle) {
+  for (const auto& d : radar_slam::DdafRosOptions::docs())
+    if (d.name == "scan_time") EXPECT_EQ(d.value, "1 / aggregation.rate");
+  for (const auto& d : ConverterOptions::table().docs(false))
+    if (d.name == "scan_time") EXPECT_EQ(d.value, "0.05");  // the converter's own default, for --set ddaf.scan_time
 }

@@ -126,6 +126,20 @@ target_link_libraries(radar_slam_sim radar_slam_core)
 add_executable(simulate_garage src/nodes/simulate_garage_main.cpp)
 target_link_libraries(simulate_garage radar_slam_sim radar_slam_ros)
 
+# ------------------------------------------------- landmarks (PCL)
+# Corner-reflector landmarks from DDAF points: ROS-free, on PCL's kd-tree and
+# Euclidean clustering (Debian libpcl-dev). evaluate_landmarks scores them
+# against the simulator's reflectors (it reads the worlds through radar_slam_sim).
+find_package(PCL REQUIRED COMPONENTS common kdtree search segmentation)
+add_library(radar_slam_landmarks
+  src/landmarks/landmark_detector.cpp
+  src/landmarks/landmark_eval.cpp
+)
+target_include_directories(radar_slam_landmarks PUBLIC ${PCL_INCLUDE_DIRS})
+target_link_libraries(radar_slam_landmarks radar_slam_core ${PCL_LIBRARIES})
+add_executable(evaluate_landmarks src/nodes/evaluate_landmarks_main.cpp)
+target_link_libraries(evaluate_landmarks radar_slam_landmarks radar_slam_sim radar_slam_ros)
+
 # ----------------------------------------------------------- benchmarks
 # Google Benchmark binaries, built by `make bench` (target radar_slam_benchmarks).
 find_package(benchmark QUIET)
@@ -214,6 +228,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_ego_motion test/core/test_ego_motion.cpp)
   target_link_libraries(test_ego_motion radar_slam_core ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_ego_motion PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+  catkin_add_gtest(test_landmarks test/core/test_landmarks.cpp)
+  target_link_libraries(test_landmarks radar_slam_landmarks ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_velocity_fusion test/core/test_velocity_fusion.cpp)
   target_link_libraries(test_velocity_fusion radar_slam_core ${GTEST_MAIN_LIBRARIES})

@@ -1,0 +1,125 @@
+// Corner-reflector landmarks from DDAF points, free of ROS (PCL's kd-tree and
+// Euclidean clustering; thesis §6.2.1: a reflector is told from a car or a
+// column by its cluster, not by the RCS of single detections).
+//
+// The DDAF points of the last `window` scans (odom or map frame) are
+// clustered every `cluster_every` scans in (x, y, rcs_scale * RCS): two points
+// are neighbours when that 3-D distance is at most `cluster_tolerance`, so a
+// strong reflector does not join the weaker wall or car points beside it. A
+// cluster is a reflector when it is seen in at least `min_cycles` distinct
+// scans (time consistency), is compact (RMS radius <= max_extent) and strong
+// (mean RCS >= min_mean_rcs) and isolated: the ring ring_inner..ring_outer
+// around its centroid holds at most max_ring_ratio points (of the whole window,
+// weak ones too) per cluster point, which a car's or a wall's scattering
+// centres do not leave empty. Accepted clusters are associated with the
+// nearest landmark within association_distance (its position: the mean of its
+// accepted clusters' centroids) or start a new one. Every cluster is counted
+// by what happened to it.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "radar_slam/conventions.h"
+#include "radar_slam/options_table.h"
+
+namespace radar_slam {
+
+struct LandmarkOptions {
+  int window = 40;                     // scans whose points are clustered together
+  int cluster_every = 5;               // scans between clusterings
+  double cluster_tolerance = 0.2;      // m, neighbour distance in (x, y, rcs_scale * RCS)
+  double rcs_scale = 0.02;             // m per dB: the RCS axis of the clustering metric
+  double min_point_rcs = 0.0;          // dBsm: weaker points are not clustered at all
+  int min_points = 40;                 // points a cluster needs
+  int min_cycles = 10;                 // distinct scans a cluster needs (time consistency)
+  double max_extent = 0.2;            // m, RMS distance of a cluster's points from its centroid
+  double min_mean_rcs = 12.0;         // dBsm, mean RCS a cluster needs
+  double ring_inner = 0.3;             // m: the ring around a cluster's centroid ...
+  double ring_outer = 1.0;             // m: ... out to here, over all window points (weak ones too) ...
+  double max_ring_ratio = 0.8;         // ... may hold at most this many points per cluster point (isolation)
+  double association_distance = 0.5;   // m, a cluster within this of a landmark updates it
+  int min_observations = 10;           // accepted clusters before a landmark is reported
+
+  // The keys of `--set landmarks.KEY` and the radar_landmarks node's parameters.
+  static const OptionTable<LandmarkOptions>& table();
+  // Throws OptionError naming the first option out of bounds.
+  void validate() const;
+};
+
+// One DDAF point: odom/map frame, RCS of its beam.
+struct LandmarkInput {
+  float x = 0, y = 0;  // m
+  float rcs = 0;       // dBsm
+};
+
+struct Landmark {
+  int id = 0;
+  double x = 0, y = 0;                 // m: mean of the accepted clusters' centroids
+  std::array<double, 3> cov{{0, 0, 0}};  // m^2: xx, xy, yy of that mean (spread / observations, floored)
+  double rcs = 0;                      // dBsm, mean RCS of its points
+  int observations = 0;                // accepted clusters
+  uint64_t points = 0;                 // points of those clusters
+  Time first_seen = 0, last_seen = 0;  // stamps of the scans that closed the first and last cluster
+};
+
+// What the last clustering found, one entry per cluster of min_points or more.
+struct ClusterInfo {
+  enum class Verdict { kFewCycles, kExtent, kWeak, kCrowded, kAccepted };
+  double x = 0, y = 0;    // m, centroid
+  size_t points = 0, cycles = 0, ring = 0;
+  double extent = 0, rcs = 0, rcs_sd = 0;  // m, dBsm, dB
+  double ring_rcs = -100;                  // dBsm, mean RCS of the ring's points (-100: none)
+  Verdict verdict = Verdict::kAccepted;
+  int landmark = -1;      // the landmark it updated or started (accepted only)
+};
+const char* clusterVerdictName(ClusterInfo::Verdict v);
+
+struct LandmarkStats {
+  uint64_t scans = 0, points = 0, points_weak = 0;  // points_weak: below min_point_rcs, not clustered
+  uint64_t clusterings = 0, clusters = 0;
+  uint64_t rejected_few_points = 0;  // below min_points (PCL's extraction drops them; counted as the remainder)
+  uint64_t rejected_few_cycles = 0, rejected_extent = 0, rejected_weak = 0, rejected_crowded = 0;
+  uint64_t accepted = 0, associated = 0, created = 0;
+};
+
+class LandmarkDetector {
+ public:
+  explicit LandmarkDetector(const LandmarkOptions& o);  // throws OptionError
+
+  // One scan's DDAF points at `stamp`. Non-finite points are skipped (counted as weak).
+  void addScan(Time stamp, const std::vector<LandmarkInput>& points);
+  // Clusters the current window now (the end of a run).
+  void flush();
+
+  // Landmarks with at least min_observations, by id.
+  std::vector<Landmark> landmarks() const;
+  const std::vector<Landmark>& all() const { return landmarks_; }
+  const LandmarkStats& stats() const { return stats_; }
+  const std::vector<ClusterInfo>& lastClusters() const { return last_clusters_; }
+  const LandmarkOptions& options() const { return o_; }
+
+ private:
+  struct Pt {
+    float x, y, rcs;
+    uint32_t scan;
+  };
+  void cluster();
+
+  LandmarkOptions o_;
+  std::deque<std::vector<Pt>> window_;  // the last `window` scans' points at or above min_point_rcs
+  std::deque<std::vector<Pt>> all_;     // all their finite points (the isolation test)
+  uint32_t scan_index_ = 0;
+  Time last_stamp_ = 0;
+  bool dirty_ = false;  // scans since the last clustering
+  std::vector<Landmark> landmarks_;
+  std::vector<double> sum_rcs_;                 // per landmark: sum of point RCS
+  std::vector<std::array<double, 5>> moments_;  // per landmark: sums of cx, cy, cx^2, cx*cy, cy^2 of centroids
+  LandmarkStats stats_;
+  std::vector<ClusterInfo> last_clusters_;
+};
+
+}  // namespace radar_slam

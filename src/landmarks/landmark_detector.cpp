@@ -1,0 +1,254 @@
+#include "radar_slam/landmarks/landmark_detector.h"
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+namespace radar_slam {
+
+const OptionTable<LandmarkOptions>& LandmarkOptions::table() {
+  using O = LandmarkOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    t.integer("window", [](O& o) -> int& { return o.window; }, 1, 10000, "scans",
+              "scans whose DDAF points are clustered together");
+    t.integer("cluster_every", [](O& o) -> int& { return o.cluster_every; }, 1, 10000, "scans",
+              "scans between clusterings");
+    t.real("cluster_tolerance", [](O& o) -> double& { return o.cluster_tolerance; }, 0.0, 10.0, "m",
+           "neighbour distance in (x, y, rcs_scale * RCS)", false, /*min_open=*/true);
+    t.real("rcs_scale", [](O& o) -> double& { return o.rcs_scale; }, 0.0, 10.0, "m/dB",
+           "weight of RCS in the clustering metric (0: x, y only)");
+    t.real("min_point_rcs", [](O& o) -> double& { return o.min_point_rcs; }, -100.0, 100.0, "dBsm",
+           "weaker DDAF points are not clustered");
+    t.integer("min_points", [](O& o) -> int& { return o.min_points; }, 1, 1000000, "points",
+              "points a cluster needs");
+    t.integer("min_cycles", [](O& o) -> int& { return o.min_cycles; }, 1, 10000, "scans",
+              "distinct scans a cluster needs (time consistency)");
+    t.real("max_extent", [](O& o) -> double& { return o.max_extent; }, 0.0, 100.0, "m",
+           "largest RMS distance of a cluster's points from its centroid", false, true);
+    t.real("min_mean_rcs", [](O& o) -> double& { return o.min_mean_rcs; }, -100.0, 100.0, "dBsm",
+           "mean RCS a cluster needs");
+    t.real("ring_inner", [](O& o) -> double& { return o.ring_inner; }, 0.0, 100.0, "m",
+           "isolation ring around a cluster: from here ...");
+    t.real("ring_outer", [](O& o) -> double& { return o.ring_outer; }, 0.0, 100.0, "m", "... to here ...");
+    t.real("max_ring_ratio", [](O& o) -> double& { return o.max_ring_ratio; }, 0.0, 1e6, "",
+           "... holds at most this many window points per cluster point");
+    t.real("association_distance", [](O& o) -> double& { return o.association_distance; }, 0.0, 100.0, "m",
+           "a cluster this near a landmark updates it, else starts one", false, true);
+    t.integer("min_observations", [](O& o) -> int& { return o.min_observations; }, 1, 1000000, "clusters",
+              "accepted clusters before a landmark is reported");
+    return t;
+  }();
+  return t;
+}
+
+void LandmarkOptions::validate() const {
+  table().checkBounds(*this, "landmarks.");
+  if (min_cycles > window)
+    throw OptionError("landmarks.min_cycles: " + std::to_string(min_cycles) + " is more than window (" +
+                      std::to_string(window) + " scans)");
+  if (ring_outer < ring_inner)
+    throw OptionError("landmarks.ring_outer: " + std::to_string(ring_outer) + " m is less than ring_inner (" +
+                      std::to_string(ring_inner) + " m)");
+}
+
+const char* clusterVerdictName(ClusterInfo::Verdict v) {
+  switch (v) {
+    case ClusterInfo::Verdict::kFewCycles: return "few_cycles";
+    case ClusterInfo::Verdict::kExtent: return "extent";
+    case ClusterInfo::Verdict::kWeak: return "weak";
+    case ClusterInfo::Verdict::kCrowded: return "crowded";
+    case ClusterInfo::Verdict::kAccepted: return "accepted";
+  }
+  return "?";
+}
+
+LandmarkDetector::LandmarkDetector(const LandmarkOptions& o) : o_(o) { o_.validate(); }
+
+void LandmarkDetector::addScan(Time stamp, const std::vector<LandmarkInput>& points) {
+  ++stats_.scans;
+  std::vector<Pt> kept, all;
+  kept.reserve(points.size());
+  all.reserve(points.size());
+  for (const auto& p : points) {
+    ++stats_.points;
+    const bool finite = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.rcs);
+    if (finite) all.push_back({p.x, p.y, p.rcs, scan_index_});
+    if (!finite || p.rcs < o_.min_point_rcs) {
+      ++stats_.points_weak;
+      continue;
+    }
+    kept.push_back({p.x, p.y, p.rcs, scan_index_});
+  }
+  ++scan_index_;
+  window_.push_back(std::move(kept));
+  all_.push_back(std::move(all));
+  while (window_.size() > static_cast<size_t>(o_.window)) window_.pop_front();
+  while (all_.size() > static_cast<size_t>(o_.window)) all_.pop_front();
+  last_stamp_ = stamp;
+  dirty_ = true;
+  if (stats_.scans % static_cast<uint64_t>(o_.cluster_every) == 0) cluster();
+}
+
+void LandmarkDetector::flush() {
+  if (dirty_) cluster();
+}
+
+void LandmarkDetector::cluster() {
+  dirty_ = false;
+  ++stats_.clusterings;
+  last_clusters_.clear();
+  std::vector<Pt> pts;
+  for (const auto& s : window_) pts.insert(pts.end(), s.begin(), s.end());
+  if (pts.empty()) return;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->reserve(pts.size());
+  for (const auto& p : pts)
+    cloud->push_back(pcl::PointXYZ(p.x, p.y, static_cast<float>(o_.rcs_scale * p.rcs)));
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(cloud);
+  std::vector<pcl::PointIndices> clusters;
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ece;
+  ece.setClusterTolerance(o_.cluster_tolerance);
+  ece.setMinClusterSize(1);  // the small ones are counted here, not dropped unseen
+  ece.setMaxClusterSize(std::numeric_limits<int>::max());
+  ece.setSearchMethod(tree);
+  ece.setInputCloud(cloud);
+  ece.extract(clusters);
+
+  // Every finite window point in the plane, for the isolation ring.
+  pcl::PointCloud<pcl::PointXYZ>::Ptr plane(new pcl::PointCloud<pcl::PointXYZ>);
+  std::vector<float> plane_rcs;
+  for (const auto& s : all_)
+    for (const auto& p : s) {
+      plane->push_back(pcl::PointXYZ(p.x, p.y, 0.0f));
+      plane_rcs.push_back(p.rcs);
+    }
+  pcl::KdTreeFLANN<pcl::PointXYZ> plane_tree;
+  plane_tree.setInputCloud(plane);
+  std::vector<int> idx;
+  std::vector<float> d2;
+
+  for (const auto& c : clusters) {
+    ++stats_.clusters;
+    const size_t n = c.indices.size();
+    if (n < static_cast<size_t>(o_.min_points)) {
+      ++stats_.rejected_few_points;
+      continue;
+    }
+    std::set<uint32_t> scans;
+    double sx = 0, sy = 0, sr = 0, srr = 0;
+    for (int i : c.indices) {
+      const Pt& p = pts[static_cast<size_t>(i)];
+      scans.insert(p.scan);
+      sx += p.x;
+      sy += p.y;
+      sr += p.rcs;
+      srr += static_cast<double>(p.rcs) * p.rcs;
+    }
+    ClusterInfo info;
+    info.points = n;
+    info.cycles = scans.size();
+    const double cx = sx / n, cy = sy / n, mean_rcs = sr / n;
+    info.x = cx;
+    info.y = cy;
+    info.rcs = mean_rcs;
+    info.rcs_sd = std::sqrt(std::max(srr / n - mean_rcs * mean_rcs, 0.0));
+    double ss = 0;
+    for (int i : c.indices) {
+      const Pt& p = pts[static_cast<size_t>(i)];
+      ss += (p.x - cx) * (p.x - cx) + (p.y - cy) * (p.y - cy);
+    }
+    info.extent = std::sqrt(ss / n);
+    const size_t within_outer = static_cast<size_t>(
+        plane_tree.radiusSearch(pcl::PointXYZ(static_cast<float>(cx), static_cast<float>(cy), 0.0f), o_.ring_outer,
+                                idx, d2));
+    const double r_in2 = o_.ring_inner * o_.ring_inner;
+    double ring_rcs = 0;
+    for (size_t k = 0; k < within_outer; ++k)
+      if (d2[k] > r_in2) {
+        ++info.ring;
+        ring_rcs += plane_rcs[static_cast<size_t>(idx[k])];
+      }
+    info.ring_rcs = info.ring ? ring_rcs / info.ring : -100.0;
+    using V = ClusterInfo::Verdict;
+    if (info.cycles < static_cast<size_t>(o_.min_cycles)) {
+      info.verdict = V::kFewCycles;
+      ++stats_.rejected_few_cycles;
+    } else if (info.extent > o_.max_extent) {
+      info.verdict = V::kExtent;
+      ++stats_.rejected_extent;
+    } else if (mean_rcs < o_.min_mean_rcs) {
+      info.verdict = V::kWeak;
+      ++stats_.rejected_weak;
+    } else if (static_cast<double>(info.ring) > o_.max_ring_ratio * static_cast<double>(n)) {
+      info.verdict = V::kCrowded;
+      ++stats_.rejected_crowded;
+    }
+    if (info.verdict != V::kAccepted) {
+      last_clusters_.push_back(info);
+      continue;
+    }
+    ++stats_.accepted;
+    // The nearest landmark within association_distance (few landmarks: a linear search).
+    int best = -1;
+    double best_d = o_.association_distance;
+    for (size_t k = 0; k < landmarks_.size(); ++k) {
+      const double d = std::hypot(landmarks_[k].x - cx, landmarks_[k].y - cy);
+      if (d <= best_d) {
+        best_d = d;
+        best = static_cast<int>(k);
+      }
+    }
+    if (best < 0) {
+      ++stats_.created;
+      Landmark l;
+      l.id = static_cast<int>(landmarks_.size());
+      l.first_seen = last_stamp_;
+      landmarks_.push_back(l);
+      sum_rcs_.push_back(0.0);
+      moments_.push_back({{0, 0, 0, 0, 0}});
+      best = l.id;
+    } else {
+      ++stats_.associated;
+    }
+    info.landmark = best;
+    last_clusters_.push_back(info);
+    Landmark& l = landmarks_[static_cast<size_t>(best)];
+    auto& m = moments_[static_cast<size_t>(best)];
+    m[0] += cx;
+    m[1] += cy;
+    m[2] += cx * cx;
+    m[3] += cx * cy;
+    m[4] += cy * cy;
+    sum_rcs_[static_cast<size_t>(best)] += sr;
+    ++l.observations;
+    l.points += n;
+    l.last_seen = last_stamp_;
+    const double k = l.observations;
+    l.x = m[0] / k;
+    l.y = m[1] / k;
+    l.rcs = sum_rcs_[static_cast<size_t>(best)] / static_cast<double>(l.points);
+    // The spread of the centroids (population covariance), floored at (2 cm)^2.
+    constexpr double kFloor = 0.02 * 0.02;
+    l.cov[0] = std::max(m[2] / k - l.x * l.x, 0.0) + kFloor;
+    l.cov[1] = m[3] / k - l.x * l.y;
+    l.cov[2] = std::max(m[4] / k - l.y * l.y, 0.0) + kFloor;
+  }
+}
+
+std::vector<Landmark> LandmarkDetector::landmarks() const {
+  std::vector<Landmark> out;
+  for (const auto& l : landmarks_)
+    if (l.observations >= o_.min_observations) out.push_back(l);
+  return out;
+}
+
+}  // namespace radar_slam

@@ -1,0 +1,281 @@
+// evaluate_landmarks --bag IN.bag --scenario NAME [options]: reflector
+// landmarks from the DDAF points of a simulated bag, scored against the
+// simulator's true reflector positions, beside an RCS threshold alone.
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/PointCloud2.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "radar_slam/cli.h"
+#include "radar_slam/config.h"
+#include "radar_slam/ddaf/scan_converter.h"
+#include "radar_slam/landmarks/landmark_detector.h"
+#include "radar_slam/landmarks/landmark_eval.h"
+#include "radar_slam/output_file.h"
+#include "radar_slam/package_paths.h"
+#include "radar_slam/param_doc.h"
+#include "radar_slam/ros/conversions.h"
+#include "radar_slam/sim/scenario.h"
+
+namespace {
+const char* kHelp =
+    "usage: evaluate_landmarks --bag IN.bag --scenario NAME [options]\n"
+    "\n"
+    "Runs the DDAF converter on the bag's radar/points, placed with the bag's poses,\n"
+    "and the corner-reflector landmark clustering (the radar_landmarks node's core) on\n"
+    "its points. Scores the landmarks against the true reflector positions of the\n"
+    "simulator's scenario NAME (config/worlds, in the ground-truth frame: the route's\n"
+    "start pose), one-to-one within --radius, and beside them every DDAF point at or\n"
+    "above each RCS threshold alone (a point within --radius of a reflector is a true\n"
+    "positive; a reflector is found when any point lies within --radius of it).\n"
+    "Prints a table; precision = true positives / detections, recall = found / reflectors.\n"
+    "\n"
+    "options:\n"
+    "  --scenario NAME          simulator scenario (simulate_garage --list); reflectors from it\n"
+    "  --worlds DIR             world files (default: config/worlds)\n"
+    "  --config FILE            vehicle configuration (default: config/tuktuk.yaml)\n"
+    "  --poses ground_truth|odometry  place the points with /ground_truth/odom (default:\n"
+    "                           the clustering alone, no localisation error) or with odometry\n"
+    "                           (drifting odom frame, what the node sees without SLAM)\n"
+    "  --radius M               match radius (default 0.3)\n"
+    "  --rcs-thresholds LIST    comma-separated dBsm (default 0,5,10,15,20)\n"
+    "  --set landmarks.KEY=V    landmark option (keys below)\n"
+    "  --set ddaf.KEY=V         converter option (radar_slam_offline --help)\n"
+    "  --json FILE              also write the figures as JSON\n"
+    "  --landmarks-csv FILE     write the landmarks: id,x,y,var_x,cov_xy,var_y,rcs,observations,points,matched\n"
+    "  --clusters-csv FILE      write every clustering's clusters of min_points or more:\n"
+    "                           stamp,x,y,points,cycles,extent,rcs,rcs_sd,ring,verdict,truth_distance\n"
+    "  -h, --help               this text\n";
+
+std::vector<double> parseList(const std::string& s) {
+  std::vector<double> v;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* e = nullptr;
+    const double x = std::strtod(item.c_str(), &e);
+    if (item.empty() || *e || !std::isfinite(x))
+      throw radar_slam::CliError("--rcs-thresholds: '" + item + "' is not a number");
+    v.push_back(x);
+  }
+  if (v.empty()) throw radar_slam::CliError("--rcs-thresholds: empty list");
+  return v;
+}
+
+std::string fmt(double v, int prec = 3) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.*f", prec, v);
+  return b;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace radar_slam;
+  try {
+    Cli cli(argc, argv,
+            {"bag", "scenario", "worlds", "config", "poses", "radius", "rcs-thresholds", "json", "landmarks-csv", "clusters-csv"}, {},
+            {"set"});
+    if (cli.help()) {
+      std::cout << kHelp << "\n--set keys (default, unit):\n";
+      printKeys(std::cout, "landmarks.", LandmarkOptions::table().docs(false));
+      return 0;
+    }
+    const std::string bag_path = cli.require("bag"), scenario = cli.require("scenario");
+    const std::string config = cli.get("config", configDir() + "/tuktuk.yaml");
+    const std::string worlds = cli.get("worlds", sim::defaultWorldsDir());
+    const std::string poses = cli.get("poses", "ground_truth");
+    if (poses != "ground_truth" && poses != "odometry")
+      throw CliError("--poses: '" + poses + "' is not ground_truth or odometry");
+    const double radius = cli.getDouble("radius", 0.3);
+    if (!(radius > 0.0 && std::isfinite(radius))) throw CliError("--radius: must be > 0");
+    const std::vector<double> thresholds = parseList(cli.get("rcs-thresholds", "0,5,10,15,20"));
+    LandmarkOptions lo;
+    const VehicleConfig vc = loadVehicleConfig(config);
+    ConverterOptions co;
+    co.scan_time = 1.0 / vc.aggregation.rate;
+    for (const auto& kv : cli.all("set")) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) throw CliError("--set needs key=value, got '" + kv + "'");
+      const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+      if (key.rfind("landmarks.", 0) == 0) LandmarkOptions::table().set(lo, key.substr(10), value, "--set landmarks.");
+      else if (key.rfind("ddaf.", 0) == 0) ConverterOptions::table().set(co, key.substr(5), value, "--set ddaf.");
+      else throw CliError("--set " + key + ": unknown section (landmarks., ddaf.)");
+    }
+    co.converter = "ddaf";
+    co.validate();
+    // Outputs are checked before the run (never over an input, never after minutes of work).
+    for (const char* opt : {"json", "landmarks-csv", "clusters-csv"})
+      if (cli.has(opt)) refuseOutputOverInput(cli.get(opt), {bag_path, config});
+    LandmarkDetector det(lo);
+
+    // The true reflectors, in the ground-truth frame (origin: the route's start pose).
+    const sim::SimSetup setup = sim::loadSetup(worlds, scenario, vc, 1);
+    const Pose2D to_gt = inverse(setup.world.route.start);
+    std::vector<Point2D> truth;
+    std::vector<std::string> truth_names;
+    for (const auto& ob : setup.world.objects)
+      if (ob.kind == sim::ObjectKind::kReflector && !ob.outline.empty()) {
+        truth.push_back(transform(to_gt, ob.outline[0].x, ob.outline[0].y));
+        truth_names.push_back(ob.name);
+      }
+
+    rosbag::Bag bag;
+    try {
+      bag.open(bag_path, rosbag::bagmode::Read);
+    } catch (const rosbag::BagException& e) {
+      throw std::runtime_error(bag_path + ": cannot read bag (" + e.what() + ")");
+    }
+    const std::string pose_topic = poses == "ground_truth" ? "/ground_truth/odom" : "odometry";
+    PoseHistory hist(1e12);
+    {
+      rosbag::View v(bag, rosbag::TopicQuery(pose_topic));
+      for (const auto& m : v) {
+        const auto od = m.instantiate<nav_msgs::Odometry>();
+        if (!od) continue;
+        const Pose2D q{od->pose.pose.position.x, od->pose.pose.position.y, ros_conv::yawOf(od->pose.pose.orientation)};
+        if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.yaw)) hist.add(ros_conv::fromRos(od->header.stamp), q);
+      }
+    }
+    if (hist.empty()) throw std::runtime_error(bag_path + ": no poses on '" + pose_topic + "'");
+
+    std::unique_ptr<AtomicOutput> clusters_file;
+    std::ofstream clusters_out;
+    if (cli.has("clusters-csv")) {
+      refuseOutputOverInput(cli.get("clusters-csv"), {bag_path, config});
+      clusters_file = std::make_unique<AtomicOutput>(cli.get("clusters-csv"));
+      clusters_out.open(clusters_file->tempPath());
+      if (!clusters_out) throw std::runtime_error(cli.get("clusters-csv") + ": cannot write");
+      clusters_out << "stamp,x,y,points,cycles,extent,rcs,rcs_sd,ring,ring_rcs,verdict,truth_distance\n";
+    }
+    uint64_t clusterings = 0;
+    auto dumpClusters = [&](Time stamp) {
+      if (!clusters_file || det.stats().clusterings == clusterings) return;
+      clusterings = det.stats().clusterings;
+      for (const auto& c : det.lastClusters()) {
+        double best = 1e9;
+        for (const auto& t : truth) best = std::min(best, std::hypot(c.x - t.x, c.y - t.y));
+        clusters_out << fmt(stamp, 3) << "," << fmt(c.x, 3) << "," << fmt(c.y, 3) << "," << c.points << "," << c.cycles
+                     << "," << fmt(c.extent, 4) << "," << fmt(c.rcs, 2) << "," << fmt(c.rcs_sd, 2) << "," << c.ring
+                     << "," << fmt(c.ring_rcs, 2) << "," << clusterVerdictName(c.verdict) << "," << fmt(best, 3) << "\n";
+      }
+    };
+    ScanConverter ddaf(co);
+    ScanOutput out;
+    std::vector<Point2D> all_pts;
+    std::vector<float> all_rcs;
+    std::vector<LandmarkInput> in;
+    uint64_t bad_clouds = 0;
+    rosbag::View clouds(bag, rosbag::TopicQuery("radar/points"));
+    if (clouds.size() == 0) throw std::runtime_error(bag_path + ": no messages on 'radar/points'");
+    for (const auto& m : clouds) {
+      const auto msg = m.instantiate<sensor_msgs::PointCloud2>();
+      if (!msg) continue;
+      Cloud c;
+      ros_conv::CloudReadStats st;
+      if (!ros_conv::fromPointCloud2(*msg, c, st, nullptr)) {
+        ++bad_clouds;
+        continue;
+      }
+      if (ddaf.addCloud(c, hist, out) != ScanConverter::Status::kScan) continue;
+      in.clear();
+      for (const auto& p : out.points) {
+        in.push_back({p.x, p.y, p.rcs});
+        all_pts.push_back({p.x, p.y});
+        all_rcs.push_back(p.rcs);
+      }
+      det.addScan(out.scan.stamp, in);
+      dumpClusters(out.scan.stamp);
+    }
+    det.flush();
+    dumpClusters(ddaf.lastCloudStamp());
+    if (clusters_file) {
+      clusters_out.close();
+      clusters_file->commit();
+    }
+
+    const std::vector<Landmark> lms = det.landmarks();
+    std::vector<Point2D> lm_pts;
+    for (const auto& l : lms) lm_pts.push_back({l.x, l.y});
+    const DetectionScore ls = scoreLandmarks(lm_pts, truth, radius);
+
+    std::cout << "scenario " << scenario << ": " << truth.size() << " reflectors, " << ddaf.stats().scans
+              << " DDAF scans, " << all_pts.size() << " DDAF points, poses from " << pose_topic << "\n";
+    std::cout << "method                 detections  true_pos  precision  found  recall\n";
+    auto row = [](const std::string& name, const DetectionScore& s) {
+      std::printf("%-22s %10zu %9zu %10.3f %4zu/%zu %7.3f\n", name.c_str(), s.detected, s.true_positives, s.precision,
+                  s.truths_found, s.truths, s.recall);
+    };
+    row("clustering", ls);
+    std::vector<DetectionScore> ts;
+    for (double th : thresholds) {
+      std::vector<Point2D> sel;
+      for (size_t i = 0; i < all_pts.size(); ++i)
+        if (all_rcs[i] >= th) sel.push_back(all_pts[i]);
+      ts.push_back(scorePoints(sel, truth, radius));
+      row("rcs >= " + fmt(th, 1) + " dBsm (pts)", ts.back());
+    }
+    const LandmarkStats& s = det.stats();
+    std::printf("clusters %llu: accepted %llu (landmarks created %llu), rejected: few points %llu, few scans %llu, "
+                "extent %llu, weak %llu, crowded %llu; points below min_point_rcs %llu of %llu; bad clouds %llu\n",
+                (unsigned long long)s.clusters, (unsigned long long)s.accepted, (unsigned long long)s.created,
+                (unsigned long long)s.rejected_few_points, (unsigned long long)s.rejected_few_cycles,
+                (unsigned long long)s.rejected_extent, (unsigned long long)s.rejected_weak, (unsigned long long)s.rejected_crowded,
+                (unsigned long long)s.points_weak, (unsigned long long)s.points, (unsigned long long)bad_clouds);
+    for (size_t j = 0; j < truth.size(); ++j) {
+      double best = -1;
+      for (const auto& l : lm_pts) {
+        const double d = std::hypot(l.x - truth[j].x, l.y - truth[j].y);
+        if (best < 0 || d < best) best = d;
+      }
+      std::printf("  %-16s (%7.2f, %6.2f)  nearest landmark %s m\n", truth_names[j].c_str(), truth[j].x, truth[j].y,
+                  best < 0 ? "none" : fmt(best, 3).c_str());
+    }
+
+    if (cli.has("landmarks-csv")) {
+      const std::string path = cli.get("landmarks-csv");
+      refuseOutputOverInput(path, {bag_path, config});
+      AtomicOutput af(path);
+      std::ofstream f(af.tempPath());
+      if (!f) throw std::runtime_error(path + ": cannot write");
+      f << "id,x,y,var_x,cov_xy,var_y,rcs,observations,points,matched\n";
+      for (const auto& l : lms) {
+        bool matched = false;
+        for (const auto& t : truth) matched = matched || std::hypot(l.x - t.x, l.y - t.y) <= radius;
+        f << l.id << "," << fmt(l.x, 4) << "," << fmt(l.y, 4) << "," << l.cov[0] << "," << l.cov[1] << "," << l.cov[2]
+          << "," << fmt(l.rcs, 2) << "," << l.observations << "," << l.points << "," << (matched ? 1 : 0) << "\n";
+      }
+      f.close();
+      af.commit();
+    }
+    if (cli.has("json")) {
+      const std::string path = cli.get("json");
+      refuseOutputOverInput(path, {bag_path, config});
+      AtomicOutput af(path);
+      std::ofstream f(af.tempPath());
+      if (!f) throw std::runtime_error(path + ": cannot write");
+      auto obj = [&](const DetectionScore& d) {
+        return "{\"detections\": " + std::to_string(d.detected) + ", \"true_positives\": " +
+               std::to_string(d.true_positives) + ", \"precision\": " + fmt(d.precision, 4) + ", \"found\": " +
+               std::to_string(d.truths_found) + ", \"reflectors\": " + std::to_string(d.truths) + ", \"recall\": " +
+               fmt(d.recall, 4) + "}";
+      };
+      f << "{\n  \"scenario\": \"" << scenario << "\",\n  \"poses\": \"" << poses << "\",\n  \"radius\": " << radius
+        << ",\n  \"clustering\": " << obj(ls) << ",\n  \"rcs_threshold\": {";
+      for (size_t i = 0; i < thresholds.size(); ++i)
+        f << (i ? ", " : "") << "\"" << fmt(thresholds[i], 1) << "\": " << obj(ts[i]);
+      f << "}\n}\n";
+      f.close();
+      af.commit();
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "evaluate_landmarks: " << e.what() << "\n";
+    return 1;
+  }
+}

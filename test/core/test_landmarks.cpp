@@ -1,0 +1,204 @@
+// LandmarkDetector (PCL clustering in x, y, RCS with time consistency and
+// isolation) and the precision/recall scoring, on synthetic DDAF points.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "radar_slam/landmarks/landmark_detector.h"
+#include "radar_slam/landmarks/landmark_eval.h"
+
+using namespace radar_slam;
+
+namespace {
+
+// A point reflector at (x, y): one DDAF point per scan, jittered by `sd`.
+void addReflector(std::vector<LandmarkInput>& s, std::mt19937& rng, double x, double y, double rcs, double sd) {
+  std::normal_distribution<double> n(0.0, sd), r(0.0, 1.5);
+  s.push_back({static_cast<float>(x + n(rng)), static_cast<float>(y + n(rng)), static_cast<float>(rcs + r(rng))});
+}
+
+// A car side: points every 0.25 m along x from x0 to x1 at y, of the given RCS.
+void addCarSide(std::vector<LandmarkInput>& s, double x0, double x1, double y, double rcs) {
+  for (double x = x0; x <= x1 + 1e-9; x += 0.25)
+    s.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(rcs)});
+}
+
+}  // namespace
+
+TEST(LandmarkDetector, FindsAnIsolatedStrongReflectorAndNotAWallOrACar) {
+  LandmarkOptions o;
+  LandmarkDetector det(o);
+  std::mt19937 rng(3);
+  std::vector<LandmarkInput> s;
+  for (int k = 0; k < 200; ++k) {
+    s.clear();
+    for (int i = 0; i < 3; ++i) addReflector(s, rng, 5.0, 2.0, 15.0, 0.05);  // three beams hit it
+    addCarSide(s, 10.0, 14.5, -3.0, 13.0);    // a car side as strong as the reflector, extended
+    addCarSide(s, -20.0, 20.0, 8.0, -2.0);    // a weak wall
+    det.addScan(1.0 + 0.05 * k, s);
+  }
+  det.flush();
+  const auto lms = det.landmarks();
+  ASSERT_EQ(lms.size(), 1u);
+  EXPECT_NEAR(lms[0].x, 5.0, 0.05);
+  EXPECT_NEAR(lms[0].y, 2.0, 0.05);
+  EXPECT_NEAR(lms[0].rcs, 15.0, 1.0);
+  EXPECT_GE(lms[0].observations, o.min_observations);
+  EXPECT_GT(lms[0].cov[0], 0.0);
+  EXPECT_GT(lms[0].cov[2], 0.0);
+  const LandmarkStats& st = det.stats();
+  EXPECT_EQ(st.scans, 200u);
+  EXPECT_GT(st.rejected_extent + st.rejected_crowded, 0u);  // the car side and the wall were judged and refused
+  EXPECT_GT(st.points_weak, 0u);                            // the wall is below min_point_rcs
+  EXPECT_EQ(st.created, 1u);
+}
+
+TEST(LandmarkDetector, TimeConsistencyRefusesAFlash) {
+  LandmarkOptions o;
+  LandmarkDetector det(o);
+  std::mt19937 rng(5);
+  std::vector<LandmarkInput> s;
+  // 60 points at one spot, but all in 3 scans (a glint): below min_cycles = 10.
+  for (int k = 0; k < 40; ++k) {
+    s.clear();
+    if (k < 3)
+      for (int i = 0; i < 20; ++i) addReflector(s, rng, 1.0, 1.0, 20.0, 0.03);
+    det.addScan(k * 0.05, s);
+  }
+  det.flush();
+  EXPECT_TRUE(det.landmarks().empty());
+  EXPECT_GT(det.stats().rejected_few_cycles, 0u);
+  EXPECT_EQ(det.stats().accepted, 0u);
+}
+
+TEST(LandmarkDetector, WeakReflectorIsRefusedByMeanRcs) {
+  LandmarkOptions o;
+  LandmarkDetector det(o);
+  std::mt19937 rng(7);
+  std::vector<LandmarkInput> s;
+  for (int k = 0; k < 200; ++k) {
+    s.clear();
+    for (int i = 0; i < 3; ++i) addReflector(s, rng, 3.0, 0.0, o.min_mean_rcs - 4.0, 0.05);
+    det.addScan(k * 0.05, s);
+  }
+  det.flush();
+  EXPECT_TRUE(det.landmarks().empty());
+  EXPECT_GT(det.stats().rejected_weak, 0u);
+}
+
+TEST(LandmarkDetector, ReflectorBesideACarIsCrowdedButRcsAxisKeepsItApart) {
+  // A reflector 0.5 m from a car's side of equal RCS: the ring holds the car's points.
+  LandmarkOptions o;
+  LandmarkDetector det(o);
+  std::mt19937 rng(9);
+  std::vector<LandmarkInput> s;
+  for (int k = 0; k < 200; ++k) {
+    s.clear();
+    for (int i = 0; i < 3; ++i) addReflector(s, rng, 12.0, -2.5, 15.0, 0.03);
+    addCarSide(s, 10.0, 14.5, -3.0, 8.0);
+    det.addScan(k * 0.05, s);
+  }
+  det.flush();
+  EXPECT_TRUE(det.landmarks().empty());
+  EXPECT_GT(det.stats().rejected_crowded, 0u);
+  // Without the isolation test the same reflector is found, apart from the car.
+  o.max_ring_ratio = 1e6;
+  LandmarkDetector loose(o);
+  std::mt19937 rng2(9);
+  for (int k = 0; k < 200; ++k) {
+    s.clear();
+    for (int i = 0; i < 3; ++i) addReflector(s, rng2, 12.0, -2.5, 15.0, 0.03);
+    addCarSide(s, 10.0, 14.5, -3.0, 8.0);
+    loose.addScan(k * 0.05, s);
+  }
+  loose.flush();
+  ASSERT_EQ(loose.landmarks().size(), 1u);
+  EXPECT_NEAR(loose.landmarks()[0].y, -2.5, 0.05);
+}
+
+TEST(LandmarkDetector, TwoReflectorsOneMetreApartStayTwo) {
+  LandmarkOptions o;
+  o.max_ring_ratio = 1e6;  // they are each other's ring
+  LandmarkDetector det(o);
+  std::mt19937 rng(11);
+  std::vector<LandmarkInput> s;
+  for (int k = 0; k < 200; ++k) {
+    s.clear();
+    for (int i = 0; i < 3; ++i) {
+      addReflector(s, rng, 41.2, 19.6, 14.0, 0.04);
+      addReflector(s, rng, 42.0, 19.0, 14.0, 0.04);
+    }
+    det.addScan(k * 0.05, s);
+  }
+  det.flush();
+  const auto lms = det.landmarks();
+  ASSERT_EQ(lms.size(), 2u);
+  const DetectionScore sc = scoreLandmarks({{lms[0].x, lms[0].y}, {lms[1].x, lms[1].y}}, {{41.2, 19.6}, {42.0, 19.0}}, 0.3);
+  EXPECT_EQ(sc.true_positives, 2u);
+  EXPECT_DOUBLE_EQ(sc.precision, 1.0);
+  EXPECT_DOUBLE_EQ(sc.recall, 1.0);
+}
+
+TEST(LandmarkDetector, NonFinitePointsAreCountedNotClustered) {
+  LandmarkOptions o;
+  LandmarkDetector det(o);
+  std::vector<LandmarkInput> s{{NAN, 1.0f, 20.0f}, {1.0f, INFINITY, 20.0f}, {1.0f, 1.0f, NAN}};
+  for (int k = 0; k < 50; ++k) det.addScan(k * 0.05, s);
+  det.flush();
+  EXPECT_EQ(det.stats().points, 150u);
+  EXPECT_EQ(det.stats().points_weak, 150u);
+  EXPECT_EQ(det.stats().clusters, 0u);
+  EXPECT_TRUE(det.landmarks().empty());
+}
+
+TEST(LandmarkOptions, TableRefusesOutOfRangeAndInconsistentValues) {
+  LandmarkOptions o;
+  EXPECT_NO_THROW(o.validate());
+  EXPECT_THROW(LandmarkOptions::table().set(o, "cluster_tolerance", "0", "--set landmarks."), OptionError);
+  EXPECT_THROW(LandmarkOptions::table().set(o, "window", "0", "--set landmarks."), OptionError);
+  EXPECT_THROW(LandmarkOptions::table().set(o, "nope", "1", "--set landmarks."), OptionError);
+  EXPECT_THROW(LandmarkOptions::table().set(o, "max_extent", "abc", "--set landmarks."), OptionError);
+  LandmarkOptions bad;
+  bad.min_cycles = bad.window + 1;
+  try {
+    LandmarkDetector d(bad);
+    FAIL() << "min_cycles > window accepted";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("landmarks.min_cycles"), std::string::npos) << e.what();
+  }
+  LandmarkOptions ring;
+  ring.ring_outer = ring.ring_inner / 2;
+  EXPECT_THROW(ring.validate(), OptionError);
+  LandmarkOptions set;
+  LandmarkOptions::table().set(set, "min_mean_rcs", "7.5", "--set landmarks.");
+  EXPECT_DOUBLE_EQ(set.min_mean_rcs, 7.5);
+}
+
+TEST(LandmarkEval, OneToOneMatchingCountsDuplicatesAsFalsePositives) {
+  const std::vector<Point2D> truth{{0, 0}, {10, 0}};
+  // Two detections of the first truth, none of the second, one far away.
+  const DetectionScore s = scoreLandmarks({{0.1, 0}, {-0.2, 0.1}, {5, 5}}, truth, 0.3);
+  EXPECT_EQ(s.detected, 3u);
+  EXPECT_EQ(s.true_positives, 1u);
+  EXPECT_EQ(s.truths_found, 1u);
+  EXPECT_NEAR(s.precision, 1.0 / 3.0, 1e-12);
+  EXPECT_NEAR(s.recall, 0.5, 1e-12);
+  ASSERT_EQ(s.errors.size(), 1u);
+  EXPECT_NEAR(s.errors[0], 0.1, 1e-12);  // the nearer one is the match
+  // Exactly at the radius matches; beyond does not.
+  EXPECT_EQ(scoreLandmarks({{0.3, 0}}, truth, 0.3).true_positives, 1u);
+  EXPECT_EQ(scoreLandmarks({{0.31, 0}}, truth, 0.3).true_positives, 0u);
+  const DetectionScore none = scoreLandmarks({}, truth, 0.3);
+  EXPECT_EQ(none.precision, 0.0);
+  EXPECT_EQ(none.recall, 0.0);
+}
+
+TEST(LandmarkEval, PointScoringIsManyToOne) {
+  const std::vector<Point2D> truth{{0, 0}, {10, 0}};
+  const DetectionScore s = scorePoints({{0.1, 0}, {-0.2, 0.1}, {5, 5}, {10.25, 0}}, truth, 0.3);
+  EXPECT_EQ(s.true_positives, 3u);
+  EXPECT_EQ(s.truths_found, 2u);
+  EXPECT_NEAR(s.precision, 0.75, 1e-12);
+  EXPECT_NEAR(s.recall, 1.0, 1e-12);
+}

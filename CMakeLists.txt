@@ -9,7 +9,7 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 set(ROS_DEPS
-  roscpp roslib rosbag nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs
+  roscpp roslib rosbag nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs visualization_msgs
   diagnostic_msgs diagnostic_updater dynamic_reconfigure tf2 tf2_ros tf2_msgs
   tf2_geometry_msgs message_filters laser_geometry message_generation)
 
@@ -18,8 +18,8 @@ find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
 # ---------------------------------------------------------------- messages
-add_message_files(DIRECTORY msg FILES RadarDetection.msg RadarDetectionArray.msg)
-generate_messages(DEPENDENCIES std_msgs)
+add_message_files(DIRECTORY msg FILES RadarDetection.msg RadarDetectionArray.msg RadarLandmark.msg RadarLandmarkArray.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 generate_dynamic_reconfigure_options(cfg/Ddaf.cfg)
 
 catkin_package(
@@ -139,6 +139,14 @@ target_include_directories(radar_slam_landmarks PUBLIC ${PCL_INCLUDE_DIRS})
 target_link_libraries(radar_slam_landmarks radar_slam_core ${PCL_LIBRARIES})
 add_executable(evaluate_landmarks src/nodes/evaluate_landmarks_main.cpp)
 target_link_libraries(evaluate_landmarks radar_slam_landmarks radar_slam_sim radar_slam_ros)
+# The ROS glue (radar/landmarks, radar/landmark_array), its nodelet and node.
+find_package(pcl_conversions REQUIRED)
+add_library(radar_slam_landmarks_ros src/ros/landmarks_ros.cpp src/ros/landmarks_nodelet.cpp)
+target_include_directories(radar_slam_landmarks_ros PUBLIC ${pcl_conversions_INCLUDE_DIRS})
+add_dependencies(radar_slam_landmarks_ros ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(radar_slam_landmarks_ros radar_slam_landmarks radar_slam_ros)
+add_executable(radar_landmarks src/nodes/radar_landmarks_main.cpp)
+target_link_libraries(radar_landmarks radar_slam_landmarks_ros)
 
 # ----------------------------------------------------------- benchmarks
 # Google Benchmark binaries, built by `make bench` (target radar_slam_benchmarks).
@@ -185,7 +193,7 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
   radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
   radar_slam_add_pytest(ego_cli test/python/test_ego_cli.py candump_to_bag radar_slam_offline radar_ego_motion)
-  radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion)
+  radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion radar_landmarks)
   radar_slam_add_pytest(robustness test/python/test_robustness.py candump_to_bag radar_slam_offline simulate_garage)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
   # The install space on its own (scripts/run_tests.sh runs `catkin_make install` first).
@@ -246,6 +254,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_pcl_points test/ros/test_pcl_points.cpp)
   target_include_directories(test_pcl_points PRIVATE ${PCL_INCLUDE_DIRS} ${pcl_conversions_INCLUDE_DIRS})
   target_link_libraries(test_pcl_points radar_slam_ros ${PCL_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
+
+  catkin_add_gtest(test_landmarks_ros test/ros/test_landmarks_ros.cpp)
+  target_link_libraries(test_landmarks_ros radar_slam_landmarks_ros ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_timing_oracle test/ros/test_timing_oracle.cpp)
   target_link_libraries(test_timing_oracle radar_slam_ros ${GTEST_MAIN_LIBRARIES})

@@ -13,6 +13,11 @@
     <description>DDAF (or the closest-point converter): radar/points to LaserScan with a truthful time_increment.</description>
   </class>
 </library>
+<library path="lib/libradar_slam_landmarks_ros">
+  <class name="radar_slam/LandmarksNodelet" type="radar_slam::LandmarksNodelet" base_class_type="nodelet::Nodelet">
+    <description>Corner-reflector landmarks: ddaf/points to radar/landmarks (MarkerArray) and radar/landmark_array (positions with covariance).</description>
+  </class>
+</library>
 <library path="lib/libradar_slam_slam_nodelet">
   <class name="radar_slam/MrptGraphslamNodelet" type="radar_slam::MrptGraphslamNodelet" base_class_type="nodelet::Nodelet">
     <description>Patched MRPT graph SLAM with per-beam deskew: scan + odometry to map, robot_trajectory, tf map->odom.</description>

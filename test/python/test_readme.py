@@ -8,7 +8,8 @@ import subprocess
 import pytest
 
 NODES = {"can_aggregator": "### can_aggregator", "odometry_ekf": "### odometry_ekf", "ddaf": "### ddaf",
-         "mrpt_graphslam": "### mrpt_graphslam", "radar_ego_motion": "### radar_ego_motion"}
+         "mrpt_graphslam": "### mrpt_graphslam", "radar_ego_motion": "### radar_ego_motion",
+         "radar_landmarks": "### radar_landmarks"}
 
 
 def _readme_params(src_dir, heading):

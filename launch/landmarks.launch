@@ -1,0 +1,19 @@
+<launch>
+  <!-- Corner-reflector landmarks from ddaf/points (run ddaf.launch too).
+       roslaunch radar_slam landmarks.launch                 as a node
+       roslaunch radar_slam landmarks.launch nodelet:=true manager:=radar_manager start_manager:=false -->
+  <arg name="nodelet" default="false" doc="load as radar_slam/LandmarksNodelet"/>
+  <arg name="manager" default="radar_manager" doc="nodelet manager"/>
+  <arg name="start_manager" default="true" doc="start the nodelet manager here (nodelet:=true)"/>
+  <arg name="min_mean_rcs" default="12.0" doc="mean RCS a landmark cluster needs [dBsm]"/>
+
+  <node unless="$(arg nodelet)" pkg="radar_slam" type="radar_landmarks" name="radar_landmarks" output="screen">
+    <param name="min_mean_rcs" value="$(arg min_mean_rcs)"/>
+  </node>
+  <group if="$(arg nodelet)">
+    <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
+    <node pkg="nodelet" type="nodelet" name="radar_landmarks" args="load radar_slam/LandmarksNodelet $(arg manager)" output="screen">
+      <param name="min_mean_rcs" value="$(arg min_mean_rcs)"/>
+    </node>
+  </group>
+</launch>

@@ -1,0 +1,188 @@
+#include "radar_slam/ros/landmarks_ros.h"
+
+#include <pcl_conversions/pcl_conversions.h>
+
+#include <cmath>
+
+#include "radar_slam/ros/conversions.h"
+#include "radar_slam/ros/pcl_point_types.h"
+
+namespace radar_slam {
+
+namespace {
+struct RosParamReader {
+  const ros::NodeHandle& pnh;
+  template <class V>
+  void operator()(const std::string& name, V& v) const { pnh.param(name, v, v); }
+};
+}  // namespace
+
+const OptionTable<LandmarksRosOptions>& LandmarksRosOptions::table() {
+  using O = LandmarksRosOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    t.include(LandmarkOptions::table(), [](O& o) -> LandmarkOptions& { return o.landmarks; });
+    t.real("marker_scale", [](O& o) -> double& { return o.marker_scale; }, 0.0, 10.0, "m",
+           "diameter of a landmark's sphere in rviz", false, true);
+    return t;
+  }();
+  return t;
+}
+
+LandmarksRosOptions LandmarksRosOptions::fromParams(const ros::NodeHandle& pnh) {
+  LandmarksRosOptions o;
+  table().read(o, RosParamReader{pnh});
+  table().checkBounds(o);
+  o.landmarks.validate();
+  return o;
+}
+
+namespace ros_conv {
+
+radar_slam::RadarLandmarkArray toLandmarkArray(const std::vector<Landmark>& lms, const std_msgs::Header& header) {
+  radar_slam::RadarLandmarkArray a;
+  a.header = header;
+  for (const auto& l : lms) {
+    radar_slam::RadarLandmark m;
+    m.id = static_cast<uint32_t>(l.id);
+    m.position.x = l.x;
+    m.position.y = l.y;
+    m.covariance[0] = l.cov[0];
+    m.covariance[1] = m.covariance[2] = l.cov[1];
+    m.covariance[3] = l.cov[2];
+    m.rcs = static_cast<float>(l.rcs);
+    m.observations = static_cast<uint32_t>(l.observations);
+    m.points = static_cast<uint32_t>(l.points);
+    m.first_seen = toRos(l.first_seen);
+    m.last_seen = toRos(l.last_seen);
+    a.landmarks.push_back(m);
+  }
+  return a;
+}
+
+visualization_msgs::MarkerArray toLandmarkMarkers(const std::vector<Landmark>& lms, const std_msgs::Header& header,
+                                                  double scale) {
+  visualization_msgs::MarkerArray out;
+  visualization_msgs::Marker clear;
+  clear.header = header;
+  clear.action = visualization_msgs::Marker::DELETEALL;
+  out.markers.push_back(clear);
+  for (const auto& l : lms) {
+    visualization_msgs::Marker s;
+    s.header = header;
+    s.ns = "landmarks";
+    s.id = l.id;
+    s.type = visualization_msgs::Marker::SPHERE;
+    s.action = visualization_msgs::Marker::ADD;
+    s.pose.position.x = l.x;
+    s.pose.position.y = l.y;
+    s.pose.orientation.w = 1.0;
+    s.scale.x = s.scale.y = s.scale.z = scale;
+    s.color.r = 1.0f;
+    s.color.g = 0.5f;
+    s.color.a = 0.9f;
+    out.markers.push_back(s);
+    // 2-sigma ellipse of the covariance: a flat cylinder along its axes.
+    const double a = l.cov[0], b = l.cov[1], c = l.cov[2];
+    const double tr = 0.5 * (a + c), det = std::sqrt(std::max(0.25 * (a - c) * (a - c) + b * b, 0.0));
+    const double l1 = tr + det, l2 = std::max(tr - det, 0.0);
+    const double yaw = 0.5 * std::atan2(2.0 * b, a - c);
+    visualization_msgs::Marker e = s;
+    e.ns = "landmark_covariance";
+    e.type = visualization_msgs::Marker::CYLINDER;
+    e.scale.x = 4.0 * std::sqrt(l1);
+    e.scale.y = 4.0 * std::sqrt(l2);
+    e.scale.z = 0.02;
+    e.pose.orientation.z = std::sin(0.5 * yaw);
+    e.pose.orientation.w = std::cos(0.5 * yaw);
+    e.color.r = 1.0f;
+    e.color.g = 1.0f;
+    e.color.b = 0.0f;
+    e.color.a = 0.5f;
+    out.markers.push_back(e);
+    visualization_msgs::Marker t = s;
+    t.ns = "landmark_labels";
+    t.type = visualization_msgs::Marker::TEXT_VIEW_FACING;
+    t.pose.position.z = scale;
+    t.scale.x = t.scale.y = 0.0;
+    t.scale.z = 0.3;
+    t.color.r = t.color.g = t.color.b = 1.0f;
+    t.color.a = 1.0f;
+    char txt[64];
+    std::snprintf(txt, sizeof(txt), "L%d %.1f dBsm", l.id, l.rcs);
+    t.text = txt;
+    out.markers.push_back(t);
+  }
+  return out;
+}
+
+}  // namespace ros_conv
+
+LandmarksRos::LandmarksRos(ros::NodeHandle nh, ros::NodeHandle pnh)
+    : options_(LandmarksRosOptions::fromParams(pnh)), updater_(nh, pnh) {
+  det_ = std::make_unique<LandmarkDetector>(options_.landmarks);
+  markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("radar/landmarks", 2, true);
+  array_pub_ = nh.advertise<radar_slam::RadarLandmarkArray>("radar/landmark_array", 2, true);
+  sub_ = nh.subscribe("ddaf/points", 20, &LandmarksRos::onPoints, this);
+  updater_.setHardwareID("radar_slam landmarks");
+  updater_.add("Radar landmarks", this, &LandmarksRos::diagnose);
+  diag_timer_ = nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
+}
+
+void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++received_;
+  bool has_rcs = false;
+  for (const auto& f : msg->fields) has_rcs = has_rcs || f.name == "rcs";
+  if (!has_rcs || msg->width * msg->height * msg->point_step > msg->data.size()) {
+    ++bad_clouds_;
+    last_problem_ = !has_rcs ? "ddaf/points: no 'rcs' field" : "ddaf/points: data shorter than its layout";
+    ROS_WARN_THROTTLE(5.0, "radar_landmarks: %s", last_problem_.c_str());
+    return;
+  }
+  if (!frame_.empty() && msg->header.frame_id != frame_) {
+    // Landmarks of one frame cannot be updated from another: start again.
+    ++frame_changes_;
+    det_ = std::make_unique<LandmarkDetector>(options_.landmarks);
+    last_problem_ = "ddaf/points frame changed from '" + frame_ + "' to '" + msg->header.frame_id + "': landmarks cleared";
+    ROS_WARN("radar_landmarks: %s", last_problem_.c_str());
+  }
+  frame_ = msg->header.frame_id;
+  pcl::PointCloud<PclBeamPoint> cloud;
+  pcl::fromROSMsg(*msg, cloud);
+  std::vector<LandmarkInput> in;
+  in.reserve(cloud.size());
+  for (const auto& p : cloud.points) in.push_back({p.x, p.y, p.rcs});
+  const uint64_t before = det_->stats().clusterings;
+  det_->addScan(ros_conv::fromRos(msg->header.stamp), in);
+  if (det_->stats().clusterings == before) return;  // publish after each clustering only
+  const auto lms = det_->landmarks();
+  std_msgs::Header h = msg->header;
+  markers_pub_.publish(ros_conv::toLandmarkMarkers(lms, h, options_.marker_scale));
+  array_pub_.publish(ros_conv::toLandmarkArray(lms, h));
+}
+
+void LandmarksRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const LandmarkStats& st = det_->stats();
+  s.add("clouds", received_);
+  s.add("bad clouds", bad_clouds_);
+  s.add("frame changes", frame_changes_);
+  s.add("points", st.points);
+  s.add("points below min_point_rcs or non-finite", st.points_weak);
+  s.add("clusterings", st.clusterings);
+  s.add("clusters", st.clusters);
+  s.add("refused few points", st.rejected_few_points);
+  s.add("refused few scans", st.rejected_few_cycles);
+  s.add("refused extent", st.rejected_extent);
+  s.add("refused weak", st.rejected_weak);
+  s.add("refused crowded", st.rejected_crowded);
+  s.add("accepted", st.accepted);
+  s.add("landmarks", det_->landmarks().size());
+  s.add("candidates", det_->all().size());
+  s.add("last problem", last_problem_);
+  if (received_ == 0) s.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no ddaf/points yet");
+  else s.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
+}
+
+}  // namespace radar_slam

@@ -1,0 +1,46 @@
+"""evaluate_landmarks on the bundled lap: the clustering finds the reflectors and
+beats every RCS threshold alone on precision; bad input is one line and exit 1."""
+import json
+import os
+
+BAG = "bags/garage_cars1_reflectors_low.bag"
+SCEN = "garage_cars1_reflectors_low"
+
+
+def test_clustering_against_rcs_threshold(run, src_dir, tmp_path):
+    out = tmp_path / "lm.json"
+    csv = tmp_path / "lm.csv"
+    run("evaluate_landmarks", "--bag", os.path.join(src_dir, BAG), "--scenario", SCEN, "--json", out,
+        "--landmarks-csv", csv)
+    r = json.load(open(out))
+    c = r["clustering"]
+    assert c["reflectors"] == 5
+    assert c["recall"] >= 0.8
+    best_threshold = max(t["precision"] for t in r["rcs_threshold"].values())
+    assert c["precision"] > 5 * best_threshold, (c, best_threshold)
+    rows = open(csv).read().splitlines()
+    assert rows[0].startswith("id,x,y,var_x,cov_xy,var_y")
+    assert len(rows) - 1 == c["detections"]
+    assert sum(int(l.split(",")[-1]) for l in rows[1:]) == c["true_positives"]
+
+
+def test_bad_input_is_one_line(run, src_dir, tmp_path):
+    bag = os.path.join(src_dir, BAG)
+    for args, needle in [
+        (["--bag", str(tmp_path / "missing.bag"), "--scenario", SCEN], "cannot read bag"),
+        (["--bag", bag, "--scenario", "nope"], "unknown scenario 'nope'"),
+        (["--bag", bag, "--scenario", SCEN, "--set", "landmarks.window=0"], "landmarks.window"),
+        (["--bag", bag, "--scenario", SCEN, "--rcs-thresholds", "1,x"], "'x' is not a number"),
+        (["--bag", bag, "--scenario", SCEN, "--poses", "gps"], "--poses"),
+        (["--bag", bag, "--scenario", SCEN, "--json", bag], "refusing to overwrite"),
+    ]:
+        p = run("evaluate_landmarks", *args, check=False)
+        assert p.returncode == 1, args
+        assert needle in p.stderr, (args, p.stderr)
+        assert len(p.stderr.strip().splitlines()) == 1, p.stderr
+    assert os.path.getsize(bag) > 1000000  # the input is untouched
+
+
+def test_help(run):
+    p = run("evaluate_landmarks", "--help")
+    assert "landmarks.min_mean_rcs" in p.stdout and "--poses" in p.stdout

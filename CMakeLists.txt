@@ -85,7 +85,7 @@ add_library(radar_slam_ros
   src/offline/scan_bag_source.cpp
 )
 add_dependencies(radar_slam_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
-target_link_libraries(radar_slam_ros radar_slam_core ${catkin_LIBRARIES})
+target_link_libraries(radar_slam_ros radar_slam_core radar_slam_landmarks ${catkin_LIBRARIES})
 
 add_library(radar_slam_nodelets
   src/ros/can_aggregator_nodelet.cpp
@@ -128,13 +128,18 @@ target_link_libraries(simulate_garage radar_slam_sim radar_slam_ros)
 
 # ------------------------------------------------- landmarks (PCL)
 # Corner-reflector landmarks from DDAF points: ROS-free, on PCL's kd-tree and
-# Euclidean clustering (Debian libpcl-dev). evaluate_landmarks scores them
+# Euclidean clustering (Debian libpcl-dev); the behind-a-surface ghost filter
+# (src/ghost) on its kd-tree too. evaluate_landmarks scores them
 # against the simulator's reflectors (it reads the worlds through radar_slam_sim).
 find_package(PCL REQUIRED COMPONENTS common kdtree search segmentation)
-add_library(radar_slam_landmarks
+# Static (position-independent): radar_slam_ros links the behind-a-surface
+# ghost filter into the offline pipeline without another shared library.
+add_library(radar_slam_landmarks STATIC
   src/landmarks/landmark_detector.cpp
   src/landmarks/landmark_eval.cpp
+  src/ghost/behind_surface_filter.cpp
 )
+set_target_properties(radar_slam_landmarks PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(radar_slam_landmarks PUBLIC ${PCL_INCLUDE_DIRS})
 target_link_libraries(radar_slam_landmarks radar_slam_core ${PCL_LIBRARIES})
 add_executable(evaluate_landmarks src/nodes/evaluate_landmarks_main.cpp)
@@ -193,6 +198,7 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
   radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
   radar_slam_add_pytest(evaluate_landmarks test/python/test_evaluate_landmarks.py evaluate_landmarks)
+  radar_slam_add_pytest(ghost_geometry test/python/test_ghost_geometry.py radar_slam_offline)
   radar_slam_add_pytest(ego_cli test/python/test_ego_cli.py candump_to_bag radar_slam_offline radar_ego_motion)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion radar_landmarks)
   radar_slam_add_pytest(robustness test/python/test_robustness.py candump_to_bag radar_slam_offline simulate_garage)
@@ -238,7 +244,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_ego_motion radar_slam_core ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_ego_motion PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
-  catkin_add_gtest(test_landmarks test/core/test_landmarks.cpp)
+  catkin_add_gtest(test_landmarks test/core/test_landmarks.cpp test/core/test_behind_surface.cpp)
   target_link_libraries(test_landmarks radar_slam_landmarks ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_velocity_fusion test/core/test_velocity_fusion.cpp)

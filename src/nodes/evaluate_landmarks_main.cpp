@@ -15,6 +15,8 @@
 #include "radar_slam/cli.h"
 #include "radar_slam/config.h"
 #include "radar_slam/ddaf/scan_converter.h"
+#include "radar_slam/ego/ego_motion.h"
+#include "radar_slam/ghost/behind_surface_filter.h"
 #include "radar_slam/landmarks/landmark_detector.h"
 #include "radar_slam/landmarks/landmark_eval.h"
 #include "radar_slam/output_file.h"
@@ -47,6 +49,8 @@ const char* kHelp =
     "  --rcs-thresholds LIST    comma-separated dBsm (default 0,5,10,15,20)\n"
     "  --set landmarks.KEY=V    landmark option (keys below)\n"
     "  --set ddaf.KEY=V         converter option (radar_slam_offline --help)\n"
+    "  --set ghost.KEY=V        behind-a-surface ghost rejection before DDAF (radar_slam_offline --help),\n"
+    "                           e.g. --set ghost.enabled=true\n"
     "  --json FILE              also write the figures as JSON\n"
     "  --landmarks-csv FILE     write the landmarks: id,x,y,var_x,cov_xy,var_y,rcs,observations,points,matched\n"
     "  --clusters-csv FILE      write every clustering's clusters of min_points or more:\n"
@@ -96,6 +100,7 @@ int main(int argc, char** argv) {
     if (!(radius > 0.0 && std::isfinite(radius))) throw CliError("--radius: must be > 0");
     const std::vector<double> thresholds = parseList(cli.get("rcs-thresholds", "0,5,10,15,20"));
     LandmarkOptions lo;
+    BehindSurfaceOptions go;
     const VehicleConfig vc = loadVehicleConfig(config);
     ConverterOptions co;
     co.scan_time = 1.0 / vc.aggregation.rate;
@@ -105,7 +110,8 @@ int main(int argc, char** argv) {
       const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
       if (key.rfind("landmarks.", 0) == 0) LandmarkOptions::table().set(lo, key.substr(10), value, "--set landmarks.");
       else if (key.rfind("ddaf.", 0) == 0) ConverterOptions::table().set(co, key.substr(5), value, "--set ddaf.");
-      else throw CliError("--set " + key + ": unknown section (landmarks., ddaf.)");
+      else if (key.rfind("ghost.", 0) == 0) BehindSurfaceOptions::table().set(go, key.substr(6), value, "--set ghost.");
+      else throw CliError("--set " + key + ": unknown section (landmarks., ddaf., ghost.)");
     }
     co.converter = "ddaf";
     co.validate();
@@ -165,6 +171,9 @@ int main(int argc, char** argv) {
                      << "," << fmt(c.ring_rcs, 2) << "," << clusterVerdictName(c.verdict) << "," << fmt(best, 3) << "\n";
       }
     };
+    std::unique_ptr<BehindSurfaceFilter> ghost;
+    if (go.enabled) ghost = std::make_unique<BehindSurfaceFilter>(EgoMotionEstimator::mountsOf(vc), go);
+    std::vector<Point2D> map_pts;
     ScanConverter ddaf(co);
     ScanOutput out;
     std::vector<Point2D> all_pts;
@@ -182,7 +191,13 @@ int main(int argc, char** argv) {
         ++bad_clouds;
         continue;
       }
+      if (ghost) ghost->apply(c, hist);
       if (ddaf.addCloud(c, hist, out) != ScanConverter::Status::kScan) continue;
+      if (ghost && go.map_source == "ddaf_points") {
+        map_pts.clear();
+        for (const auto& b : out.points) map_pts.push_back({b.x, b.y});
+        ghost->addMapPoints(out.scan.stamp, map_pts);
+      }
       in.clear();
       for (const auto& p : out.points) {
         in.push_back({p.x, p.y, p.rcs});

@@ -41,6 +41,7 @@ const char* kHelp =
     "  --set ddaf.KEY=VALUE     converter option (keys below)\n"
     "  --set slam.KEY=VALUE     SLAM option (keys below)\n"
     "  --set doppler.KEY=VALUE  Doppler ghost rejection before the converters (keys below)\n"
+    "  --set ghost.KEY=VALUE    behind-a-surface ghost rejection after it, on the DDAF map (keys below)\n"
     "  --no-slam                the converter stage only\n"
     "  --scans-bag FILE         also write scan, ddaf/points, radar/points, odometry and tf to a bag\n"
     "  --labels CSV             the simulator's detection labels: adds ghost survival to summary.json\n"
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
       radar_slam::printKeys(std::cout, "ddaf.", radar_slam::ConverterOptions::table().docs(false));
       radar_slam::printKeys(std::cout, "slam.", radar_slam::slam::slamOptionsTable().docs(false));
       radar_slam::printKeys(std::cout, "doppler.", radar_slam::DopplerFilterOptions::table().docs(false));
+      radar_slam::printKeys(std::cout, "ghost.", radar_slam::BehindSurfaceOptions::table().docs(false));
       return 0;
     }
     radar_slam::OfflineOptions o;
@@ -80,8 +82,10 @@ int main(int argc, char** argv) {
         radar_slam::applySlamSetting(slam_options, key.substr(5), value);
       } else if (key.rfind("doppler.", 0) == 0) {
         radar_slam::applyDopplerSetting(o.doppler, key.substr(8), value);
+      } else if (key.rfind("ghost.", 0) == 0) {
+        radar_slam::applyGhostSetting(o.ghost, key.substr(6), value);
       } else {
-        throw radar_slam::CliError("--set " + key + ": unknown prefix (ddaf., slam. or doppler.)");
+        throw radar_slam::CliError("--set " + key + ": unknown prefix (ddaf., slam., doppler. or ghost.)");
       }
     }
     try {

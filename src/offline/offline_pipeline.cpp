@@ -33,6 +33,10 @@ void applyDopplerSetting(DopplerFilterOptions& d, const std::string& key, const 
   DopplerFilterOptions::table().set(d, key, value, "--set doppler.");
 }
 
+void applyGhostSetting(BehindSurfaceOptions& g, const std::string& key, const std::string& value) {
+  BehindSurfaceOptions::table().set(g, key, value, "--set ghost.");
+}
+
 namespace {
 
 struct Labels {
@@ -180,7 +184,10 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   const bool primary_ddaf = o.converter.ddaf();
   std::unique_ptr<DopplerFilter> doppler;
   if (o.doppler.enabled) doppler = std::make_unique<DopplerFilter>(EgoMotionEstimator::mountsOf(vc), o.doppler);
+  std::unique_ptr<BehindSurfaceFilter> ghost;
+  if (o.ghost.enabled) ghost = std::make_unique<BehindSurfaceFilter>(EgoMotionEstimator::mountsOf(vc), o.ghost);
   std::vector<uint8_t> kept;
+  std::vector<Point2D> map_pts;
 
   std::unique_ptr<rosbag::Bag> out_bag;
   std::unique_ptr<AtomicOutput> out_file;
@@ -271,12 +278,28 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
         tags.resize(w);
       }
     }
+    if (ghost) {  // behind a surface of the DDAF map: dropped, their tags with them
+      ghost->apply(c, odom, &kept);
+      if (rep.have_labels) {
+        size_t w = 0;
+        for (size_t i = 0; i < kept.size(); ++i) {
+          if (kept[i]) tags[w++] = tags[i];
+          else if (tag_class[tags[i]]) ++rep.ghost_dropped[class_names[tag_class[tags[i]]]];
+        }
+        tags.resize(w);
+      }
+    }
     const std::vector<uint32_t>* tp = rep.have_labels ? &tags : nullptr;
 
     const auto sd = ddaf.addCloud(c, odom, out_d, tp);
     const auto sc = closest.addCloud(c, odom, out_c, tp);
     if (rep.have_labels && sd == ScanConverter::Status::kScan)
       for (uint32_t t : out_d.used_tags) survived[t] |= 1u;
+    if (ghost && o.ghost.map_source == "ddaf_points" && sd == ScanConverter::Status::kScan) {  // the map: DDAF's beam points, whichever converter is primary
+      map_pts.clear();
+      for (const auto& b : out_d.points) map_pts.push_back({b.x, b.y});
+      ghost->addMapPoints(out_d.scan.stamp, map_pts);
+    }
     if (rep.have_labels && sc == ScanConverter::Status::kScan)
       for (uint32_t t : out_c.used_tags) survived[t] |= 2u;
     const auto st_p = primary_ddaf ? sd : sc;
@@ -304,6 +327,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   rep.non_finite += prim.stats().non_finite;
   rep.data_time = t_end - t_begin;
   if (doppler) rep.doppler = doppler->stats();
+  if (ghost) rep.ghost = ghost->stats();
   if (rep.have_labels) {
     for (size_t i = 0; i < tag_class.size(); ++i) {
       if (tag_class[i] == 0) continue;
@@ -361,6 +385,15 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
       << ", \"clouds_unjudged\": " << d.clouds_unjudged << ", \"kept\": " << d.kept
       << ", \"dropped_inconsistent\": " << d.dropped_inconsistent << ", \"kept_unjudged\": " << d.kept_unjudged;
     if (r.have_labels) f << ", \"dropped_by_class\": " << cls(r.doppler_dropped);
+    f << "},\n";
+  }
+  if (o.ghost.enabled) {
+    const BehindSurfaceStats& g = r.ghost;
+    f << "  \"behind_surface_filter\": {\"clouds\": " << g.clouds << ", \"kept\": " << g.kept
+      << ", \"dropped_behind_surface\": " << g.dropped_behind_surface << ", \"kept_no_map\": " << g.kept_no_map
+      << ", \"kept_no_odometry\": " << g.kept_no_odometry << ", \"kept_no_mount\": " << g.kept_no_mount
+      << ", \"map_points\": " << g.map_points;
+    if (r.have_labels) f << ", \"dropped_by_class\": " << cls(r.ghost_dropped);
     f << "},\n";
   }
   for (const auto& kv : extra) f << "  \"" << kv.first << "\": " << kv.second << ",\n";

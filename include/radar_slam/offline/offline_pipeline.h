@@ -13,6 +13,7 @@
 
 #include "radar_slam/ddaf/scan_converter.h"
 #include "radar_slam/ego/doppler_filter.h"
+#include "radar_slam/ghost/behind_surface_filter.h"
 #include "radar_slam/geometry.h"
 
 namespace radar_slam {
@@ -44,6 +45,7 @@ struct OfflineOptions {
   std::string scans_bag;           // --scans-bag: write scan, ddaf/points, radar/points, tf
   std::string labels;              // --labels: the simulator's labels CSV, for ghost survival
   DopplerFilterOptions doppler;    // --set doppler.KEY=VALUE: ghost rejection before both converters
+  BehindSurfaceOptions ghost;      // --set ghost.KEY=VALUE: behind-a-surface rejection (after doppler), map from DDAF
   std::string points_topic = "radar/points";
   std::string odom_topic = "odometry";
   std::string scan_topic = "scan";  // a LaserScan bag (no points_topic): scan_bag_source.h
@@ -68,6 +70,8 @@ struct OfflineReport {
   std::map<std::string, uint64_t> by_class, survived_ddaf, survived_closest;
   DopplerFilterStats doppler;                      // with doppler.enabled
   std::map<std::string, uint64_t> doppler_dropped;  // with labels: dropped detections per class
+  BehindSurfaceStats ghost;                        // with ghost.enabled
+  std::map<std::string, uint64_t> ghost_dropped;   // with labels: dropped detections per class
 };
 
 // Throws std::runtime_error with a one-line reason (unreadable bag, missing topics, bad options).
@@ -77,6 +81,9 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink);
 void applyConverterSetting(ConverterOptions& c, const std::string& key, const std::string& value);
 // Applies `--set doppler.KEY=VALUE` (enabled, max_residual, inlier_threshold); throws naming the key.
 void applyDopplerSetting(DopplerFilterOptions& d, const std::string& key, const std::string& value);
+
+// Applies `--set ghost.KEY=VALUE` (BehindSurfaceOptions::table()); throws naming the key.
+void applyGhostSetting(BehindSurfaceOptions& g, const std::string& key, const std::string& value);
 
 // Writes summary.json from the report plus the sink's members.
 void writeSummary(const std::string& path, const OfflineOptions& o, const OfflineReport& r,

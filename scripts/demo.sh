@@ -21,7 +21,7 @@ t0=$(date +%s)
 step() { echo; echo "[demo $(( $(date +%s) - t0 )) s] $*"; }
 
 rm -rf "$out"
-mkdir -p "$out/lap" "$out/sim" "$out/ddaf" "$out/standard" "$out/figures"
+mkdir -p "$out/lap" "$out/sim" "$out/ddaf" "$out/standard" "$out/ghost" "$out/figures"
 
 step "1/6 the bundled lap: candump log -> bag (aggregator + EKF, no master)"
 "$bin/candump_to_bag" "$here/bags/$scenario.candump.gz" "$out/lap/lap.bag" | tail -n 2
@@ -47,6 +47,11 @@ step "4/6 evaluating against ground truth"
 "$here/scripts/evaluate" --gt "$sim.gt.tum" --est "$out/standard/trajectory.tum" --map "$out/standard/map.yaml" \
   --floorplan "$sim.floorplan.yaml" --bag "$sim.bag" --labels "$sim.labels.csv" --out "$out/eval_standard.json"
 "$here/scripts/evaluate" --gt "$sim.gt.tum" --est "$out/ddaf/odometry.tum" --out "$out/eval_odom.json"
+
+step "4b/6 behind-a-surface ghost stage (converters only) and corner-reflector landmarks"
+"$bin/radar_slam_offline" --bag "$sim.bag" --out "$out/ghost" --labels "$sim.labels.csv" --no-slam \
+  --set ghost.enabled=true | tail -n 2
+"$bin/evaluate_landmarks" --bag "$here/bags/$scenario.bag" --scenario "$scenario" --json "$out/landmarks.json" | head -n 3
 
 step "5/6 figures"
 "$here/scripts/plot_detections" "$sim" --out "$out/figures/raw_detections.png" \

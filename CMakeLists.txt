@@ -49,6 +49,8 @@ add_library(radar_slam_core
   src/core/text_input.cpp
   src/core/output_file.cpp
   src/aggregator/aggregator.cpp
+  src/aggregator/options.cpp
+  src/aggregator/runner.cpp
   src/ekf/dead_reckoning_ekf.cpp
   src/ego/ego_motion.cpp
   src/ego/doppler_filter.cpp
@@ -57,6 +59,7 @@ add_library(radar_slam_core
   src/ddaf/cell_locator.cpp
   src/ddaf/options.cpp
   src/ddaf/scan_converter.cpp
+  src/ddaf/cloud_queue.cpp
 )
 # No errno from math functions: sqrt stays one instruction in the DDAF hot loop.
 target_compile_options(radar_slam_core PRIVATE -fno-math-errno)
@@ -234,6 +237,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_package_paths test/core/test_package_paths.cpp)
   target_link_libraries(test_package_paths radar_slam_core ${GTEST_MAIN_LIBRARIES})
 
+  catkin_add_gtest(test_node_policy test/core/test_node_policy.cpp)
+  target_link_libraries(test_node_policy radar_slam_core ${GTEST_MAIN_LIBRARIES})
+  target_compile_definitions(test_node_policy PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
   catkin_add_gtest(test_ddaf test/core/test_ddaf.cpp)
   target_link_libraries(test_ddaf radar_slam_core ${GTEST_MAIN_LIBRARIES})
 
@@ -302,6 +309,8 @@ endif()
 # nodelet, and their tests.
 find_package(mrpt-graphslam REQUIRED)
 find_package(mrpt-ros1bridge REQUIRED)
+# The Ceres back end of the whole-graph optimisation (src/slam/graph_optimizer_ceres.cpp).
+find_package(Ceres REQUIRED)
 
 add_library(radar_slam_slam
   src/slam/deskew.cpp
@@ -312,6 +321,8 @@ add_library(radar_slam_slam
   src/slam/radar_nrd.cpp
   src/slam/radar_erd.cpp
   src/slam/radar_gso.cpp
+  src/slam/graph_optimizer.cpp
+  src/slam/graph_optimizer_ceres.cpp
   src/slam/deciders.cpp
   src/slam/loop_closer_erd.cpp
   src/slam/engine.cpp
@@ -322,13 +333,20 @@ add_library(radar_slam_slam
   src/slam/metrics.cpp
   src/slam/synthetic_garage.cpp
 )
-target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam)
+target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam Ceres::ceres)
 # DESIGN.md: CLoopCloserERD segfaults when its headers are compiled at -O2
 # (GCC's SLP vectoriser); test_slam_engine runs it.
 set_source_files_properties(src/slam/loop_closer_erd.cpp PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)
 
 add_executable(slam_synthetic_bench src/nodes/slam_synthetic_bench_main.cpp)
 target_link_libraries(slam_synthetic_bench radar_slam_slam)
+if(benchmark_FOUND)
+  # Whole-graph optimisation, levmarq against Ceres, 1,000 and 5,000 nodes (make bench).
+  add_executable(bench_graph_optimizer EXCLUDE_FROM_ALL test/bench/bench_graph_optimizer.cpp)
+  target_link_libraries(bench_graph_optimizer radar_slam_slam benchmark::benchmark)
+  target_include_directories(bench_graph_optimizer PRIVATE src/slam)
+  add_dependencies(radar_slam_benchmarks bench_graph_optimizer)
+endif()
 
 # ROS glue: the node mrpt_graphslam and the nodelet (added to the package's
 # nodelet library, listed in nodelets.xml).
@@ -350,13 +368,15 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_slam_deskew test/slam/test_deskew.cpp)
   target_link_libraries(test_slam_deskew radar_slam_slam ${GTEST_MAIN_LIBRARIES})
 
-  catkin_add_gtest(test_slam_matching test/slam/test_line_map.cpp test/slam/test_radar_gso.cpp test/slam/test_decisions.cpp)
+  catkin_add_gtest(test_slam_matching test/slam/test_line_map.cpp test/slam/test_radar_gso.cpp test/slam/test_decisions.cpp
+    test/slam/test_decider_params.cpp test/slam/test_graph_optimizer.cpp)
   target_link_libraries(test_slam_matching radar_slam_slam ${GTEST_MAIN_LIBRARIES})
   target_include_directories(test_slam_matching PRIVATE src/slam)
 
   catkin_add_gtest(test_slam_engine test/slam/test_slam_engine.cpp test/slam/test_slam_pipeline.cpp
     TIMEOUT 600)
   target_link_libraries(test_slam_engine radar_slam_slam ${GTEST_MAIN_LIBRARIES})
+  target_include_directories(test_slam_engine PRIVATE src/slam)
   target_compile_definitions(test_slam_engine PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
   catkin_add_gtest(test_slam_ros test/slam/test_slam_ros.cpp)
@@ -365,6 +385,14 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_slam_node test/slam/slam_node.test test/slam/test_slam_node.cpp)
 
   # The product end to end on the bundled lap: replay.launch as nodes and as nodelets.
+  # Node-level faults (issue 12): one binary, a launch file per fault.
+  add_rostest_gtest(test_node_faults test/launch/node_fault_silent_radar.test test/ros/test_node_faults.cpp)
+  target_link_libraries(test_node_faults radar_slam_ros)
+  target_compile_definitions(test_node_faults PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+    AGGREGATOR_BIN="$<TARGET_FILE:can_aggregator>")
+  add_dependencies(test_node_faults can_aggregator ddaf mrpt_graphslam)
+  add_rostest(test/launch/node_fault_tf.test DEPENDENCIES test_node_faults)
+  add_rostest(test/launch/node_fault_loop.test DEPENDENCIES test_node_faults)
   add_rostest_gtest(test_replay_e2e test/launch/replay_e2e_nodes.test test/ros/test_replay_e2e.cpp)
   target_link_libraries(test_replay_e2e ${catkin_LIBRARIES})
   add_dependencies(test_replay_e2e ddaf mrpt_graphslam radar_slam_nodelets radar_slam_slam_nodelet)

@@ -5,17 +5,10 @@
 #include <cmath>
 
 #include "radar_slam/ros/conversions.h"
+#include "radar_slam/ros/param_reader.h"
 #include "radar_slam/ros/pcl_point_types.h"
 
 namespace radar_slam {
-
-namespace {
-struct RosParamReader {
-  const ros::NodeHandle& pnh;
-  template <class V>
-  void operator()(const std::string& name, V& v) const { pnh.param(name, v, v); }
-};
-}  // namespace
 
 const OptionTable<LandmarksRosOptions>& LandmarksRosOptions::table() {
   using O = LandmarksRosOptions;

@@ -18,6 +18,7 @@
 // distance of 0.18 from odometry.
 #pragma once
 
+#include <cmath>
 #include <mrpt/graphslam/interfaces/CNodeRegistrationDecider.h>
 
 #include "decisions.h"
@@ -36,17 +37,17 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
 
   struct Params {
     double registration_max_distance = 1.0;  // m
-    double registration_max_angle = 0.26;    // rad (15 deg in the .ini)
+    double registration_max_angle = 15.0 * M_PI / 180.0;  // rad (given in deg)
     int submap_keyframes = 6;
     int keyframe_scans = 1;                  // scans per keyframe (0: all since the last node)
     int query_scans = 3;                     // the latest scans matched (the node's own first)
-    MatchOptions match;                      // keys match_* of the section
+    MatchOptions match{/*max_dist=*/0.6};    // keys match_* of the section
     double inlier_distance = 0.3;            // m
     double min_inlier_fraction = 0.45;
     double gate_xy_abs = 0.15, gate_xy_per_m = 0.05;      // m, m per m travelled
-    double gate_yaw_abs = 0.035, gate_yaw_per_m = 0.017;  // rad, rad per m
+    double gate_yaw_abs = 2.0 * M_PI / 180.0, gate_yaw_per_m = 1.0 * M_PI / 180.0;  // rad, rad per m (given in deg)
     double information_inflation = 2.0;      // scan-match information divided by this
-    double floor_xy = 0.005, floor_yaw = 0.0009;  // m, rad: smallest edge uncertainty
+    double floor_xy = 0.005, floor_yaw = 0.05 * M_PI / 180.0;  // m, rad (floor_sigma_yaw_deg): smallest edge uncertainty
     OdometryNoise odometry;                  // the prior (data sheet); xy_rel and yaw_per_sqrt_m are re-estimated
     // The gates also open to gate_sigmas standard deviations of the odometry
     // increment under the noise in use (0: the fixed gates alone).
@@ -55,6 +56,17 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
     // An odometry edge's yaw sigma is at least what the odometry message's
     // covariance grew by over the increment, when it carries one.
     bool use_message_covariance = true;
+    // [ours] The odometry's distance scale, estimated from the accepted
+    // matches (their prior-free along-track length against the odometry's,
+    // weighted by the match's along-track information) once
+    // odom_scale_min_samples matches of at least 0.5 m agree, within
+    // ±odom_scale_max; the odometry increment (the prior's mean and the
+    // match's seed) is corrected by it. Off: the prior is the raw increment,
+    // and a tyre-radius error the prior treats as noise leaks into the edges
+    // where the scans constrain the motion weakly along track.
+    bool scale_estimate = false;
+    int scale_min_samples = 20;
+    double scale_max = 0.05;  // relative
   } params;
 
   const DecisionLog& decisions() const { return log_; }
@@ -71,6 +83,11 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
     }
   }
 
+  // The distance scale error in use (odometry / matches - 1; 0 until estimated
+  // or when params.scale_estimate is off) and the matches it rests on.
+  double odometryScaleError() const;
+  size_t odometryScaleSamples() const { return scale_n_; }
+
   size_t timesUsedIcp() const { return used_icp_; }
   size_t timesUsedOdometry() const { return used_odom_; }
 
@@ -85,6 +102,8 @@ class CRadarNRD : public mrpt::graphslam::deciders::CNodeRegistrationDecider<Gra
   double msg_var_since_ = 0.0;  // rad^2 of the message's yaw variance since the last node
   bool msg_var_seen_ = false;
   size_t msg_cov_used_ = 0;
+  double scale_w_ = 0.0, scale_wb_ = 0.0;  // Σ w, Σ w·(match/odometry - 1) along track
+  size_t scale_n_ = 0;
 };
 
 }  // namespace slam

@@ -7,10 +7,16 @@
 #include <mrpt/graphslam/levmarq.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <future>
+#include <sstream>
+#include <fstream>
+#include <map>
 
+#include "deciders.h"
 #include "garage_run.h"
+#include "radar_slam/slam/metrics.h"
 
 using namespace radar_slam;
 using namespace radar_slam::slam;
@@ -87,6 +93,10 @@ TEST(SlamEngine, StartupErrorsAreOneLineNamingTheField) {
   o.gso = "CNoSuchGSO";
   EXPECT_NE(message(o).find("deciders_optimizers/GSO"), std::string::npos);
   o = defaultOptions().engine;
+  o.full_optimizer = "g2o";
+  EXPECT_NE(message(o).find("full_optimizer"), std::string::npos);
+  EXPECT_NE(message(o).find("g2o"), std::string::npos);
+  o = defaultOptions().engine;
   o.ini_file = "/nonexistent/graphslam.ini";
   const std::string m = message(o);
   EXPECT_NE(m.find("ini_file"), std::string::npos);
@@ -111,6 +121,83 @@ TEST(SlamEngine, EveryDeciderCombinationRuns) {
         EXPECT_EQ(p->counters().scans_used, d.scans.size());
         if (nrd != "CEmptyNRD") EXPECT_GE(p->engine().stats().nodes, 5u);
       }
+}
+
+// loop_closer_erd.cpp: MRPT's own layout of CLoopCloserERD puts its virtual
+// base CEdgeRegistrationDecider 8 bytes off the 16 its type needs (UBSan:
+// misaligned constructor call). Ours puts every base at its alignment.
+TEST(SlamEngine, LoopCloserErdBasesSitAtTheirAlignment) {
+  using radar_slam::slam::EdgeDecider;
+  for (int i = 0; i < 3; ++i) {
+    std::unique_ptr<EdgeDecider> erd(radar_slam::slam::createEdgeDecider("CLoopCloserERD"));
+    ASSERT_TRUE(erd);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(erd.get()) % alignof(EdgeDecider), 0u);
+    EXPECT_TRUE(radar_slam::slam::loopCloserLayoutAligned(erd.get()));
+  }
+  // The check names only the loop closer: another decider is not one.
+  std::unique_ptr<EdgeDecider> other(radar_slam::slam::createEdgeDecider("CICPCriteriaERD"));
+  ASSERT_TRUE(other);
+  EXPECT_FALSE(radar_slam::slam::loopCloserLayoutAligned(other.get()));
+}
+
+// full_optimizer=ceres in the engine: over a lap and a fifth (the loop
+// closes, a whole-graph optimisation after every closure) none is refused, and
+// the trajectory is as close to the ground truth as levmarq's (ATE raw and
+// aligned within 1 cm of it). The two do not give the same poses: levmarq
+// stops short of the weighted minimum (test_graph_optimizer), and the
+// deciders then work from slightly different poses.
+TEST(SlamEngine, CeresFullOptimizerClosesTheLoopAsWellAsLevmarq) {
+  const GarageData d = shortDrive(1.2);
+  std::map<std::string, AteResult> ate;
+  for (const std::string b : {"levmarq", "ceres"}) {
+    SCOPED_TRACE(b);
+    SlamOptions o = defaultOptions();
+    o.engine.full_optimizer = b;
+    o.engine.full_optimization_min_residual_xy = 0.0;  // after every closure
+    o.engine.full_optimization_min_residual_yaw = 0.0;
+    std::unique_ptr<SlamPipeline> p;
+    ASSERT_NO_THROW(p = runGarage(o, d));
+    const EngineStats st = p->engine().stats();
+    EXPECT_GT(st.loop_closures, 0u);
+    EXPECT_GT(st.full_optimizations, 1u);
+    EXPECT_TRUE(st.full_optimization_errors.empty());
+    EXPECT_GT(st.full_optimization_seconds_total, 0.0);
+    ate[b] = computeAte(p->engine().trajectory(), d.ground_truth);
+    std::printf("%s: %zu full optimisations, ATE %.4f m raw, %.4f m aligned\n", b.c_str(), st.full_optimizations,
+                ate[b].unaligned, ate[b].aligned);
+  }
+  EXPECT_LT(ate["ceres"].unaligned, ate["levmarq"].unaligned + 0.01);
+  EXPECT_LT(ate["ceres"].aligned, ate["levmarq"].aligned + 0.01);
+}
+
+// odom_scale_estimate: the odometry's distance scale error comes out of the
+// matches (synthetic odometry 3 % long: within 1 % of it; exact odometry:
+// within 0.7 % of 0), and is 0 while the key is off (the shipped .ini).
+TEST(SlamEngine, OdometryScaleErrorIsEstimatedWhenAsked) {
+  std::ifstream in(std::string(CONFIG_DIR) + "/graphslam.ini");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string ini = text.str();
+  const std::string off = "odom_scale_estimate = false";
+  ASSERT_NE(ini.find(off), std::string::npos);
+  ini.replace(ini.find(off), off.size(), "odom_scale_estimate = true");
+  const std::string path = ::testing::TempDir() + "/scale_on.ini";
+  std::ofstream(path) << ini;
+  for (double e : {0.03, 0.0}) {
+    SCOPED_TRACE("odometry scale error " + std::to_string(e));
+    GarageOptions g;
+    g.laps = 1.0;
+    g.odom_scale_error = e;
+    const GarageData d = simulateGarage(g);
+    SlamOptions o = defaultOptions();
+    o.engine.ini_file = path;
+    const EngineStats on = runGarage(o, d)->engine().stats();
+    EXPECT_GE(on.odom_scale_samples, 20u);
+    EXPECT_NEAR(on.odom_scale_error, e, e > 0 ? 0.01 : 0.007);
+    std::printf("odometry %.3f: estimated %.4f from %zu matches\n", e, on.odom_scale_error, on.odom_scale_samples);
+    const EngineStats shipped = runGarage(defaultOptions(), d)->engine().stats();
+    EXPECT_EQ(shipped.odom_scale_error, 0.0);
+  }
 }
 
 // CLoopCloserERD over a whole lap, loop included (where it crashed at -O2).

@@ -45,6 +45,8 @@ const char* kHelp =
     "  --poses ground_truth|odometry  place the points with /ground_truth/odom (default:\n"
     "                           the clustering alone, no localisation error) or with odometry\n"
     "                           (drifting odom frame, what the node sees without SLAM)\n"
+    "  --poses-tum FILE         place the points with these poses instead (TUM: t x y z qx qy qz qw,\n"
+    "                           e.g. radar_slam_offline's trajectory.tum: SLAM's map frame)\n"
     "  --radius M               match radius (default 0.3)\n"
     "  --rcs-thresholds LIST    comma-separated dBsm (default 0,5,10,15,20)\n"
     "  --set landmarks.KEY=V    landmark option (keys below)\n"
@@ -83,7 +85,7 @@ int main(int argc, char** argv) {
   using namespace radar_slam;
   try {
     Cli cli(argc, argv,
-            {"bag", "scenario", "worlds", "config", "poses", "radius", "rcs-thresholds", "json", "landmarks-csv", "clusters-csv"}, {},
+            {"bag", "scenario", "worlds", "config", "poses", "radius", "rcs-thresholds", "json", "landmarks-csv", "clusters-csv", "poses-tum"}, {},
             {"set"});
     if (cli.help()) {
       std::cout << kHelp << "\n--set keys (default, unit):\n";
@@ -117,7 +119,7 @@ int main(int argc, char** argv) {
     co.validate();
     // Outputs are checked before the run (never over an input, never after minutes of work).
     for (const char* opt : {"json", "landmarks-csv", "clusters-csv"})
-      if (cli.has(opt)) refuseOutputOverInput(cli.get(opt), {bag_path, config});
+      if (cli.has(opt)) refuseOutputOverInput(cli.get(opt), {bag_path, config, cli.get("poses-tum")});
     LandmarkDetector det(lo);
 
     // The true reflectors, in the ground-truth frame (origin: the route's start pose).
@@ -137,9 +139,24 @@ int main(int argc, char** argv) {
     } catch (const rosbag::BagException& e) {
       throw std::runtime_error(bag_path + ": cannot read bag (" + e.what() + ")");
     }
-    const std::string pose_topic = poses == "ground_truth" ? "/ground_truth/odom" : "odometry";
+    const std::string pose_topic = cli.has("poses-tum") ? cli.get("poses-tum")
+                                   : poses == "ground_truth" ? "/ground_truth/odom" : "odometry";
     PoseHistory hist(1e12);
-    {
+    if (cli.has("poses-tum")) {
+      std::ifstream f(cli.get("poses-tum"));
+      if (!f) throw std::runtime_error(cli.get("poses-tum") + ": cannot open");
+      std::string line;
+      size_t n = 0;
+      while (std::getline(f, line)) {
+        ++n;
+        if (line.empty() || line[0] == '#') continue;
+        std::istringstream ls(line);
+        double t, x, y, z, qx, qy, qz, qw;
+        if (!(ls >> t >> x >> y >> z >> qx >> qy >> qz >> qw) || !std::isfinite(t + x + y + qz + qw))
+          throw std::runtime_error(cli.get("poses-tum") + ":" + std::to_string(n) + ": not a TUM pose line");
+        hist.add(t, {x, y, wrapAngle(2.0 * std::atan2(qz, qw))});
+      }
+    } else {
       rosbag::View v(bag, rosbag::TopicQuery(pose_topic));
       for (const auto& m : v) {
         const auto od = m.instantiate<nav_msgs::Odometry>();

@@ -41,6 +41,25 @@ def test_bad_input_is_one_line(run, src_dir, tmp_path):
     assert os.path.getsize(bag) > 1000000  # the input is untouched
 
 
+def test_poses_from_a_tum_file(run, src_dir, tmp_path):
+    # The ground truth as a TUM file gives the same figures as /ground_truth/odom ...
+    bag = os.path.join(src_dir, BAG)
+    gt = os.path.join(src_dir, "bags/garage_cars1_reflectors_low.gt.tum")
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--json", a)
+    run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--poses-tum", gt, "--json", b)
+    ca, cb = json.load(open(a))["clustering"], json.load(open(b))["clustering"]
+    assert cb["recall"] >= 0.8 and abs(ca["precision"] - cb["precision"]) <= 0.15, (ca, cb)
+    # ... a bad line is named, and the file is never an output.
+    bad = tmp_path / "bad.tum"
+    bad.write_text("1700000000.0 0 0 0 0 0 0 1\n1700000001.0 x 0 0 0 0 0 1\n")
+    p = run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--poses-tum", bad, check=False)
+    assert p.returncode == 1 and "bad.tum:2: not a TUM pose line" in p.stderr, p.stderr
+    p = run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--poses-tum", bad, "--json", bad, check=False)
+    assert p.returncode == 1 and "refusing to overwrite" in p.stderr
+    assert bad.read_text().startswith("1700000000.0")
+
+
 def test_help(run):
     p = run("evaluate_landmarks", "--help")
     assert "landmarks.min_mean_rcs" in p.stdout and "--poses" in p.stdout

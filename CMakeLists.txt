@@ -9,7 +9,7 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 set(ROS_DEPS
-  roscpp roslib rosbag nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs
+  roscpp roslib rosbag nodelet pluginlib std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs visualization_msgs
   diagnostic_msgs diagnostic_updater dynamic_reconfigure tf2 tf2_ros tf2_msgs
   tf2_geometry_msgs message_filters laser_geometry message_generation)
 
@@ -18,8 +18,8 @@ find_package(Eigen3 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
 # ---------------------------------------------------------------- messages
-add_message_files(DIRECTORY msg FILES RadarDetection.msg RadarDetectionArray.msg)
-generate_messages(DEPENDENCIES std_msgs)
+add_message_files(DIRECTORY msg FILES RadarDetection.msg RadarDetectionArray.msg RadarLandmark.msg RadarLandmarkArray.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 generate_dynamic_reconfigure_options(cfg/Ddaf.cfg)
 
 catkin_package(
@@ -88,7 +88,7 @@ add_library(radar_slam_ros
   src/offline/scan_bag_source.cpp
 )
 add_dependencies(radar_slam_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
-target_link_libraries(radar_slam_ros radar_slam_core ${catkin_LIBRARIES})
+target_link_libraries(radar_slam_ros radar_slam_core radar_slam_landmarks ${catkin_LIBRARIES})
 
 add_library(radar_slam_nodelets
   src/ros/can_aggregator_nodelet.cpp
@@ -128,6 +128,33 @@ add_library(radar_slam_sim
 target_link_libraries(radar_slam_sim radar_slam_core)
 add_executable(simulate_garage src/nodes/simulate_garage_main.cpp)
 target_link_libraries(simulate_garage radar_slam_sim radar_slam_ros)
+
+# ------------------------------------------------- landmarks (PCL)
+# Corner-reflector landmarks from DDAF points: ROS-free, on PCL's kd-tree and
+# Euclidean clustering (Debian libpcl-dev); the behind-a-surface ghost filter
+# (src/ghost) on its kd-tree too. evaluate_landmarks scores them
+# against the simulator's reflectors (it reads the worlds through radar_slam_sim).
+find_package(PCL REQUIRED COMPONENTS common kdtree search segmentation)
+# Static (position-independent): radar_slam_ros links the behind-a-surface
+# ghost filter into the offline pipeline without another shared library.
+add_library(radar_slam_landmarks STATIC
+  src/landmarks/landmark_detector.cpp
+  src/landmarks/landmark_eval.cpp
+  src/ghost/behind_surface_filter.cpp
+)
+set_target_properties(radar_slam_landmarks PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(radar_slam_landmarks PUBLIC ${PCL_INCLUDE_DIRS})
+target_link_libraries(radar_slam_landmarks radar_slam_core ${PCL_LIBRARIES})
+add_executable(evaluate_landmarks src/nodes/evaluate_landmarks_main.cpp)
+target_link_libraries(evaluate_landmarks radar_slam_landmarks radar_slam_sim radar_slam_ros)
+# The ROS glue (radar/landmarks, radar/landmark_array), its nodelet and node.
+find_package(pcl_conversions REQUIRED)
+add_library(radar_slam_landmarks_ros src/ros/landmarks_ros.cpp src/ros/landmarks_nodelet.cpp)
+target_include_directories(radar_slam_landmarks_ros PUBLIC ${pcl_conversions_INCLUDE_DIRS})
+add_dependencies(radar_slam_landmarks_ros ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(radar_slam_landmarks_ros radar_slam_landmarks radar_slam_ros)
+add_executable(radar_landmarks src/nodes/radar_landmarks_main.cpp)
+target_link_libraries(radar_landmarks radar_slam_landmarks_ros)
 
 # ----------------------------------------------------------- benchmarks
 # Google Benchmark binaries, built by `make bench` (target radar_slam_benchmarks).
@@ -173,8 +200,10 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(radar_configure test/python/test_radar_configure.py radar_configure)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
   radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
+  radar_slam_add_pytest(evaluate_landmarks test/python/test_evaluate_landmarks.py evaluate_landmarks)
+  radar_slam_add_pytest(ghost_geometry test/python/test_ghost_geometry.py radar_slam_offline)
   radar_slam_add_pytest(ego_cli test/python/test_ego_cli.py candump_to_bag radar_slam_offline radar_ego_motion)
-  radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion)
+  radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion radar_landmarks)
   radar_slam_add_pytest(robustness test/python/test_robustness.py candump_to_bag radar_slam_offline simulate_garage)
   radar_slam_add_pytest(bundled_lap test/python/test_bundled_lap.py candump_to_bag radar_slam_offline)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
@@ -223,6 +252,9 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_ego_motion radar_slam_core ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_ego_motion PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
+  catkin_add_gtest(test_landmarks test/core/test_landmarks.cpp test/core/test_behind_surface.cpp)
+  target_link_libraries(test_landmarks radar_slam_landmarks ${GTEST_MAIN_LIBRARIES})
+
   catkin_add_gtest(test_velocity_fusion test/core/test_velocity_fusion.cpp)
   target_link_libraries(test_velocity_fusion radar_slam_core ${GTEST_MAIN_LIBRARIES})
   catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
@@ -237,6 +269,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_pcl_points test/ros/test_pcl_points.cpp)
   target_include_directories(test_pcl_points PRIVATE ${PCL_INCLUDE_DIRS} ${pcl_conversions_INCLUDE_DIRS})
   target_link_libraries(test_pcl_points radar_slam_ros ${PCL_LIBRARIES} ${GTEST_MAIN_LIBRARIES})
+
+  catkin_add_gtest(test_landmarks_ros test/ros/test_landmarks_ros.cpp)
+  target_link_libraries(test_landmarks_ros radar_slam_landmarks_ros ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_timing_oracle test/ros/test_timing_oracle.cpp)
   target_link_libraries(test_timing_oracle radar_slam_ros ${GTEST_MAIN_LIBRARIES})
@@ -391,13 +426,13 @@ get_filename_component(RADAR_SLAM_REPO "${PROJECT_SOURCE_DIR}/package.xml" REALP
 get_filename_component(RADAR_SLAM_REPO "${RADAR_SLAM_REPO}" DIRECTORY)
 install(TARGETS
     radar_slam_core radar_slam_ros radar_slam_nodelets radar_slam_sim
-    radar_slam_slam radar_slam_slam_ros radar_slam_slam_nodelet
+    radar_slam_slam radar_slam_slam_ros radar_slam_slam_nodelet radar_slam_landmarks_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(TARGETS
     can_aggregator odometry_ekf ddaf radar_ego_motion radar_configure candump_to_bag simulate_garage
-    mrpt_graphslam radar_slam_offline slam_synthetic_bench
+    mrpt_graphslam radar_slam_offline slam_synthetic_bench radar_landmarks evaluate_landmarks
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY ${RADAR_SLAM_REPO}/include/radar_slam/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY ${RADAR_SLAM_REPO}/launch ${RADAR_SLAM_REPO}/config

@@ -18,6 +18,7 @@
   <arg name="output_dir" default="" doc="SLAM: write map, trajectory and graph here on shutdown"/>
   <arg name="rviz" default="false" doc="start rviz with config/radar_slam.rviz"/>
   <arg name="keep_alive" default="false" doc="rosbag play -k: keep the player (and so the launch) alive past the bag's end"/>
+  <arg name="landmarks" default="true" doc="corner-reflector landmarks (radar_landmarks) on ddaf/points"/>
 
   <param name="use_sim_time" value="$(arg use_sim_time)"/>
   <node unless="$(arg keep_alive)" pkg="rosbag" type="play" name="player" output="screen" required="true"
@@ -36,6 +37,11 @@
   <include if="$(arg slam)" file="$(find radar_slam)/launch/slam.launch">
     <arg name="deskew" value="$(arg deskew)"/>
     <arg name="output_dir" value="$(arg output_dir)"/>
+    <arg name="nodelet" value="$(arg nodelet)"/>
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="start_manager" value="false"/>
+  </include>
+  <include if="$(arg landmarks)" file="$(find radar_slam)/launch/landmarks.launch">
     <arg name="nodelet" value="$(arg nodelet)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="start_manager" value="false"/>

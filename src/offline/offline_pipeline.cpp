@@ -33,6 +33,10 @@ void applyDopplerSetting(DopplerFilterOptions& d, const std::string& key, const 
   DopplerFilterOptions::table().set(d, key, value, "--set doppler.");
 }
 
+void applyGhostSetting(BehindSurfaceOptions& g, const std::string& key, const std::string& value) {
+  BehindSurfaceOptions::table().set(g, key, value, "--set ghost.");
+}
+
 namespace {
 
 struct Labels {
@@ -212,12 +216,13 @@ struct LabelBook {
     }
     survived.resize(tag_class.size(), 0);
   }
-  // The Doppler stage dropped the points not `kept`: their tags go with them, counted by class.
-  void dropped(const std::vector<uint8_t>& kept, OfflineReport& rep) {
+  // A stage (Doppler, behind-a-surface) dropped the points not `kept`: their
+  // tags go with them, counted by class into `by_class`.
+  void dropped(const std::vector<uint8_t>& kept, std::map<std::string, uint64_t>& by_class) {
     size_t w = 0;
     for (size_t i = 0; i < kept.size(); ++i) {
       if (kept[i]) tags[w++] = tags[i];
-      else if (tag_class[tags[i]]) ++rep.doppler_dropped[class_names[tag_class[tags[i]]]];
+      else if (tag_class[tags[i]]) ++by_class[class_names[tag_class[tags[i]]]];
     }
     tags.resize(w);
   }
@@ -311,6 +316,9 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   Converters conv(o, vc);
   std::unique_ptr<DopplerFilter> doppler;
   if (o.doppler.enabled) doppler = std::make_unique<DopplerFilter>(EgoMotionEstimator::mountsOf(vc), o.doppler);
+  std::unique_ptr<BehindSurfaceFilter> ghost;
+  if (o.ghost.enabled) ghost = std::make_unique<BehindSurfaceFilter>(EgoMotionEstimator::mountsOf(vc), o.ghost);
+  std::vector<Point2D> map_pts;
   ScansBag out(o, bag);
 
   rosbag::View clouds(bag, rosbag::TopicQuery(o.points_topic));
@@ -319,6 +327,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   LabelBook book(labels);
   LabelBook* tagged = rep.have_labels ? &book : nullptr;
   std::vector<uint8_t> kept;
+  uint64_t ddaf_scans = 0;  // DDAF scans so far: a new one feeds the behind-a-surface map
   size_t n_msg = 0;
   for (const auto& m : clouds) {
     const auto msg = m.instantiate<sensor_msgs::PointCloud2>();
@@ -328,9 +337,21 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
     if (tagged) tagged->tag(c, o.labels, rep);
     if (doppler) {  // ghost rejection before both converters: the dropped points' tags go with them
       doppler->apply(c, &kept);
-      if (tagged) tagged->dropped(kept, rep);
+      if (tagged) tagged->dropped(kept, rep.doppler_dropped);
     }
-    if (conv.add(c, odom, tagged)) {
+    if (ghost) {  // behind a surface of the DDAF map: dropped, their tags with them
+      ghost->apply(c, odom, &kept);
+      if (tagged) tagged->dropped(kept, rep.ghost_dropped);
+    }
+    const bool primary_scan = conv.add(c, odom, tagged);
+    if (ghost && o.ghost.map_source == "ddaf_points" && conv.ddaf.stats().scans > ddaf_scans) {
+      // The map: DDAF's beam points, whichever converter is primary.
+      map_pts.clear();
+      for (const auto& b : conv.out_d.points) map_pts.push_back({b.x, b.y});
+      ghost->addMapPoints(conv.out_d.scan.stamp, map_pts);
+    }
+    ddaf_scans = conv.ddaf.stats().scans;
+    if (primary_scan) {
       const ScanOutput& po = conv.primaryOut();
       ++rep.scans;
       if (sink) sink->onScan(po.scan, odom);
@@ -353,6 +374,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   rep.non_finite += conv.primary().stats().non_finite;
   rep.data_time = t_end - t_begin;
   if (doppler) rep.doppler = doppler->stats();
+  if (ghost) rep.ghost = ghost->stats();
   if (tagged) tagged->count(rep);
   out.commit();
   rep.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -401,6 +423,15 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
       << ", \"clouds_unjudged\": " << d.clouds_unjudged << ", \"kept\": " << d.kept
       << ", \"dropped_inconsistent\": " << d.dropped_inconsistent << ", \"kept_unjudged\": " << d.kept_unjudged;
     if (r.have_labels) f << ", \"dropped_by_class\": " << cls(r.doppler_dropped);
+    f << "},\n";
+  }
+  if (o.ghost.enabled) {
+    const BehindSurfaceStats& g = r.ghost;
+    f << "  \"behind_surface_filter\": {\"clouds\": " << g.clouds << ", \"kept\": " << g.kept
+      << ", \"dropped_behind_surface\": " << g.dropped_behind_surface << ", \"kept_no_map\": " << g.kept_no_map
+      << ", \"kept_no_odometry\": " << g.kept_no_odometry << ", \"kept_no_mount\": " << g.kept_no_mount
+      << ", \"map_points\": " << g.map_points;
+    if (r.have_labels) f << ", \"dropped_by_class\": " << cls(r.ghost_dropped);
     f << "},\n";
   }
   for (const auto& kv : extra) f << "  \"" << kv.first << "\": " << kv.second << ",\n";

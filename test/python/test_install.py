@@ -54,6 +54,30 @@ def test_package_found_in_install_space(install_dir):
     assert not os.path.exists(os.path.join(share, "bags", "generated"))
 
 
+def test_every_nodelet_library_and_launched_node_is_installed(install_dir):
+    # nodelets.xml's libraries and every radar_slam node a shipped launch file
+    # starts exist in the install space (a launch from it would fail otherwise).
+    import glob
+    import re
+    share = os.path.join(install_dir, "share", "radar_slam")
+    with open(os.path.join(share, "nodelets.xml")) as f:
+        libs = re.findall(r'<library path="lib/([^"]+)"', f.read())
+    assert libs
+    for lib in libs:
+        assert os.path.isfile(os.path.join(install_dir, "lib", lib + ".so")), lib
+    types = set()
+    for launch in glob.glob(os.path.join(share, "launch", "*.launch")):
+        with open(launch) as f:
+            for node in re.findall(r"<node\b[^>]*>", f.read()):
+                if re.search(r'pkg="radar_slam"', node):
+                    m = re.search(r'type="([^"]+)"', node)
+                    if m:
+                        types.add(m.group(1))
+    assert "radar_landmarks" in types or "ddaf" in types
+    for t in sorted(types):
+        assert os.access(os.path.join(install_dir, "lib", "radar_slam", t), os.X_OK), t
+
+
 def test_tools_use_installed_config(install_dir):
     # simulate_garage reads config/worlds through the package path resolver.
     r = _sh(install_dir, "rosrun radar_slam simulate_garage --list")

@@ -198,5 +198,5 @@ TEST(Options, DdafScanTimeIsShownAsTheConfiguredCycle) {
   for (const auto& d : radar_slam::DdafRosOptions::docs())
     if (d.name == "scan_time") EXPECT_EQ(d.value, "1 / aggregation.rate");
   for (const auto& d : ConverterOptions::table().docs(false))
-    if (d.name == "scan_time") EXPECT_EQ(d.value, "0.05");  // the converter's own default, for --set ddaf.scan_time
+    if (d.name == "scan_time") EXPECT_EQ(d.value, "0.072");  // the converter's own default (the documented cycle), for --set ddaf.scan_time
 }

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the package with AddressSanitizer + UndefinedBehaviorSanitizer in a
 # workspace of its own (default .ws-asan, beside the release workspace) and
-# runs the gtest suites under them: any ASan error, UBSan report or leak
+# runs the gtest suites and the node-level fault rostests under them: any ASan error, UBSan report or leak
 # fails the run. Leak suppressions (scripts/sanitizers/lsan.supp) are for
 # MRPT's own allocations only, each named there with its stack.
 # Prints "N passed, N failed" last.
@@ -14,11 +14,19 @@ ws="${1:-$here/.ws-asan}"
 shift || true
 mkdir -p "$ws" && ws="$(cd "$ws" && pwd)"  # absolute: the script changes directory
 jobs="${SAN_JOBS:-2}"
-# Every gtest binary of the package (rostest-driven ones need a master: not here).
+# Every gtest binary of the package.
 all=(test_can test_robustness test_fault_injection test_aggregator test_ddaf test_ekf test_conversions test_timing_oracle
      test_sim test_sim_outputs test_slam_deskew test_slam_matching test_slam_engine test_slam_ros)
 tests=("$@")
-[ ${#tests[@]} -eq 0 ] && tests=("${all[@]}")
+# The rostests run under the sanitizers too (rostest starts its own master):
+# the node-level fault tests, with the nodes they start built the same way.
+rostests=()
+targets=("$@")
+if [ ${#tests[@]} -eq 0 ]; then
+  tests=("${all[@]}")
+  rostests=(node_fault_silent_radar node_fault_tf node_fault_loop)
+  targets=("${all[@]}" can_aggregator ddaf mrpt_graphslam test_node_faults)
+fi
 san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 bash "$here/scripts/link_workspace.sh" "$ws"  # links to the repository's entries, no loop
 cd "$ws"
@@ -26,7 +34,7 @@ log="$ws/sanitize-build.log"
 echo "sanitize: building ${#tests[@]} test binaries with ASan + UBSan in $ws (log: $log)"
 if ! catkin_make -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRADAR_SLAM_VENV="$here/.venv" \
      -DCMAKE_CXX_FLAGS="$san" -DCMAKE_C_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-     -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" -j"$jobs" "${tests[@]}" > "$log" 2>&1; then
+     -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" -j"$jobs" "${targets[@]}" > "$log" 2>&1; then
   echo "sanitize: the build failed; the end of $log:"
   tail -n 30 "$log"
   echo "0 passed, 1 failed"
@@ -65,6 +73,25 @@ for t in "${tests[@]}"; do
     fail=1
   else
     echo "sanitize: $t clean (${secs} s)"
+  fi
+done
+for t in "${rostests[@]}"; do
+  start=$(date +%s)
+  junit="${ROS_HOME:-$HOME/.ros}/test_results/radar_slam/rosunit-$t.xml"
+  rm -f "$junit"
+  timeout "${SAN_TEST_TIMEOUT:-1200}" rostest --text radar_slam "$t.test" > "$results/$t.log" 2>&1
+  rc=$?
+  secs=$(( $(date +%s) - start ))
+  # The test's own JUnit file (rostest's summary of it is one case only).
+  cp "$junit" "$results/$t.xml" 2>/dev/null
+  if [ $rc -ne 0 ] || grep -qE 'ERROR: (Address|Leak)Sanitizer|runtime error:' "$results/$t.log"; then
+    echo "sanitize: rostest $t FAILED (exit $rc, ${secs} s); the report:"
+    grep -nE -A12 'ERROR: (Address|Leak)Sanitizer|runtime error:|Failure' "$results/$t.log" | head -n 40
+    printf '<testsuite name="%s"><testcase classname="%s" name="sanitizer"><failure message="rostest or sanitizer report (%s)"/></testcase></testsuite>\n' \
+      "$t" "$t" "$results/$t.log" > "$results/$t.sanitizer.xml"
+    fail=1
+  else
+    echo "sanitize: rostest $t clean (${secs} s)"
   fi
 done
 python3 "$here/scripts/test_summary.py" "$results"

@@ -42,7 +42,8 @@ struct LandmarkOptions {
   double ring_outer = 1.0;             // m: ... out to here, over all window points (weak ones too) ...
   double max_ring_ratio = 0.8;         // ... may hold at most this many points per cluster point (isolation)
   double association_distance = 0.5;   // m, a cluster within this of a landmark updates it
-  int min_observations = 10;           // accepted clusters before a landmark is reported
+  int min_observations = 7;            // accepted clusters before a landmark is reported (7 clusterings
+                                       // 5 scans apart: 2.5 s at the 72 ms cycle)
 
   // The keys of `--set landmarks.KEY` and the radar_landmarks node's parameters.
   static const OptionTable<LandmarkOptions>& table();

@@ -30,6 +30,7 @@ flags=(-std=c++17 -O1 -g $san -DCONFIG_DIR="\"$here/config\"" -I"$here/include" 
        -I/usr/include/eigen3 -I/usr/include/yaml-cpp -w)
 core=(src/can/candump.cpp src/can/dbc.cpp src/can/codec.cpp src/can/radar_protocol.cpp
       src/core/config.cpp src/core/geometry.cpp src/core/text_input.cpp src/aggregator/aggregator.cpp
+      src/aggregator/options.cpp
       src/ros/conversions.cpp)
 mkdir -p "$out/obj" "$out/bin" "$out/artifacts"
 

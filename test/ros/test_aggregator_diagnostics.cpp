@@ -10,19 +10,7 @@
 #include <map>
 #include <mutex>
 
-namespace {
-
-template <typename Pred>
-bool waitFor(Pred p, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end) {
-    if (p()) return true;
-    ros::WallDuration(0.01).sleep();
-  }
-  return p();
-}
-
-}  // namespace
+#include "wait_for.h"
 
 TEST(AggregatorDiagnostics, RadarStatePerUnitAndObjectModeIsAnError) {
   ros::NodeHandle nh;

@@ -17,6 +17,8 @@
 #include "radar_slam/config.h"
 #include "radar_slam/ros/conversions.h"
 
+#include "wait_for.h"
+
 using namespace radar_slam;
 
 namespace {
@@ -24,16 +26,6 @@ namespace {
 // The synthetic log's targets (sensor frame) and phase offsets, as written by
 // test/tools/make_synthetic_candump.py.
 const double kTargets[3][3] = {{4.0, -1.1, 10.0}, {6.0, 0.1, 0.0}, {8.0, 1.1, -5.5}};
-
-template <typename Pred>
-bool waitFor(Pred p, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end) {
-    if (p()) return true;
-    ros::WallDuration(0.01).sleep();
-  }
-  return p();
-}
 
 }  // namespace
 

@@ -17,19 +17,11 @@
 #include "radar_slam/ego/ego_motion.h"
 #include "radar_slam/ros/conversions.h"
 
+#include "wait_for.h"
+
 using namespace radar_slam;
 
 namespace {
-template <typename Pred>
-bool waitFor(Pred p, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end) {
-    if (p()) return true;
-    ros::WallDuration(0.01).sleep();
-  }
-  return p();
-}
-
 // Targets on a 5-20 m ring around each unit's boresight, with their static range rate.
 Cloud cycleFor(const std::vector<Mount>& mounts, double vx, double w, Time stamp) {
   Cloud c;

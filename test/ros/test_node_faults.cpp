@@ -32,20 +32,12 @@
 #include "radar_slam/can/candump_source.h"
 #include "radar_slam/ros/conversions.h"
 
+#include "wait_for.h"
+
 using namespace radar_slam;
 using diagnostic_msgs::DiagnosticStatus;
 
 namespace {
-
-template <typename Pred>
-bool waitFor(Pred p, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end) {
-    if (p()) return true;
-    ros::WallDuration(0.01).sleep();
-  }
-  return p();
-}
 
 // The statuses of /diagnostics, the latest per name (the part after "node: ").
 class Diagnostics {

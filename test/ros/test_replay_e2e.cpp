@@ -12,17 +12,9 @@
 #include <cmath>
 #include <mutex>
 
-namespace {
+#include "wait_for.h"
 
-template <typename Pred>
-bool waitFor(Pred p, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end && ros::ok()) {
-    if (p()) return true;
-    ros::WallDuration(0.05).sleep();
-  }
-  return p();
-}
+namespace {
 
 }  // namespace
 
@@ -54,7 +46,7 @@ TEST(ReplayEndToEnd, MapAndTrajectoryAppearAndFollowTheGroundTruth) {
         return path.poses.size() > 2 &&
                (path.poses.back().header.stamp - path.poses.front().header.stamp).toSec() >= min_span;
       },
-      150.0);
+      150.0, 0.05);
   if (enough && settle > 0.0) {
     size_t last = 0;
     ros::WallTime since = ros::WallTime::now();

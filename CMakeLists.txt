@@ -46,6 +46,7 @@ add_library(radar_slam_core
   src/core/cli.cpp
   src/core/package_paths.cpp
   src/core/tum.cpp
+  src/core/json.cpp
   src/core/text_input.cpp
   src/core/output_file.cpp
   src/aggregator/aggregator.cpp

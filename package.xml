@@ -44,6 +44,7 @@
   <depend>libceres-dev</depend>
   <depend>yaml-cpp</depend>
   <depend>zlib</depend>
+  <build_depend>nlohmann-json-dev</build_depend>
   <depend>boost</depend>
   <depend>libpcl-all-dev</depend>
   <depend>pcl_conversions</depend>

@@ -37,6 +37,8 @@ packages=(
   libpcl-dev libpcl-conversions-dev
   # C++ libraries and test tools
   libeigen3-dev libyaml-cpp-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
+  # JSON strings in summary.json and the tools' reports
+  nlohmann-json3-dev
   # make fuzz (libFuzzer) and make sanitize
   clang libclang-rt-14-dev
   # CAN tools (log2asc, canplayer: an independent reader of our candump files)

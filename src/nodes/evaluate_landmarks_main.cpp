@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "radar_slam/cli.h"
+#include "radar_slam/json.h"
 #include "radar_slam/config.h"
 #include "radar_slam/ddaf/scan_converter.h"
 #include "radar_slam/ego/ego_motion.h"
@@ -297,7 +298,7 @@ int main(int argc, char** argv) {
                std::to_string(d.truths_found) + ", \"reflectors\": " + std::to_string(d.truths) + ", \"recall\": " +
                fmt(d.recall, 4) + "}";
       };
-      f << "{\n  \"scenario\": \"" << scenario << "\",\n  \"poses\": \"" << poses << "\",\n  \"radius\": " << radius
+      f << "{\n  \"scenario\": " << jsonString(scenario) << ",\n  \"poses\": " << jsonString(poses) << ",\n  \"radius\": " << radius
         << ",\n  \"clustering\": " << obj(ls) << ",\n  \"rcs_threshold\": {";
       for (size_t i = 0; i < thresholds.size(); ++i)
         f << (i ? ", " : "") << "\"" << fmt(thresholds[i], 1) << "\": " << obj(ts[i]);

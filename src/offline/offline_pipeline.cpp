@@ -1,5 +1,7 @@
 #include "radar_slam/offline/offline_pipeline.h"
 
+#include "radar_slam/json.h"
+
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -389,14 +391,14 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
     std::string s = "{";
     bool first = true;
     for (const auto& kv : m) {
-      s += std::string(first ? "" : ", ") + "\"" + kv.first + "\": " + std::to_string(kv.second);
+      s += std::string(first ? "" : ", ") + jsonString(kv.first) + ": " + std::to_string(kv.second);
       first = false;
     }
     return s + "}";
   };
   f << "{\n";
-  f << "  \"bag\": \"" << o.bag << "\",\n";
-  f << "  \"input\": \"" << r.input << "\",\n";
+  f << "  \"bag\": " << jsonString(o.bag) << ",\n";
+  f << "  \"input\": " << jsonString(r.input) << ",\n";
   if (r.input == "laser_scan") f << "  \"beams_valid\": " << r.beams_valid << ",\n";
   if (r.input != "laser_scan") {  // a LaserScan bag has no converter stage
     f << "  \"converter\": \"" << o.converter.converterName() << "\",\n";
@@ -434,7 +436,7 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
     if (r.have_labels) f << ", \"dropped_by_class\": " << cls(r.ghost_dropped);
     f << "},\n";
   }
-  for (const auto& kv : extra) f << "  \"" << kv.first << "\": " << kv.second << ",\n";
+  for (const auto& kv : extra) f << "  " << jsonString(kv.first) << ": " << kv.second << ",\n";
   char buf[160];
   std::snprintf(buf, sizeof(buf), "  \"data_time_s\": %.3f,\n  \"wall_time_s\": %.3f,\n  \"real_time_factor\": %.2f\n",
                 r.data_time, r.wall_time, r.wall_time > 0 ? r.data_time / r.wall_time : 0.0);

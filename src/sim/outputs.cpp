@@ -1,5 +1,7 @@
 #include "radar_slam/sim/outputs.h"
 
+#include "radar_slam/json.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -117,23 +119,13 @@ std::string writeFloorplan(const World& w, const Trajectory& traj, const Floorpl
   return buf;
 }
 
-namespace {
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o;
-}
-}  // namespace
 
 void writeSummaryJson(const SimSetup& s, const VehicleConfig& v, const SimulatorOptions& o, const SimulationSummary& sum,
                       std::ostream& out) {
   char b[256];
-  out << "{\n  \"scenario\": \"" << esc(s.scenario.name) << "\",\n";
-  out << "  \"description\": \"" << esc(s.scenario.description) << "\",\n";
-  out << "  \"world\": \"" << esc(s.world.source.substr(s.world.source.find_last_of('/') + 1)) << "\",\n";
+  out << "{\n  \"scenario\": " << jsonString(s.scenario.name) << ",\n";
+  out << "  \"description\": " << jsonString(s.scenario.description) << ",\n";
+  out << "  \"world\": " << jsonString(s.world.source.substr(s.world.source.find_last_of('/') + 1)) << ",\n";
   std::snprintf(b, sizeof(b), "  \"seed\": %llu,\n  \"laps\": %d,\n  \"cruise_speed\": %.3f,\n",
                 static_cast<unsigned long long>(o.seed), o.laps, o.speed > 0 ? o.speed : s.world.route.speed.cruise);
   out << b;
@@ -153,7 +145,7 @@ void writeSummaryJson(const SimSetup& s, const VehicleConfig& v, const Simulator
   for (int c = 0; c < kDetectionClasses; ++c)
     out << (c ? ", " : "") << "\"" << className(static_cast<DetectionClass>(c)) << "\": " << sum.by_class[c];
   out << "},\n  \"by_unit\": {";
-  for (size_t u = 0; u < v.units.size(); ++u) out << (u ? ", " : "") << "\"" << v.units[u].name << "\": " << sum.unit_detections[u];
+  for (size_t u = 0; u < v.units.size(); ++u) out << (u ? ", " : "") << jsonString(v.units[u].name) << ": " << sum.unit_detections[u];
   out << "},\n";
   std::snprintf(b, sizeof(b), "  \"unit_cycles\": %llu,\n  \"mean_per_unit_cycle\": %.3f,\n  \"max_per_unit_cycle\": %u,\n",
                 static_cast<unsigned long long>(sum.unit_cycles),
@@ -170,9 +162,9 @@ void writeSummaryJson(const SimSetup& s, const VehicleConfig& v, const Simulator
   out << "  \"objects\": [\n";
   for (size_t i = 0; i < s.world.objects.size(); ++i) {
     const WorldObject& ob = s.world.objects[i];
-    out << "    {\"id\": " << ob.id << ", \"name\": \"" << esc(ob.name) << "\", \"kind\": \"" << objectKindName(ob.kind)
-        << "\", \"material\": \"" << (ob.material >= 0 ? esc(s.world.material(ob.material).name) : std::string())
-        << "\"}" << (i + 1 < s.world.objects.size() ? "," : "") << "\n";
+    out << "    {\"id\": " << ob.id << ", \"name\": " << jsonString(ob.name) << ", \"kind\": \"" << objectKindName(ob.kind)
+        << "\", \"material\": " << jsonString(ob.material >= 0 ? s.world.material(ob.material).name : std::string())
+        << "}" << (i + 1 < s.world.objects.size() ? "," : "") << "\n";
   }
   out << "  ]\n}\n";
 }

@@ -174,6 +174,16 @@ def test_point_times_outside_the_cycle_are_counted(run, small_bag, tmp_path, t):
     assert s["scans"] > 150
 
 
+def test_summary_json_stays_valid_for_a_bag_path_with_quotes_backslashes_and_a_newline(run, small_bag, tmp_path):
+    odd = tmp_path / 'lap "one" \\ c:\nnew.bag'
+    os.symlink(small_bag, odd)
+    r = run("radar_slam_offline", "--bag", odd, "--out", tmp_path / "o", "--no-slam", check=False)
+    assert r.returncode == 0, r.stderr
+    s = summary(tmp_path / "o")  # json.load: fails on an unescaped quote or newline
+    assert s["bag"] == str(odd)
+    assert s["scans"] > 150
+
+
 def test_nan_odometry_is_refused_counted_and_never_written(run, small_bag, tmp_path):
     bad = tmp_path / "nan.bag"
     state = {"n": 0}

@@ -14,8 +14,9 @@ const OptionTable<BehindSurfaceOptions>& BehindSurfaceOptions::table() {
     OptionTable<O> t;
     t.flag("enabled", [](O& o) -> bool& { return o.enabled; },
            "drop detections that lie behind a mapped surface along their ray");
-    t.choice("map_source", [](O& o) -> std::string& { return o.map_source; }, {"detections", "ddaf_points"},
-             "the map: the kept detections (the DDAF buffer's content) or DDAF's beam points");
+    t.choice<GhostMapSource>("map_source", [](O& o) -> GhostMapSource& { return o.map_source; },
+                             {{"detections", GhostMapSource::kDetections}, {"ddaf_points", GhostMapSource::kDdafPoints}},
+                             "the map: the kept detections (the DDAF buffer's content) or DDAF's beam points");
     t.real("map_window", [](O& o) -> double& { return o.map_window; }, 0.0, 3600.0, "s",
            "DDAF points older than this leave the map", false, true);
     t.real("voxel", [](O& o) -> double& { return o.voxel; }, 0.0, 10.0, "m", "map voxel size", false, true);
@@ -60,10 +61,15 @@ BehindSurfaceFilter::~BehindSurfaceFilter() = default;
 void BehindSurfaceFilter::addMapPoints(Time stamp, const std::vector<Point2D>& pts) {
   newest_ = std::max(newest_, stamp);
   for (const auto& p : pts) {
-    if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
-    const int64_t ix = static_cast<int64_t>(std::floor(p.x / o_.voxel));
-    const int64_t iy = static_cast<int64_t>(std::floor(p.y / o_.voxel));
-    Voxel& v = voxels_[(ix << 32) ^ (iy & 0xffffffff)];
+    // The cell indices must be finite and fit in 32 bits (a NaN or an absurd coordinate is refused, counted).
+    const double cx = std::floor(p.x / o_.voxel), cy = std::floor(p.y / o_.voxel);
+    if (!(std::fabs(cx) < 2147483647.0) || !(std::fabs(cy) < 2147483647.0)) {
+      ++stats_.map_points_refused;
+      continue;
+    }
+    const auto ix = static_cast<uint32_t>(static_cast<int32_t>(cx));
+    const auto iy = static_cast<uint32_t>(static_cast<int32_t>(cy));
+    Voxel& v = voxels_[(static_cast<uint64_t>(ix) << 32) | iy];
     v.sx += p.x;
     v.sy += p.y;
     ++v.hits;
@@ -130,12 +136,12 @@ void BehindSurfaceFilter::apply(Cloud& c, const PoseLookup& odom, std::vector<ui
     since_rebuild_ = 0;
     rebuild(newest_);
   }
-  if (!index_->ready && o_.map_source != "detections") {
+  const bool self_map = o_.map_source == GhostMapSource::kDetections;
+  if (!index_->ready && !self_map) {
     stats_.kept_no_map += c.points.size();
     return;
   }
   size_t w = 0;
-  const bool self_map = o_.map_source == "detections";
   std::vector<Point2D> to_map;
   for (size_t i = 0; i < c.points.size(); ++i) {
     const RadarPoint& p = c.points[i];

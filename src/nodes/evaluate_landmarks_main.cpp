@@ -211,7 +211,7 @@ int main(int argc, char** argv) {
       }
       if (ghost) ghost->apply(c, hist);
       if (ddaf.addCloud(c, hist, out) != ScanConverter::Status::kScan) continue;
-      if (ghost && go.map_source == "ddaf_points") {
+      if (ghost && go.map_source == GhostMapSource::kDdafPoints) {
         map_pts.clear();
         for (const auto& b : out.points) map_pts.push_back({b.x, b.y});
         ghost->addMapPoints(out.scan.stamp, map_pts);

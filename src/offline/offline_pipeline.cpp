@@ -346,7 +346,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
       if (tagged) tagged->dropped(kept, rep.ghost_dropped);
     }
     const bool primary_scan = conv.add(c, odom, tagged);
-    if (ghost && o.ghost.map_source == "ddaf_points" && conv.ddaf.stats().scans > ddaf_scans) {
+    if (ghost && o.ghost.map_source == GhostMapSource::kDdafPoints && conv.ddaf.stats().scans > ddaf_scans) {
       // The map: DDAF's beam points, whichever converter is primary.
       map_pts.clear();
       for (const auto& b : conv.out_d.points) map_pts.push_back({b.x, b.y});
@@ -432,7 +432,7 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
     f << "  \"behind_surface_filter\": {\"clouds\": " << g.clouds << ", \"kept\": " << g.kept
       << ", \"dropped_behind_surface\": " << g.dropped_behind_surface << ", \"kept_no_map\": " << g.kept_no_map
       << ", \"kept_no_odometry\": " << g.kept_no_odometry << ", \"kept_no_mount\": " << g.kept_no_mount
-      << ", \"map_points\": " << g.map_points;
+      << ", \"map_points\": " << g.map_points << ", \"map_points_refused\": " << g.map_points_refused;
     if (r.have_labels) f << ", \"dropped_by_class\": " << cls(r.ghost_dropped);
     f << "},\n";
   }

@@ -2,6 +2,8 @@
 // dropped; in front of it, beside a silhouette edge or with no map it is kept.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "radar_slam/ghost/behind_surface_filter.h"
 
 using namespace radar_slam;
@@ -158,8 +160,33 @@ TEST(BehindSurface, OptionsAreChecked) {
   EXPECT_THROW(BehindSurfaceOptions::table().set(o, "map_source", "slam", "--set ghost."), OptionError);
   EXPECT_THROW(BehindSurfaceOptions::table().set(o, "min_hits", "0", "--set ghost."), OptionError);
   BehindSurfaceOptions::table().set(o, "map_source", "detections", "--set ghost.");
-  EXPECT_EQ(o.map_source, "detections");
+  EXPECT_EQ(o.map_source, GhostMapSource::kDetections);
   BehindSurfaceOptions bad;
   bad.lateral_tolerance = -1.0;
   EXPECT_THROW(BehindSurfaceFilter(oneUnitAtOrigin(), bad), OptionError);
+}
+
+// Map points that are NaN, Inf or beyond the 32-bit voxel grid (a garbage
+// cloud, a tiny voxel) are refused and counted, never turned into a cell; a
+// wall at negative coordinates is mapped and blocks like one at positive ones.
+TEST(BehindSurface, AbsurdMapPointsAreRefusedAndNegativeCellsWork) {
+  BehindSurfaceOptions o;
+  o.enabled = true;
+  BehindSurfaceFilter f(oneUnitAtOrigin(), o);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  f.addMapPoints(10.0, {{nan, 1.0}, {1.0, inf}, {-inf, 0.0}, {1e30, 0.0}, {0.0, -1e12}});
+  EXPECT_EQ(f.stats().map_points_refused, 5u);
+  std::vector<Point2D> wall;  // y = -4.95, x from -4.95 to 4.95: the centres of 100 distinct 0.1 m cells
+  for (int k = -50; k < 50; ++k) wall.push_back({(k + 0.5) * 0.1, -4.95});
+  for (int n = 0; n < 3; ++n) f.addMapPoints(10.0 + 0.05 * n, wall);
+  Cloud c;
+  c.stamp = 10.2;
+  c.points = {det(0.f, -4.0f), det(0.f, -7.0f)};
+  std::vector<uint8_t> kept;
+  f.apply(c, FixedPose({0, 0, 0}), &kept);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[0], 1);  // in front of the wall
+  EXPECT_EQ(kept[1], 0);  // behind it
+  EXPECT_EQ(f.stats().map_points, 100u);  // the wall's 100 voxels, nothing from the refused points
+  EXPECT_EQ(f.stats().map_points_refused, 5u);
 }

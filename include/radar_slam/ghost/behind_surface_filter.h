@@ -28,10 +28,13 @@
 
 namespace radar_slam {
 
+// What the stage's map is made of: the DDAF scans' beam points ("ddaf_points"),
+// or the kept detections themselves ("detections": the DDAF buffer's content, in odom).
+enum class GhostMapSource { kDdafPoints, kDetections };
+
 struct BehindSurfaceOptions {
   bool enabled = false;            // the stage runs at all
-  std::string map_source = "ddaf_points";  // "detections": the kept detections themselves (the DDAF buffer's
-                                          // content, in odom); "ddaf_points": the DDAF scans' beam points
+  GhostMapSource map_source = GhostMapSource::kDdafPoints;  // key "map_source": ddaf_points or detections
   double map_window = 3.0;         // s: DDAF points older than this leave the map
   double voxel = 0.1;              // m: map points are merged into voxels of this size
   int min_hits = 2;                // DDAF points a voxel needs to be a surface
@@ -53,6 +56,7 @@ struct BehindSurfaceStats {
   uint64_t clouds = 0, kept = 0, dropped_behind_surface = 0;
   uint64_t kept_no_map = 0, kept_no_odometry = 0, kept_no_mount = 0;
   uint64_t map_points = 0, rebuilds = 0;
+  uint64_t map_points_refused = 0;  // NaN/Inf or beyond the voxel grid's 32-bit cells: not mapped
 };
 
 class BehindSurfaceFilter {
@@ -81,7 +85,7 @@ class BehindSurfaceFilter {
 
   std::vector<Mount> mounts_;
   BehindSurfaceOptions o_;
-  std::unordered_map<int64_t, Voxel> voxels_;
+  std::unordered_map<uint64_t, Voxel> voxels_;  // key: 32-bit cell x, 32-bit cell y
   std::unique_ptr<Index> index_;
   int since_rebuild_ = 0;
   Time newest_ = 0;

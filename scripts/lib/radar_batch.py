@@ -214,14 +214,19 @@ def file_stamp(path, content=False):
 
 
 def make_job(bag, out_dir, name, offline_sets, ini, bin_dir, converter_labels=True, content_hash=False,
-             evaluate_gt=True, timeout=None):
-    """The job for one bag; its 'key' changes when an input, a setting or a tool changes."""
+             evaluate_gt=True, timeout=None, evaluate_in_worker=False):
+    """The job for one bag; its 'key' changes when an input, a setting or a tool changes.
+
+    evaluate runs as its own process (the batch: a worker only waits on the tools, so the
+    workers can be threads), or with evaluate_in_worker inside the worker's Python with the
+    bag's labelled detections cached (the study: it scores the same recordings again and
+    again). Both give the same report (tested), so the key does not depend on it."""
     truth = ground_truth_beside(bag) if evaluate_gt else {"gt": None, "floorplan": None, "labels": None}
     ini_src = base_ini(offline_sets)
     job = {"name": name, "bag": bag, "out": os.path.join(out_dir, name), "sets": list(offline_sets),
            "ini": ini, "ini_src": ini_src, "bin_dir": bin_dir, "evaluate": os.path.join(SCRIPTS, "evaluate"),
            "gt": truth["gt"], "floorplan": truth["floorplan"], "labels": truth["labels"] if converter_labels else None,
-           "timeout": timeout}
+           "timeout": timeout, "evaluate_in_worker": bool(evaluate_in_worker)}
     ident = {"bag": file_stamp(bag, content_hash), "gt": file_stamp(job["gt"], content_hash),
              "floorplan": file_stamp(job["floorplan"], content_hash),
              "labels": file_stamp(job["labels"], content_hash), "sets": job["sets"], "ini": ini,
@@ -391,9 +396,15 @@ def run_job(job):
                 argv += ["--map", os.path.join(job["out"], "map.yaml"), "--floorplan", job["floorplan"]]
                 if job["labels"]:
                     argv += ["--bag", job["bag"], "--labels", job["labels"]]
-            rc = evaluate_in_process(job["evaluate"], argv, os.path.join(job["out"], "evaluate.log"))
+            ev_log = os.path.join(job["out"], "evaluate.log")
+            if job.get("evaluate_in_worker"):
+                rc = evaluate_in_process(job["evaluate"], argv, ev_log)
+            else:
+                rc, _ = _run_tool([sys.executable, job["evaluate"]] + argv, ev_log, job.get("timeout"))
             if rc != 0:
-                res["reason"] = _last_line(os.path.join(job["out"], "evaluate.log")) or "evaluate: exit status %d" % rc
+                res["reason"] = "evaluate: killed after %g s" % job["timeout"] if (
+                    rc == -signal.SIGKILL and job.get("timeout")) else \
+                    _last_line(ev_log) or "evaluate: exit status %d" % rc
                 return res
             with open(os.path.join(job["out"], "report.json")) as f:
                 report = json.load(f)
@@ -414,12 +425,19 @@ def run_job(job):
 # ------------------------------------------------------------------- engine
 
 class Engine:
-    """Where jobs run: a Dask LocalCluster of `workers` processes (one thread
-    each), a running Dask scheduler (`scheduler` = tcp://HOST:PORT), or, with
-    workers=0 and no scheduler, in this process one after another."""
+    """Where jobs run: a Dask LocalCluster of `workers` workers of one thread
+    each, a running Dask scheduler (`scheduler` = tcp://HOST:PORT), or, with
+    workers=0 and no scheduler, in this process one after another.
 
-    def __init__(self, workers=None, scheduler=None):
+    The LocalCluster's workers are processes (processes=True: jobs that run
+    Python work in the worker, as the study's evaluate), or threads of this
+    process (processes=False: jobs that only wait on the tools' processes, as
+    the batch's; the cluster is up in a fraction of the time, and nothing
+    waits on the GIL)."""
+
+    def __init__(self, workers=None, scheduler=None, processes=True):
         self.client = self.cluster = None
+        self.processes = bool(processes)
         if scheduler:
             from distributed import Client
             try:
@@ -437,8 +455,10 @@ class Engine:
             # the workers import this module and radar_eval from here
             os.environ["PYTHONPATH"] = os.pathsep.join([HERE] + [p for p in os.environ.get("PYTHONPATH", "").split(
                 os.pathsep) if p])
-            self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, silence_logs=logging.ERROR)
+            self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=processes,
+                                        dashboard_address=None, silence_logs=logging.ERROR,
+                                        # no dashboard; its HTTP server on any free port, not on 8787
+                                        scheduler_kwargs={"dashboard_address": ":0"})
             self.client = Client(self.cluster)
         if scheduler:  # workers of a remote cluster need not have scripts/lib on their path
             try:

@@ -209,7 +209,9 @@ def recordings(data_dir, scenarios, seeds, laps, speed, bin_dir, engine):
 
 def trial_jobs(run_dir, bags, fixed_sets, settings, bin_dir, timeout=None):
     offline, ini = rb.parse_settings(list(fixed_sets) + list(settings))
-    return [rb.make_job(bag, run_dir, name, offline, ini, bin_dir, timeout=timeout) for name, bag in bags.items()]
+    # evaluate in the worker's Python: each recording's labelled detections are read once per worker
+    return [rb.make_job(bag, run_dir, name, offline, ini, bin_dir, timeout=timeout, evaluate_in_worker=True)
+            for name, bag in bags.items()]
 
 
 def compact(res):

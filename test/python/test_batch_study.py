@@ -75,7 +75,7 @@ def test_batch_on_two_workers_equals_sequential(bags, bin_dir, tmp_path):
         assert a["ghosts_in_map"] == rep["ghosts_in_map"]["all_ghosts_and_clutter"]["in_occupied_cells"]
         assert a["loop_closures"] == summ["slam"]["loop_closures"]
         assert tp[s]["ate_raw"] == "%.4f" % a["ate_raw"]
-        # the workers run evaluate in process (the bag's detections cached); the command gives the same report
+        # the batch runs the evaluate command: its report is the command's, run here by hand
         stem = bags[SCENARIOS.index(s)][:-4]
         ref = tmp_path / ("%s.report.json" % s)
         r = _tool("evaluate", "--gt", stem + ".gt.tum", "--est", os.path.join(par, s, "trajectory.tum"),
@@ -85,6 +85,72 @@ def test_batch_on_two_workers_equals_sequential(bags, bin_dir, tmp_path):
         assert json.load(open(ref)) == rep
     md = open(os.path.join(par, "results.md")).read().splitlines()
     assert md[0].startswith("| bag | status | ate_raw") and len(md) == 2 + len(SCENARIOS)
+
+
+def test_evaluate_in_the_worker_equals_the_command(bags, bin_dir, tmp_path):
+    """The study runs evaluate inside the worker's Python (the bag's detections cached
+    across runs); the report is the command's (the batch's), twice in a row from the cache."""
+    cmd_out, in_out = tmp_path / "cmd", tmp_path / "in"
+    for out, in_worker in ((cmd_out, False), (in_out, True), (tmp_path / "again", True)):
+        job = rb.make_job(bags[1], str(out), "run", [], {}, bin_dir, evaluate_in_worker=in_worker)
+        assert job["evaluate_in_worker"] == in_worker
+        res = rb.run_job(job)
+        assert res["status"] == "ok", res["reason"]
+        assert res["precision"] is not None and res["ghosts_in_map"] is not None
+    # the key is the same either way: a batch resumes a study's run and the other way round
+    assert rb.make_job(bags[1], "o", "run", [], {}, bin_dir)["key"] == \
+        rb.make_job(bags[1], "o", "run", [], {}, bin_dir, evaluate_in_worker=True)["key"]
+    ref = json.load(open(cmd_out / "run" / "report.json"))
+    assert "ghosts_in_map" in ref and "map" in ref and ref["est"].startswith(str(cmd_out))
+
+    def report(out):  # the figures; the file names it records are each run's own
+        return json.loads(open(out / "run" / "report.json").read().replace(str(out), str(cmd_out)))
+    assert report(in_out) == ref
+    assert report(tmp_path / "again") == ref
+
+
+def _free_port():
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_batch_on_a_running_scheduler_equals_sequential(bags, bin_dir, tmp_path):
+    """--scheduler: dask-scheduler and a dask-worker of two processes started here, which
+    do not have scripts/lib on their path (the jobs travel by value)."""
+    port = _free_port()
+    addr = "tcp://127.0.0.1:%d" % port
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", str(port), "--no-dashboard"], env=env, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL, cwd=str(tmp_path), start_new_session=True)]
+    try:
+        procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", addr, "--nworkers", "2",
+                                       "--nthreads", "1", "--no-dashboard"], env=env, stdout=subprocess.DEVNULL,
+                                      stderr=subprocess.DEVNULL, cwd=str(tmp_path), start_new_session=True))
+        from distributed import Client
+        with Client(addr, timeout=60) as c:
+            c.wait_for_workers(2, timeout=120)
+        r = _tool("radar_slam_batch", "--scheduler", addr, "--bin-dir", bin_dir, "--out", tmp_path / "remote", *bags[:2])
+        assert r.returncode == 0, r.stderr
+        assert "on %s (2 workers)" % addr in r.stderr
+    finally:
+        for p in reversed(procs):
+            os.killpg(p.pid, signal.SIGTERM)
+        for p in reversed(procs):
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+    r = _tool("radar_slam_batch", "--sequential", "--bin-dir", bin_dir, "--out", tmp_path / "seq", *bags[:2])
+    assert r.returncode == 0, r.stderr
+    for s in SCENARIOS[:2]:
+        a, b = _batch_json(tmp_path / "remote", s), _batch_json(tmp_path / "seq", s)
+        assert a["status"] == b["status"] == "ok"
+        for k in rb.ACCURACY:
+            assert a[k] is not None and a[k] == b[k], (s, k)
 
 
 def test_batch_resumes_and_reruns_only_what_changed(bags, bin_dir, tmp_path):

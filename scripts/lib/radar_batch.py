@@ -299,11 +299,15 @@ def _evaluate_module(path):
     return mod
 
 
+_EVALUATE_LOCK = threading.Lock()  # stdout/stderr are the process's: one in-process evaluate at a time
+
+
 def evaluate_in_process(path, argv, log_path):
-    """evaluate's main(argv) in this process, its output to log_path; its exit status."""
+    """evaluate's main(argv) in this process, its output to log_path; its exit status.
+    (Worker processes of one thread each, as the study's, never wait on the lock.)"""
     import contextlib
     mod = _evaluate_module(path)
-    with open(log_path, "w") as log, contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+    with _EVALUATE_LOCK, open(log_path, "w") as log, contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
         try:
             return mod.main(argv)
         except SystemExit as e:  # argparse

@@ -85,7 +85,7 @@ add_library(radar_slam_ros
   src/ros/tf_pose_lookup.cpp
   src/ros/ddaf_ros.cpp
   src/offline/candump_to_bag.cpp
-  src/offline/offline_pipeline.cpp
+  src/offline/run_offline.cpp
   src/offline/scan_bag_source.cpp
 )
 add_dependencies(radar_slam_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
@@ -327,9 +327,9 @@ add_library(radar_slam_slam
   src/slam/graph_optimizer_ceres.cpp
   src/slam/deciders.cpp
   src/slam/loop_closer_erd.cpp
-  src/slam/engine.cpp
+  src/slam/radar_graphslam_engine.cpp
   src/slam/slam_engine.cpp
-  src/slam/pipeline.cpp
+  src/slam/slam_pipeline.cpp
   src/slam/slam_options.cpp
   src/slam/trajectory_io.cpp
   src/slam/metrics.cpp

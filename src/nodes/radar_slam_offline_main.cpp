@@ -11,7 +11,7 @@
 
 #include "radar_slam/cli.h"
 #include "radar_slam/output_file.h"
-#include "radar_slam/offline/offline_pipeline.h"
+#include "radar_slam/offline/run_offline.h"
 #include "radar_slam/offline/slam_sink.h"
 #include "radar_slam/slam/slam_options.h"
 

@@ -8,7 +8,7 @@
 #include "radar_slam/cli.h"
 #include "radar_slam/package_paths.h"
 #include "radar_slam/slam/metrics.h"
-#include "radar_slam/slam/pipeline.h"
+#include "radar_slam/slam/slam_pipeline.h"
 #include "radar_slam/slam/synthetic_garage.h"
 #include "radar_slam/slam/trajectory_io.h"
 

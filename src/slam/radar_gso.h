@@ -15,7 +15,7 @@
 // 30-minute drive of repeated laps those made the run time quadratic in the
 // drive's length (5 laps: 27x real time; 37 laps, 30 minutes of data: not
 // done after 15.5 minutes). Whole-graph optimisation is the engine's job here
-// (engine.h): after a closure that disagrees with the graph, and at the end.
+// (radar_graphslam_engine.h): after a closure that disagrees with the graph, and at the end.
 #pragma once
 
 #include <mrpt/graphslam/interfaces/CGraphSlamOptimizer.h>

@@ -16,7 +16,7 @@
 #include <iostream>
 
 #include "deciders.h"
-#include "engine.h"
+#include "radar_graphslam_engine.h"
 #include "mrpt_scan.h"
 #include "radar_erd.h"
 #include "radar_nrd.h"

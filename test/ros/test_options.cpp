@@ -8,7 +8,7 @@
 #include <string>
 
 #include "radar_slam/DdafConfig.h"
-#include "radar_slam/offline/offline_pipeline.h"
+#include "radar_slam/offline/run_offline.h"
 #include "radar_slam/ros/aggregator_ros.h"
 #include "radar_slam/ros/ddaf_ros.h"
 #include "radar_slam/ros/ego_motion_ros.h"

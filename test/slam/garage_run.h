@@ -10,7 +10,7 @@
 #include <string>
 
 #include "radar_slam/slam/metrics.h"
-#include "radar_slam/slam/pipeline.h"
+#include "radar_slam/slam/slam_pipeline.h"
 #include "radar_slam/slam/synthetic_garage.h"
 
 namespace radar_slam {

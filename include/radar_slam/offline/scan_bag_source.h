@@ -10,7 +10,7 @@
 #include <rosbag/bag.h>
 
 #include "radar_slam/config.h"
-#include "radar_slam/offline/offline_pipeline.h"
+#include "radar_slam/offline/run_offline.h"
 
 namespace radar_slam {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "radar_slam/offline/offline_pipeline.h"
-#include "radar_slam/slam/pipeline.h"
+#include "radar_slam/offline/run_offline.h"
+#include "radar_slam/slam/slam_pipeline.h"
 
 namespace radar_slam {
 

@@ -25,7 +25,7 @@
 #include "radar_slam/options_table.h"
 #include "radar_slam/param_doc.h"
 #include "radar_slam/sequence_gap.h"
-#include "radar_slam/slam/pipeline.h"
+#include "radar_slam/slam/slam_pipeline.h"
 
 namespace radar_slam {
 

@@ -1,5 +1,5 @@
 // The SLAM engine: MRPT's CGraphSlamEngine<CNetworkOfPoses2DInf> (2D,
-// headless), patched where MRPT 2.5.8 falls short (src/slam/engine.h), with
+// headless), patched where MRPT 2.5.8 falls short (src/slam/radar_graphslam_engine.h), with
 // node/edge registration deciders and the optimiser chosen by name. This
 // header is MRPT-free (pimpl) so that the ROS glue and the tools compile fast.
 #pragma once

@@ -5,7 +5,7 @@
 #pragma once
 
 #include "radar_slam/options_table.h"
-#include "radar_slam/slam/pipeline.h"
+#include "radar_slam/slam/slam_pipeline.h"
 
 namespace radar_slam {
 namespace slam {

@@ -1,4 +1,4 @@
-#include "engine.h"
+#include "radar_graphslam_engine.h"
 
 #include <mrpt/graphslam/levmarq.h>
 #include <mrpt/obs/CActionRobotMovement2D.h>

@@ -1,4 +1,4 @@
-#include "radar_slam/slam/pipeline.h"
+#include "radar_slam/slam/slam_pipeline.h"
 
 #include "radar_slam/slam/slam_options.h"
 

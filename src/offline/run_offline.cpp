@@ -1,4 +1,4 @@
-#include "radar_slam/offline/offline_pipeline.h"
+#include "radar_slam/offline/run_offline.h"
 
 #include "radar_slam/json.h"
 

@@ -8,7 +8,7 @@ const OptionTable<ConverterOptions>& ConverterOptions::table() {
   using O = ConverterOptions;
   static const OptionTable<O> t = [] {
     OptionTable<O> t;
-    t.choice<ConverterKind>("converter", [](O& o) -> ConverterKind& { return o.converter; },
+    t.choice<ConverterKind>("converter", [](O& o) -> ConverterKind& { return o.kind; },
                             {{"ddaf", ConverterKind::kDdaf}, {"closest", ConverterKind::kClosest}}, "ddaf or closest");
     t.integer("buffer_size", [](O& o) -> int& { return o.buffer_size; }, 1, 200, "clouds",
               "DDAF buffer (1.44 s at the ARS408's ~14 Hz); dynamic_reconfigure", true);

@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
       else if (key.rfind("ghost.", 0) == 0) BehindSurfaceOptions::table().set(go, key.substr(6), value, "--set ghost.");
       else throw CliError("--set " + key + ": unknown section (landmarks., ddaf., ghost.)");
     }
-    co.converter = ConverterKind::kDdaf;
+    co.kind = ConverterKind::kDdaf;
     co.validate();
     // Outputs are checked before the run (never over an input, never after minutes of work).
     for (const char* opt : {"json", "landmarks-csv", "clusters-csv"})

@@ -275,7 +275,7 @@ struct Converters {
   static ConverterOptions as(const OfflineOptions& o, const VehicleConfig& vc, ConverterKind which) {
     ConverterOptions c = o.converter;
     if (!o.scan_time_set) c.scan_time = 1.0 / vc.aggregation.rate;  // the configured cycle
-    c.converter = which;
+    c.kind = which;
     return c;
   }
   Converters(const OfflineOptions& o, const VehicleConfig& vc)

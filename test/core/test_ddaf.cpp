@@ -113,7 +113,7 @@ TEST(Ddaf, OptionsOutOfRangeAreRefusedByName) {
       EXPECT_NE(std::string(e.what()).find("'" + kv.first + "'"), std::string::npos) << e.what();
     }
   }
-  refused([](ConverterOptions& o) { o.converter = static_cast<ConverterKind>(7); }, "converter");
+  refused([](ConverterOptions& o) { o.kind = static_cast<ConverterKind>(7); }, "converter");
   refused([](ConverterOptions& o) { o.scan_timing = static_cast<ScanTiming>(-1); }, "scan_timing");
   ConverterOptions d;
   EXPECT_EQ(d.buffer_size, 20);
@@ -126,7 +126,7 @@ TEST(Ddaf, OptionsOutOfRangeAreRefusedByName) {
   EXPECT_EQ(d.converterName(), "ddaf");
   ConverterOptions::table().set(d, "converter", "closest");
   ConverterOptions::table().set(d, "scan_timing", "instant");
-  EXPECT_EQ(d.converter, ConverterKind::kClosest);
+  EXPECT_EQ(d.kind, ConverterKind::kClosest);
   EXPECT_EQ(d.scan_timing, ScanTiming::kInstant);
   for (const auto& doc : ConverterOptions::table().docs(false))
     if (doc.name == "converter") EXPECT_EQ(doc.value, "ddaf");  // --help shows the default by name
@@ -143,7 +143,7 @@ TEST(Ddaf, StraightWallGivesConsecutiveRangesWhereClosestHasGapsAndJumps) {
   const PoseHistory odom = trajectory(0.0, 0.0, -1.0, 10.0);
   ConverterOptions od = ddafOptions();
   ConverterOptions oc = od;
-  oc.converter = ConverterKind::kClosest;
+  oc.kind = ConverterKind::kClosest;
   ScanConverter ddaf(od), closest(oc);
   ScanOutput sd, sc;
   int ddaf_scans = 0;
@@ -346,7 +346,7 @@ TEST(Ddaf, TagsOfTheChosenBinComeBack) {
   EXPECT_EQ(out.used_tags, (std::vector<uint32_t>{10, 11}));
 
   ConverterOptions oc = o;
-  oc.converter = ConverterKind::kClosest;
+  oc.kind = ConverterKind::kClosest;
   ScanConverter cc(oc);
   ASSERT_EQ(cc.addCloud(cl, odom, out, &tags), ScanConverter::Status::kScan);
   EXPECT_EQ(out.used_tags, (std::vector<uint32_t>{10}));

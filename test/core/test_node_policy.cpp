@@ -34,7 +34,7 @@ Cloud cloudAt(Time stamp, float t_max = 0.0f) {
 
 ConverterOptions closest() {
   ConverterOptions o;
-  o.converter = ConverterKind::kClosest;
+  o.kind = ConverterKind::kClosest;
   o.lnib = 1;
   return o;
 }

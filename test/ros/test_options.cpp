@@ -98,7 +98,7 @@ TEST(Options, SetParsesStrictlyAndNamesTheOption) {
   radar_slam::applyConverterSetting(c, "converter", "closest");
   EXPECT_EQ(c.buffer_size, 12);
   EXPECT_EQ(c.max_range, 15.5);
-  EXPECT_EQ(c.converter, radar_slam::ConverterKind::kClosest);
+  EXPECT_EQ(c.kind, radar_slam::ConverterKind::kClosest);
   // Each refusal is one line naming the option.
   for (const auto& kv : std::vector<std::pair<std::string, std::string>>{
            {"buffer_size", "4294967297"},  // wrapped to 1 before the tables

@@ -16,7 +16,7 @@ enum class ConverterKind { kDdaf, kClosest };
 enum class ScanTiming { kSweep, kInstant };
 
 struct ConverterOptions {
-  ConverterKind converter = ConverterKind::kDdaf;  // key "converter": ddaf or closest
+  ConverterKind kind = ConverterKind::kDdaf;  // key "converter": ddaf or closest
   int buffer_size = 20;             // clouds kept (20 = 1.44 s at the ARS408's 72 ms cycle); closest uses only the latest
   double angular_resolution = 2.0;  // deg, sector width; 360 / it beams (must divide 360)
   double bin_length = 0.5;          // m, radial bin length
@@ -38,7 +38,7 @@ struct ConverterOptions {
   void validate() const;
   int beams() const;
   bool sweep() const { return scan_timing == ScanTiming::kSweep; }
-  bool ddaf() const { return converter == ConverterKind::kDdaf; }
+  bool ddaf() const { return kind == ConverterKind::kDdaf; }
   // The keys' names of the values in use ("ddaf", "sweep"), for logs and summaries.
   std::string converterName() const { return ddaf() ? "ddaf" : "closest"; }
   std::string timingName() const { return sweep() ? "sweep" : "instant"; }

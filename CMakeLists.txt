@@ -84,6 +84,7 @@ add_library(radar_slam_ros
   src/ros/ego_motion_ros.cpp
   src/ros/tf_pose_lookup.cpp
   src/ros/ddaf_ros.cpp
+  src/offline/bag_merge.cpp
   src/offline/candump_to_bag.cpp
   src/offline/run_offline.cpp
   src/offline/scan_bag_source.cpp
@@ -258,7 +259,7 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_velocity_fusion test/core/test_velocity_fusion.cpp)
   target_link_libraries(test_velocity_fusion radar_slam_core ${GTEST_MAIN_LIBRARIES})
-  catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
+  catkin_add_gtest(test_conversions test/ros/test_conversions.cpp test/ros/test_bag_merge.cpp)
   target_link_libraries(test_conversions radar_slam_ros ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_options test/ros/test_options.cpp)
@@ -293,6 +294,7 @@ if(CATKIN_ENABLE_TESTING)
   set(SIM_TEST_DEFS CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts"
     SIMULATE_GARAGE="$<TARGET_FILE:simulate_garage>")
   catkin_add_gtest(test_sim test/sim/test_sim_geometry.cpp test/sim/test_sim_doppler.cpp test/sim/test_sim_config.cpp
+    test/sim/test_sim_ground_truth.cpp
     test/sim/test_sim_trajectory.cpp
     test/sim/test_sim_calibration.cpp)
   target_link_libraries(test_sim radar_slam_sim ${GTEST_MAIN_LIBRARIES})

@@ -43,8 +43,8 @@ struct OptionKeyInfo {
   std::string param;            // rosparam name, when it differs (mrpt_graphslam_2d's deciders_optimizers/NRD)
   std::string doc_default;      // the default as --help shows it, when the struct's is filled in at run time
   double scale = 1.0;           // Real: stored = given * scale (degrees given, radians stored)
-  std::string word;             // Integer: a word that may be given for `word_value` ("auto" for -1)
-  int word_value = 0;
+  std::string word;             // Integer, Real: a word that may be given for `word_value` ("auto" for -1)
+  int word_value = 0;           // a Real's word value may lie outside its bounds ("route" for a speed of 0)
 };
 
 template <class T>
@@ -133,8 +133,10 @@ class OptionTable {
     keys_.back().doc_default = doc_default;
     return *this;
   }
-  // An integer key that may also be given, and is shown, as a word
-  // (vehicle_sensor_id: "auto" for -1); the value must be within the bounds.
+  // A key that may also be given, and is shown, as a word: an integer's
+  // (vehicle_sensor_id: "auto" for -1) within the bounds, a real's also outside
+  // them (the simulator's speed: "route" for 0, the route's own speed; a
+  // number given is held to the bounds).
   OptionTable& word(const std::string& w, int value) {
     keys_.back().word = w;
     keys_.back().word_value = value;
@@ -192,11 +194,15 @@ class OptionTable {
     const std::string who = label(*k, prefix);
     switch (k->kind) {
       case Kind::Real: {
+        if (!k->word.empty() && value == k->word) {
+          k->real(o) = k->word_value;
+          break;
+        }
         errno = 0;
         char* e = nullptr;
         const double v = std::strtod(value.c_str(), &e);
         if (value.empty() || e == value.c_str() || *e || errno == ERANGE)
-          throw OptionError(who + ": '" + value + "' is not a number");
+          throw OptionError(who + ": '" + value + "' is not a number" + (k->word.empty() ? "" : " or " + k->word));
         check(*k, v, prefix);
         k->real(o) = v * k->scale;
         break;
@@ -234,7 +240,9 @@ class OptionTable {
   void checkBounds(const T& o, const std::string& prefix = "") const {
     T m = o;  // the accessors take a T&
     for (const auto& k : keys_) {
-      if (k.kind == Kind::Real) check(k, k.real(m) / k.scale, prefix);
+      if (k.kind == Kind::Real) {
+        if (k.word.empty() || k.real(m) != k.word_value) check(k, k.real(m) / k.scale, prefix);
+      }
       else if (k.kind == Kind::Integer) check(k, k.integer(m), prefix);
       else if (k.kind == Kind::Choice) checkChoice(k, k.get(m), prefix);
     }
@@ -286,7 +294,9 @@ class OptionTable {
       p.unit = k.unit;
       p.meaning = k.meaning;
       switch (k.kind) {
-        case Kind::Real: p.value = docValue(k.real(d) / k.scale); break;
+        case Kind::Real:
+          p.value = !k.word.empty() && k.real(d) == k.word_value ? k.word : docValue(k.real(d) / k.scale);
+          break;
         case Kind::Integer:
           p.value = !k.word.empty() && k.integer(d) == k.word_value ? k.word : docValue(k.integer(d));
           break;

@@ -16,6 +16,7 @@
 
 #include "radar_slam/cli.h"
 #include "radar_slam/package_paths.h"
+#include "radar_slam/offline/bag_merge.h"
 #include "radar_slam/offline/candump_to_bag.h"
 #include "radar_slam/ros/conversions.h"
 #include "radar_slam/sim/outputs.h"
@@ -24,7 +25,7 @@
 
 namespace {
 const char* kHelp =
-    "usage: simulate_garage --scenario NAME [--laps N] [--speed V] [--seed S] --out DIR\n"
+    "usage: simulate_garage --scenario NAME [--laps N] [--speed V] [--seed S] [--set sim.KEY=VALUE ...] --out DIR\n"
     "       simulate_garage --list\n"
     "\n"
     "Simulates the tuk-tuk's four corner radars and its wheel-speed and yaw-rate\n"
@@ -38,13 +39,14 @@ const char* kHelp =
     "The same seed gives byte-identical files.\n"
     "\n"
     "  --scenario NAME   a scenario of config/worlds/scenarios.yaml (see --list)\n"
-    "  --laps N          laps of the route (default 1)\n"
-    "  --speed V         cruise speed in m/s, 0.2 to 8 (default: the route's, 2.5)\n"
-    "  --seed S          random seed (default 1)\n"
+    "  --laps N          as --set sim.laps=N\n"
+    "  --speed V         as --set sim.speed=V\n"
+    "  --seed S          as --set sim.seed=S\n"
+    "  --start-time T    as --set sim.start_time=T\n"
+    "  --set sim.KEY=VALUE  a simulator option (keys below; applied after the options above)\n"
     "  --out DIR         output directory (created if missing)\n"
     "  --worlds DIR      world files (default: the package's config/worlds)\n"
     "  --config FILE     vehicle configuration (default: the package's config/tuktuk.yaml)\n"
-    "  --start-time T    time of the first sample, s since the epoch (default 1700000000)\n"
     "  --no-detections   leave radar/detections out of the bag (smaller bags)\n"
     "  --list            list the scenarios and exit\n"
     "  -h, --help        this text\n"
@@ -96,143 +98,187 @@ std::ofstream openOut(const std::string& path) {
   if (!f) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
   return f;
 }
+
+using namespace radar_slam;
+
+// What the command line asks for.
+struct Request {
+  std::string worlds, scenario, out_dir, config;
+  bool list = false, detections = true;
+  sim::SimulatorOptions sim;
+};
+
+// One simulator option through its key table (parsing, bounds and the error
+// text in one place); a refusal names the option as it was given.
+void setOption(sim::SimulatorOptions& o, const std::string& key, const std::string& value, const std::string& given_as) {
+  const std::string lead = "--set sim." + key;
+  try {
+    sim::SimulatorOptions::table().set(o, key, value, "--set sim.");
+  } catch (const OptionError& e) {
+    std::string m = e.what();  // "--set sim.KEY: ..."
+    if (m.compare(0, lead.size(), lead) == 0) m = given_as + m.substr(lead.size());
+    throw CliError(m);
+  }
+}
+
+Request parseRequest(const Cli& cli) {
+  if (!cli.positional().empty()) throw CliError("unexpected argument '" + cli.positional()[0] + "' (see --help)");
+  Request r;
+  r.worlds = cli.get("worlds", sim::defaultWorldsDir());
+  r.list = cli.flag("list");
+  if (r.list) return r;
+  r.scenario = cli.require("scenario");
+  r.out_dir = cli.require("out");
+  r.config = cli.get("config", configDir() + "/tuktuk.yaml");
+  r.detections = !cli.flag("no-detections");
+  const std::pair<const char*, const char*> shorthand[] = {
+      {"laps", "laps"}, {"speed", "speed"}, {"seed", "seed"}, {"start-time", "start_time"}};
+  for (const auto& f : shorthand)
+    if (cli.has(f.first)) setOption(r.sim, f.second, cli.get(f.first), std::string("option --") + f.first);
+  for (const std::string& kv : cli.all("set")) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos) throw CliError("--set needs sim.KEY=VALUE, got '" + kv + "'");
+    const std::string key = kv.substr(0, eq);
+    if (key.rfind("sim.", 0) != 0) throw CliError("--set " + key + ": unknown prefix (sim.)");
+    setOption(r.sim, key.substr(4), kv.substr(eq + 1), "--set " + key);
+  }
+  return r;
+}
+
+// The progress line on a terminal.
+struct Progress {
+  bool tty = ::isatty(STDERR_FILENO);
+  void operator()(const char* what, double f) const {
+    if (tty) std::fprintf(stderr, "\rsimulate_garage: %-12s %5.1f %%", what, 100.0 * f);
+  }
+};
+
+// 1. The bus log and the labels; the odometry samples for the ground truth.
+sim::SimulationSummary writeBusAndLabels(sim::Simulator& simulator, Outputs& files, const std::string& candump_path,
+                                         std::vector<sim::OdometrySample>* odometry, const Progress& progress) {
+  std::ofstream can_out = openOut(candump_path);
+  std::ofstream labels = openOut(files.add(".labels.csv"));
+  labels << "stamp,unit,cycle,id,class,object\n";
+  const sim::SimulationSummary sum =
+      simulator.run(&can_out, &labels, odometry, [&](double f) { progress("simulating", f); });
+  if (!can_out || !labels) throw std::runtime_error(candump_path + ": write failed");
+  return sum;
+}
+
+// 2. Ground truth and floor plan.
+void writeGroundTruthFiles(const sim::SimSetup& setup, const sim::Trajectory& traj, const Request& r, Outputs& files) {
+  std::ofstream tum = openOut(files.add(".gt.tum"));
+  sim::writeTum(traj, r.sim.start_time, 100.0, tum);
+  std::ofstream pgm = openOut(files.add(".floorplan.pgm"));
+  const std::string yaml =
+      sim::writeFloorplan(setup.world, traj, sim::FloorplanOptions(), pgm, r.scenario + ".floorplan.pgm");
+  std::ofstream y = openOut(files.add(".floorplan.yaml"));
+  y << yaml;
+}
+
+// /ground_truth/odom: in the world frame, which the SLAM map frame (and odom)
+// start on: shown in rviz against the map, not moved by the map -> odom correction.
+std::vector<nav_msgs::Odometry> groundTruthMessages(const std::vector<sim::GroundTruthSample>& gt,
+                                                    const VehicleConfig& vehicle) {
+  std::vector<nav_msgs::Odometry> out;
+  out.reserve(gt.size());
+  for (const sim::GroundTruthSample& g : gt) {
+    nav_msgs::Odometry msg;
+    msg.header.stamp = ros_conv::toRos(g.t);
+    msg.header.frame_id = vehicle.map_frame;
+    msg.child_frame_id = vehicle.base_frame;
+    msg.pose.pose.position.x = g.pose.x;
+    msg.pose.pose.position.y = g.pose.y;
+    msg.pose.pose.orientation.z = std::sin(0.5 * g.pose.yaw);
+    msg.pose.pose.orientation.w = std::cos(0.5 * g.pose.yaw);
+    msg.twist.twist.linear.x = g.speed;
+    msg.twist.twist.angular.z = g.yaw_rate;
+    out.push_back(msg);
+  }
+  return out;
+}
+
+// 3. The bag: candump_to_bag's engine on our own log into a scratch bag, then
+// copied in time order together with /ground_truth/odom.
+void writeBag(const Request& r, const std::string& candump_path, const std::vector<nav_msgs::Odometry>& gt,
+              Outputs& files, const Progress& progress) {
+  const std::string scratch = files.temp(".scratch.bag");
+  struct Remove {
+    std::string p;
+    ~Remove() { std::remove(p.c_str()); }
+  } remove_scratch{scratch};
+  {
+    rosbag::Bag bag;
+    bag.open(scratch, rosbag::bagmode::Write);
+    bag.setCompression(rosbag::compression::Uncompressed);
+    CandumpToBagOptions co;
+    co.config = r.config;
+    co.write_detections = r.detections;
+    co.progress = [&](double f) { progress("bag", f); };
+    const CandumpToBagReport rep = candumpToBag(candump_path, bag, co);
+    if (rep.bad_lines || !rep.first_errors.empty())
+      throw std::runtime_error(candump_path + ": the aggregator rejected frames of the simulated log: " +
+                               (rep.first_errors.empty() ? std::string("bad lines") : rep.first_errors.front()));
+    bag.close();
+  }
+  rosbag::Bag in;
+  in.open(scratch, rosbag::bagmode::Read);
+  rosbag::Bag bag;
+  bag.open(files.add(".bag"), rosbag::bagmode::Write);
+  bag.setCompression(rosbag::compression::LZ4);
+  copyWithOdometry(in, bag, "/ground_truth/odom", gt);
+  bag.close();
+  in.close();
+}
+
+void printOutcome(const Request& r, const sim::SimulationSummary& sum) {
+  std::printf("simulate_garage: %s: %d lap(s), %.1f m in %.1f s; %llu detections (direct %llu, multibounce %llu, "
+              "mirror %llu, clutter %llu), %.1f per unit cycle; wrote %s/%s.*\n",
+              r.scenario.c_str(), r.sim.laps, sum.distance, sum.end - sum.start,
+              static_cast<unsigned long long>(sum.detections), static_cast<unsigned long long>(sum.by_class[0]),
+              static_cast<unsigned long long>(sum.by_class[1]), static_cast<unsigned long long>(sum.by_class[2]),
+              static_cast<unsigned long long>(sum.by_class[3]),
+              sum.unit_cycles ? static_cast<double>(sum.detections) / sum.unit_cycles : 0.0, r.out_dir.c_str(),
+              r.scenario.c_str());
+}
 }  // namespace
 
 int main(int argc, char** argv) {
-  using namespace radar_slam;
   try {
     Cli cli(argc, argv, {"scenario", "laps", "speed", "seed", "out", "worlds", "config", "start-time"},
-            {"list", "no-detections"});
+            {"list", "no-detections"}, {"set"});
     if (cli.help()) {
-      std::cout << kHelp;
+      std::cout << kHelp << "\n--set keys (default, unit):\n";
+      printKeys(std::cout, "sim.", sim::SimulatorOptions::table().docs(false));
       return 0;
     }
-    if (!cli.positional().empty()) throw CliError("unexpected argument '" + cli.positional()[0] + "' (see --help)");
-    const std::string worlds = cli.get("worlds", sim::defaultWorldsDir());
-    if (cli.flag("list")) {
-      for (const auto& s : sim::loadScenarios(worlds)) std::printf("%-32s %s\n", s.name.c_str(), s.description.c_str());
+    const Request r = parseRequest(cli);
+    if (r.list) {
+      for (const auto& s : sim::loadScenarios(r.worlds)) std::printf("%-32s %s\n", s.name.c_str(), s.description.c_str());
       return 0;
     }
-    const std::string name = cli.require("scenario");
-    const std::string out_dir = cli.require("out");
-    sim::SimulatorOptions so;
-    so.laps = static_cast<int>(cli.getInt("laps", 1));
-    so.speed = cli.getDouble("speed", 0.0);
-    const long seed = cli.getInt("seed", 1);
-    if (seed < 0) throw CliError("option --seed needs a non-negative integer");
-    so.seed = static_cast<uint64_t>(seed);
-    so.start_time = cli.getDouble("start-time", so.start_time);
-    if (so.laps < 1 || so.laps > 1000) throw CliError("option --laps must be 1..1000");
-    // --speed 0.001 once wrote ~33 h of data without a word.
-    if (cli.has("speed") && !(so.speed >= 0.2 && so.speed <= so.max_speed))
-      throw CliError("option --speed must be in [0.2, 8] m/s");
-    if (!(std::isfinite(so.start_time) && so.start_time >= 1.0 && so.start_time <= 4e9))
-      throw CliError("option --start-time must be in [1, 4e9] s since the epoch");
-
-    const std::string config = cli.get("config", configDir() + "/tuktuk.yaml");
-    const VehicleConfig vehicle = loadVehicleConfig(config);
+    const VehicleConfig vehicle = loadVehicleConfig(r.config);
     const can::RadarProtocol protocol = can::RadarProtocol::load(vehicle.dbc_file, vehicle.mapping_file);
-    const sim::SimSetup setup = sim::loadSetup(worlds, name, vehicle, so.seed);
-    sim::Simulator simulator(setup, vehicle, protocol, so);
+    const sim::SimSetup setup = sim::loadSetup(r.worlds, r.scenario, vehicle, static_cast<uint64_t>(r.sim.seed));
+    sim::Simulator simulator(setup, vehicle, protocol, r.sim);
 
-    makeDirs(out_dir);
-    Outputs files(out_dir, name);
-    const bool tty = ::isatty(STDERR_FILENO);
-    auto progress = [tty](const char* what, double f) {
-      if (tty) std::fprintf(stderr, "\rsimulate_garage: %-12s %5.1f %%", what, 100.0 * f);
-    };
-
-    // 1. The bus log and the labels.
-    sim::SimulationSummary sum;
-    std::vector<sim::OdometrySample> odo;
+    makeDirs(r.out_dir);
+    Outputs files(r.out_dir, r.scenario);
+    const Progress progress;
     const std::string candump_path = files.add(".candump");
-    {
-      std::ofstream can_out = openOut(candump_path);
-      std::ofstream labels = openOut(files.add(".labels.csv"));
-      labels << "stamp,unit,cycle,id,class,object\n";
-      sum = simulator.run(&can_out, &labels, &odo, [&](double f) { progress("simulating", f); });
-      if (!can_out || !labels) throw std::runtime_error(candump_path + ": write failed");
-    }
+    std::vector<sim::OdometrySample> odometry;
+    const sim::SimulationSummary sum = writeBusAndLabels(simulator, files, candump_path, &odometry, progress);
     const sim::Trajectory& traj = simulator.trajectory();
-    // 2. Ground truth and floor plan.
-    {
-      std::ofstream tum = openOut(files.add(".gt.tum"));
-      sim::writeTum(traj, so.start_time, 100.0, tum);
-      std::ofstream pgm = openOut(files.add(".floorplan.pgm"));
-      const std::string yaml = sim::writeFloorplan(setup.world, traj, sim::FloorplanOptions(), pgm, name + ".floorplan.pgm");
-      std::ofstream y = openOut(files.add(".floorplan.yaml"));
-      y << yaml;
-    }
-    // 3. The bag: candump_to_bag's engine on our own log into a scratch bag,
-    // then copied in time order together with /ground_truth/odom, so that a
-    // time-ordered reader (rosbag play, our offline tools) reads every chunk once.
-    {
-      const std::string scratch = files.temp(".scratch.bag");
-      struct Remove {
-        std::string p;
-        ~Remove() { std::remove(p.c_str()); }
-      } remove_scratch{scratch};
-      {
-        rosbag::Bag bag;
-        bag.open(scratch, rosbag::bagmode::Write);
-        bag.setCompression(rosbag::compression::Uncompressed);
-        CandumpToBagOptions co;
-        co.config = config;
-        co.write_detections = !cli.flag("no-detections");
-        co.progress = [&](double f) { progress("bag", f); };
-        const CandumpToBagReport rep = candumpToBag(candump_path, bag, co);
-        if (rep.bad_lines || !rep.first_errors.empty())
-          throw std::runtime_error(candump_path + ": the aggregator rejected frames of the simulated log: " +
-                                   (rep.first_errors.empty() ? std::string("bad lines") : rep.first_errors.front()));
-        bag.close();
-      }
-      std::vector<nav_msgs::Odometry> gt;
-      for (const sim::OdometrySample& s : odo) {
-        const sim::MotionState m = traj.at(s.t - so.start_time);
-        const Pose2D p = sim::toGroundTruthFrame(traj, m.pose);
-        nav_msgs::Odometry msg;
-        msg.header.stamp = ros_conv::toRos(s.t);
-        // The world frame, which the SLAM map frame (and odom) start on: shown
-        // in rviz against the map, not moved by the map -> odom correction.
-        msg.header.frame_id = vehicle.map_frame;
-        msg.child_frame_id = vehicle.base_frame;
-        msg.pose.pose.position.x = p.x;
-        msg.pose.pose.position.y = p.y;
-        msg.pose.pose.orientation.z = std::sin(0.5 * p.yaw);
-        msg.pose.pose.orientation.w = std::cos(0.5 * p.yaw);
-        msg.twist.twist.linear.x = m.speed;
-        msg.twist.twist.angular.z = m.yaw_rate;
-        gt.push_back(msg);
-      }
-      rosbag::Bag in;
-      in.open(scratch, rosbag::bagmode::Read);
-      rosbag::Bag bag;
-      bag.open(files.add(".bag"), rosbag::bagmode::Write);
-      bag.setCompression(rosbag::compression::LZ4);
-      size_t g = 0;
-      for (const rosbag::MessageInstance& m : rosbag::View(in)) {
-        for (; g < gt.size() && gt[g].header.stamp < m.getTime(); ++g)
-          bag.write("/ground_truth/odom", gt[g].header.stamp, gt[g]);
-        bag.write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
-      }
-      for (; g < gt.size(); ++g) bag.write("/ground_truth/odom", gt[g].header.stamp, gt[g]);
-      bag.close();
-      in.close();
-    }
-    // 4. The summary.
-    {
+    writeGroundTruthFiles(setup, traj, r, files);
+    writeBag(r, candump_path, groundTruthMessages(sim::groundTruthAt(traj, odometry, r.sim.start_time), vehicle), files,
+             progress);
+    {  // 4. The summary.
       std::ofstream js = openOut(files.add(".json"));
-      sim::writeSummaryJson(setup, vehicle, so, sum, js);
+      sim::writeSummaryJson(setup, vehicle, r.sim, sum, js);
     }
     files.commit();
-    if (tty) std::fprintf(stderr, "\n");
-    std::printf("simulate_garage: %s: %d lap(s), %.1f m in %.1f s; %llu detections (direct %llu, multibounce %llu, "
-                "mirror %llu, clutter %llu), %.1f per unit cycle; wrote %s/%s.*\n",
-                name.c_str(), so.laps, sum.distance, sum.end - sum.start, static_cast<unsigned long long>(sum.detections),
-                static_cast<unsigned long long>(sum.by_class[0]), static_cast<unsigned long long>(sum.by_class[1]),
-                static_cast<unsigned long long>(sum.by_class[2]), static_cast<unsigned long long>(sum.by_class[3]),
-                sum.unit_cycles ? static_cast<double>(sum.detections) / sum.unit_cycles : 0.0, out_dir.c_str(),
-                name.c_str());
+    if (progress.tty) std::fprintf(stderr, "\n");
+    printOutcome(r, sum);
     return 0;
   } catch (const std::exception& e) {
     if (::isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");

@@ -12,6 +12,22 @@
 namespace radar_slam {
 namespace sim {
 
+std::vector<GroundTruthSample> groundTruthAt(const Trajectory& traj, const std::vector<OdometrySample>& odometry,
+                                             double start_time) {
+  std::vector<GroundTruthSample> out;
+  out.reserve(odometry.size());
+  for (const OdometrySample& s : odometry) {
+    const MotionState m = traj.at(s.t - start_time);
+    GroundTruthSample g;
+    g.t = s.t;
+    g.pose = toGroundTruthFrame(traj, m.pose);
+    g.speed = m.speed;
+    g.yaw_rate = m.yaw_rate;
+    out.push_back(g);
+  }
+  return out;
+}
+
 void writeTum(const Trajectory& traj, double start_time, double rate, std::ostream& out) {
   const int64_t t0_us = std::llround(start_time * 1e6);
   const double dur = traj.endTime();

@@ -12,11 +12,39 @@
 namespace radar_slam {
 namespace sim {
 
+const OptionTable<SimulatorOptions>& SimulatorOptions::table() {
+  using O = SimulatorOptions;
+  static const OptionTable<O> t = [] {
+    OptionTable<O> t;
+    t.integer("laps", [](O& o) -> int& { return o.laps; }, 1, 1000, "laps", "laps of the route");
+    // --speed 0.001 once wrote ~33 h of data without a word.
+    t.real("speed", [](O& o) -> double& { return o.speed; }, 0.2, 8.0, "m/s",
+           "cruise speed; route: the route's own (2.5 in the garages)")
+        .word("route", 0);
+    t.integer("seed", [](O& o) -> int& { return o.seed; }, 0, std::numeric_limits<int>::max(), "",
+              "random seed (the same seed gives byte-identical files)");
+    t.real("start_time", [](O& o) -> double& { return o.start_time; }, 1.0, 4e9, "s",
+           "time of the first sample, since the epoch");
+    return t;
+  }();
+  return t;
+}
+
 namespace {
+// The options' bounds hold the route's own cruise speed too (a world file's).
 double cruiseSpeed(const SimSetup& s, const SimulatorOptions& o) {
-  const double v = o.speed > 0.0 ? o.speed : s.world.route.speed.cruise;
-  if (v > o.max_speed) throw std::invalid_argument("--speed: at most " + std::to_string(o.max_speed).substr(0, 3) + " m/s");
-  return v;
+  const OptionTable<SimulatorOptions>& t = SimulatorOptions::table();
+  t.checkBounds(o, "simulator option ");
+  if (o.speed > 0.0) return o.speed;
+  SimulatorOptions route = o;
+  route.speed = s.world.route.speed.cruise;
+  try {
+    t.checkBounds(route, "");
+  } catch (const OptionError& e) {
+    throw OptionError(s.world.source + ": route.speed.cruise: " + std::to_string(route.speed) +
+                      " m/s is outside the simulator's speed bounds");
+  }
+  return route.speed;
 }
 
 struct Pending {

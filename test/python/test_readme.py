@@ -91,3 +91,41 @@ def test_readme_aggregation_keys_match_help(bin_dir, src_dir):
         sorted(set(readme) - set(helped)), sorted(set(helped) - set(readme)))
     for name, value in helped.items():
         assert readme[name] == value, "%s: README says %r, the code %r" % (name, readme[name], value)
+
+
+def _readme_sim_keys(src_dir):
+    text = open(os.path.join(src_dir, "README.md")).read()
+    start = text.index("## Garage simulator")
+    end = text.index("\n## ", start + 1)
+    keys = {}
+    in_table = False
+    for line in text[start:end].splitlines():
+        if line.startswith("| simulate_garage key |"):
+            in_table = True
+        elif not line.startswith("|"):
+            in_table = False
+        if not in_table:
+            continue
+        m = re.match(r"\|\s*`(sim\.[a-z_]+)`\s*\|\s*([^|]*?)\s*\|", line)
+        if m:
+            keys[m.group(1)] = m.group(2).replace("`", "").strip()
+    return keys
+
+
+def test_readme_simulator_keys_match_help(bin_dir, src_dir):
+    """The simulator section's key table (simulate_garage --set sim.KEY, and
+    --laps, --speed, --seed, --start-time) against the keys its --help prints
+    from SimulatorOptions' table."""
+    out = subprocess.run([os.path.join(bin_dir, "simulate_garage"), "--help"], capture_output=True, text=True,
+                         check=True).stdout
+    helped = {}
+    for line in out.splitlines():
+        m = re.match(r"\s+(sim\.[a-z_]+)\s+(\S+)", line)
+        if m:
+            helped[m.group(1)] = m.group(2)
+    readme = _readme_sim_keys(src_dir)
+    assert helped, "no sim.* keys in simulate_garage --help"
+    assert set(readme) == set(helped), "README has %s, --help has %s" % (
+        sorted(set(readme) - set(helped)), sorted(set(helped) - set(readme)))
+    for name, value in helped.items():
+        assert readme[name] == value, "%s: README says %r, the code %r" % (name, readme[name], value)

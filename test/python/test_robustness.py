@@ -275,6 +275,24 @@ def test_simulate_garage_bounds_its_speed(run, tmp_path):
     assert not os.listdir(tmp_path)
 
 
+@pytest.mark.parametrize("args,needle", [
+    (["--laps", "0"], "option --laps: 0 is outside [1, 1000]"),
+    (["--seed", "-1"], "option --seed"),
+    (["--start-time", "nan"], "option --start-time"),
+    (["--speed", "0"], "option --speed: 0 is outside [0.2, 8] m/s"),
+    (["--set", "sim.laps=1001"], "--set sim.laps: 1001 is outside"),
+    (["--set", "sim.speed=slow"], "--set sim.speed: 'slow' is not a number or route"),
+    (["--set", "sim.nope=1"], "--set sim.nope: unknown key (laps, speed, seed, start_time)"),
+    (["--set", "laps=2"], "--set laps: unknown prefix (sim.)"),
+    (["--set", "sim.laps"], "--set needs sim.KEY=VALUE"),
+])
+def test_simulate_garage_options_through_one_table(run, tmp_path, args, needle):
+    r = run("simulate_garage", "--scenario", "garage_cars1_reflectors_low", *args, "--out", tmp_path, check=False)
+    err = one_line_error(r, needle)
+    assert len(err) == 1, err
+    assert not os.listdir(tmp_path)
+
+
 # ------------------------------------------------------------ validate_bag
 
 def validate(src_dir, bag):

@@ -5,6 +5,7 @@
 
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "radar_slam/sim/simulator.h"
 
@@ -13,6 +14,18 @@ namespace sim {
 
 // World frame -> ground-truth (odom) frame.
 inline Pose2D toGroundTruthFrame(const Trajectory& t, const Pose2D& world) { return between(t.startPose(), world); }
+
+// The true motion at one odometry sample: what /ground_truth/odom carries.
+struct GroundTruthSample {
+  double t = 0;     // s since the epoch: the odometry sample's (the twist stamp)
+  Pose2D pose;      // base_link in the ground-truth frame
+  double speed = 0, yaw_rate = 0;  // true, m/s and rad/s
+};
+
+// The ground truth at each odometry sample's time (`odometry` as Simulator::run
+// returns it, `start_time` the run's SimulatorOptions::start_time), in order.
+std::vector<GroundTruthSample> groundTruthAt(const Trajectory& traj, const std::vector<OdometrySample>& odometry,
+                                             double start_time);
 
 // "t x y z qx qy qz qw" of base_link at `rate` Hz over the whole run.
 void writeTum(const Trajectory& traj, double start_time, double rate, std::ostream& out);

@@ -22,6 +22,7 @@
 
 #include "radar_slam/can/radar_protocol.h"
 #include "radar_slam/config.h"
+#include "radar_slam/options_table.h"
 #include "radar_slam/sim/radar_model.h"
 #include "radar_slam/sim/scenario.h"
 #include "radar_slam/sim/trajectory.h"
@@ -29,12 +30,16 @@
 namespace radar_slam {
 namespace sim {
 
+// The run's options; table() is the one list of their names, bounds and
+// meanings (simulate_garage's --laps/--speed/--seed/--start-time and
+// --set sim.KEY=VALUE, its --help and the README's table).
 struct SimulatorOptions {
   int laps = 1;
-  double speed = 0.0;               // m/s cruise; 0: the route's default
-  double max_speed = 8.0;           // m/s, --speed is refused above this
-  uint64_t seed = 1;
+  double speed = 0.0;               // m/s cruise; 0 ("route"): the route's own
+  int seed = 1;
   double start_time = 1700000000.0; // s since the epoch of the first sample
+
+  static const OptionTable<SimulatorOptions>& table();
 };
 
 struct SimulationSummary {

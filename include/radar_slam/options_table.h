@@ -159,17 +159,19 @@ class OptionTable {
   template <class U, class Member>
   OptionTable& include(const OptionTable<U>& sub, Member member_of) {
     const std::function<U&(T&)> member = member_of;
-    for (const auto& s : sub.keys()) {
-      Key k;
-      static_cast<OptionKeyInfo&>(k) = s;  // every field but the accessors
-      if (s.real) k.real = [member, f = s.real](T& o) -> double& { return f(member(o)); };
-      if (s.integer) k.integer = [member, f = s.integer](T& o) -> int& { return f(member(o)); };
-      if (s.flag) k.flag = [member, f = s.flag](T& o) -> bool& { return f(member(o)); };
-      if (s.text) k.text = [member, f = s.text](T& o) -> std::string& { return f(member(o)); };
-      if (s.get) k.get = [member, f = s.get](T& o) { return f(member(o)); };
-      if (s.put) k.put = [member, f = s.put](T& o, const std::string& v) { f(member(o), v); };
-      keys_.push_back(std::move(k));
-    }
+    for (const auto& s : sub.keys()) keys_.push_back(wrap(s, member));
+    return *this;
+  }
+  // One key of a member's table, with its bounds, unit and meaning, under its
+  // own name or `as` (the Doppler filter's inlier_threshold is its ego-motion
+  // estimator's; ddaf's ~doppler_max_residual the filter's max_residual).
+  template <class U, class Member>
+  OptionTable& includeKey(const OptionTable<U>& sub, const std::string& name, Member member_of,
+                          const std::string& as = "") {
+    const auto* s = sub.find(name);
+    if (!s) throw std::logic_error("includeKey: no key '" + name + "' (" + sub.names() + ")");
+    keys_.push_back(wrap(*s, std::function<U&(T&)>(member_of)));
+    if (!as.empty()) keys_.back().name = as;
     return *this;
   }
 
@@ -349,6 +351,19 @@ class OptionTable {
       list += (list.empty() ? "" : ", ") + c;
     }
     throw OptionError(label(k, prefix) + ": '" + v + "' is not one of " + list);
+  }
+
+  template <class SubKey, class U>
+  static Key wrap(const SubKey& s, const std::function<U&(T&)>& member) {
+    Key k;
+    static_cast<OptionKeyInfo&>(k) = s;  // every field but the accessors
+    if (s.real) k.real = [member, f = s.real](T& o) -> double& { return f(member(o)); };
+    if (s.integer) k.integer = [member, f = s.integer](T& o) -> int& { return f(member(o)); };
+    if (s.flag) k.flag = [member, f = s.flag](T& o) -> bool& { return f(member(o)); };
+    if (s.text) k.text = [member, f = s.text](T& o) -> std::string& { return f(member(o)); };
+    if (s.get) k.get = [member, f = s.get](T& o) { return f(member(o)); };
+    if (s.put) k.put = [member, f = s.put](T& o, const std::string& v) { f(member(o), v); };
+    return k;
   }
 
   std::vector<Key> keys_;

@@ -13,8 +13,7 @@ const OptionTable<DopplerFilterOptions>& DopplerFilterOptions::table() {
            "drop detections whose range rate the static world cannot explain");
     t.real("max_residual", [](O& o) -> double& { return o.max_residual; }, 0.0, 100.0, "m/s",
            "largest kept |range rate - static-world prediction|", false, /*min_open=*/true);
-    t.real("inlier_threshold", [](O& o) -> double& { return o.ego.inlier_threshold; }, 0.0, 100.0, "m/s",
-           "range-rate residual of an ego-motion inlier", false, /*min_open=*/true);
+    t.includeKey(EgoMotionOptions::table(), "inlier_threshold", [](O& o) -> EgoMotionOptions& { return o.ego; });
     return t;
   }();
   return t;
@@ -22,7 +21,7 @@ const OptionTable<DopplerFilterOptions>& DopplerFilterOptions::table() {
 
 DopplerFilter::DopplerFilter(const std::vector<Mount>& mounts, const DopplerFilterOptions& o)
     : o_(o), est_(mounts, o.ego) {
-  if (!(o_.max_residual > 0.0)) throw std::invalid_argument("doppler filter: max_residual must be > 0");
+  DopplerFilterOptions::table().checkBounds(o_, "doppler filter: ");  // OptionError, an invalid_argument
 }
 
 void DopplerFilter::apply(Cloud& c, std::vector<uint8_t>* kept) {

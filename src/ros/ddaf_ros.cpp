@@ -58,10 +58,9 @@ const OptionTable<DdafRosOptions>& DdafRosOptions::table() {
     t.flag("lazy", [](O& o) -> bool& { return o.lazy; },
            "subscribe to radar/points only while scan or ddaf/points has subscribers");
     t.flag("publish_points", [](O& o) -> bool& { return o.publish_points; }, "publish ddaf/points");
-    t.flag("doppler_filter", [](O& o) -> bool& { return o.doppler.enabled; },
-           "drop detections whose range rate the static world cannot explain");
-    t.real("doppler_max_residual", [](O& o) -> double& { return o.doppler.max_residual; }, 0.0, 100.0, "m/s",
-           "largest kept |range rate - static-world prediction|", false, true);
+    const auto doppler = [](O& o) -> DopplerFilterOptions& { return o.doppler; };
+    t.includeKey(DopplerFilterOptions::table(), "enabled", doppler, "doppler_filter");
+    t.includeKey(DopplerFilterOptions::table(), "max_residual", doppler, "doppler_max_residual");
     t.text("config", [](O& o) -> std::string& { return o.config; },
            "vehicle configuration: the units' mounting (doppler_filter) and the aggregation cycle (scan_time)")
         .shownAs("config/tuktuk.yaml");

@@ -44,7 +44,7 @@ struct EngineOptions {
   // 10 cm / 0.73 deg (99 %) once the loop is closed; the defaults keep the
   // full optimisations for the closures that move the graph (a handful).
   double full_optimization_min_residual_xy = 0.1;
-  double full_optimization_min_residual_yaw = 0.01745;  // 1 deg
+  double full_optimization_min_residual_yaw = deg2rad(1.0);  // rad
   // The back end of those whole-graph optimisations (and of finish()'s):
   // "levmarq" (MRPT 2.5.8's optimize_graph_spa_levmarq) or "ceres" (Ceres LM,
   // sparse Cholesky on SuiteSparse). Same cost, no robust kernel in either.

@@ -6,14 +6,16 @@
 #include <rosbag/view.h>
 #include <sensor_msgs/PointCloud2.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
 #include "radar_slam/cli.h"
-#include "radar_slam/json.h"
 #include "radar_slam/config.h"
 #include "radar_slam/ddaf/scan_converter.h"
 #include "radar_slam/ego/ego_motion.h"
@@ -292,17 +294,23 @@ int main(int argc, char** argv) {
       AtomicOutput af(path);
       std::ofstream f(af.tempPath());
       if (!f) throw std::runtime_error(path + ": cannot write");
+      using Json = nlohmann::ordered_json;  // members in the order written here
+      // A ratio with four decimals, as the text it replaced.
+      auto ratio = [](double v) { return std::strtod(fmt(v, 4).c_str(), nullptr); };
       auto obj = [&](const DetectionScore& d) {
-        return "{\"detections\": " + std::to_string(d.detected) + ", \"true_positives\": " +
-               std::to_string(d.true_positives) + ", \"precision\": " + fmt(d.precision, 4) + ", \"found\": " +
-               std::to_string(d.truths_found) + ", \"reflectors\": " + std::to_string(d.truths) + ", \"recall\": " +
-               fmt(d.recall, 4) + "}";
+        return Json{{"detections", d.detected},         {"true_positives", d.true_positives},
+                    {"precision", ratio(d.precision)},  {"found", d.truths_found},
+                    {"reflectors", d.truths},           {"recall", ratio(d.recall)}};
       };
-      f << "{\n  \"scenario\": " << jsonString(scenario) << ",\n  \"poses\": " << jsonString(poses) << ",\n  \"radius\": " << radius
-        << ",\n  \"clustering\": " << obj(ls) << ",\n  \"rcs_threshold\": {";
-      for (size_t i = 0; i < thresholds.size(); ++i)
-        f << (i ? ", " : "") << "\"" << fmt(thresholds[i], 1) << "\": " << obj(ts[i]);
-      f << "}\n}\n";
+      Json j;
+      j["scenario"] = scenario;
+      j["poses"] = poses;
+      j["radius"] = radius;
+      j["clustering"] = obj(ls);
+      Json by_threshold = Json::object();
+      for (size_t i = 0; i < thresholds.size(); ++i) by_threshold[fmt(thresholds[i], 1)] = obj(ts[i]);
+      j["rcs_threshold"] = by_threshold;
+      f << j.dump(2, ' ', false, Json::error_handler_t::replace) << "\n";
       f.close();
       af.commit();
     }

@@ -1,8 +1,7 @@
 #include "radar_slam/offline/run_offline.h"
 
-#include "radar_slam/json.h"
-
 #include <nav_msgs/Odometry.h>
+#include <nlohmann/json.hpp>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -13,6 +12,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -385,62 +385,80 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
 
 void writeSummary(const std::string& path, const OfflineOptions& o, const OfflineReport& r,
                   const std::map<std::string, std::string>& extra) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error(path + ": cannot write");
-  auto cls = [](const std::map<std::string, uint64_t>& m) {
-    std::string s = "{";
-    bool first = true;
-    for (const auto& kv : m) {
-      s += std::string(first ? "" : ", ") + jsonString(kv.first) + ": " + std::to_string(kv.second);
-      first = false;
-    }
-    return s + "}";
+  using Json = nlohmann::ordered_json;  // members in the order written here
+  auto counts = [](const std::map<std::string, uint64_t>& m) {
+    Json j = Json::object();
+    for (const auto& kv : m) j[kv.first] = kv.second;
+    return j;
   };
-  f << "{\n";
-  f << "  \"bag\": " << jsonString(o.bag) << ",\n";
-  f << "  \"input\": " << jsonString(r.input) << ",\n";
-  if (r.input == "laser_scan") f << "  \"beams_valid\": " << r.beams_valid << ",\n";
+  // A figure with `digits` decimals, as the text it replaces ("%.3f").
+  auto fixed = [](double v, int digits) {
+    char b[64];
+    std::snprintf(b, sizeof(b), "%.*f", digits, v);
+    return std::strtod(b, nullptr);
+  };
+  Json j;
+  j["bag"] = o.bag;
+  j["input"] = r.input;
+  if (r.input == "laser_scan") j["beams_valid"] = r.beams_valid;
   if (r.input != "laser_scan") {  // a LaserScan bag has no converter stage
-    f << "  \"converter\": \"" << o.converter.converterName() << "\",\n";
-    f << "  \"scan_timing\": \"" << o.converter.timingName() << "\",\n";
-    f << "  \"ddaf\": {\"buffer_size\": " << o.converter.buffer_size << ", \"angular_resolution_deg\": "
-      << o.converter.angular_resolution << ", \"bin_length_m\": " << o.converter.bin_length
-      << ", \"max_range_m\": " << o.converter.max_range << ", \"lnib\": " << o.converter.lnib << "},\n";
-    f << "  \"detections\": {\"raw\": " << r.raw_detections << ", \"standard\": " << r.beams_closest
-      << ", \"ddaf\": " << r.beams_ddaf << "},\n";
-    f << "  \"clouds\": " << r.clouds << ",\n";
+    j["converter"] = o.converter.converterName();
+    j["scan_timing"] = o.converter.timingName();
+    j["ddaf"] = {{"buffer_size", o.converter.buffer_size},
+                 {"angular_resolution_deg", o.converter.angular_resolution},
+                 {"bin_length_m", o.converter.bin_length},
+                 {"max_range_m", o.converter.max_range},
+                 {"lnib", o.converter.lnib}};
+    j["detections"] = {{"raw", r.raw_detections}, {"standard", r.beams_closest}, {"ddaf", r.beams_ddaf}};
+    j["clouds"] = r.clouds;
   }
-  f << "  \"scans\": " << r.scans << ",\n";
-  f << "  \"dropped\": {\"no_odometry\": " << r.dropped_no_odom << ", \"non_finite\": " << r.non_finite
-    << ", \"t_out_of_range\": " << r.t_out_of_range << ", \"odometry_non_finite\": " << r.odometry_non_finite
-    << ", \"clouds\": " << cls(r.dropped_clouds) << ", \"time_resets\": " << r.resets << "},\n";
-  if (r.have_labels) {
-    f << "  \"labels\": {\"labelled\": " << r.labelled << ", \"unmatched\": " << r.unmatched
-      << ", \"by_class\": " << cls(r.by_class) << ", \"reached_scans_ddaf\": " << cls(r.survived_ddaf)
-      << ", \"reached_scans_standard\": " << cls(r.survived_closest) << "},\n";
-  }
+  j["scans"] = r.scans;
+  j["dropped"] = {{"no_odometry", r.dropped_no_odom},
+                  {"non_finite", r.non_finite},
+                  {"t_out_of_range", r.t_out_of_range},
+                  {"odometry_non_finite", r.odometry_non_finite},
+                  {"clouds", counts(r.dropped_clouds)},
+                  {"time_resets", r.resets}};
+  if (r.have_labels)
+    j["labels"] = {{"labelled", r.labelled},
+                   {"unmatched", r.unmatched},
+                   {"by_class", counts(r.by_class)},
+                   {"reached_scans_ddaf", counts(r.survived_ddaf)},
+                   {"reached_scans_standard", counts(r.survived_closest)}};
   if (o.doppler.enabled) {
     const DopplerFilterStats& d = r.doppler;
-    f << "  \"doppler_filter\": {\"max_residual\": " << o.doppler.max_residual << ", \"clouds\": " << d.clouds
-      << ", \"clouds_unjudged\": " << d.clouds_unjudged << ", \"kept\": " << d.kept
-      << ", \"dropped_inconsistent\": " << d.dropped_inconsistent << ", \"kept_unjudged\": " << d.kept_unjudged;
-    if (r.have_labels) f << ", \"dropped_by_class\": " << cls(r.doppler_dropped);
-    f << "},\n";
+    Json f = {{"max_residual", o.doppler.max_residual}, {"clouds", d.clouds},
+              {"clouds_unjudged", d.clouds_unjudged},   {"kept", d.kept},
+              {"dropped_inconsistent", d.dropped_inconsistent}, {"kept_unjudged", d.kept_unjudged}};
+    if (r.have_labels) f["dropped_by_class"] = counts(r.doppler_dropped);
+    j["doppler_filter"] = f;
   }
   if (o.ghost.enabled) {
     const BehindSurfaceStats& g = r.ghost;
-    f << "  \"behind_surface_filter\": {\"clouds\": " << g.clouds << ", \"kept\": " << g.kept
-      << ", \"dropped_behind_surface\": " << g.dropped_behind_surface << ", \"kept_no_map\": " << g.kept_no_map
-      << ", \"kept_no_odometry\": " << g.kept_no_odometry << ", \"kept_no_mount\": " << g.kept_no_mount
-      << ", \"map_points\": " << g.map_points << ", \"map_points_refused\": " << g.map_points_refused;
-    if (r.have_labels) f << ", \"dropped_by_class\": " << cls(r.ghost_dropped);
-    f << "},\n";
+    Json f = {{"clouds", g.clouds},
+              {"kept", g.kept},
+              {"dropped_behind_surface", g.dropped_behind_surface},
+              {"kept_no_map", g.kept_no_map},
+              {"kept_no_odometry", g.kept_no_odometry},
+              {"kept_no_mount", g.kept_no_mount},
+              {"map_points", g.map_points},
+              {"map_points_refused", g.map_points_refused}};
+    if (r.have_labels) f["dropped_by_class"] = counts(r.ghost_dropped);
+    j["behind_surface_filter"] = f;
   }
-  for (const auto& kv : extra) f << "  " << jsonString(kv.first) << ": " << kv.second << ",\n";
-  char buf[160];
-  std::snprintf(buf, sizeof(buf), "  \"data_time_s\": %.3f,\n  \"wall_time_s\": %.3f,\n  \"real_time_factor\": %.2f\n",
-                r.data_time, r.wall_time, r.wall_time > 0 ? r.data_time / r.wall_time : 0.0);
-  f << buf << "}\n";
+  // The sink's members are JSON text; one that does not parse is kept as a
+  // string (still a valid document) rather than lost.
+  for (const auto& kv : extra) {
+    Json v = Json::parse(kv.second, nullptr, /*allow_exceptions=*/false);
+    j[kv.first] = v.is_discarded() ? Json(kv.second) : v;
+  }
+  j["data_time_s"] = fixed(r.data_time, 3);
+  j["wall_time_s"] = fixed(r.wall_time, 3);
+  j["real_time_factor"] = fixed(r.wall_time > 0 ? r.data_time / r.wall_time : 0.0, 2);
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot write");
+  f << j.dump(2, ' ', false, Json::error_handler_t::replace) << "\n";
+  if (!f) throw std::runtime_error(path + ": write failed");
 }
 
 }  // namespace radar_slam

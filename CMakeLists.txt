@@ -308,7 +308,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_sim_outputs simulate_garage)
 endif()
 
-# =============================================================== SLAM (issue 5)
+# =============================================================== SLAM
 # Section owned by the SLAM work: the ROS-free core `radar_slam_slam` (deskew
 # conversion, our fork of MRPT's CGraphSlamEngine and our deciders; MRPT
 # headers stay inside src/slam), its ROS glue, the mrpt_graphslam node and
@@ -340,8 +340,8 @@ add_library(radar_slam_slam
   src/slam/synthetic_garage.cpp
 )
 target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam Ceres::ceres)
-# DESIGN.md: CLoopCloserERD segfaults when its headers are compiled at -O2
-# (GCC's SLP vectoriser); test_slam_engine runs it.
+# CLoopCloserERD segfaulted with its MRPT 2.5.8 headers compiled at -O2 (GCC's
+# SLP vectoriser; src/slam/loop_closer_erd.cpp says more); test_slam_engine runs it.
 set_source_files_properties(src/slam/loop_closer_erd.cpp PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)
 
 add_executable(slam_synthetic_bench src/nodes/slam_synthetic_bench_main.cpp)

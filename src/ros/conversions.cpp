@@ -132,7 +132,7 @@ bool fromPointCloud2(const sensor_msgs::PointCloud2& m, Cloud& out, CloudReadSta
       ++st.non_finite;
       continue;
     }
-    if (!(q.t >= 0.0f && q.t <= max_t)) {  // DESIGN.md: t >= 0, within one aggregation window
+    if (!(q.t >= 0.0f && q.t <= max_t)) {  // radar/points' t: >= 0, within one aggregation window (README, can_aggregator's topics)
       ++st.t_out_of_range;
       continue;
     }

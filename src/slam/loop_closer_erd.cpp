@@ -1,5 +1,6 @@
 // CLoopCloserERD only. CMakeLists.txt compiles this file with
-// -fno-tree-slp-vectorize (DESIGN.md: its headers segfault at -O2);
+// -fno-tree-slp-vectorize (MRPT 2.5.8's CLoopCloserERD headers compiled at -O2
+// gave a segfault here);
 // test_slam_engine runs it.
 // MRPT's graphslam headers are not self-contained: CGraphSlamEngine.h first
 // brings in what CLoopCloserERD's headers use.
@@ -36,7 +37,7 @@ using DeciderBase = mrpt::graphslam::CRegistrationDeciderOrOptimizer<Graph2D>;
 // at 2608, in a complete object that operator new aligns to 32 as it must. So
 // the allocation is right and the layout is not: UBSan's "constructor call on
 // misaligned address for type CEdgeRegistrationDecider". (Aligned vector
-// stores into that base would explain the -O2 segfault DESIGN.md records; this
+// stores into that base would explain the segfault seen at -O2; this
 // build runs the lap without -fno-tree-slp-vectorize either way, so the flag
 // stays.)
 //

@@ -1,4 +1,4 @@
-// The timing oracle (DESIGN.md "The timing contract", point 5): laser_geometry's
+// The timing oracle (README, Conventions, "The timing contract"): laser_geometry's
 // high-fidelity projection of our scans into odom, an independent library,
 // lands on ddaf/points while the vehicle drives at 6 m/s and turns at 1 rad/s,
 // in both timing modes; and a projection that ignores the timing misses by the

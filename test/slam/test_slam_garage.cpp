@@ -1,4 +1,4 @@
-// SLAM on the synthetic radar-like garage (DESIGN.md's idealised case: 180
+// SLAM on the synthetic radar-like garage (slam/synthetic_garage.h: 54 x 30 m, 180
 // beams over 360°, 12 m, sigma 0.1 m, dropouts, 5 % outliers, odometry drifting
 // 2 % and 0.5 deg/sqrt(m)): ours must beat odometry clearly and the stock
 // MRPT engine with its stock deciders.

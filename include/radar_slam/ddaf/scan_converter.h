@@ -2,7 +2,7 @@
 // closest-point converter (thesis Algorithm 1) behind one interface and one
 // timing stage, free of ROS.
 //
-// Timing (DESIGN.md "The timing contract"): every buffered detection is kept
+// Timing (README, Conventions, "The timing contract"): every buffered detection is kept
 // in odom, moved there at its own measurement time. A scan has N beams;
 // in `sweep` mode beam i is at stamp + i * scan_time / N, in `instant` mode
 // all beams are at stamp. Each detection is expressed in base_link as it was

@@ -34,7 +34,7 @@ inline ros::Time toRos(Time t) {
 }
 inline Time fromRos(const ros::Time& t) { return t.toSec(); }
 
-// radar/points: float32 x y z rcs range_rate t, uint8 unit (DESIGN.md).
+// radar/points: float32 x y z rcs range_rate t, uint8 unit (README, can_aggregator's topics).
 sensor_msgs::PointCloud2 toPointCloud2(const Cloud& c, const std::string& frame_id);
 
 struct CloudReadStats {

@@ -1,5 +1,5 @@
 // A synthetic radar-like garage for the SLAM tests and the bench (ROS-free):
-// a box (DESIGN.md's idealised 54 x 30 m case) with a central row of square
+// a 54 x 30 m box with a central row of square
 // columns, driven around a rounded-rectangle loop of ~119 m. Scans as the
 // DDAF publishes them (base_link, 180 beams over 360°, sweep timing:
 // beam i at stamp + i·scan_period/N seen from the pose at that time), range

@@ -2,7 +2,8 @@
 # The Doppler ego-motion and the radar-fused odometry against ground truth on
 # five simulated garage laps (the README's "Radar ego-motion" figures).
 #
-#   1. simulate_garage (cars 1, reflectors at radar height, 2.5 m/s, seed S)
+#   1. simulate_garage (cars 1, reflectors at radar height, 2.5 m/s, seed S;
+#      SCENARIO instead, e.g. garage_cars1_moving with a car and a pedestrian)
 #   2. candump_to_bag --ego-motion on its log, once per odometry variant:
 #        wheel+gyro (today's EKF), radar+wheel+gyro, radar+gyro (instead of the
 #        wheels), radar alone; each without and with the non-holonomic
@@ -10,11 +11,12 @@
 #   3. evaluate_ego_motion on each bag: per-cycle ego-motion errors, the
 #      odometry's twist errors and ATE; a Markdown table on stdout
 #
-#   usage: scripts/ego_motion_results.sh WORKSPACE [OUT_DIR] [SEED]   (default out/ego_motion, 1)
+#   usage: scripts/ego_motion_results.sh WORKSPACE [OUT_DIR] [SEED] [SCENARIO]
+#          (default out/ego_motion, 1, garage_cars1_reflectors_low)
 set -eo pipefail
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 if [ "${1:-}" = "-h" ] || [ "${1:-}" = "--help" ] || [ -z "${1:-}" ]; then
-  sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'
   [ -n "${1:-}" ] && exit 0 || exit 2
 fi
 ws="$1"
@@ -25,7 +27,9 @@ seed="${3:-1}"
 # shellcheck disable=SC1091
 source "$ws/devel/setup.bash"
 bin="$ws/devel/lib/radar_slam"
-scenario=garage_cars1_reflectors_low
+scenario="${4:-garage_cars1_reflectors_low}"
+tag="seed$seed"
+[ "$scenario" = garage_cars1_reflectors_low ] || tag="$scenario.seed$seed"
 mkdir -p "$out"
 sim="$out/sim_seed$seed/$scenario"
 if [ ! -f "$sim.bag" ]; then
@@ -37,7 +41,7 @@ rows=()
 run() {  # name, candump_to_bag flags
   local name="$1"; shift
   local base
-  base="$out/seed$seed.$(echo "$name" | tr -c 'a-z+\n' '_')"
+  base="$out/$tag.$(echo "$name" | tr -c 'a-z+\n' '_')"
   "$bin/candump_to_bag" --no-detections --ego-motion "$@" "$sim.candump" "$base.bag" > "$base.log"
   "$here/scripts/evaluate_ego_motion" --bag "$base.bag" --gt-bag "$sim.bag" --gt-tum "$sim.gt.tum" \
     --odometry-tum "$base.odometry.tum" --out "$base.json" > /dev/null

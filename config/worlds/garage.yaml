@@ -92,6 +92,19 @@ reflectors:
     - {name: reflector_ne_b, position: [54.0, 28.0], yaw_deg: -135, edge: 0.08}
     - {name: reflector_mid, position: [22.25, 17.25], yaw_deg: -90, edge: 0.10}
 
+# Moving objects (a scenario selects a set by name): a rigid outline
+# (size: [length, width] in m, heading along its travel) driven along a path
+# at a constant speed (m/s), back and forth (or round, loop: true), from
+# start_delay s after the run starts. They keep 0.2 m from every static
+# surface and the route's clearance from the route.
+movers:
+  traffic:
+    # A car driving up and down the south aisle between the route and the central row.
+    - {name: moving_car, kind: car, material: car, size: [4.5, 1.8], speed: 3.0, path: [[16.0, 12.5], [42.0, 12.5]]}
+    # A pedestrian walking to and fro between the central row and the north lane.
+    - {name: pedestrian, kind: pedestrian, material: pedestrian, size: [0.5, 0.4], z: 1.0, speed: 1.4,
+       path: [[18.0, 21.5], [30.0, 23.5], [40.0, 21.5]]}
+
 # A counter-clockwise loop around the central row: 90 deg turns of radius
 # 3.5 m with 1.5 m clothoid transitions; 120.8 m a lap.
 route:

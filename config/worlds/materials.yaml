@@ -74,3 +74,11 @@ materials:
     corner_rcs_dbsm: ~
     specular_rcs_dbsm: ~
     reflection_loss_db: 10.0  # too small to act as a mirror
+  pedestrian:            # a walking person: about -5 dBsm at 77 GHz, scattering every way
+    rcs_mean_dbsm: -5.0
+    rcs_sigma_db: 3.0
+    angle_exponent: 0.0
+    scatterer_spacing: 0.3
+    corner_rcs_dbsm: ~
+    specular_rcs_dbsm: ~
+    reflection_loss_db: 15.0

@@ -32,6 +32,12 @@ scenarios:
     world: garage.yaml
     cars: config2
     reflectors: tripod
+  - name: garage_cars1_moving
+    description: garage, parked cars in configuration 1, corner reflectors at radar height, a car and a pedestrian moving
+    world: garage.yaml
+    cars: config1
+    reflectors: radar_height
+    movers: traffic
   - name: parking_lot_snow
     description: outdoor parking lot in snow (reference), corner reflectors at radar height
     world: parking_lot.yaml

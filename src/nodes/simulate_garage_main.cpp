@@ -233,6 +233,10 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(sum.by_class[2]), static_cast<unsigned long long>(sum.by_class[3]),
                 sum.unit_cycles ? static_cast<double>(sum.detections) / sum.unit_cycles : 0.0, out_dir.c_str(),
                 name.c_str());
+    // Moving objects (a scenario with movers, e.g. garage_cars1_moving): their detections are class "moving".
+    if (!setup.world.movers.empty())
+      std::printf("simulate_garage: %zu moving object(s): %llu detections of class moving\n", setup.world.movers.size(),
+                  static_cast<unsigned long long>(sum.by_class[static_cast<int>(sim::DetectionClass::kMoving)]));
     return 0;
   } catch (const std::exception& e) {
     if (::isatty(STDERR_FILENO)) std::fprintf(stderr, "\n");

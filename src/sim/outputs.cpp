@@ -53,6 +53,10 @@ std::string writeFloorplan(const World& w, const Trajectory& traj, const Floorpl
   const Pose2D inv = inverse(traj.startPose());
   for (const WorldObject& obj : w.objects) {
     std::vector<Point2D> q;
+    if (obj.moving) {  // its outline is in its own frame, and it is no part of the floor plan
+      outlines.push_back(q);
+      continue;
+    }
     for (const Point2D& p : obj.outline) {
       const Point2D g = transform(inv, p.x, p.y);
       q.push_back(g);
@@ -73,7 +77,7 @@ std::string writeFloorplan(const World& w, const Trajectory& traj, const Floorpl
   for (size_t k = 0; k < w.objects.size(); ++k) {
     const WorldObject& obj = w.objects[k];
     const std::vector<Point2D>& q = outlines[k];
-    if (q.empty()) continue;
+    if (q.empty() || obj.moving) continue;  // moving objects are not part of the floor plan
     if (obj.kind == ObjectKind::kReflector) {  // a 0.2 m square
       for (double dx = -0.1; dx <= 0.1; dx += g.res * 0.5)
         for (double dy = -0.1; dy <= 0.1; dy += g.res * 0.5) g.mark(q[0].x + dx, q[0].y + dy);
@@ -142,7 +146,9 @@ void writeSummaryJson(const SimSetup& s, const VehicleConfig& v, const Simulator
   }
   out << "],\n";
   out << "  \"detections\": " << sum.detections << ",\n  \"by_class\": {";
-  for (int c = 0; c < kDetectionClasses; ++c)
+  // "moving" only in a world with moving objects (static runs keep their files byte for byte).
+  const int classes = s.world.movers.empty() ? static_cast<int>(DetectionClass::kMoving) : kDetectionClasses;
+  for (int c = 0; c < classes; ++c)
     out << (c ? ", " : "") << "\"" << className(static_cast<DetectionClass>(c)) << "\": " << sum.by_class[c];
   out << "},\n  \"by_unit\": {";
   for (size_t u = 0; u < v.units.size(); ++u) out << (u ? ", " : "") << jsonString(v.units[u].name) << ": " << sum.unit_detections[u];
@@ -164,7 +170,7 @@ void writeSummaryJson(const SimSetup& s, const VehicleConfig& v, const Simulator
     const WorldObject& ob = s.world.objects[i];
     out << "    {\"id\": " << ob.id << ", \"name\": " << jsonString(ob.name) << ", \"kind\": \"" << objectKindName(ob.kind)
         << "\", \"material\": " << jsonString(ob.material >= 0 ? s.world.material(ob.material).name : std::string())
-        << "}" << (i + 1 < s.world.objects.size() ? "," : "") << "\n";
+        << (ob.moving ? ", \"moving\": true" : "") << "}" << (i + 1 < s.world.objects.size() ? "," : "") << "\n";
   }
   out << "  ]\n}\n";
 }

@@ -12,6 +12,7 @@ const char* className(DetectionClass c) {
     case DetectionClass::kMultibounce: return "multibounce";
     case DetectionClass::kMirror: return "mirror";
     case DetectionClass::kClutter: return "clutter";
+    case DetectionClass::kMoving: return "moving";
   }
   return "direct";
 }
@@ -62,14 +63,48 @@ double RadarModel::scattererRcs(const Scatterer& sc, const Point2D& /*from*/, co
   return sc.rcs_dbsm + 10.0 * sc.angle_exponent * std::log10(std::max(c, 0.05));
 }
 
-void RadarModel::directEchoes(const SensorState& s, std::vector<Echo>& e) const {
+void RadarModel::moveTo(double t) {
+  if (world_.movers.empty()) return;
+  segments_.assign(world_.segments.begin(), world_.segments.end());
+  moving_.clear();
+  placed_.clear();
+  for (const Mover& m : world_.movers) {
+    const MoverState st = moverState(m, t);
+    const double c = std::cos(st.pose.yaw), sn = std::sin(st.pose.yaw);
+    auto rot = [&](const Point2D& v) { return Point2D{c * v.x - sn * v.y, sn * v.x + c * v.y}; };
+    const int off = static_cast<int>(segments_.size());
+    for (Segment g : m.segments) {
+      g.a = transform(st.pose, g.a.x, g.a.y);
+      g.b = transform(st.pose, g.b.x, g.b.y);
+      g.n = rot(g.n);
+      segments_.push_back(g);
+    }
+    Placed p;
+    p.velocity = st.velocity;
+    p.first = moving_.size();
+    p.count = m.scatterers.size();
+    for (Scatterer sc : m.scatterers) {
+      sc.p = transform(st.pose, sc.p.x, sc.p.y);
+      sc.n = rot(sc.n);
+      if (sc.seg0 >= 0) sc.seg0 += off;
+      if (sc.seg1 >= 0) sc.seg1 += off;
+      moving_.push_back(sc);
+    }
+    placed_.push_back(p);
+  }
+}
+
+// Echoes of scattering centres moving with `vt` (0: the static world).
+void RadarModel::directEchoes(const SensorState& s, const Scatterer* first, size_t n, Point2D vt, DetectionClass cls,
+                              std::vector<Echo>& e) const {
   const Point2D S{s.pose.x, s.pose.y};
   const double cut = o_.threshold_db - 10.0;
   const double c = std::cos(s.pose.yaw), sn = std::sin(s.pose.yaw);
   const double r2min = o_.min_range * o_.min_range, r2max = o_.max_range * o_.max_range;
   const bool narrow = o_.fov < 0.5 * kPi;
   const double tan_fov = narrow ? std::tan(o_.fov) : 0.0;
-  for (const Scatterer& sc : world_.scatterers) {
+  for (const Scatterer* it = first; it != first + n; ++it) {
+    const Scatterer& sc = *it;
     const double dx = sc.p.x - S.x, dy = sc.p.y - S.y;
     const double r2 = dx * dx + dy * dy;
     if (r2 < r2min || r2 > r2max) continue;
@@ -84,8 +119,9 @@ void RadarModel::directEchoes(const SensorState& s, std::vector<Echo>& e) const 
     const double snr = meanSnrDb(rcs, r, az, sc.z);
     if (snr < cut) continue;
     if (!index_.visible(sc.p, sc.seg0, sc.seg1)) continue;
-    e.push_back({r, az, -(s.velocity.x * u.x + s.velocity.y * u.y), std::pow(10.0, 0.1 * snr),
-                 std::pow(10.0, 0.1 * rcs), DetectionClass::kDirect, sc.object});
+    // Range rate: the relative velocity along the line of sight (x - 0 == x: the static world is unchanged).
+    e.push_back({r, az, -((s.velocity.x - vt.x) * u.x + (s.velocity.y - vt.y) * u.y), std::pow(10.0, 0.1 * snr),
+                 std::pow(10.0, 0.1 * rcs), cls, sc.object});
   }
 }
 
@@ -170,7 +206,7 @@ void RadarModel::mirrorEchoes(const SensorState& s, std::vector<Echo>& e) {
       const Point2D P{S.x + t * dx, S.y + t * dy};
       if (!index_.visible(P, gi)) continue;
       if (!built) {
-        mirror_index_.build(world_.segments, Si, o_.max_range);
+        mirror_index_.build(segments(), Si, o_.max_range);
         built = true;
       }
       if (!mirror_index_.clear(P, sc.p, gi, sc.seg0, sc.seg1)) continue;
@@ -209,10 +245,12 @@ void RadarModel::clutterEchoes(const SensorState& s, Rng& rng, std::vector<SimDe
 void RadarModel::cycle(const SensorState& s, Rng& rng, std::vector<SimDetection>& out, bool noise_free) {
   out.clear();
   echoes_.clear();
-  index_.build(world_.segments, {s.pose.x, s.pose.y}, o_.max_range);
-  directEchoes(s, echoes_);
+  index_.build(segments(), {s.pose.x, s.pose.y}, o_.max_range);
+  directEchoes(s, world_.scatterers.data(), world_.scatterers.size(), {0.0, 0.0}, DetectionClass::kDirect, echoes_);
   glintEchoes(s, rng, noise_free, echoes_);
   mirrorEchoes(s, echoes_);
+  for (const Placed& p : placed_)
+    directEchoes(s, moving_.data() + p.first, p.count, p.velocity, DetectionClass::kMoving, echoes_);
 
   // Resolution cells: echoes in one range-azimuth cell merge into one detection
   // (powers add; the strongest echo gives position, Doppler, class and object).

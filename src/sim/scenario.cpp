@@ -1,6 +1,8 @@
 #include "radar_slam/sim/scenario.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -68,7 +70,7 @@ ObjectKind kindOf(const std::string& s) {
       {"wall", ObjectKind::kWall},       {"corrugated_wall", ObjectKind::kCorrugatedWall},
       {"door", ObjectKind::kDoor},       {"column", ObjectKind::kColumn},
       {"car", ObjectKind::kCar},         {"snow_bank", ObjectKind::kSnowBank},
-      {"pole", ObjectKind::kPole}};
+      {"pole", ObjectKind::kPole},       {"pedestrian", ObjectKind::kPedestrian}};
   const auto it = k.find(s);
   return it == k.end() ? ObjectKind::kNone : it->second;
 }
@@ -178,6 +180,53 @@ void loadRoute(World& w, const YamlReader& r, const YAML::Node& n) {
     const std::string m = e.what();  // "route.pieces[i].field: reason"
     const auto c = m.find(": ");
     throw ConfigError(r.file(), m.substr(0, c), c == std::string::npos ? m : m.substr(c + 2));
+  }
+}
+
+// The moving objects of one set: {name, kind (car | pedestrian), material,
+// size: [length, width], z, speed, path: [[x, y], ...], loop, start_delay}.
+void loadMovers(WorldBuilder& b, const YAML::Node& root, const std::string& set) {
+  if (set.empty()) return;
+  const YamlReader& r = b.r;
+  const YAML::Node all = root["movers"];
+  if (!all || !all[set]) throw ConfigError(r.file(), "movers." + set, "no such moving-object set");
+  const YAML::Node list = all[set];
+  if (!list.IsSequence() || list.size() == 0) throw ConfigError(r.file(), "movers." + set, "must be a non-empty list");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string f = "movers." + set + "[" + std::to_string(i) + "]";
+    const YAML::Node n = list[i];
+    if (!n.IsMap()) throw ConfigError(r.file(), f, "must be a mapping");
+    WorldObject o;
+    o.name = r.get<std::string>(n, "name", f + ".name");
+    if (!b.names.insert(o.name).second) throw ConfigError(r.file(), f + ".name", "duplicate object name '" + o.name + "'");
+    const std::string kind = r.getOr<std::string>(n, "kind", f + ".kind", "car");
+    o.kind = kindOf(kind);
+    if (o.kind != ObjectKind::kCar && o.kind != ObjectKind::kPedestrian)
+      throw ConfigError(r.file(), f + ".kind", "must be car or pedestrian (not '" + kind + "')");
+    o.material = b.material(n, f + ".material", kind == "car" ? "car" : "");
+    o.z = r.getOr<double>(n, "z", f + ".z", 0.64);
+    const Point2D size = point(r, n["size"], f + ".size");
+    if (!(size.x > 0.0 && size.y > 0.0 && size.x < 20.0 && size.y < 20.0))
+      throw ConfigError(r.file(), f + ".size", "must be in (0, 20) m");
+    const double hx = 0.5 * size.x, hy = 0.5 * size.y;
+    o.outline = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}};
+    const double speed = r.get<double>(n, "speed", f + ".speed");
+    if (!(speed > 0.0 && speed <= 20.0)) throw ConfigError(r.file(), f + ".speed", "must be in (0, 20] m/s");
+    const YAML::Node pts = n["path"];
+    if (!pts || !pts.IsSequence() || pts.size() < 2)
+      throw ConfigError(r.file(), f + ".path", "missing (a list of at least two [x, y])");
+    std::vector<Point2D> path;
+    for (size_t k = 0; k < pts.size(); ++k) {
+      path.push_back(point(r, pts[k], f + ".path[" + std::to_string(k) + "]"));
+      if (k > 0 && std::hypot(path[k].x - path[k - 1].x, path[k].y - path[k - 1].y) < 0.1)
+        throw ConfigError(r.file(), f + ".path[" + std::to_string(k) + "]", "less than 0.1 m from the point before");
+    }
+    const bool loop = r.getOr<bool>(n, "loop", f + ".loop", false);
+    if (loop && std::hypot(path.back().x - path.front().x, path.back().y - path.front().y) < 0.1)
+      throw ConfigError(r.file(), f + ".path", "a loop must not repeat its first point at the end");
+    const double delay = r.getOr<double>(n, "start_delay", f + ".start_delay", 0.0);
+    if (!(delay >= 0.0 && delay < 1e6)) throw ConfigError(r.file(), f + ".start_delay", "must be >= 0 s");
+    addMover(b.w, o, path, speed, loop, delay, b.seed);
   }
 }
 
@@ -310,9 +359,57 @@ std::vector<Scenario> loadScenarios(const std::string& dir) {
     s.world_file = resolve(dir, r.get<std::string>(list[i], "world", f + ".world"));
     s.cars = r.get<std::string>(list[i], "cars", f + ".cars");
     s.reflectors = r.get<std::string>(list[i], "reflectors", f + ".reflectors");
+    s.movers = r.getOr<std::string>(list[i], "movers", f + ".movers", "");
     out.push_back(s);
   }
   return out;
+}
+
+void checkMovers(const World& w, const std::string& set) {
+  if (w.movers.empty()) return;
+  const std::vector<PathSample> lap = sampleLap(w.route, 0.25);
+  auto segDist = [](const Point2D& p, const Point2D& a, const Point2D& b) {
+    const double sx = b.x - a.x, sy = b.y - a.y, l2 = sx * sx + sy * sy;
+    double t = l2 > 0.0 ? ((p.x - a.x) * sx + (p.y - a.y) * sy) / l2 : 0.0;
+    t = std::max(0.0, std::min(1.0, t));
+    return std::hypot(a.x + t * sx - p.x, a.y + t * sy - p.y);
+  };
+  for (size_t i = 0; i < w.movers.size(); ++i) {
+    const Mover& m = w.movers[i];
+    const std::string f = "movers." + set + "[" + std::to_string(i) + "]";
+    // The outline's points every 0.25 m, in the mover's frame.
+    std::vector<Point2D> body;
+    for (const Segment& g : m.segments) {
+      const int k = std::max(1, static_cast<int>(std::ceil(g.length / 0.25)));
+      for (int j = 0; j < k; ++j) body.push_back({g.a.x + (g.b.x - g.a.x) * j / k, g.a.y + (g.b.y - g.a.y) * j / k});
+    }
+    // Poses along one period of its motion, every 0.25 m of travel.
+    double length = 0.0;
+    for (size_t k = 0; k + 1 < m.path.size(); ++k)
+      length += std::hypot(m.path[k + 1].x - m.path[k].x, m.path[k + 1].y - m.path[k].y);
+    if (m.loop) length += std::hypot(m.path.front().x - m.path.back().x, m.path.front().y - m.path.back().y);
+    const double period = (m.loop ? length : 2.0 * length) / m.speed;
+    const int steps = static_cast<int>(std::ceil(period * m.speed / 0.25));
+    for (int k = 0; k <= steps; ++k) {
+      const MoverState st = moverState(m, m.start_delay + period * k / steps + 1e-9);
+      for (const Point2D& q : body) {
+        const Point2D p = transform(st.pose, q.x, q.y);
+        auto fail = [&](const std::string& what, double d) {
+          char buf[160];
+          std::snprintf(buf, sizeof(buf), "its outline passes %.2f m from %s at (%.2f, %.2f)", d, what.c_str(), p.x, p.y);
+          throw ConfigError(w.source, f, buf);
+        };
+        for (const Segment& s : w.segments) {
+          const double d = segDist(p, s.a, s.b);
+          if (d < 0.2) fail("'" + w.object(s.object).name + "' (0.20 m needed)", d);
+        }
+        for (const PathSample& ps : lap) {
+          const double d = std::hypot(ps.pose.x - p.x, ps.pose.y - p.y);
+          if (d < w.route.clearance) fail("the route (its clearance, " + std::to_string(w.route.clearance).substr(0, 4) + " m)", d);
+        }
+      }
+    }
+  }
 }
 
 void checkRoute(const World& w) {
@@ -411,9 +508,11 @@ SimSetup loadSetup(const std::string& dir, const std::string& name, const Vehicl
       addObject(w, o, seed);
     }
   }
+  loadMovers(b, root, s.scenario.movers);
   loadRoute(w, r, root["route"]);
   loadClutter(w, r, root["clutter"]);
   checkRoute(w);
+  checkMovers(w, s.scenario.movers);
   return s;
 }
 

@@ -196,6 +196,7 @@ SimulationSummary Simulator::run(std::ostream* candump, std::ostream* labels, st
       const double t = static_cast<double>(tm) * 1e-6;
       const MotionState m = traj_.at(t);
       const SensorState s = sensorState(m.pose, m.speed, m.yaw_rate, uc.mount.x, uc.mount.y, uc.mount.yaw);
+      radar.moveTo(t);  // the moving objects at this unit's measurement time
       radar.cycle(s, unit_rng[u], dets);
       if (hook) hook(static_cast<int>(u), static_cast<double>(t0_us + tm) * 1e-6, s, dets);
       frames.clear();

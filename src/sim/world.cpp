@@ -18,6 +18,7 @@ const char* objectKindName(ObjectKind k) {
     case ObjectKind::kReflector: return "reflector";
     case ObjectKind::kSnowBank: return "snow_bank";
     case ObjectKind::kPole: return "pole";
+    case ObjectKind::kPedestrian: return "pedestrian";
   }
   return "none";
 }
@@ -123,6 +124,61 @@ void addObject(World& w, WorldObject o, uint64_t seed) {
     }
   }
   w.objects.push_back(std::move(o));
+}
+
+void addMover(World& w, WorldObject o, const std::vector<Point2D>& path, double speed, bool loop, double start_delay,
+              uint64_t seed) {
+  const size_t seg0 = w.segments.size(), sc0 = w.scatterers.size();
+  o.moving = true;
+  o.closed = true;
+  o.mirrored = false;  // no mirror images of moving objects (see RadarModel)
+  addObject(w, o, seed);
+  Mover m;
+  m.object = w.objects.back().id;
+  m.path = path;
+  m.speed = speed;
+  m.loop = loop;
+  m.start_delay = start_delay;
+  m.segments.assign(w.segments.begin() + static_cast<long>(seg0), w.segments.end());
+  m.scatterers.assign(w.scatterers.begin() + static_cast<long>(sc0), w.scatterers.end());
+  for (Scatterer& sc : m.scatterers) {  // index into the mover's own segments
+    if (sc.seg0 >= 0) sc.seg0 -= static_cast<int>(seg0);
+    if (sc.seg1 >= 0) sc.seg1 -= static_cast<int>(seg0);
+  }
+  w.segments.resize(seg0);
+  w.scatterers.resize(sc0);
+  w.movers.push_back(std::move(m));
+}
+
+MoverState moverState(const Mover& m, double t) {
+  // The legs travelled: out along the path (and back, or round the loop).
+  std::vector<Point2D> pts = m.path;
+  if (m.loop) pts.push_back(m.path.front());
+  double length = 0.0;
+  for (size_t i = 0; i + 1 < pts.size(); ++i) length += std::hypot(pts[i + 1].x - pts[i].x, pts[i + 1].y - pts[i].y);
+  MoverState st;
+  const Point2D d0{pts[1].x - pts[0].x, pts[1].y - pts[0].y};
+  st.pose = {pts[0].x, pts[0].y, std::atan2(d0.y, d0.x)};
+  st.velocity = {0.0, 0.0};
+  if (t <= m.start_delay || !(length > 0.0)) return st;
+  const double period = m.loop ? length : 2.0 * length;
+  double s = std::fmod((t - m.start_delay) * m.speed, period);
+  double dir = 1.0;
+  if (s > length) {  // on the way back
+    s = period - s;
+    dir = -1.0;
+  }
+  for (size_t i = 0; i + 1 < pts.size(); ++i) {
+    const double dx = pts[i + 1].x - pts[i].x, dy = pts[i + 1].y - pts[i].y, l = std::hypot(dx, dy);
+    if (s <= l || i + 2 == pts.size()) {
+      const double f = l > 0.0 ? std::min(1.0, s / l) : 0.0;
+      st.pose = {pts[i].x + f * dx, pts[i].y + f * dy, std::atan2(dir * dy, dir * dx)};
+      st.velocity = {dir * m.speed * dx / l, dir * m.speed * dy / l};
+      return st;
+    }
+    s -= l;
+  }
+  return st;
 }
 
 }  // namespace sim

@@ -66,13 +66,13 @@ std::string loadError(const std::string& dir, const std::string& scenario = "gar
 
 TEST(SimConfig, EveryBundledScenarioLoads) {
   const auto all = loadScenarios(defaultWorldsDir());
-  ASSERT_EQ(all.size(), 7u);
+  ASSERT_EQ(all.size(), 8u);
   int garage = 0;
   for (const auto& s : all) {
     EXPECT_EQ(loadError(defaultWorldsDir(), s.name), "") << s.name;
     garage += s.name.rfind("garage_", 0) == 0;
   }
-  EXPECT_EQ(garage, 6);
+  EXPECT_EQ(garage, 7);
 }
 
 TEST(SimConfig, ScenarioSelectsCarsAndReflectorHeights) {
@@ -166,6 +166,44 @@ TEST(SimConfig, RouteThatDoesNotCloseIsRefused) {
   w.replace("garage.yaml", "- {straight: 35.22}", "- {straight: 33.22}");
   EXPECT_NE(loadError(w.dir()).find("garage.yaml: route.pieces: the loop does not close"), std::string::npos)
       << loadError(w.dir());
+}
+
+// Moving objects: the set loads, and a path into a column, across the route,
+// or a bad kind, speed or set name is refused naming the file and the field.
+TEST(SimConfig, MovingObjectsLoadAndBadOnesAreRefused) {
+  const SimSetup s = loadSetup(defaultWorldsDir(), "garage_cars1_moving", vehicle(), 1);
+  ASSERT_EQ(s.world.movers.size(), 2u);
+  EXPECT_EQ(s.world.object(s.world.movers[0].object).name, "moving_car");
+  EXPECT_TRUE(s.world.object(s.world.movers[0].object).moving);
+  EXPECT_EQ(s.world.object(s.world.movers[1].object).kind, ObjectKind::kPedestrian);
+  EXPECT_FALSE(s.world.movers[0].scatterers.empty());
+  const SimSetup st = loadSetup(defaultWorldsDir(), "garage_cars1_reflectors_low", vehicle(), 1);
+  EXPECT_TRUE(st.world.movers.empty());
+  // The movers add nothing to the static geometry.
+  EXPECT_EQ(s.world.segments.size(), st.world.segments.size());
+  EXPECT_EQ(s.world.scatterers.size(), st.world.scatterers.size());
+
+  const std::string car = "path: [[16.0, 12.5], [42.0, 12.5]]";
+  struct Case {
+    std::string from, to, expect;
+  } cases[] = {
+      {car, "path: [[16.0, 12.5], [42.0, 16.0]]", "garage.yaml: movers.traffic[0]: its outline passes"},  // into column/cars
+      {car, "path: [[16.0, 12.5], [42.0, 9.5]]", "from the route"},
+      {car, "path: [[16.0, 12.5]]", "garage.yaml: movers.traffic[0].path: missing"},
+      {"kind: car, material: car, size", "kind: column, material: car, size", "movers.traffic[0].kind: must be car or pedestrian"},
+      {"speed: 3.0", "speed: -3.0", "movers.traffic[0].speed: must be in (0, 20] m/s"},
+      {"size: [4.5, 1.8], speed", "size: [0, 1.8], speed", "movers.traffic[0].size"},
+  };
+  for (const Case& c : cases) {
+    WorldsCopy w;
+    w.replace("garage.yaml", c.from, c.to);
+    const std::string e = loadError(w.dir(), "garage_cars1_moving");
+    EXPECT_NE(e.find(c.expect), std::string::npos) << c.to << ": " << e;
+  }
+  WorldsCopy w;
+  w.replace("scenarios.yaml", "movers: traffic", "movers: rush_hour");
+  const std::string e = loadError(w.dir(), "garage_cars1_moving");
+  EXPECT_NE(e.find("garage.yaml: movers.rush_hour: no such moving-object set"), std::string::npos) << e;
 }
 
 // The executable: one line on stderr naming file and field, status 1, no files.

@@ -10,7 +10,10 @@
 //    (n = 2..max_order), smeared in azimuth (the arcs of thesis Fig. 5.1);
 //  * mirror images: a car, column or reflector seen by way of a metal surface
 //    appears at its reflection behind that surface;
-//  * clutter: false alarms from the world's clutter models (snow outdoors).
+//  * clutter: false alarms from the world's clutter models (snow outdoors);
+//  * moving objects (World::movers, placed by moveTo): their own scattering
+//    centres with the Doppler of the relative velocity (class "moving"); they
+//    occlude what lies behind them, have no mirror images or multi-bounce.
 // Every detection keeps its truth class and the object it came from.
 // Quantisation is left to the protocol encoding.
 #pragma once
@@ -26,8 +29,8 @@
 namespace radar_slam {
 namespace sim {
 
-enum class DetectionClass : uint8_t { kDirect = 0, kMultibounce = 1, kMirror = 2, kClutter = 3 };
-constexpr int kDetectionClasses = 4;
+enum class DetectionClass : uint8_t { kDirect = 0, kMultibounce = 1, kMirror = 2, kClutter = 3, kMoving = 4 };
+constexpr int kDetectionClasses = 5;
 const char* className(DetectionClass c);
 
 struct RadarModelOptions {
@@ -87,6 +90,10 @@ class RadarModel {
   // reports every echo above threshold at its mean SNR (for analytic tests).
   void cycle(const SensorState& s, Rng& rng, std::vector<SimDetection>& out, bool noise_free = false);
 
+  // Places the world's moving objects at time t (s after the run starts) for
+  // the cycles that follow; without movers it does nothing.
+  void moveTo(double t);
+
   const RadarModelOptions& options() const { return o_; }
   const std::vector<int>& glintSegments() const { return glint_; }
   const std::vector<int>& mirrorSegments() const { return mirror_; }
@@ -100,7 +107,9 @@ class RadarModel {
     int object;
   };
   double meanSnrDb(double rcs_dbsm, double range, double azimuth, double z) const;
-  void directEchoes(const SensorState& s, std::vector<Echo>& e) const;
+  void directEchoes(const SensorState& s, const Scatterer* first, size_t n, Point2D target_velocity, DetectionClass cls,
+                    std::vector<Echo>& e) const;
+  const std::vector<Segment>& segments() const { return world_.movers.empty() ? world_.segments : segments_; }
   void glintEchoes(const SensorState& s, Rng& rng, bool noise_free, std::vector<Echo>& e) const;
   void mirrorEchoes(const SensorState& s, std::vector<Echo>& e);
   void clutterEchoes(const SensorState& s, Rng& rng, std::vector<SimDetection>& out) const;
@@ -112,6 +121,15 @@ class RadarModel {
   std::vector<int> glint_, mirror_;
   std::vector<int> mirrored_scatterers_;
   AngularIndex index_, mirror_index_;
+  // Moving objects at the time of moveTo: the world's segments followed by the
+  // movers' (placed), the movers' centres (placed, seg0/seg1 into segments_).
+  std::vector<Segment> segments_;
+  std::vector<Scatterer> moving_;
+  struct Placed {
+    Point2D velocity;
+    size_t first = 0, count = 0;  // in moving_
+  };
+  std::vector<Placed> placed_;
   std::vector<Echo> echoes_;
   struct Power {
     long key;

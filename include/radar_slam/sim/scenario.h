@@ -26,6 +26,7 @@ struct Scenario {
   std::string world_file;  // absolute path
   std::string cars;        // the car configuration
   std::string reflectors;  // the reflector setting
+  std::string movers;      // the moving-object set of the world file ("": none)
 };
 
 struct SimSetup {
@@ -53,6 +54,11 @@ SimSetup loadSetup(const std::string& worlds_dir, const std::string& scenario, c
 // Throws ConfigError(world file, "route.pieces[i]", ...) when the route
 // passes closer than its clearance to an occluding segment or a reflector.
 void checkRoute(const World& w);
+
+// Throws ConfigError(world file, "movers.SET[i]", ...) when a moving object's
+// outline, anywhere on its path, comes within 0.2 m of a static surface or
+// within the route's clearance of the route.
+void checkMovers(const World& w, const std::string& set);
 
 std::string defaultWorldsDir();
 

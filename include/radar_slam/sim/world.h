@@ -29,7 +29,7 @@ struct Material {
   static constexpr double kNone = -std::numeric_limits<double>::infinity();
 };
 
-enum class ObjectKind { kNone, kWall, kCorrugatedWall, kDoor, kColumn, kCar, kReflector, kSnowBank, kPole };
+enum class ObjectKind { kNone, kWall, kCorrugatedWall, kDoor, kColumn, kCar, kReflector, kSnowBank, kPole, kPedestrian };
 const char* objectKindName(ObjectKind k);
 
 struct WorldObject {
@@ -47,6 +47,9 @@ struct WorldObject {
   double yaw = 0;           // rad, boresight of the reflector
   double edge = 0;          // m, trihedral edge length
   double pattern_half_width = 0;  // rad, 3 dB half width of its RCS pattern
+  // Moving objects (World::movers): the outline is in the object's own frame
+  // (x forward), the floor plan leaves them out.
+  bool moving = false;
 };
 
 struct Segment {
@@ -107,6 +110,30 @@ struct RouteSpec {
   SpeedLimits speed;
 };
 
+// A moving object (a car, a pedestrian): a rigid outline driven along a
+// polyline at constant speed, heading along its direction of travel; at the
+// end it turns round and goes back (`loop`: from the last point straight to
+// the first). It starts at path[0] at `start_delay` (s after the run starts)
+// and stands there before. Its segments and scattering centres are in its
+// own frame (x forward, origin its centre); RadarModel::moveTo places them.
+struct Mover {
+  int object = 0;                 // id in World::objects (kind car or pedestrian, moving)
+  std::vector<Point2D> path;      // world frame, at least two points
+  double speed = 1.0;             // m/s, > 0
+  bool loop = false;
+  double start_delay = 0;         // s
+  std::vector<Segment> segments;  // body frame; Scatterer::seg0/seg1 index into these
+  std::vector<Scatterer> scatterers;
+};
+
+// Where a mover is at time t (s after the run starts): its pose (yaw along
+// the direction of travel) and its velocity in the world frame.
+struct MoverState {
+  Pose2D pose;
+  Point2D velocity;
+};
+MoverState moverState(const Mover& m, double t);
+
 struct World {
   std::string scenario;     // e.g. garage_cars1_reflectors_low
   std::string source;       // the world file
@@ -117,6 +144,7 @@ struct World {
   std::vector<Scatterer> scatterers;
   std::vector<ClutterModel> clutter;
   RouteSpec route;
+  std::vector<Mover> movers;         // moving objects (none in a static world)
 
   const Material& material(int i) const { return materials[static_cast<size_t>(i)]; }
   const WorldObject& object(int i) const { return objects[static_cast<size_t>(i)]; }
@@ -125,6 +153,13 @@ struct World {
 // Adds an object's segments and scattering centres (used by the loader and by
 // tests that build worlds in code). `seed` fixes the jitter of the centres.
 void addObject(World& w, WorldObject o, uint64_t seed);
+
+// Adds a moving object: `o.outline` in its own frame (closed polygon), its
+// centres jittered by `seed` as addObject's; the object joins World::objects
+// (moving, so the floor plan leaves it out) but not World::segments or
+// World::scatterers.
+void addMover(World& w, WorldObject o, const std::vector<Point2D>& path, double speed, bool loop, double start_delay,
+              uint64_t seed);
 
 // RCS of a trihedral corner reflector of edge `a` (m) at wavelength `lambda`:
 // 4 pi a^4 / (3 lambda^2), in dBsm.

@@ -55,6 +55,7 @@ add_library(radar_slam_core
   src/ekf/dead_reckoning_ekf.cpp
   src/ego/ego_motion.cpp
   src/ego/doppler_filter.cpp
+  src/ego/twist_filter.cpp
   src/ekf/velocity_fusion.cpp
   src/ddaf/sector_lookup.cpp
   src/ddaf/cell_locator.cpp

@@ -8,15 +8,17 @@
 #        wheel+gyro (today's EKF), radar+wheel+gyro, radar+gyro (instead of the
 #        wheels), radar alone; each without and with the non-holonomic
 #        constraint (no lateral velocity at base_link, as the simulator's vehicle)
-#   3. evaluate_ego_motion on each bag: per-cycle ego-motion errors, the
-#      odometry's twist errors and ATE; a Markdown table on stdout
+#   3. evaluate_ego_motion on each bag: per-cycle ego-motion errors, those of
+#      the temporal filter over the cycles (--ego-filter:
+#      radar/ego_twist_filtered), the odometry's twist errors and ATE; a
+#      Markdown table on stdout
 #
 #   usage: scripts/ego_motion_results.sh WORKSPACE [OUT_DIR] [SEED] [SCENARIO]
 #          (default out/ego_motion, 1, garage_cars1_reflectors_low)
 set -eo pipefail
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 if [ "${1:-}" = "-h" ] || [ "${1:-}" = "--help" ] || [ -z "${1:-}" ]; then
-  sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'
   [ -n "${1:-}" ] && exit 0 || exit 2
 fi
 ws="$1"
@@ -42,14 +44,15 @@ run() {  # name, candump_to_bag flags
   local name="$1"; shift
   local base
   base="$out/$tag.$(echo "$name" | tr -c 'a-z+\n' '_')"
-  "$bin/candump_to_bag" --no-detections --ego-motion "$@" "$sim.candump" "$base.bag" > "$base.log"
+  "$bin/candump_to_bag" --no-detections --ego-motion --ego-filter "$@" "$sim.candump" "$base.bag" > "$base.log"
   "$here/scripts/evaluate_ego_motion" --bag "$base.bag" --gt-bag "$sim.bag" --gt-tum "$sim.gt.tum" \
     --odometry-tum "$base.odometry.tum" --out "$base.json" > /dev/null
   rows+=("$(python3 - "$base.json" "$name" <<'PY'
 import json, sys
-r = json.load(open(sys.argv[1])); e = r["ego_motion"]; o = r["odometry"]
-print("| %s | %.4f | %.4f | %.3f | %.4f | %.3f | %.3f | %.3f |" % (
-    sys.argv[2], e["speed_rmse"], e["lateral_rmse"], e["yaw_rate_rmse_deg_s"], o["speed_rmse"],
+r = json.load(open(sys.argv[1])); e = r["ego_motion"]; f = r["ego_motion_filtered"]; o = r["odometry"]
+print("| %s | %.4f | %.4f | %.3f | %.4f / %.3f | %.4f | %.3f | %.3f | %.3f |" % (
+    sys.argv[2], e["speed_rmse"], e["lateral_rmse"], e["yaw_rate_rmse_deg_s"], f["speed_rmse"],
+    f["yaw_rate_rmse_deg_s"], o["speed_rmse"],
     o["yaw_rate_rmse_deg_s"], o["ate_raw_rmse"], o["ate_aligned_rmse"]))
 PY
 )")
@@ -67,6 +70,6 @@ run "radar, nh" --nonholonomic-x 0 --fuse-radar-velocity --no-wheel-speed --no-g
 echo
 echo "five laps, seed $seed ($scenario, 2.5 m/s); nh = non-holonomic constraint at x = 0"
 echo
-echo "| odometry | ego speed RMSE [m/s] | ego lateral RMSE [m/s] | ego yaw-rate RMSE [°/s] | odometry speed RMSE [m/s] | odometry yaw-rate RMSE [°/s] | ATE raw [m] | ATE aligned [m] |"
-echo "|---|---|---|---|---|---|---|---|"
+echo "| odometry | ego speed RMSE [m/s] | ego lateral RMSE [m/s] | ego yaw-rate RMSE [°/s] | filtered ego speed [m/s] / yaw-rate [°/s] RMSE | odometry speed RMSE [m/s] | odometry yaw-rate RMSE [°/s] | ATE raw [m] | ATE aligned [m] |"
+echo "|---|---|---|---|---|---|---|---|---|"
 printf '%s\n' "${rows[@]}"

@@ -1,5 +1,6 @@
 #include "radar_slam/ego/ego_motion.h"
 
+#include <algorithm>
 #include <Eigen/Dense>
 #include <cmath>
 #include <stdexcept>
@@ -72,6 +73,10 @@ const OptionTable<EgoMotionOptions>& EgoMotionOptions::table() {
            "x on base_link's axis with no lateral velocity (rear axle)");
     t.real("nonholonomic_sigma", [](O& o) -> double& { return o.nonholonomic_sigma; }, 0.0, 100.0, "m/s",
            "how strictly (sigma of that lateral velocity)", false, open);
+    t.choice<EgoStamp>("stamp", [](O& o) -> EgoStamp& { return o.stamp; },
+                       {{"yaw_rate", EgoStamp::kYawRate}, {"inliers", EgoStamp::kInlierMean}},
+                       "time of the estimate: the time its yaw rate refers to (the units measure at different "
+                       "times), or the inliers' mean measurement time");
     return t;
   }();
   return t;
@@ -266,7 +271,24 @@ bool EgoMotionEstimator::estimate(const Cloud& c, EgoMotion& out, EgoReject* why
         ssr += r * r;
       }
   }
-  out.stamp = c.stamp + tsum / m;
+  double t_est = tsum / m;
+  if (o_.stamp == EgoStamp::kYawRate) {
+    // The yaw-rate row of the gain: w^ = sum_i g_i z_i with g_i = [info^-1 a_i / var]_w.
+    const Eigen::Vector3d row = info.inverse().row(2).transpose() / var;
+    double sw = 0.0, swt = 0.0, t_lo = 1e300, t_hi = -1e300;
+    for (int i = 0; i < n; ++i) {
+      if (!in[static_cast<size_t>(i)]) continue;
+      const auto& a = rows_[static_cast<size_t>(i)];
+      const double s = row.dot(a) * a(2), ti = t_[static_cast<size_t>(i)];
+      sw += s;
+      swt += s * ti;
+      t_lo = std::min(t_lo, ti);
+      t_hi = std::max(t_hi, ti);
+    }
+    // sum g_i a_i,w is 1 for the plain fit (less with a constraint on w); far below, keep the mean.
+    if (sw > 0.1) t_est = std::max(t_lo, std::min(t_hi, swt / sw));
+  }
+  out.stamp = c.stamp + t_est;
   out.vx = x(0);
   out.vy = x(1);
   out.yaw_rate = x(2);

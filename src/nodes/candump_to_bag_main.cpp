@@ -13,7 +13,7 @@
 namespace {
 const char* kHelp =
     "usage: candump_to_bag [--config FILE] [--no-detections] [--ego-motion [--fuse-radar-velocity\n"
-    "                      [--no-wheel-speed] [--no-gyro]] [--nonholonomic-x X]] IN.candump OUT.bag\n"
+    "                      [--no-wheel-speed] [--no-gyro]] [--nonholonomic-x X] [--ego-filter]] IN.candump OUT.bag\n"
     "\n"
     "Runs the CAN aggregator and the odometry EKF offline (no ROS master) on a\n"
     "candump -l log and writes a bag with radar/points, radar/detections,\n"
@@ -28,6 +28,8 @@ const char* kHelp =
     "  --no-gyro         with --fuse-radar-velocity: leave the gyro out\n"
     "  --nonholonomic-x X  ego-motion: no lateral velocity at x = X m on base_link's axis\n"
     "                    (the rear axle; 0 for the simulator's vehicle)\n"
+    "  --ego-filter      with --ego-motion: also radar/ego_twist_filtered, a Kalman filter over the\n"
+    "                    cycles (constant acceleration, white jerk 1.0 m/s^3 and 0.55 rad/s^3)\n"
     "  --set aggregation.KEY=VALUE  over the configuration's aggregation: section (keys below)\n"
     "  --set odometry.KEY=VALUE     odometry EKF option, as odometry_ekf's ~KEY (keys below)\n"
     "  --set ego.KEY=VALUE          ego-motion option, as radar_ego_motion's ~KEY (keys below)\n"
@@ -41,7 +43,7 @@ const char* kHelp =
 int main(int argc, char** argv) {
   try {
     radar_slam::Cli cli(argc, argv, {"config", "nonholonomic-x"},
-                         {"no-detections", "ego-motion", "fuse-radar-velocity", "no-wheel-speed", "no-gyro"},
+                         {"no-detections", "ego-motion", "fuse-radar-velocity", "no-wheel-speed", "no-gyro", "ego-filter"},
                          {"set"});
     if (cli.help()) {
       std::cout << kHelp << "\n--set keys (default, unit):\n";
@@ -60,6 +62,8 @@ int main(int argc, char** argv) {
       o.ego.nonholonomic = true;
       o.ego.nonholonomic_x = cli.getDouble("nonholonomic-x", 0.0);
     }
+    o.ego_filter = cli.flag("ego-filter");
+    if (o.ego_filter && !o.ego_motion) throw radar_slam::CliError("--ego-filter goes with --ego-motion");
     o.fusion.use_radar_velocity = cli.flag("fuse-radar-velocity");
     o.fusion.use_wheel_speed = !cli.flag("no-wheel-speed");
     o.fusion.use_gyro = !cli.flag("no-gyro");

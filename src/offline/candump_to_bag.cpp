@@ -27,6 +27,8 @@ CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const
   VelocityFusionEkf fusion(fo);
   std::unique_ptr<EgoMotionEstimator> ego;
   if (o.ego_motion) ego = std::make_unique<EgoMotionEstimator>(EgoMotionEstimator::mountsOf(config), o.ego);
+  if (o.ego_filter && !o.ego_motion) throw std::runtime_error("the ego-motion filter needs the ego-motion (ego_motion)");
+  EgoTwistFilter ego_filter(o.ego_filter_options);
   Time last_odom = -1e300;
   can::CandumpSource src({path, false, 1.0});
   CandumpToBagReport rep;
@@ -69,6 +71,10 @@ CandumpToBagReport candumpToBag(const std::string& path, rosbag::Bag& bag, const
       }
       ++rep.ego_twists;
       bag.write("radar/ego_twist", ros_conv::toRos(m.stamp), ros_conv::toEgoTwist(m, config.base_frame));
+      if (o.ego_filter) {
+        const EgoMotion f = ego_filter.update(m);
+        bag.write("radar/ego_twist_filtered", ros_conv::toRos(f.stamp), ros_conv::toEgoTwist(f, config.base_frame));
+      }
       if (fuse) {
         Eigen::Matrix2d R;
         R << m.cov(0, 0), m.cov(0, 2), m.cov(2, 0), m.cov(2, 2);

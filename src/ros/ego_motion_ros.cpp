@@ -16,6 +16,8 @@ const OptionTable<EgoMotionRosOptions>& EgoMotionRosOptions::table() {
         .shownAs("config/tuktuk.yaml");
     t.text("base_frame", [](O& o) -> std::string& { return o.base_frame; }, "frame_id of radar/ego_twist");
     t.include(EgoMotionOptions::table(), [](O& o) -> EgoMotionOptions& { return o.ego; });
+    t.flag("publish_filtered", [](O& o) -> bool& { return o.publish_filtered; },
+           "also publish radar/ego_twist_filtered: a Kalman filter over the cycles (constant acceleration)");
     return t;
   }();
   return t;
@@ -53,6 +55,8 @@ EgoMotionRos::EgoMotionRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   const VehicleConfig config = loadVehicleConfig(options_.config);
   est_ = std::make_unique<EgoMotionEstimator>(EgoMotionEstimator::mountsOf(config), options_.ego);
   pub_ = nh.advertise<geometry_msgs::TwistWithCovarianceStamped>("radar/ego_twist", 20);
+  if (options_.publish_filtered)
+    filtered_pub_ = nh.advertise<geometry_msgs::TwistWithCovarianceStamped>("radar/ego_twist_filtered", 20);
   sub_ = nh.subscribe("radar/points", 20, &EgoMotionRos::onCloud, this);
   updater_.setHardwareID("radar_slam Doppler ego-motion");
   updater_.add("Radar ego-motion", this, &EgoMotionRos::diagnose);
@@ -89,6 +93,7 @@ void EgoMotionRos::onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
   have_last_ = true;
   ++published_;
   pub_.publish(ros_conv::toEgoTwist(m, options_.base_frame));
+  if (options_.publish_filtered) filtered_pub_.publish(ros_conv::toEgoTwist(filter_.update(m), options_.base_frame));
 }
 
 void EgoMotionRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
@@ -101,6 +106,7 @@ void EgoMotionRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
     s.add(std::string("refused ") + egoRejectName(static_cast<EgoReject>(i)), st.rejected[i]);
   for (size_t i = 0; i < st.skipped.size(); ++i)
     s.add(std::string("points skipped ") + egoPointSkipName(static_cast<EgoPointSkip>(i)), st.skipped[i]);
+  if (options_.publish_filtered) s.add("filter restarts (gaps, time backwards)", filter_.restarts());
   if (have_last_) {
     s.add("inlier ratio", last_.inlier_ratio);
     s.add("residual rms (m/s)", last_.residual_rms);

@@ -11,6 +11,7 @@
 #include "radar_slam/config.h"
 #include "radar_slam/ego/doppler_filter.h"
 #include "radar_slam/ego/ego_motion.h"
+#include "radar_slam/ego/twist_filter.h"
 #include "radar_slam/geometry.h"
 
 using namespace radar_slam;
@@ -278,11 +279,59 @@ TEST(EgoMotion, StampIsTheMeanTimeOfItsInliers) {
   for (auto& p : c.points) p.t = p.unit == 0 ? 0.0f : (p.unit == 1 ? 0.01f : (p.unit == 2 ? 0.02f : 0.05f));
   c.points[0].range_rate += 5.0f;  // an outlier of unit 0 at t = 0
   c.points[0].t = 1.0f;            // its time must not count
-  EgoMotionEstimator est(mounts);
+  EgoMotionOptions o;
+  o.stamp = EgoStamp::kInlierMean;
+  EgoMotionEstimator est(mounts, o);
   EgoMotion m;
   ASSERT_TRUE(est.estimate(c, m));
   EXPECT_EQ(m.inliers, 39);
   EXPECT_NEAR(m.stamp, 100.0 + (9 * 0.0 + 10 * 0.01 + 10 * 0.02 + 10 * 0.05) / 39.0, 1e-6);
+}
+
+// The units measure at their own times (0 / 18 / 36 / 54 ms) while the yaw
+// rate ramps at 1.2 rad/s^2 (a turn's clothoid entry at 2.5 m/s): each unit's
+// range rates are the oracle's at its own time. Stamped at the time its yaw
+// rate refers to, the estimate equals the true yaw rate at its stamp; at the
+// inliers' mean time it is off by the ramp over ~20 ms. Both in the plain fit
+// and with the non-holonomic constraint.
+TEST(EgoMotion, YawRateStampMatchesARampingYawRate) {
+  const auto mounts = tuktukMounts();
+  const double w0 = 0.3, alpha = 1.2, v = 2.5;
+  const float times[4] = {0.0f, 0.018f, 0.036f, 0.054f};
+  auto makeCycle = [&]() {
+    Gen g;
+    Cloud c;
+    c.stamp = 100.0;
+    for (int u = 0; u < 4; ++u) {
+      const double tu = times[u];
+      const Cloud one = g.cycle({v, 0.0, w0 + alpha * tu}, mounts, 25, {u});
+      for (RadarPoint p : one.points) {
+        p.t = times[u];
+        c.points.push_back(p);
+      }
+    }
+    return c;
+  };
+  for (bool nh : {false, true}) {
+    EgoMotionOptions o;
+    o.nonholonomic = nh;
+    o.min_sigma = 1e-6;
+    EgoMotionEstimator at_yaw(mounts, o);
+    o.stamp = EgoStamp::kInlierMean;
+    EgoMotionEstimator at_mean(mounts, o);
+    const Cloud c = makeCycle();
+    EgoMotion a, b;
+    ASSERT_TRUE(at_yaw.estimate(c, a));
+    ASSERT_TRUE(at_mean.estimate(c, b));
+    EXPECT_EQ(a.inliers, 100);
+    EXPECT_NEAR(b.stamp, 100.027, 1e-6);
+    EXPECT_NEAR(a.yaw_rate, b.yaw_rate, 1e-12);  // the same estimate, stamped elsewhere
+    const double truth_a = w0 + alpha * (a.stamp - 100.0), truth_b = w0 + alpha * (b.stamp - 100.0);
+    EXPECT_NEAR(a.yaw_rate, truth_a, 2e-4) << "nh " << nh << " stamp " << a.stamp;
+    EXPECT_GT(std::fabs(b.yaw_rate - truth_b), 0.01) << "nh " << nh;
+    EXPECT_GT(a.stamp, b.stamp + 0.01);  // later: the rear units (36, 54 ms) carry the yaw rate
+    EXPECT_LE(a.stamp, 100.054 + 1e-9);
+  }
 }
 
 TEST(EgoMotion, StaticRangeRateAgreesWithTheOracle) {
@@ -429,8 +478,13 @@ TEST(EgoMotion, KeyTableHoldsTheEstimatorsBounds) {
   const auto& t = EgoMotionOptions::table();
   EXPECT_EQ(t.names(),
             "min_detections, min_inliers, min_inlier_ratio, inlier_threshold, ransac_iterations, min_range, "
-            "max_abs_range_rate, min_geometry, min_sigma, nonholonomic, nonholonomic_x, nonholonomic_sigma");
+            "max_abs_range_rate, min_geometry, min_sigma, nonholonomic, nonholonomic_x, nonholonomic_sigma, stamp");
   EgoMotionOptions o;
+  EXPECT_EQ(o.stamp, EgoStamp::kYawRate);
+  t.set(o, "stamp", "inliers");
+  EXPECT_EQ(o.stamp, EgoStamp::kInlierMean);
+  EXPECT_THROW(t.set(o, "stamp", "median"), OptionError);
+  EXPECT_EQ(o.stamp, EgoStamp::kInlierMean);
   t.set(o, "min_detections", "12");
   t.set(o, "nonholonomic", "true");
   t.set(o, "nonholonomic_x", "-1.2");
@@ -465,4 +519,73 @@ TEST(EgoMotion, KeyTableHoldsTheEstimatorsBounds) {
   } catch (const OptionError& e) {
     EXPECT_STREQ(e.what(), "--set ego.min_inlier_ratio: 1.5 is outside [0, 1]");
   }
+}
+
+// The temporal filter over cycles (radar/ego_twist_filtered): on a constant
+// twist it averages the noise down and stays within its covariance; it
+// follows a yaw-rate ramp (a turn's clothoid entry) without lag once
+// converged; a gap or time going back restarts it; bad options are refused.
+TEST(EgoTwistFilter, AveragesNoiseFollowsARampAndRestartsOnGaps) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const double sv = 0.012, sw = deg2rad(0.75), dt = 0.072;
+  auto cycle = [&](double t, double vx, double w, bool noisy) {
+    EgoMotion m;
+    m.stamp = t;
+    m.vx = vx + (noisy ? sv * n01(rng) : 0.0);
+    m.vy = noisy ? sv * n01(rng) : 0.0;
+    m.yaw_rate = w + (noisy ? sw * n01(rng) : 0.0);
+    m.cov = Eigen::Vector3d(sv * sv, sv * sv, sw * sw).asDiagonal();
+    return m;
+  };
+  // The defaults (tuned to the garage's turns) take off about a fifth; a
+  // smaller jerk density smooths harder.
+  EgoTwistFilter f;
+  EgoTwistFilterOptions smooth_o;
+  smooth_o.jerk_yaw = 0.05;
+  EgoTwistFilter smooth(smooth_o);
+  double se_raw = 0.0, se_f = 0.0, se_s = 0.0, nees = 0.0;
+  int n = 0;
+  for (int i = 0; i < 400; ++i) {
+    const EgoMotion m = cycle(10.0 + i * dt, 2.5, 0.1, true);
+    const EgoMotion o = f.update(m), s = smooth.update(m);
+    EXPECT_EQ(o.stamp, m.stamp);
+    if (i < 50) continue;
+    se_raw += (m.yaw_rate - 0.1) * (m.yaw_rate - 0.1);
+    se_f += (o.yaw_rate - 0.1) * (o.yaw_rate - 0.1);
+    se_s += (s.yaw_rate - 0.1) * (s.yaw_rate - 0.1);
+    nees += (o.yaw_rate - 0.1) * (o.yaw_rate - 0.1) / o.cov(2, 2);
+    ++n;
+  }
+  EXPECT_LT(std::sqrt(se_f / n), 0.85 * std::sqrt(se_raw / n));
+  EXPECT_LT(std::sqrt(se_s / n), 0.5 * std::sqrt(se_raw / n));
+  EXPECT_GT(nees / n, 0.3);  // consistent: the filter's variance is about its error's
+  EXPECT_LT(nees / n, 3.0);
+  EXPECT_EQ(f.restarts(), 0u);
+
+  // A ramp of 1.2 rad/s^2 for 1 s, noise free: no lag once converged.
+  EgoTwistFilter r;
+  double worst = 0.0;
+  for (int i = 0; i < 14; ++i) {
+    const double t = i * dt, w = 0.2 + 1.2 * t;
+    const EgoMotion o = r.update(cycle(t, 2.5, w, false));
+    if (i >= 8) worst = std::max(worst, std::fabs(o.yaw_rate - w));
+  }
+  EXPECT_LT(worst, 0.01);
+
+  // A gap of 1 s (> max_gap 0.5 s) and time going back restart it at the cycle given.
+  const EgoMotion late = cycle(10.0 + 400 * dt + 1.0, 1.0, -0.4, false);
+  const EgoMotion o = f.update(late);
+  EXPECT_EQ(f.restarts(), 1u);
+  EXPECT_EQ(o.yaw_rate, -0.4);
+  EXPECT_EQ(o.vx, 1.0);
+  f.update(cycle(late.stamp - 2.0, 1.0, -0.4, false));
+  EXPECT_EQ(f.restarts(), 2u);
+
+  EgoTwistFilterOptions bad;
+  bad.jerk_yaw = 0.0;
+  EXPECT_THROW(EgoTwistFilter{bad}, std::invalid_argument);
+  bad = EgoTwistFilterOptions();
+  bad.max_gap = std::nan("");
+  EXPECT_THROW(EgoTwistFilter{bad}, std::invalid_argument);
 }

@@ -16,6 +16,8 @@ def test_candump_to_bag_refuses_bad_ego_options(run, src_dir, tmp_path):
         (["--nonholonomic-x", "0"], "--nonholonomic-x goes with --ego-motion"),
         (["--ego-motion", "--nonholonomic-x", "abc"], "--nonholonomic-x needs a number"),
         (["--ego-motion", "--nonholonomic-x", "nan"], "nonholonomic_x must be finite"),
+        (["--ego-filter"], "--ego-filter goes with --ego-motion"),
+        (["--ego-motion", "--set", "ego.stamp=median"], "ego.stamp"),
     ]
     for args, reason in cases:
         p = run("candump_to_bag", *args, log, out, check=False)
@@ -30,7 +32,8 @@ def test_candump_to_bag_writes_ego_twist(run, src_dir, tmp_path):
     if not os.path.exists(log):
         pytest.skip("bundled lap not present")
     out = tmp_path / "lap.bag"
-    p = run("candump_to_bag", "--no-detections", "--ego-motion", "--fuse-radar-velocity", "--no-wheel-speed", log, out)
+    p = run("candump_to_bag", "--no-detections", "--ego-motion", "--fuse-radar-velocity", "--no-wheel-speed",
+            "--ego-filter", log, out)
     assert "radar/ego_twist:" in p.stdout and "odometry fused" in p.stdout
     rosbag = pytest.importorskip("rosbag")
     with rosbag.Bag(str(out)) as b:
@@ -39,6 +42,13 @@ def test_candump_to_bag_writes_ego_twist(run, src_dir, tmp_path):
         twists = info["radar/ego_twist"].message_count
         assert info["radar/ego_twist"].msg_type == "geometry_msgs/TwistWithCovarianceStamped"
         assert twists >= 0.99 * clouds, (twists, clouds)
+        # The temporal filter: one filtered twist per estimate, at its stamp, with a smaller variance.
+        assert info["radar/ego_twist_filtered"].message_count == twists
+        raw = list(b.read_messages(topics=["radar/ego_twist"]))
+        flt = list(b.read_messages(topics=["radar/ego_twist_filtered"]))
+        assert [m.header.stamp for _, m, _ in raw] == [m.header.stamp for _, m, _ in flt]
+        later = range(len(raw) // 2, len(raw))
+        assert sum(flt[i][1].twist.covariance[35] < raw[i][1].twist.covariance[35] for i in later) >= 0.99 * len(later)
         speeds = [m.twist.twist.linear.x for _, m, _ in b.read_messages(topics=["radar/ego_twist"])]
     # The bundled lap drives at 2.5 m/s most of the time.
     assert sorted(speeds)[len(speeds) // 2] == pytest.approx(2.5, abs=0.05)

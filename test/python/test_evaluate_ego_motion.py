@@ -20,7 +20,7 @@ def _script(src_dir):
     return os.path.join(src_dir, "scripts", "evaluate_ego_motion")
 
 
-def _make(tmp_path, speed_err, yaw_err_deg, odo_offset):
+def _make(tmp_path, speed_err, yaw_err_deg, odo_offset, filtered=False):
     """Truth: 2 m/s, yaw rate 0.1 rad/s, 50 Hz; ego twists at 20 Hz with a constant
     speed error and an alternating (+/-) yaw-rate error; odometry = truth shifted in y."""
     t0 = 1700000000.0
@@ -55,6 +55,10 @@ def _make(tmp_path, speed_err, yaw_err_deg, odo_offset):
                 e.twist.covariance[0] = 0.01 ** 2
                 e.twist.covariance[35] = 0.01 ** 2
                 bag.write("radar/ego_twist", e, e.header.stamp)
+                if filtered:  # a "filtered" series with half the errors
+                    e.twist.twist.linear.x = 2.0 + 0.5 * speed_err
+                    e.twist.twist.angular.z = 0.1 + 0.5 * math.radians(yaw_err_deg) * (1 if (i // 5) % 2 else -1)
+                    bag.write("radar/ego_twist_filtered", e, e.header.stamp)
     return bag_path, str(tum)
 
 
@@ -79,6 +83,21 @@ def test_known_errors(tmp_path, src_dir):
     assert o["ate_aligned_rmse"] < 0.05
     assert o["speed_rmse"] == pytest.approx(0.0, abs=1e-9)
     assert "ego-motion: 100 cycles" in p.stdout
+    assert "ego_motion_filtered" not in r and "filtered" not in p.stdout
+
+
+def test_filtered_series_is_scored_beside_the_raw_one(tmp_path, src_dir):
+    bag, _ = _make(tmp_path, speed_err=0.03, yaw_err_deg=0.5, odo_offset=0.0, filtered=True)
+    out = tmp_path / "r.json"
+    p = subprocess.run([sys.executable, _script(src_dir), "--bag", bag, "--out", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    r = json.load(open(out))
+    assert r["ego_motion"]["speed_rmse"] == pytest.approx(0.03, abs=1e-9)
+    f = r["ego_motion_filtered"]
+    assert f["estimates"] == 100
+    assert f["speed_rmse"] == pytest.approx(0.015, abs=1e-9)
+    assert f["yaw_rate_rmse_deg_s"] == pytest.approx(0.25, abs=1e-6)
+    assert "ego-motion filtered:" in p.stdout
 
 
 def test_bad_input(tmp_path, src_dir):

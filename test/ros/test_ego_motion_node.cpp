@@ -59,6 +59,14 @@ TEST(EgoMotionNode, EstimatesTheMotionAndTheEkfFusesIt) {
         std::lock_guard<std::mutex> l(mx);
         ego.push_back(*m);
       });
+  // The temporal filter's output: published only with ~publish_filtered (the node launch sets it).
+  const bool expect_filtered = ros::NodeHandle("~").param("expect_filtered", false);
+  std::vector<geometry_msgs::TwistWithCovarianceStamped> filtered;
+  auto s4 = nh.subscribe<geometry_msgs::TwistWithCovarianceStamped>(
+      "radar/ego_twist_filtered", 100, [&](const geometry_msgs::TwistWithCovarianceStamped::ConstPtr& m) {
+        std::lock_guard<std::mutex> l(mx);
+        filtered.push_back(*m);
+      });
   auto s2 = nh.subscribe<nav_msgs::Odometry>("odometry", 500, [&](const nav_msgs::Odometry::ConstPtr& m) {
     std::lock_guard<std::mutex> l(mx);
     odom.push_back(*m);
@@ -100,9 +108,20 @@ TEST(EgoMotionNode, EstimatesTheMotionAndTheEkfFusesIt) {
     EXPECT_GT(e.twist.covariance[0], 0.0);
     EXPECT_GT(e.twist.covariance[35], 0.0);
   }
-  // Stamped at the mean unit time: cloud stamp + 0.015 s.
+  // Stamped at the mean unit time (~stamp: inliers, set by the launch file): cloud stamp + 0.015 s.
   EXPECT_NEAR(std::fmod(ego.front().header.stamp.toSec() - t0, 0.05), 0.015, 1e-4);
   EXPECT_DOUBLE_EQ(diag_ratio, 1.0);
+  if (expect_filtered) {
+    ASSERT_GE(filtered.size(), 30u);
+    for (const auto& f : filtered) {  // a constant, exactly measured twist stays itself
+      EXPECT_NEAR(f.twist.twist.linear.x, vx, 1e-3);
+      EXPECT_NEAR(f.twist.twist.angular.z, w, 1e-3);
+    }
+    EXPECT_EQ(filtered.front().header.stamp, ego.front().header.stamp);
+    EXPECT_LT(filtered.back().twist.covariance[35], ego.back().twist.covariance[35]);
+  } else {
+    EXPECT_TRUE(filtered.empty());
+  }
   ASSERT_GT(odom.size(), 100u);
   EXPECT_NEAR(odom.back().twist.twist.linear.x, vx, 0.05);  // the radar's speed, not the wheels' 3.5
   EXPECT_NEAR(odom.back().twist.twist.angular.z, w, 0.01);

@@ -99,7 +99,9 @@ TEST(SimCalibration, FiveGarageLapsMatchTheThesis) {
   // Ghosts and clutter: a substantial share, each class present.
   const double ghosts = static_cast<double>(r.sum.by_class[1] + r.sum.by_class[2] + r.sum.by_class[3]);
   EXPECT_GE(ghosts / r.sum.detections, 0.15);
-  for (int c = 1; c < kDetectionClasses; ++c) EXPECT_GE(static_cast<double>(r.sum.by_class[c]) / r.sum.detections, 0.02) << c;
+  for (int c = 1; c <= static_cast<int>(DetectionClass::kClutter); ++c)
+    EXPECT_GE(static_cast<double>(r.sum.by_class[c]) / r.sum.detections, 0.02) << c;
+  EXPECT_EQ(r.sum.by_class[static_cast<int>(DetectionClass::kMoving)], 0u);  // a static world
   // Dead reckoning drifts by metres over five laps: SLAM has to earn its result.
   EXPECT_GT(r.ate, 1.0);
   EXPECT_GT(r.final_error, 1.0);

@@ -36,6 +36,18 @@
 
 namespace radar_slam {
 
+// The time an estimate is stamped at: the units of a cycle measure at
+// different times (the ARS408s are not synchronised: 0 / 18 / 36 / 54 ms), so
+// in a turn's transition each unit sees another yaw rate.
+//   kYawRate: the time the yaw-rate estimate refers to: the estimate is a
+//     weighted sum of the range rates, w^ = sum g_i z_i, so a yaw rate that
+//     changes linearly over the cycle is sampled at sum g_i a_i,w t_i /
+//     sum g_i a_i,w (a_i,w: the detection's yaw-rate coefficient, its lever
+//     arm term); with the tuk-tuk's units about 20 ms after the mean time,
+//     because the rear units' long lever arms carry most of the yaw rate.
+//   kInlierMean: the mean measurement time of the inliers.
+enum class EgoStamp { kYawRate = 0, kInlierMean = 1 };
+
 struct EgoMotionOptions {
   int min_detections = 10;          // usable detections a cycle needs
   int min_inliers = 8;              // inliers a cycle needs
@@ -54,6 +66,7 @@ struct EgoMotionOptions {
   bool nonholonomic = false;
   double nonholonomic_x = 0.0;      // m, base_link
   double nonholonomic_sigma = 0.02; // m/s
+  EgoStamp stamp = EgoStamp::kYawRate;  // see EgoStamp
 
   // The settable keys with bounds, unit and meaning (src/ego/ego_motion.cpp);
   // the defaults are the initialisers above. `seed` is not a key.

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "radar_slam/ego/ego_motion.h"
+#include "radar_slam/ego/twist_filter.h"
 #include "radar_slam/ekf/dead_reckoning_ekf.h"
 #include "radar_slam/ekf/velocity_fusion.h"
 
@@ -28,6 +29,8 @@ struct CandumpToBagOptions {
   bool write_detections = true;   // radar/detections (the largest topic)
   bool ego_motion = false;        // run the Doppler ego-motion on every cloud, write radar/ego_twist
   EgoMotionOptions ego;           // --set ego.KEY=VALUE
+  bool ego_filter = false;        // with ego_motion: also radar/ego_twist_filtered (EgoTwistFilter)
+  EgoTwistFilterOptions ego_filter_options;
   // --set odometry.KEY=VALUE. fusion.ekf is the plain EKF's options; with
   // fusion.use_radar_velocity (needs ego_motion) odometry comes from
   // VelocityFusionEkf instead of DeadReckoningEkf.

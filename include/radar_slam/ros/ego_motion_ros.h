@@ -1,5 +1,7 @@
 // ROS glue of the Doppler ego-motion: radar/points in, radar/ego_twist
-// (geometry_msgs/TwistWithCovarianceStamped, base_link) out, with the inlier
+// (geometry_msgs/TwistWithCovarianceStamped, base_link) out (with
+// ~publish_filtered also radar/ego_twist_filtered, the temporal filter over
+// the cycles), with the inlier
 // ratio, residual and refusals by reason on /diagnostics. Used by the node
 // radar_ego_motion, its nodelet and candump_to_bag.
 #pragma once
@@ -13,6 +15,7 @@
 #include <mutex>
 
 #include "radar_slam/ego/ego_motion.h"
+#include "radar_slam/ego/twist_filter.h"
 #include "radar_slam/param_doc.h"
 
 namespace radar_slam {
@@ -21,6 +24,7 @@ struct EgoMotionRosOptions {
   std::string config;                   // ~config: vehicle configuration (the units' mounting)
   std::string base_frame = "base_link"; // ~base_frame: frame_id of radar/ego_twist
   EgoMotionOptions ego;                 // ~min_detections, ~min_inliers, ...: EgoMotionOptions::table()
+  bool publish_filtered = false;        // ~publish_filtered: also radar/ego_twist_filtered (EgoTwistFilter)
 
   // The node's keys and EgoMotionOptions' (src/ros/ego_motion_ros.cpp).
   static const OptionTable<EgoMotionRosOptions>& table();
@@ -45,7 +49,8 @@ class EgoMotionRos {
   EgoMotionRosOptions options_;
   std::unique_ptr<EgoMotionEstimator> est_;
   ros::Subscriber sub_;
-  ros::Publisher pub_;
+  ros::Publisher pub_, filtered_pub_;
+  EgoTwistFilter filter_;
   diagnostic_updater::Updater updater_;
   ros::WallTimer diag_timer_;
   std::mutex mutex_;

@@ -55,6 +55,7 @@ add_library(radar_slam_core
   src/ekf/dead_reckoning_ekf.cpp
   src/ego/ego_motion.cpp
   src/ego/doppler_filter.cpp
+  src/ego/twist_filter.cpp
   src/ekf/velocity_fusion.cpp
   src/ddaf/sector_lookup.cpp
   src/ddaf/cell_locator.cpp
@@ -204,6 +205,7 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
   radar_slam_add_pytest(evaluate_landmarks test/python/test_evaluate_landmarks.py evaluate_landmarks)
   radar_slam_add_pytest(ghost_geometry test/python/test_ghost_geometry.py radar_slam_offline)
+  radar_slam_add_pytest(moving_objects test/python/test_moving_objects.py simulate_garage radar_slam_offline)
   radar_slam_add_pytest(ego_cli test/python/test_ego_cli.py candump_to_bag radar_slam_offline radar_ego_motion)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion radar_landmarks
     simulate_garage)
@@ -298,7 +300,7 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_sim test/sim/test_sim_geometry.cpp test/sim/test_sim_doppler.cpp test/sim/test_sim_config.cpp
     test/sim/test_sim_ground_truth.cpp
     test/sim/test_sim_trajectory.cpp
-    test/sim/test_sim_calibration.cpp)
+    test/sim/test_sim_calibration.cpp test/sim/test_sim_movers.cpp)
   target_link_libraries(test_sim radar_slam_sim ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_sim PRIVATE ${SIM_TEST_DEFS})
   add_dependencies(test_sim simulate_garage)

@@ -84,18 +84,7 @@ const OptionTable<EgoMotionOptions>& EgoMotionOptions::table() {
 
 EgoMotionEstimator::EgoMotionEstimator(const std::vector<Mount>& mounts, const EgoMotionOptions& o)
     : mounts_(mounts), known_(mounts.size(), true), o_(o), rng_(o.seed) {
-  if (o_.min_detections < 3) throw std::invalid_argument("ego-motion: min_detections must be >= 3");
-  if (o_.min_inliers < 3) throw std::invalid_argument("ego-motion: min_inliers must be >= 3");
-  if (!(o_.min_inlier_ratio >= 0.0 && o_.min_inlier_ratio <= 1.0))
-    throw std::invalid_argument("ego-motion: min_inlier_ratio must be in [0, 1]");
-  if (!(o_.inlier_threshold > 0.0)) throw std::invalid_argument("ego-motion: inlier_threshold must be > 0");
-  if (o_.ransac_iterations < 1) throw std::invalid_argument("ego-motion: ransac_iterations must be >= 1");
-  if (!(o_.min_range >= 0.0)) throw std::invalid_argument("ego-motion: min_range must be >= 0");
-  if (!(o_.max_abs_range_rate > 0.0)) throw std::invalid_argument("ego-motion: max_abs_range_rate must be > 0");
-  if (!(o_.min_geometry > 0.0)) throw std::invalid_argument("ego-motion: min_geometry must be > 0");
-  if (!(o_.min_sigma > 0.0)) throw std::invalid_argument("ego-motion: min_sigma must be > 0");
-  if (!std::isfinite(o_.nonholonomic_x)) throw std::invalid_argument("ego-motion: nonholonomic_x must be finite");
-  if (!(o_.nonholonomic_sigma > 0.0)) throw std::invalid_argument("ego-motion: nonholonomic_sigma must be > 0");
+  EgoMotionOptions::table().checkBounds(o_, "ego-motion: ");  // OptionError, an invalid_argument
   for (size_t i = 0; i < mounts_.size(); ++i)
     known_[i] = std::isfinite(mounts_[i].x) && std::isfinite(mounts_[i].y);
 }

@@ -360,6 +360,15 @@ TEST(EgoMotion, OptionsOutOfRangeAreRefused) {
   o = EgoMotionOptions();
   o.min_inlier_ratio = 1.5;
   EXPECT_THROW(EgoMotionEstimator(mounts, o), std::invalid_argument);
+  // The estimator checks the table's bounds (one source): NaN is refused, and the message names the key.
+  o = EgoMotionOptions();
+  o.nonholonomic_x = std::nan("");
+  try {
+    EgoMotionEstimator e(mounts, o);
+    FAIL() << "NaN nonholonomic_x accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ego-motion: nonholonomic_x"), std::string::npos) << e.what();
+  }
 }
 
 TEST(EgoMotion, NonholonomicConstraintSharpensTheYawRate) {

@@ -313,6 +313,10 @@ find_package(mrpt-graphslam REQUIRED)
 find_package(mrpt-ros1bridge REQUIRED)
 # The Ceres back end of the whole-graph optimisation (src/slam/graph_optimizer_ceres.cpp).
 find_package(Ceres REQUIRED)
+# CHOLMOD itself (SuiteSparse, as Ceres uses it): the incremental back end
+# keeps and updates its factor (src/slam/graph_optimizer_incremental.cpp).
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_path(CHOLMOD_INCLUDE_DIR suitesparse/cholmod.h REQUIRED)
 
 add_library(radar_slam_slam
   src/slam/deskew.cpp
@@ -325,6 +329,7 @@ add_library(radar_slam_slam
   src/slam/radar_gso.cpp
   src/slam/graph_optimizer.cpp
   src/slam/graph_optimizer_ceres.cpp
+  src/slam/graph_optimizer_incremental.cpp
   src/slam/deciders.cpp
   src/slam/loop_closer_erd.cpp
   src/slam/engine.cpp
@@ -335,7 +340,8 @@ add_library(radar_slam_slam
   src/slam/metrics.cpp
   src/slam/synthetic_garage.cpp
 )
-target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam Ceres::ceres)
+target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam Ceres::ceres ${CHOLMOD_LIBRARY})
+target_include_directories(radar_slam_slam SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 # DESIGN.md: CLoopCloserERD segfaults when its headers are compiled at -O2
 # (GCC's SLP vectoriser); test_slam_engine runs it.
 set_source_files_properties(src/slam/loop_closer_erd.cpp PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)

@@ -143,10 +143,13 @@ void SlamSink::finish(const std::string& out_dir, std::map<std::string, std::str
                     ", \"full_optimizations\": " + std::to_string(st.full_optimizations) + ", \"resets\": " +
                     std::to_string(c.resets) + ", \"dropped\": " + dropped + "}";
   {
-    char b[200];
-    std::snprintf(b, sizeof(b), "{\"backend\": \"%s\", \"count\": %zu, \"seconds_total\": %.4f, \"seconds_max\": %.4f, ",
+    char b[300];
+    std::snprintf(b, sizeof(b),
+                  "{\"backend\": \"%s\", \"count\": %zu, \"seconds_total\": %.4f, \"seconds_max\": %.4f, "
+                  "\"incremental\": %zu, \"factorisations\": %zu, ",
                   e.full_optimizer.c_str(), st.full_optimizations, st.full_optimization_seconds_total,
-                  st.full_optimization_seconds_max);
+                  st.full_optimization_seconds_max, st.full_optimizations_incremental,
+                  st.full_optimization_factorisations);
     summary["full_optimization"] = std::string(b) + "\"refused\": " + countsJson(st.full_optimization_errors) + "}";
   }
   if (!segments_.empty()) {

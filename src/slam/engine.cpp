@@ -153,7 +153,10 @@ void RadarGraphSlamEngine::optimizeFully() {
   if (have_last_optimized_ && sameGraph(m_graph, last_optimized_)) return;
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    optimizeGraph(m_graph, full_opt_);  // 100 iterations, as levmarq's default
+    if (full_opt_.backend == "ceres")
+      incremental_.optimize(m_graph);  // the graph mostly only grew since the last run
+    else
+      optimizeGraph(m_graph, full_opt_);  // 100 iterations, as levmarq's default
   } catch (const GraphOptimizerError& e) {
     ++full_opt_errors_[e.reason()];
     MRPT_LOG_WARN_STREAM("full optimisation skipped: " << e.what());

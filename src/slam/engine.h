@@ -53,7 +53,12 @@ class RadarGraphSlamEngine : public mrpt::graphslam::CGraphSlamEngine<Graph2D> {
   // pose moved); a graph the optimiser refuses is left as it is and counted
   // by reason (fullOptimizationErrors()).
   void optimizeFully();
-  void setFullOptimizer(const GraphOptimizerOptions& o) { full_opt_ = o; }
+  // ceres: IncrementalGraphOptimizer, its factor kept from one run to the next.
+  void setFullOptimizer(const GraphOptimizerOptions& o) {
+    full_opt_ = o;
+    incremental_ = IncrementalGraphOptimizer(o.max_iterations);
+  }
+  const IncrementalStats& incrementalStats() const { return incremental_.stats(); }
   const std::map<std::string, size_t>& fullOptimizationErrors() const { return full_opt_errors_; }
   double fullOptimizationSecondsTotal() const { return full_opt_seconds_total_; }
   double fullOptimizationSecondsMax() const { return full_opt_seconds_max_; }
@@ -77,6 +82,7 @@ class RadarGraphSlamEngine : public mrpt::graphslam::CGraphSlamEngine<Graph2D> {
   double full_min_xy_, full_min_yaw_;
   size_t full_optimizations_ = 0;
   GraphOptimizerOptions full_opt_;
+  IncrementalGraphOptimizer incremental_;
   std::map<std::string, size_t> full_opt_errors_;
   double full_opt_seconds_total_ = 0.0, full_opt_seconds_max_ = 0.0;
   Graph2D last_optimized_;  // the graph as the last full optimisation left it

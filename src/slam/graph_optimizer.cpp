@@ -41,6 +41,26 @@ const std::vector<std::string>& graphOptimizerBackends() {
   return b;
 }
 
+void checkEdge(const Graph2DOpt::edges_map_t::value_type& e, const mrpt::poses::CPose2D& pa,
+               const mrpt::poses::CPose2D& pb) {
+  const TNodeID a = e.first.first, b = e.first.second;
+  if (!finitePose(pa) || !finitePose(pb))
+    throw GraphOptimizerError("non_finite_pose",
+                              "node " + std::to_string(!finitePose(pa) ? a : b) + " has a NaN or infinite pose");
+  if (!finitePose(e.second.mean)) throw GraphOptimizerError("non_finite_edge", edgeName(e) + ": NaN or infinite mean");
+  const auto& I = e.second.cov_inv;
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = I(r, c);
+  if (!m.allFinite()) throw GraphOptimizerError("non_finite_information", edgeName(e) + ": NaN or infinite information");
+  if (!(m - m.transpose()).isZero(1e-9 * (1.0 + m.cwiseAbs().maxCoeff())))
+    throw GraphOptimizerError("information_not_positive_definite", edgeName(e) + ": information is not symmetric");
+  Eigen::LLT<Eigen::Matrix3d> llt(m);
+  if (llt.info() != Eigen::Success || !(llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 0.0))
+    throw GraphOptimizerError("information_not_positive_definite",
+                              edgeName(e) + ": information is not positive definite");
+}
+
 void checkGraph(const Graph2DOpt& g, const std::set<TNodeID>* free_in) {
   if (g.nodes.size() < 2)
     throw GraphOptimizerError("too_few_nodes", std::to_string(g.nodes.size()) + " node(s): nothing to optimise");
@@ -68,21 +88,7 @@ void checkGraph(const Graph2DOpt& g, const std::set<TNodeID>* free_in) {
     if (pa == g.nodes.end() || pb == g.nodes.end())
       throw GraphOptimizerError("missing_node", edgeName(e) + ": node " + std::to_string(pa == g.nodes.end() ? a : b) +
                                                     " has no pose");
-    if (!finitePose(pa->second) || !finitePose(pb->second))
-      throw GraphOptimizerError("non_finite_pose",
-                                "node " + std::to_string(!finitePose(pa->second) ? a : b) + " has a NaN or infinite pose");
-    if (!finitePose(e.second.mean)) throw GraphOptimizerError("non_finite_edge", edgeName(e) + ": NaN or infinite mean");
-    const auto& I = e.second.cov_inv;
-    Eigen::Matrix3d m;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) m(r, c) = I(r, c);
-    if (!m.allFinite()) throw GraphOptimizerError("non_finite_information", edgeName(e) + ": NaN or infinite information");
-    if (!(m - m.transpose()).isZero(1e-9 * (1.0 + m.cwiseAbs().maxCoeff())))
-      throw GraphOptimizerError("information_not_positive_definite", edgeName(e) + ": information is not symmetric");
-    Eigen::LLT<Eigen::Matrix3d> llt(m);
-    if (llt.info() != Eigen::Success || !(llt.matrixL().toDenseMatrix().diagonal().minCoeff() > 0.0))
-      throw GraphOptimizerError("information_not_positive_definite",
-                                edgeName(e) + ": information is not positive definite");
+    checkEdge(e, pa->second, pb->second);
     ++used;
   }
   if (used == 0) throw GraphOptimizerError("no_free_node", "no edge touches a node to optimise");

@@ -16,6 +16,7 @@
 
 #include <mrpt/graphs/CNetworkOfPoses.h>
 
+#include <memory>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -49,12 +50,20 @@ struct GraphOptimizerResult {
   double initial_cost = 0.0, final_cost = 0.0;  // Σ eᵀ Λ e
   size_t edges = 0;                             // in the problem (touching a free node)
   size_t free_nodes = 0;
+  bool incremental = false;    // IncrementalGraphOptimizer: solved with the kept factor
+  int linear_iterations = 0;   // its conjugate-gradient iterations, all steps
+  bool factorised = false;     // it took a new factor during the call
 };
 
 const std::vector<std::string>& graphOptimizerBackends();  // {"levmarq", "ceres"}
 
 // Throws GraphOptimizerError when the graph cannot be optimised.
 void checkGraph(const Graph2DOpt& g, const std::set<mrpt::graphs::TNodeID>* free = nullptr);
+
+// One edge of checkGraph(): finite poses at its ends, finite mean, symmetric
+// positive definite information. Throws GraphOptimizerError.
+void checkEdge(const Graph2DOpt::edges_map_t::value_type& e, const mrpt::poses::CPose2D& from,
+               const mrpt::poses::CPose2D& to);
 
 // Σ eᵀ Λ e over the edges touching a free node (every node but the root when
 // free is null).
@@ -69,6 +78,42 @@ GraphOptimizerResult optimizeGraph(Graph2DOpt& g, const GraphOptimizerOptions& o
 // The Ceres back end alone (graph_optimizer_ceres.cpp); optimizeGraph checks first.
 GraphOptimizerResult optimizeGraphCeres(Graph2DOpt& g, int max_iterations,
                                         const std::set<mrpt::graphs::TNodeID>* free);
+
+// The whole graph (root fixed) by Ceres's cost, keeping the sparse Cholesky
+// factor of the Gauss-Newton matrix between calls
+// (graph_optimizer_incremental.cpp): a graph that only grew since the last
+// call (new nodes and edges, poses moved) is solved by Gauss-Newton with
+// conjugate gradients preconditioned by that factor plus the new edges
+// (a low-rank correction); anything else (an edge removed or changed, a new root, a failed
+// step) by optimizeGraphCeres and a new factor. Same minimum as
+// optimizeGraphCeres (test_graph_optimizer); the live engine's back end for
+// full_optimizer: ceres.
+struct IncrementalStats {
+  size_t full = 0;                    // calls solved by Ceres from scratch
+  size_t incremental = 0;             // calls solved with the kept factor
+  size_t factorisations = 0;          // factors computed (analyse + factorise)
+  size_t factorisation_failures = 0;  // CHOLMOD refused (then Ceres, next call from scratch)
+  size_t updates = 0;                 // new edges taken into the low-rank part
+  size_t linear_iterations = 0;       // conjugate-gradient iterations
+};
+
+class IncrementalGraphOptimizer {
+ public:
+  explicit IncrementalGraphOptimizer(int max_iterations = 100);
+  IncrementalGraphOptimizer(const IncrementalGraphOptimizer& o);  // copies the factor
+  IncrementalGraphOptimizer& operator=(const IncrementalGraphOptimizer& o);
+  ~IncrementalGraphOptimizer();
+
+  // Optimises g in place; throws GraphOptimizerError (checkGraph) before touching it.
+  GraphOptimizerResult optimize(Graph2DOpt& g);
+  const IncrementalStats& stats() const;
+
+ private:
+  GraphOptimizerResult full(Graph2DOpt& g);
+  int max_iterations_;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace slam
 }  // namespace radar_slam

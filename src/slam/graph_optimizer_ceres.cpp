@@ -1,9 +1,11 @@
 // The Ceres back end of optimizeGraph (graph_optimizer.h): one 3-vector
 // (x, y, φ) per node, one residual block per edge with MRPT's error
 // pseudo-log(z⁻¹ ⊕ (x_a⁻¹ ⊕ x_b)) whitened by the upper Cholesky factor of the
-// edge's information (rᵀr = eᵀ Λ e), no robust loss; nodes outside the free
-// set are constant. Levenberg-Marquardt, SPARSE_NORMAL_CHOLESKY on
-// SuiteSparse (CHOLMOD), one thread. The current poses are the initial guess.
+// edge's information (rᵀr = eᵀ Λ e), analytic Jacobians, no robust loss;
+// nodes outside the free set are constant. Levenberg-Marquardt,
+// SPARSE_NORMAL_CHOLESKY on SuiteSparse (CHOLMOD), two threads. The current
+// poses are the initial guess. Stateless: every call builds its problem and
+// factorises from scratch (IncrementalGraphOptimizer keeps the factor).
 #include <ceres/ceres.h>
 
 #include <Eigen/Cholesky>
@@ -12,6 +14,7 @@
 #include <unordered_map>
 
 #include "graph_optimizer.h"
+#include "graph_optimizer_edge.h"
 
 namespace radar_slam {
 namespace slam {
@@ -20,32 +23,26 @@ using mrpt::graphs::TNodeID;
 
 namespace {
 
-template <typename T>
-T wrapAngle(const T& a) {
-  const T two_pi(2.0 * M_PI);
-  return a - two_pi * ceres::floor((a + T(M_PI)) / two_pi);
-}
-
-class EdgeError {
+// The residual with its analytic Jacobians (graph_optimizer_edge.h): no
+// automatic differentiation, whose dual numbers cost 3x the evaluation.
+class EdgeCost : public ceres::SizedCostFunction<3, 3, 3> {
  public:
-  EdgeError(const mrpt::poses::CPose2D& z, const Eigen::Matrix3d& sqrt_info)
-      : zx_(z.x()), zy_(z.y()), zphi_(z.phi()), c_(std::cos(z.phi())), s_(std::sin(z.phi())), U_(sqrt_info) {}
-
-  template <typename T>
-  bool operator()(const T* a, const T* b, T* r) const {
-    const T ca = ceres::cos(a[2]), sa = ceres::sin(a[2]);
-    const T dx = b[0] - a[0], dy = b[1] - a[1];
-    // x_a⁻¹ ⊕ x_b, then z⁻¹ ⊕ that: R(z_φ)ᵀ (R(φ_a)ᵀ Δp − z_xy), φ_b − φ_a − z_φ
-    const T lx = ca * dx + sa * dy - T(zx_), ly = -sa * dx + ca * dy - T(zy_);
-    const T e[3] = {T(c_) * lx + T(s_) * ly, -T(s_) * lx + T(c_) * ly, wrapAngle(b[2] - a[2] - T(zphi_))};
-    for (int i = 0; i < 3; ++i) r[i] = T(U_(i, 0)) * e[0] + T(U_(i, 1)) * e[1] + T(U_(i, 2)) * e[2];
+  explicit EdgeCost(const mrpt::poses::CPosePDFGaussianInf& e) : r_(e) {}
+  bool Evaluate(double const* const* p, double* residuals, double** jacobians) const override {
+    r_.evaluate(p[0], p[1], residuals, jacobians ? jacobians[0] : nullptr, jacobians ? jacobians[1] : nullptr);
     return true;
   }
 
  private:
-  double zx_, zy_, zphi_, c_, s_;
-  Eigen::Matrix3d U_;
+  EdgeResidual r_;
 };
+
+ceres::SparseLinearAlgebraLibraryType sparseLibrary() {
+  // Debian's libceres is built with SuiteSparse; Eigen's own sparse Cholesky
+  // (slower, same result) where a build is not.
+  return ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
+                                                                              : ceres::EIGEN_SPARSE;
+}
 
 }  // namespace
 
@@ -83,12 +80,7 @@ GraphOptimizerResult optimizeGraphCeres(Graph2DOpt& g, int max_iterations, const
     const TNodeID a = e.first.first, b = e.first.second;
     if (!free.count(a) && !free.count(b)) continue;
     if (a == b) continue;  // constant error, no gradient: nothing to optimise
-    Eigen::Matrix3d info;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) info(r, c) = e.second.cov_inv(r, c);
-    const Eigen::Matrix3d U = Eigen::LLT<Eigen::Matrix3d>(info).matrixU();  // checkGraph: positive definite
-    auto* cost = new ceres::AutoDiffCostFunction<EdgeError, 3, 3, 3>(new EdgeError(e.second.mean, U));
-    problem.AddResidualBlock(cost, nullptr, block(a), block(b));
+    problem.AddResidualBlock(new EdgeCost(e.second), nullptr, block(a), block(b));  // checkGraph: Λ positive definite
     ++res.edges;
   }
   for (size_t i = 0; i < ids.size(); ++i)
@@ -97,11 +89,11 @@ GraphOptimizerResult optimizeGraphCeres(Graph2DOpt& g, int max_iterations, const
   if (res.edges > 0) {
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-    so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+    so.sparse_linear_algebra_library_type = sparseLibrary();
     so.minimizer_type = ceres::TRUST_REGION;
     so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
     so.max_num_iterations = max_iterations;
-    so.num_threads = 1;
+    so.num_threads = 2;  // the Jacobians' evaluation; CHOLMOD's BLAS threads on its own
     so.logging_type = ceres::SILENT;
     so.minimizer_progress_to_stdout = false;
     // Ceres's default stopping rules (relative cost change 1e-6, gradient

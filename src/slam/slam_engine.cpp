@@ -339,6 +339,8 @@ EngineStats SlamEngine::stats() const {
   s.full_optimizations = impl_->engine->fullOptimizations();
   s.full_optimization_seconds_total = impl_->engine->fullOptimizationSecondsTotal();
   s.full_optimization_seconds_max = impl_->engine->fullOptimizationSecondsMax();
+  s.full_optimizations_incremental = impl_->engine->incrementalStats().incremental;
+  s.full_optimization_factorisations = impl_->engine->incrementalStats().factorisations;
   s.full_optimization_errors = impl_->engine->fullOptimizationErrors();
   if (auto* nrd = dynamic_cast<const CRadarNRD*>(impl_->nrd.get())) {
     s.edge_types["NRD_icp"] = int(nrd->timesUsedIcp());

@@ -63,7 +63,8 @@ mrpt::poses::CPosePDFGaussianInf edge(const CPose2D& mean, double sxy, double sy
 }
 
 struct Graphs {
-  Graph2DOpt cold, warm;
+  Graph2DOpt cold, optimum, warm;
+  Graph2DOpt grown_start, grown;  // a lap fewer at its optimum; then that lap by odometry, + the closure
   size_t edges = 0;
 };
 
@@ -91,10 +92,26 @@ Graphs make(int nodes) {
   }
   out.warm = g;
   optimizeGraph(out.warm, GraphOptimizerOptions{"ceres", 200});
+  out.optimum = out.warm;
+  // The same drive a lap earlier, at its own optimum; the last lap's nodes
+  // then follow by their odometry edges from there (as the engine adds them
+  // between two whole-graph optimisations).
+  const int early = nodes - kPerLap;
+  for (const auto& e : g.edges)
+    if (int(e.first.first) < early && int(e.first.second) < early) out.grown_start.insertEdge(e.first.first, e.first.second, e.second);
+  for (int i = 0; i < early; ++i) out.grown_start.nodes[i] = g.nodes.at(i);
+  out.grown_start.root = 0;
+  optimizeGraph(out.grown_start, GraphOptimizerOptions{"ceres", 200});
+  out.grown = out.grown_start;
+  out.grown.edges = g.edges;
+  for (int i = early; i < nodes; ++i)
+    out.grown.nodes[i] = out.grown.nodes.at(i - 1) + g.edges.find({mrpt::graphs::TNodeID(i - 1), mrpt::graphs::TNodeID(i)})->second.mean;
   // The newest node, and a closure to it that disagrees with the graph.
   const int last = nodes - 1;
   const CPose2D z = (out.warm.nodes.at(last) - out.warm.nodes.at(last - kPerLap)) + CPose2D(0.2, 0.0, M_PI / 180);
   out.warm.insertEdge(last - kPerLap, last, edge(z, 0.03, 0.005));
+  const CPose2D zg = (out.optimum.nodes.at(last) - out.optimum.nodes.at(last - kPerLap)) + CPose2D(0.2, 0.0, M_PI / 180);
+  out.grown.insertEdge(last - kPerLap, last, edge(zg, 0.03, 0.005));
   out.edges = out.warm.edges.size();
   return out;
 }
@@ -125,6 +142,38 @@ void run(benchmark::State& state, const std::string& backend, bool warm) {
   state.counters["cost_end"] = r.final_cost;
 }
 
+// IncrementalGraphOptimizer, the live engine's case: its factor was taken at
+// the previous optimum (untimed, as the engine's previous whole-graph run),
+// then the graph gains the closure (warm) or a whole lap of nodes and their
+// closures and the closure (grown).
+void runIncremental(benchmark::State& state, bool grown) {
+  const int nodes = int(state.range(0));
+  const Graphs& gs = graphs(nodes);
+  Graph2DOpt prev = grown ? gs.grown_start : gs.optimum;
+  IncrementalGraphOptimizer kept(100);
+  kept.optimize(prev);
+  const Graph2DOpt& start = grown ? gs.grown : gs.warm;
+  GraphOptimizerResult r;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Graph2DOpt g = start;
+    IncrementalGraphOptimizer opt = kept;
+    state.ResumeTiming();
+    r = opt.optimize(g);
+    benchmark::DoNotOptimize(g.nodes.size());
+  }
+  state.counters["nodes"] = double(start.nodes.size());
+  state.counters["edges"] = double(start.edges.size());
+  state.counters["iterations"] = r.iterations;
+  state.counters["cg"] = r.linear_iterations;
+  state.counters["incremental"] = r.incremental;
+  state.counters["cost_start"] = r.initial_cost;
+  state.counters["cost_end"] = r.final_cost;
+}
+
+void BM_FullOptimizationWarm_Incremental(benchmark::State& s) { runIncremental(s, false); }
+void BM_FullOptimizationGrown_Incremental(benchmark::State& s) { runIncremental(s, true); }
+
 void BM_FullOptimizationWarm_Levmarq(benchmark::State& s) { run(s, "levmarq", true); }
 void BM_FullOptimizationWarm_Ceres(benchmark::State& s) { run(s, "ceres", true); }
 void BM_FullOptimizationCold_Levmarq(benchmark::State& s) { run(s, "levmarq", false); }
@@ -134,6 +183,8 @@ void BM_FullOptimizationCold_Ceres(benchmark::State& s) { run(s, "ceres", false)
 
 BENCHMARK(BM_FullOptimizationWarm_Levmarq)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FullOptimizationWarm_Ceres)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullOptimizationWarm_Incremental)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullOptimizationGrown_Incremental)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FullOptimizationCold_Levmarq)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FullOptimizationCold_Ceres)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 

@@ -268,3 +268,160 @@ TEST(GraphOptimizer, SelfLoopEdgeIsHarmless) {
   optimizeGraph(ce, backend("ceres"));
   expectSamePoses(lm, ce, 2e-4, 0.001 * M_PI / 180);
 }
+
+// IncrementalGraphOptimizer: after its first call (Ceres, then the factor),
+// a graph that only grew is solved with the kept factor and lands on the
+// same minimum as Ceres from scratch on the grown graph: within 1 mm /
+// 0.005 deg of its poses and within its function tolerance of its cost, not
+// above it; and on levmarq's fixed point (levmarq run to convergence from
+// its result moves no node farther than 0.2 mm / 0.001 deg; levmarq from the
+// grown graph itself stops short of the weighted minimum, see above).
+namespace {
+
+// A closure between a first-lap and a second-lap node that disagrees with
+// the graph's current poses by 0.2 m and 1 deg.
+void disagreeingClosure(Graph2DOpt& g, TNodeID from, TNodeID to) {
+  const CPose2D z = (g.nodes.at(to) - g.nodes.at(from)) + CPose2D(0.2, 0.0, M_PI / 180);
+  g.insertEdge(from, to, edge(z, 0.01, 0.002, -0.3));
+}
+
+void expectSameMinimum(const Graph2DOpt& start, const Graph2DOpt& inc, double inc_cost) {
+  Graph2DOpt ce = start, fixed_point = inc;
+  const auto rc = optimizeGraph(ce, backend("ceres"));
+  levmarqConverged(fixed_point);
+  {
+    SCOPED_TRACE("levmarq's fixed point");
+    expectSamePoses(fixed_point, inc, 2e-4, 0.001 * M_PI / 180);
+  }
+  // Ceres from scratch stops at its function tolerance (cost change 1e-6 of
+  // the cost), here 0.2-0.7 mm from the incremental result along the
+  // graph's flattest direction, at a cost 4e-6 to 3e-8 of it higher:
+  // incremental is the nearer of the two to the minimum.
+  SCOPED_TRACE("Ceres from scratch");
+  expectSamePoses(ce, inc, 1e-3, 0.005 * M_PI / 180);
+  EXPECT_LE(inc_cost, rc.final_cost * (1 + 1e-9));
+  EXPECT_GE(inc_cost, rc.final_cost * (1 - 1e-6));
+  EXPECT_NEAR(inc_cost, graphCost(inc), 1e-9 * inc_cost);
+}
+
+}  // namespace
+
+TEST(IncrementalGraphOptimizer, ANewClosureReachesTheSameMinimum) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    Graph2DOpt g = loopGraph(seed);
+    IncrementalGraphOptimizer opt;
+    const auto first = opt.optimize(g);
+    EXPECT_FALSE(first.incremental);
+    EXPECT_EQ(opt.stats().full, 1u);
+    EXPECT_EQ(opt.stats().factorisations, 1u);
+    disagreeingClosure(g, 12, 87);
+    const Graph2DOpt start = g;
+    const auto r = opt.optimize(g);
+    EXPECT_TRUE(r.incremental);
+    EXPECT_FALSE(r.factorised);
+    EXPECT_EQ(opt.stats().full, 1u);
+    EXPECT_EQ(opt.stats().incremental, 1u);
+    EXPECT_EQ(opt.stats().updates, 1u);
+    EXPECT_GT(r.initial_cost, r.final_cost + 10.0);  // the closure moved the graph
+    double moved = 0;
+    for (const auto& n : start.nodes) moved = std::max(moved, n.second.distanceTo(g.nodes.at(n.first)));
+    EXPECT_GT(moved, 0.01);
+    expectSameMinimum(start, g, r.final_cost);
+    EXPECT_TRUE(sameBits(g.nodes.at(0).x(), start.nodes.at(0).x()));  // the root stays
+    EXPECT_TRUE(sameBits(g.nodes.at(0).phi(), start.nodes.at(0).phi()));
+  }
+}
+
+// New nodes (by odometry from the last optimum) with their edges and a
+// closure: spare slots and the low-rank part, no new factor.
+TEST(IncrementalGraphOptimizer, NewNodesReachTheSameMinimum) {
+  const Graph2DOpt whole = loopGraph(5);
+  const TNodeID early = kNodes - 10;
+  Graph2DOpt g;
+  g.root = 0;
+  for (const auto& n : whole.nodes)
+    if (n.first < early) g.nodes[n.first] = n.second;
+  for (const auto& e : whole.edges)
+    if (e.first.first < early && e.first.second < early) g.insertEdge(e.first.first, e.first.second, e.second);
+  IncrementalGraphOptimizer opt;
+  opt.optimize(g);
+  for (const auto& e : whole.edges)
+    if (e.first.first >= early || e.first.second >= early) {
+      if (e.first.second == e.first.first + 1) g.nodes[e.first.second] = g.nodes.at(e.first.first) + e.second.mean;
+      g.insertEdge(e.first.first, e.first.second, e.second);
+    }
+  disagreeingClosure(g, 70, kNodes - 1);
+  ASSERT_EQ(g.nodes.size(), size_t(kNodes));
+  const Graph2DOpt start = g;
+  const auto r = opt.optimize(g);
+  EXPECT_TRUE(r.incremental);
+  EXPECT_FALSE(r.factorised);
+  EXPECT_EQ(opt.stats().full, 1u);
+  EXPECT_EQ(opt.stats().updates, start.edges.size() - (whole.edges.size() - 11));  // the 10 chain edges, 1 old closure, 1 new
+  expectSameMinimum(start, g, r.final_cost);
+}
+
+// Anything but growth (an edge changed, an edge removed) goes back to Ceres
+// from scratch and a new factor, with the same minimum.
+TEST(IncrementalGraphOptimizer, AChangedOrRemovedEdgeStartsOver) {
+  Graph2DOpt g = loopGraph(6);
+  IncrementalGraphOptimizer opt;
+  opt.optimize(g);
+  auto it = g.edges.find({TNodeID(40), TNodeID(41)});
+  ASSERT_NE(it, g.edges.end());
+  it->second.mean = it->second.mean + CPose2D(0.05, 0.0, 0.0);
+  Graph2DOpt start = g;
+  auto r = opt.optimize(g);
+  EXPECT_FALSE(r.incremental);
+  EXPECT_EQ(opt.stats().full, 2u);
+  expectSameMinimum(start, g, r.final_cost);
+  g.edges.erase(g.edges.find({TNodeID(5), TNodeID(80)}));
+  start = g;
+  r = opt.optimize(g);
+  EXPECT_FALSE(r.incremental);
+  EXPECT_EQ(opt.stats().full, 3u);
+  EXPECT_EQ(opt.stats().factorisations, 3u);
+  expectSameMinimum(start, g, r.final_cost);
+}
+
+// A bad new edge or node is refused by checkGraph's reasons, the graph left
+// bit for bit, and the kept state still serves the next good call.
+TEST(IncrementalGraphOptimizer, BadNewEdgesAndNodesAreRefusedByName) {
+  Graph2DOpt g = loopGraph(7);
+  IncrementalGraphOptimizer opt;
+  opt.optimize(g);
+  const auto refused = [&](Graph2DOpt bad) {
+    const Graph2DOpt before = bad;
+    try {
+      opt.optimize(bad);
+    } catch (const GraphOptimizerError& e) {
+      expectBitForBit(before, bad);
+      return e.reason();
+    }
+    return std::string("accepted");
+  };
+  Graph2DOpt bad = g;
+  auto e = edge(CPose2D(1, 0, 0), 0.01, 0.002, 0.0);
+  e.cov_inv(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  bad.insertEdge(3, 90, e);
+  EXPECT_EQ(refused(bad), "non_finite_information");
+  bad = g;
+  e = edge(CPose2D(1, 0, 0), 0.01, 0.002, 0.0);
+  e.cov_inv(2, 2) = -1.0;
+  bad.insertEdge(3, 90, e);
+  EXPECT_EQ(refused(bad), "information_not_positive_definite");
+  bad = g;
+  bad.insertEdge(kNodes - 1, kNodes + 5, edge(CPose2D(1, 0, 0), 0.01, 0.002, 0.0));
+  EXPECT_EQ(refused(bad), "missing_node");
+  bad = g;
+  bad.nodes[kNodes] = CPose2D(std::numeric_limits<double>::infinity(), 0, 0);
+  bad.insertEdge(kNodes - 1, kNodes, edge(CPose2D(1, 0, 0), 0.01, 0.002, 0.0));
+  EXPECT_EQ(refused(bad), "non_finite_pose");
+  EXPECT_EQ(opt.stats().full, 1u);
+  disagreeingClosure(g, 12, 87);
+  const Graph2DOpt start = g;
+  const auto r = opt.optimize(g);
+  EXPECT_TRUE(r.incremental);
+  expectSameMinimum(start, g, r.final_cost);
+}

@@ -141,7 +141,8 @@ TEST(SlamEngine, LoopCloserErdBasesSitAtTheirAlignment) {
 }
 
 // full_optimizer=ceres in the engine: over a lap and a fifth (the loop
-// closes, a whole-graph optimisation after every closure) none is refused, and
+// closes, a whole-graph optimisation after every closure) none is refused,
+// runs after the first use the kept factor (IncrementalGraphOptimizer), and
 // the trajectory is as close to the ground truth as levmarq's (ATE raw and
 // aligned within 1 cm of it). The two do not give the same poses: levmarq
 // stops short of the weighted minimum (test_graph_optimizer), and the
@@ -162,6 +163,13 @@ TEST(SlamEngine, CeresFullOptimizerClosesTheLoopAsWellAsLevmarq) {
     EXPECT_GT(st.full_optimizations, 1u);
     EXPECT_TRUE(st.full_optimization_errors.empty());
     EXPECT_GT(st.full_optimization_seconds_total, 0.0);
+    // Ceres keeps its factor: after the first run, the graph only grew.
+    if (b == "ceres") {
+      EXPECT_GT(st.full_optimizations_incremental, 0u);
+      EXPECT_GE(st.full_optimization_factorisations, 1u);
+    } else {
+      EXPECT_EQ(st.full_optimizations_incremental, 0u);
+    }
     ate[b] = computeAte(p->engine().trajectory(), d.ground_truth);
     std::printf("%s: %zu full optimisations, ATE %.4f m raw, %.4f m aligned\n", b.c_str(), st.full_optimizations,
                 ate[b].unaligned, ate[b].aligned);

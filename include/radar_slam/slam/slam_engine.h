@@ -76,6 +76,9 @@ struct EngineStats {
   size_t loop_closures = 0;  // edges between nodes far apart in the chain
   size_t full_optimizations = 0;  // of the whole graph, by our engine (a GSO's own not counted)
   double full_optimization_seconds_total = 0.0, full_optimization_seconds_max = 0.0;  // wall clock
+  // full_optimizer ceres: runs solved with the factor kept from the last one
+  // (the rest by Ceres from scratch), and factors taken.
+  size_t full_optimizations_incremental = 0, full_optimization_factorisations = 0;
   std::map<std::string, size_t> full_optimization_errors;  // refused graphs, by reason
   std::map<std::string, int> edge_types;  // as reported by the edge decider
   // "Say why", per decider of ours (CRadarNRD, CRadarERD): candidate

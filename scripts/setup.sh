@@ -29,8 +29,9 @@ packages=(
   python3-sensor-msgs python3-nav-msgs python3-geometry-msgs python3-tf2-msgs
   python3-std-msgs python3-diagnostic-msgs
   rviz
-  # MRPT 2.5.8
-  libmrpt-graphslam-dev libmrpt-ros1bridge-dev
+  # MRPT 2.5.8; mrpt-apps: the stock graphslam-engine and carmen2rawlog that
+  # scripts/run_radish_stock.sh compares our SLAM against
+  libmrpt-graphslam-dev libmrpt-ros1bridge-dev mrpt-apps
   # Ceres with SuiteSparse (CHOLMOD): the whole-graph optimiser full_optimizer=ceres
   libceres-dev libsuitesparse-dev
   # PCL and its ROS conversions (the registered radar point types)

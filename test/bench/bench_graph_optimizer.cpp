@@ -154,14 +154,23 @@ void runIncremental(benchmark::State& state, bool grown) {
   kept.optimize(prev);
   const Graph2DOpt& start = grown ? gs.grown : gs.warm;
   GraphOptimizerResult r;
+  Graph2DOpt g;
   for (auto _ : state) {
     state.PauseTiming();
-    Graph2DOpt g = start;
+    g = start;
     IncrementalGraphOptimizer opt = kept;
     state.ResumeTiming();
     r = opt.optimize(g);
     benchmark::DoNotOptimize(g.nodes.size());
   }
+  // Untimed: how far from Ceres from scratch on the same graph (its poses
+  // and cost; Ceres stops at its function tolerance).
+  Graph2DOpt ref = start;
+  const auto rc = optimizeGraph(ref, GraphOptimizerOptions{"ceres", 100});
+  double worst = 0;
+  for (const auto& n : ref.nodes) worst = std::max(worst, n.second.distanceTo(g.nodes.at(n.first)));
+  state.counters["vs_ceres_mm"] = 1000.0 * worst;
+  state.counters["cost_minus_ceres"] = r.final_cost - rc.final_cost;
   state.counters["nodes"] = double(start.nodes.size());
   state.counters["edges"] = double(start.edges.size());
   state.counters["iterations"] = r.iterations;

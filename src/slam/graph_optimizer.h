@@ -76,8 +76,10 @@ GraphOptimizerResult optimizeGraph(Graph2DOpt& g, const GraphOptimizerOptions& o
                                    const std::set<mrpt::graphs::TNodeID>* free = nullptr);
 
 // The Ceres back end alone (graph_optimizer_ceres.cpp); optimizeGraph checks first.
+// function_tolerance: Ceres's (relative cost change to stop at).
 GraphOptimizerResult optimizeGraphCeres(Graph2DOpt& g, int max_iterations,
-                                        const std::set<mrpt::graphs::TNodeID>* free);
+                                        const std::set<mrpt::graphs::TNodeID>* free,
+                                        double function_tolerance = 1e-6);
 
 // The whole graph (root fixed) by Ceres's cost, keeping the sparse Cholesky
 // factor of the Gauss-Newton matrix between calls

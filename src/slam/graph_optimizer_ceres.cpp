@@ -46,7 +46,8 @@ ceres::SparseLinearAlgebraLibraryType sparseLibrary() {
 
 }  // namespace
 
-GraphOptimizerResult optimizeGraphCeres(Graph2DOpt& g, int max_iterations, const std::set<TNodeID>* free_in) {
+GraphOptimizerResult optimizeGraphCeres(Graph2DOpt& g, int max_iterations, const std::set<TNodeID>* free_in,
+                                        double function_tolerance) {
   std::set<TNodeID> own;
   if (!free_in)
     for (const auto& n : g.nodes)
@@ -99,7 +100,7 @@ GraphOptimizerResult optimizeGraphCeres(Graph2DOpt& g, int max_iterations, const
     // Ceres's default stopping rules (relative cost change 1e-6, gradient
     // 1e-10, relative step 1e-8): tighter than levmarq's (a step below 1e-6
     // of the whole state's norm), and two iterations after a new closure.
-    so.function_tolerance = 1e-6;
+    so.function_tolerance = function_tolerance;
     so.gradient_tolerance = 1e-10;
     so.parameter_tolerance = 1e-8;
     ceres::Solver::Summary summary;

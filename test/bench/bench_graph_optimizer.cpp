@@ -163,14 +163,18 @@ void runIncremental(benchmark::State& state, bool grown) {
     r = opt.optimize(g);
     benchmark::DoNotOptimize(g.nodes.size());
   }
-  // Untimed: how far from Ceres from scratch on the same graph (its poses
-  // and cost; Ceres stops at its function tolerance).
-  Graph2DOpt ref = start;
-  const auto rc = optimizeGraph(ref, GraphOptimizerOptions{"ceres", 100});
-  double worst = 0;
-  for (const auto& n : ref.nodes) worst = std::max(worst, n.second.distanceTo(g.nodes.at(n.first)));
-  state.counters["vs_ceres_mm"] = 1000.0 * worst;
-  state.counters["cost_minus_ceres"] = r.final_cost - rc.final_cost;
+  // Untimed: how far from Ceres from scratch on the same graph, as shipped
+  // (function tolerance 1e-6) and run on to 1e-14: poses, cost.
+  for (const double tol : {1e-6, 1e-14}) {
+    Graph2DOpt ref = start;
+    checkGraph(ref);
+    const auto rc = optimizeGraphCeres(ref, 1000, nullptr, tol);
+    double worst = 0;
+    for (const auto& n : ref.nodes) worst = std::max(worst, n.second.distanceTo(g.nodes.at(n.first)));
+    const std::string k = tol > 1e-10 ? "ceres" : "ceres_tight";
+    state.counters["vs_" + k + "_mm"] = 1000.0 * worst;
+    state.counters["cost_minus_" + k] = r.final_cost - rc.final_cost;
+  }
   state.counters["nodes"] = double(start.nodes.size());
   state.counters["edges"] = double(start.edges.size());
   state.counters["iterations"] = r.iterations;

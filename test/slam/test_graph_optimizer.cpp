@@ -271,9 +271,10 @@ TEST(GraphOptimizer, SelfLoopEdgeIsHarmless) {
 
 // IncrementalGraphOptimizer: after its first call (Ceres, then the factor),
 // a graph that only grew is solved with the kept factor and lands on the
-// same minimum as Ceres from scratch on the grown graph: within 1 mm /
-// 0.005 deg of its poses and within its function tolerance of its cost, not
-// above it; and on levmarq's fixed point (levmarq run to convergence from
+// same minimum as Ceres from scratch on the grown graph run to a function
+// tolerance of 1e-14 (0.5 mm / 0.002 deg, cost to 1e-9 of it); its cost is
+// not above that of Ceres as shipped (function tolerance 1e-6); and it is
+// levmarq's fixed point (levmarq run to convergence from
 // its result moves no node farther than 0.2 mm / 0.001 deg; levmarq from the
 // grown graph itself stops short of the weighted minimum, see above).
 namespace {
@@ -286,21 +287,25 @@ void disagreeingClosure(Graph2DOpt& g, TNodeID from, TNodeID to) {
 }
 
 void expectSameMinimum(const Graph2DOpt& start, const Graph2DOpt& inc, double inc_cost) {
-  Graph2DOpt ce = start, fixed_point = inc;
+  Graph2DOpt ce = start, fixed_point = inc;  // Ceres as shipped, levmarq from inc
   const auto rc = optimizeGraph(ce, backend("ceres"));
+  (void)rc;
   levmarqConverged(fixed_point);
   {
     SCOPED_TRACE("levmarq's fixed point");
     expectSamePoses(fixed_point, inc, 2e-4, 0.001 * M_PI / 180);
   }
   // Ceres from scratch stops at its function tolerance (cost change 1e-6 of
-  // the cost), here 0.2-0.7 mm from the incremental result along the
-  // graph's flattest direction, at a cost 4e-6 to 3e-8 of it higher:
-  // incremental is the nearer of the two to the minimum.
-  SCOPED_TRACE("Ceres from scratch");
-  expectSamePoses(ce, inc, 1e-3, 0.005 * M_PI / 180);
+  // the cost), up to 3 mm from the incremental result along the graph's
+  // flattest direction, at a higher cost: the incremental result is the
+  // nearer to the minimum. Run to 1e-14, Ceres agrees with it.
   EXPECT_LE(inc_cost, rc.final_cost * (1 + 1e-9));
   EXPECT_GE(inc_cost, rc.final_cost * (1 - 1e-6));
+  Graph2DOpt tight = start;
+  const auto rt = optimizeGraphCeres(tight, 1000, nullptr, 1e-14);
+  SCOPED_TRACE("Ceres from scratch to a function tolerance of 1e-14");
+  expectSamePoses(tight, inc, 5e-4, 0.002 * M_PI / 180);
+  EXPECT_NEAR(inc_cost, rt.final_cost, 1e-9 * rt.final_cost);
   EXPECT_NEAR(inc_cost, graphCost(inc), 1e-9 * inc_cost);
 }
 
@@ -363,7 +368,7 @@ TEST(IncrementalGraphOptimizer, NewNodesReachTheSameMinimum) {
 }
 
 // Anything but growth (an edge changed, an edge removed) goes back to Ceres
-// from scratch and a new factor, with the same minimum.
+// from scratch (bit for bit Ceres as shipped) and a new factor.
 TEST(IncrementalGraphOptimizer, AChangedOrRemovedEdgeStartsOver) {
   Graph2DOpt g = loopGraph(6);
   IncrementalGraphOptimizer opt;
@@ -375,13 +380,23 @@ TEST(IncrementalGraphOptimizer, AChangedOrRemovedEdgeStartsOver) {
   auto r = opt.optimize(g);
   EXPECT_FALSE(r.incremental);
   EXPECT_EQ(opt.stats().full, 2u);
-  expectSameMinimum(start, g, r.final_cost);
+  Graph2DOpt ce = start;
+  optimizeGraph(ce, backend("ceres"));
+  expectBitForBit(ce, g);
   g.edges.erase(g.edges.find({TNodeID(5), TNodeID(80)}));
   start = g;
   r = opt.optimize(g);
   EXPECT_FALSE(r.incremental);
   EXPECT_EQ(opt.stats().full, 3u);
   EXPECT_EQ(opt.stats().factorisations, 3u);
+  ce = start;
+  optimizeGraph(ce, backend("ceres"));
+  expectBitForBit(ce, g);
+  // The kept factor serves the next closure again.
+  disagreeingClosure(g, 12, 87);
+  start = g;
+  r = opt.optimize(g);
+  EXPECT_TRUE(r.incremental);
   expectSameMinimum(start, g, r.final_cost);
 }
 
@@ -424,4 +439,38 @@ TEST(IncrementalGraphOptimizer, BadNewEdgesAndNodesAreRefusedByName) {
   const auto r = opt.optimize(g);
   EXPECT_TRUE(r.incremental);
   expectSameMinimum(start, g, r.final_cost);
+}
+
+// Past 24 new edges, or more new nodes than spare slots, the kept factor is
+// replaced by one at the current poses (counted), with the same minimum.
+TEST(IncrementalGraphOptimizer, ManyNewEdgesOrNodesTakeANewFactor) {
+  const Graph2DOpt whole = loopGraph(8);
+  for (const TNodeID early : {TNodeID(kNodes - 20), TNodeID(70)}) {  // 20 nodes + 23 edges: 24 edges; 80 nodes: 64 slots
+    SCOPED_TRACE("from node " + std::to_string(early));
+    Graph2DOpt g;
+    g.root = 0;
+    for (const auto& n : whole.nodes)
+      if (n.first < early) g.nodes[n.first] = n.second;
+    for (const auto& e : whole.edges)
+      if (e.first.first < early && e.first.second < early) g.insertEdge(e.first.first, e.first.second, e.second);
+    IncrementalGraphOptimizer opt;
+    opt.optimize(g);
+    for (const auto& e : whole.edges)
+      if (e.first.first >= early || e.first.second >= early) {
+        if (e.first.second == e.first.first + 1) g.nodes[e.first.second] = g.nodes.at(e.first.first) + e.second.mean;
+        g.insertEdge(e.first.first, e.first.second, e.second);
+      }
+    for (TNodeID i = 5; i < 30; i += 5) disagreeingClosure(g, i, i + 75);
+    const Graph2DOpt start = g;
+    const auto r = opt.optimize(g);
+    EXPECT_TRUE(r.incremental);
+    EXPECT_TRUE(r.factorised);
+    EXPECT_EQ(opt.stats().full, 1u);
+    // A new factor before the solve; from node 70 (80 nodes dead-reckoned,
+    // metres off) a third after it: the conjugate gradients needed many
+    // iterations, the factor had gone stale.
+    EXPECT_GE(opt.stats().factorisations, 2u);
+    EXPECT_EQ(opt.stats().updates, 0u);  // the new factor holds them all
+    expectSameMinimum(start, g, r.final_cost);
+  }
 }

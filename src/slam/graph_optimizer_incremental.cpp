@@ -38,36 +38,53 @@ namespace {
 
 constexpr size_t kMaxPendingEdges = 24;  // 72 columns of W: beyond, a new factor is cheaper
 
+// An edge as the last call saw it (plain numbers, to compare), and its slots.
 struct KeptEdge {
   std::pair<TNodeID, TNodeID> ends;
-  mrpt::poses::CPosePDFGaussianInf e;
+  double z[3], info[9];
+  int sa = -1, sb = -1;
 };
+
+KeptEdge kept(const Graph2DOpt::edges_map_t::value_type& e) {
+  KeptEdge k;
+  k.ends = e.first;
+  k.z[0] = e.second.mean.x();
+  k.z[1] = e.second.mean.y();
+  k.z[2] = e.second.mean.phi();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) k.info[3 * r + c] = e.second.cov_inv(r, c);
+  return k;
+}
 
 bool sameEdge(const KeptEdge& a, const Graph2DOpt::edges_map_t::value_type& b) {
   if (a.ends != b.first) return false;
-  const mrpt::poses::CPosePDFGaussianInf &p = a.e, &q = b.second;
-  if (p.mean.x() != q.mean.x() || p.mean.y() != q.mean.y() || p.mean.phi() != q.mean.phi()) return false;
+  const auto& q = b.second;
+  if (a.z[0] != q.mean.x() || a.z[1] != q.mean.y() || a.z[2] != q.mean.phi()) return false;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c)
-      if (p.cov_inv(r, c) != q.cov_inv(r, c)) return false;
+      if (a.info[3 * r + c] != q.cov_inv(r, c)) return false;
   return true;
 }
 
-// Edges of `now` not in `before`, when `now` holds every edge of `before`
-// unchanged (multimaps in key order; insertEdge appends within a key).
-bool onlyGrew(const std::vector<KeptEdge>& before, const Graph2DOpt::edges_map_t& now,
+// Whether `now` holds every edge of `before` unchanged (multimaps in key
+// order; insertEdge appends within a key); then, per edge of `now`, its
+// index in `before` or -1 (new, also listed in `added`).
+bool onlyGrew(const std::vector<KeptEdge>& before, const Graph2DOpt::edges_map_t& now, std::vector<long>& from,
               std::vector<const Graph2DOpt::edges_map_t::value_type*>& added) {
   added.clear();
-  auto i = before.begin();
+  from.clear();
+  from.reserve(now.size());
+  size_t i = 0;
   for (auto j = now.begin(); j != now.end(); ++j) {
-    if (i != before.end() && sameEdge(*i, *j)) {
-      ++i;
+    if (i < before.size() && sameEdge(before[i], *j)) {
+      from.push_back(long(i++));
       continue;
     }
-    if (i != before.end() && i->ends < j->first) return false;  // an edge of before is gone
+    if (i < before.size() && before[i].ends < j->first) return false;  // an edge of before is gone
+    from.push_back(-1);
     added.push_back(&*j);
   }
-  return i == before.end();
+  return i == before.size();
 }
 
 struct Lin {  // one edge linearised: whitened residual, Jacobians (row-major), slots (-1: the root)
@@ -122,27 +139,53 @@ struct IncrementalGraphOptimizer::Impl {
   int n() const { return 3 * capacity; }
   int slotOf(TNodeID id) const { return id == root ? -1 : slot.at(id); }
 
+  // The kept edges from g, with their slots (every node has one).
   void keepEdges(const Graph2DOpt& g) {
     edges.clear();
     residuals.clear();
     edges.reserve(g.edges.size());
     residuals.reserve(g.edges.size());
     for (const auto& e : g.edges) {
-      edges.push_back({e.first, e.second});
+      edges.push_back(kept(e));
+      edges.back().sa = slotOf(e.first.first);
+      edges.back().sb = slotOf(e.first.second);
       residuals.emplace_back(e.second);
     }
   }
 
+  // The same after onlyGrew(): the old edges' entries reused, the new ones made.
+  void regrowEdges(const Graph2DOpt& g, const std::vector<long>& from) {
+    std::vector<KeptEdge> e2;
+    std::vector<EdgeResidual> r2;
+    e2.reserve(g.edges.size());
+    r2.reserve(g.edges.size());
+    size_t k = 0;
+    for (const auto& e : g.edges) {
+      const long i = from[k++];
+      if (i >= 0) {
+        e2.push_back(edges[size_t(i)]);
+        r2.push_back(residuals[size_t(i)]);
+        continue;
+      }
+      e2.push_back(kept(e));
+      e2.back().sa = slotOf(e.first.first);
+      e2.back().sb = slotOf(e.first.second);
+      r2.emplace_back(e.second);
+    }
+    edges.swap(e2);
+    residuals.swap(r2);
+  }
+
   // Every edge linearised at the poses x (3 per slot) and the root's; the cost Σ rᵀr.
-  double linearise(const std::vector<int>& sa, const std::vector<int>& sb, const std::vector<double>& x,
-                   const double* root_pose, std::vector<Lin>& lin, std::vector<double>& grad) const {
+  double linearise(const std::vector<double>& x, const double* root_pose, std::vector<Lin>& lin,
+                   std::vector<double>& grad) const {
     lin.resize(residuals.size());
     grad.assign(x.size(), 0.0);
     double cost = 0.0;
     for (size_t k = 0; k < residuals.size(); ++k) {
       Lin& l = lin[k];
-      l.a = sa[k];
-      l.b = sb[k];
+      l.a = edges[k].sa;
+      l.b = edges[k].sb;
       residuals[k].evaluate(l.a < 0 ? root_pose : &x[3 * l.a], l.b < 0 ? root_pose : &x[3 * l.b], l.r, l.Ja, l.Jb);
       cost += l.r[0] * l.r[0] + l.r[1] * l.r[1] + l.r[2] * l.r[2];
       for (int j = 0; j < 3; ++j) {
@@ -246,15 +289,6 @@ struct IncrementalGraphOptimizer::Impl {
     root_pose[2] = rp.phi();
   }
 
-  void edgeSlots(std::vector<int>& sa, std::vector<int>& sb) const {
-    sa.resize(edges.size());
-    sb.resize(edges.size());
-    for (size_t k = 0; k < edges.size(); ++k) {
-      sa[k] = slotOf(edges[k].ends.first);
-      sb[k] = slotOf(edges[k].ends.second);
-    }
-  }
-
   // Slots for every node, the factor of Jᵀ J at g's poses. False if CHOLMOD fails.
   bool factorise(const Graph2DOpt& g) {
     drop();
@@ -273,10 +307,8 @@ struct IncrementalGraphOptimizer::Impl {
     std::vector<double> x, grad;
     double root_pose[3];
     gather(g, x, root_pose);
-    std::vector<int> sa, sb;
-    edgeSlots(sa, sb);
     std::vector<Lin> lin;
-    linearise(sa, sb, x, root_pose, lin, grad);
+    linearise(x, root_pose, lin, grad);
 
     cholmod_triplet* T = cholmod_allocate_triplet(n(), n(), lin.size() * 21 + size_t(n()), 1, CHOLMOD_REAL, &c);
     if (!T) return false;
@@ -348,7 +380,8 @@ GraphOptimizerResult IncrementalGraphOptimizer::full(Graph2DOpt& g) {
 GraphOptimizerResult IncrementalGraphOptimizer::optimize(Graph2DOpt& g) {
   Impl& m = *impl_;
   std::vector<const Graph2DOpt::edges_map_t::value_type*> added;
-  if (!m.L || g.root != m.root || !g.nodes.count(m.root) || !onlyGrew(m.edges, g.edges, added)) {
+  std::vector<long> from;
+  if (!m.L || g.root != m.root || !g.nodes.count(m.root) || !onlyGrew(m.edges, g.edges, from, added)) {
     checkGraph(g);
     return full(g);
   }
@@ -414,18 +447,16 @@ GraphOptimizerResult IncrementalGraphOptimizer::optimize(Graph2DOpt& g) {
     return full(g);
   }
   m.stats.updates += add.size();
-  if (!res.factorised) m.keepEdges(g);
+  if (!res.factorised) m.regrowEdges(g, from);
 
   // Gauss-Newton, each step by preconditioned conjugate gradients to a tenth
   // of the gradient (an inexact Newton step, the usual forcing term; the
   // preconditioner is nearly the matrix, so mostly one iteration: after a new
   // closure the first step is exact to 1e-15, the second to 2 %), a step halved
   // while it raises the cost.
-  std::vector<int> sa, sb;
-  m.edgeSlots(sa, sb);
   std::vector<Lin> lin, lin_try;
   std::vector<double> grad, grad_try, delta, x_try, r, z, p, Ap;
-  double cost = m.linearise(sa, sb, x, root_pose, lin, grad);
+  double cost = m.linearise(x, root_pose, lin, grad);
   res.initial_cost = cost;
   const double grad0 = std::sqrt(dot(grad, grad));
   bool failed = false;
@@ -471,7 +502,7 @@ GraphOptimizerResult IncrementalGraphOptimizer::optimize(Graph2DOpt& g) {
     for (int h = 0; h < 10 && !accepted; ++h) {
       x_try = x;
       for (size_t i = 0; i < x.size(); ++i) x_try[i] += step * delta[i];
-      cost_try = m.linearise(sa, sb, x_try, root_pose, lin_try, grad_try);
+      cost_try = m.linearise(x_try, root_pose, lin_try, grad_try);
       accepted = std::isfinite(cost_try) && cost_try <= cost;
       if (!accepted) step *= 0.5;
     }

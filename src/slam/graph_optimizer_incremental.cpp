@@ -237,9 +237,13 @@ struct IncrementalGraphOptimizer::Impl {
   }
 
   // z = (M + Cᵀ C)⁻¹ r = y − W S⁻¹ C y, y = M⁻¹ r; slots without a node stay 0.
-  bool precondition(const std::vector<double>& r, std::vector<double>& z) {
+  // solved: M⁻¹ r when already at hand.
+  bool precondition(const std::vector<double>& r, std::vector<double>& z, const std::vector<double>* solved = nullptr) {
     z.resize(r.size());
-    if (!solveFactor(r.data(), 1, z.data())) return false;
+    if (solved)
+      z = *solved;
+    else if (!solveFactor(r.data(), 1, z.data()))
+      return false;
     if (!pending.empty()) {
       Eigen::VectorXd t(3 * pending.size());
       for (size_t e = 0; e < pending.size(); ++e) applyJ(pending[e], z.data(), &t[3 * e]);
@@ -251,10 +255,14 @@ struct IncrementalGraphOptimizer::Impl {
   }
 
   // Appends edges to the low-rank part: W's new columns, S again.
-  bool addPending(const std::vector<Lin>& add) {
+  // Appends edges to the low-rank part: W's new columns, S again. With them,
+  // in the same solve (one pass over the factor for all right-hand sides),
+  // extra_solved = M⁻¹ extra; left empty when there is no edge to add.
+  bool addPending(const std::vector<Lin>& add, const std::vector<double>& extra, std::vector<double>& extra_solved) {
+    extra_solved.clear();
     if (add.empty()) return true;
     const int k0 = int(W.cols()), k = 3 * int(add.size());
-    Eigen::MatrixXd Ct = Eigen::MatrixXd::Zero(n(), k);  // the new columns of Cᵀ
+    Eigen::MatrixXd Ct = Eigen::MatrixXd::Zero(n(), k + 1);  // the new columns of Cᵀ, then extra
     for (size_t e = 0; e < add.size(); ++e)
       for (int i = 0; i < 3; ++i) {
         const Lin& l = add[e];
@@ -263,10 +271,12 @@ struct IncrementalGraphOptimizer::Impl {
           if (l.b >= 0) Ct(3 * l.b + j, 3 * e + i) = l.Jb[3 * i + j];
         }
       }
-    Eigen::MatrixXd Wn(n(), k);
-    if (!solveFactor(Ct.data(), k, Wn.data()) || !Wn.allFinite()) return false;
+    Ct.col(k) = Eigen::Map<const Eigen::VectorXd>(extra.data(), n());
+    Eigen::MatrixXd Wn(n(), k + 1);
+    if (!solveFactor(Ct.data(), k + 1, Wn.data()) || !Wn.allFinite()) return false;
+    extra_solved.assign(Wn.col(k).data(), Wn.col(k).data() + n());
     W.conservativeResize(n(), k0 + k);
-    W.rightCols(k) = Wn;
+    W.rightCols(k) = Wn.leftCols(k);
     pending.insert(pending.end(), add.begin(), add.end());
     Eigen::MatrixXd CW(3 * pending.size(), W.cols());
     for (long col = 0; col < W.cols(); ++col)
@@ -441,12 +451,6 @@ GraphOptimizerResult IncrementalGraphOptimizer::optimize(Graph2DOpt& g) {
         .evaluate(l.a < 0 ? root_pose : &x[3 * l.a], l.b < 0 ? root_pose : &x[3 * l.b], l.r, l.Ja, l.Jb);
     add.push_back(l);
   }
-  if (!m.addPending(add)) {
-    ++m.stats.factorisation_failures;
-    m.drop();
-    return full(g);
-  }
-  m.stats.updates += add.size();
   if (!res.factorised) m.regrowEdges(g, from);
 
   // Gauss-Newton, each step by preconditioned conjugate gradients to a tenth
@@ -459,6 +463,15 @@ GraphOptimizerResult IncrementalGraphOptimizer::optimize(Graph2DOpt& g) {
   double cost = m.linearise(x, root_pose, lin, grad);
   res.initial_cost = cost;
   const double grad0 = std::sqrt(dot(grad, grad));
+  // The first step's M⁻¹ (−∇) in the same solve as W's new columns.
+  std::vector<double> first(grad.size()), first_solved;
+  for (size_t i = 0; i < grad.size(); ++i) first[i] = -grad[i];
+  if (!m.addPending(add, first, first_solved)) {
+    ++m.stats.factorisation_failures;
+    m.drop();
+    return full(g);
+  }
+  m.stats.updates += add.size();
   bool failed = false;
   for (int it = 0; it < max_iterations_ && !failed; ++it) {
     // (Jᵀ J) Δ = −∇
@@ -467,7 +480,7 @@ GraphOptimizerResult IncrementalGraphOptimizer::optimize(Graph2DOpt& g) {
     delta.assign(grad.size(), 0.0);
     const double b_norm = std::sqrt(dot(r, r));
     if (b_norm == 0.0) break;
-    if (!m.precondition(r, z)) {
+    if (!m.precondition(r, z, it == 0 && !first_solved.empty() ? &first_solved : nullptr)) {
       failed = true;
       break;
     }

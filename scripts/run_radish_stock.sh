@@ -4,7 +4,7 @@
 # log whose poses are the noisy odometry, converted by MRPT's carmen2rawlog and
 # run through MRPT's own graphslam-engine (Debian package mrpt-apps) with its
 # shipped laser_odometry_LC.ini, CICPCriteriaNRD + CICPCriteriaERD + CLevMarqGSO
-# (the stock CLoopCloserERD segfaults in Debian's build, see DESIGN.md),
+# (the stock CLoopCloserERD segfaults in Debian's -O2 build of MRPT 2.5.8; src/slam/loop_closer_erd.cpp says more),
 # measured by relation_error against the corrected poses.
 #
 #   usage: scripts/run_radish_stock.sh [OUT_DIR] [SEED]     (default out/radish_stock, 1)

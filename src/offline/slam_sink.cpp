@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "radar_slam/json.h"
 #include "radar_slam/slam/slam_options.h"
 #include "radar_slam/slam/trajectory_io.h"
 
@@ -35,10 +36,8 @@ void SlamSink::saveSegment(slam::SlamEngine& eng, const std::string& why) {
                "radar_slam_offline: warning: SLAM restarted (%s); the %zu scans and %zu nodes before it are kept in "
                "%s.{trajectory.tum,graph,map.pgm,map.yaml}\n",
                why.c_str(), st.scans, st.nodes, base.c_str());
-  std::string w;
-  for (char c : why) w += (c == '"' || c == '\\') ? ' ' : c;
-  segments_.push_back("{\"files\": \"" + base + ".*\", \"scans\": " + std::to_string(st.scans) + ", \"nodes\": " +
-                      std::to_string(st.nodes) + ", \"ended_by\": \"" + w + "\"}");
+  segments_.push_back("{\"files\": " + jsonString(base + ".*") + ", \"scans\": " + std::to_string(st.scans) +
+                      ", \"nodes\": " + std::to_string(st.nodes) + ", \"ended_by\": " + jsonString(why) + "}");
 }
 
 void SlamSink::onScan(const Scan& scan, const PoseLookup& odom) {
@@ -86,7 +85,7 @@ void SlamSink::flushDecisions() {
 namespace {
 std::string countsJson(const std::map<std::string, size_t>& m) {
   std::string s = "{";
-  for (const auto& kv : m) s += std::string(s.size() > 1 ? ", " : "") + "\"" + kv.first + "\": " + std::to_string(kv.second);
+  for (const auto& kv : m) s += std::string(s.size() > 1 ? ", " : "") + jsonString(kv.first) + ": " + std::to_string(kv.second);
   return s + "}";
 }
 }  // namespace
@@ -129,13 +128,13 @@ void SlamSink::finish(const std::string& out_dir, std::map<std::string, std::str
   std::string dropped = "{";
   bool first = true;
   for (const auto& kv : c.dropped) {
-    dropped += std::string(first ? "" : ", ") + "\"" + kv.first + "\": " + std::to_string(kv.second);
+    dropped += std::string(first ? "" : ", ") + jsonString(kv.first) + ": " + std::to_string(kv.second);
     first = false;
   }
   dropped += "}";
   const auto& e = pipeline_->options().engine;
-  summary["slam"] = "{\"nrd\": \"" + e.nrd + "\", \"erd\": \"" + e.erd + "\", \"gso\": \"" + e.gso +
-                    "\", \"deskew\": " + (pipeline_->options().deskew.deskew ? "true" : "false") +
+  summary["slam"] = "{\"nrd\": " + jsonString(e.nrd) + ", \"erd\": " + jsonString(e.erd) + ", \"gso\": " +
+                    jsonString(e.gso) + ", \"deskew\": " + (pipeline_->options().deskew.deskew ? "true" : "false") +
                     ", \"spanning_tree_rebuild\": " + (e.spanning_tree_rebuild ? "true" : "false") +
                     ", \"scans_in\": " + std::to_string(c.scans_in) + ", \"scans_used\": " + std::to_string(c.scans_used) +
                     ", \"nodes\": " + std::to_string(st.nodes) + ", \"edges\": " + std::to_string(st.edges) +
@@ -145,9 +144,9 @@ void SlamSink::finish(const std::string& out_dir, std::map<std::string, std::str
   {
     char b[300];
     std::snprintf(b, sizeof(b),
-                  "{\"backend\": \"%s\", \"count\": %zu, \"seconds_total\": %.4f, \"seconds_max\": %.4f, "
+                  "{\"backend\": %s, \"count\": %zu, \"seconds_total\": %.4f, \"seconds_max\": %.4f, "
                   "\"incremental\": %zu, \"factorisations\": %zu, ",
-                  e.full_optimizer.c_str(), st.full_optimizations, st.full_optimization_seconds_total,
+                  jsonString(e.full_optimizer).c_str(), st.full_optimizations, st.full_optimization_seconds_total,
                   st.full_optimization_seconds_max, st.full_optimizations_incremental,
                   st.full_optimization_factorisations);
     summary["full_optimization"] = std::string(b) + "\"refused\": " + countsJson(st.full_optimization_errors) + "}";
@@ -158,7 +157,7 @@ void SlamSink::finish(const std::string& out_dir, std::map<std::string, std::str
     summary["slam_earlier_segments"] = seg + "]";
   }
   std::string dec = "{";
-  for (const auto& d : st.decisions) dec += std::string(dec.size() > 1 ? ", " : "") + "\"" + d.first + "\": " + countsJson(d.second);
+  for (const auto& d : st.decisions) dec += std::string(dec.size() > 1 ? ", " : "") + jsonString(d.first) + ": " + countsJson(d.second);
   summary["decisions"] = dec + "}";
   if (st.decisions.count("CRadarNRD")) {
     char b[400];

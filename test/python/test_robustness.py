@@ -217,7 +217,9 @@ def test_cloud_stamps_jumping_back_keep_what_slam_had_built(run, small_bag, tmp_
                 msg.header.stamp -= rospy.Duration(3.0)
         return msg
     rewrite_bag(small_bag, bad, edit)
-    out = tmp_path / "o"
+    # An output folder with a quote and a backslash: the segment's file names in
+    # summary.json are escaped (json.load below fails on an unescaped quote).
+    out = tmp_path / 'o "x" \\ y'
     r = run("radar_slam_offline", "--bag", bad, "--out", out, check=False)
     assert r.returncode == 0, r.stderr
     assert "SLAM restarted" in r.stderr, r.stderr
@@ -226,6 +228,7 @@ def test_cloud_stamps_jumping_back_keep_what_slam_had_built(run, small_bag, tmp_
     assert os.path.getsize(out / "segment_0.graph") > 0
     s = summary(out)
     assert s["slam_earlier_segments"][0]["scans"] == len(seg)
+    assert s["slam_earlier_segments"][0]["files"] == str(out / "segment_0") + ".*"
     # The restarted engine was fed odometry again: the later scans are used too.
     assert len(open(out / "trajectory.tum").read().splitlines()) > 20
 

@@ -399,7 +399,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_slam_node test/slam/slam_node.test test/slam/test_slam_node.cpp)
 
   # The product end to end on the bundled lap: replay.launch as nodes and as nodelets.
-  # Node-level faults (issue 12): one binary, a launch file per fault.
+  # Node-level faults: one binary, a launch file per fault.
   add_rostest_gtest(test_ddaf_scan_time test/launch/ddaf_scan_time.test test/ros/test_ddaf_scan_time.cpp)
   target_link_libraries(test_ddaf_scan_time radar_slam_ros)
   add_dependencies(test_ddaf_scan_time ddaf)

@@ -6,7 +6,7 @@
 // odometry edges with noise and a yaw bias, and from the second lap on 3
 // closures a node, to the same place 1 and 2 laps earlier and in one older
 // lap drawn at random. 5,000 nodes are 41.7 laps (the 48-lap drive has 5,400).
-// Target (issue 13): <= 50 ms at 5,000 nodes.
+// Target: <= 50 ms at 5,000 nodes.
 //   Warm: the live node's case. The graph is at its optimum, then one new
 //     loop closure 0.2 m / 1 deg off the graph arrives (the engine's
 //     full_optimization_min_residual_* thresholds are 0.1 m / 1 deg).

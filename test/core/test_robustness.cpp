@@ -1,4 +1,4 @@
-// Regression tests for the bad inputs of issue 12 (ROS-free core): each one
+// Regression tests for the bad inputs found by trying the tools as an adversary (ROS-free core): each one
 // crashed, overflowed, read half a file without a word, or extrapolated
 // nonsense before its fix. The fuzzers' crash reproducers are in
 // test/fuzz/regressions/ (make fuzz replays them); the cases here assert the

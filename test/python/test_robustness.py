@@ -1,4 +1,4 @@
-"""Issue 12: the tools tried as an adversary would. Each case crashed,
+"""The tools tried as an adversary would. Each case crashed,
 destroyed its input or gave silently wrong output before its fix; each now
 refuses with one line naming the file and line / option / topic and field,
 or counts what it dropped, and never writes over an input."""

@@ -114,7 +114,7 @@ TEST(Conversions, OdometryCarriesPoseTwistAndCovariance) {
   EXPECT_DOUBLE_EQ(o.twist.twist.angular.z, 0.1);
 }
 
-// Issue 12: the layout was never checked against the data; a 't' at offset
+// The layout was never checked against the data; a 't' at offset
 // 100000 made radar_slam_offline die with SIGSEGV in readAt<float>.
 namespace {
 sensor_msgs::PointCloud2 threePoints() {

@@ -1,4 +1,4 @@
-// rostest: faults at the level of the running nodes (issue 12). One binary,
+// rostest: faults at the level of the running nodes. One binary,
 // three launch files, each running one test (--gtest_filter in the .test):
 //  - node_fault_silent_radar.test: can_aggregator, started here on the first
 //    6 s of the bundled lap's CAN log with FR silent from 2 s on.

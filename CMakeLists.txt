@@ -55,6 +55,7 @@ add_library(radar_slam_core
   src/ekf/dead_reckoning_ekf.cpp
   src/ego/ego_motion.cpp
   src/ego/doppler_filter.cpp
+  src/ego/twist_filter.cpp
   src/ekf/velocity_fusion.cpp
   src/ddaf/sector_lookup.cpp
   src/ddaf/cell_locator.cpp
@@ -84,8 +85,9 @@ add_library(radar_slam_ros
   src/ros/ego_motion_ros.cpp
   src/ros/tf_pose_lookup.cpp
   src/ros/ddaf_ros.cpp
+  src/offline/bag_merge.cpp
   src/offline/candump_to_bag.cpp
-  src/offline/offline_pipeline.cpp
+  src/offline/run_offline.cpp
   src/offline/scan_bag_source.cpp
 )
 add_dependencies(radar_slam_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
@@ -203,8 +205,11 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
   radar_slam_add_pytest(evaluate_landmarks test/python/test_evaluate_landmarks.py evaluate_landmarks)
   radar_slam_add_pytest(ghost_geometry test/python/test_ghost_geometry.py radar_slam_offline)
+  radar_slam_add_pytest(moving_objects test/python/test_moving_objects.py simulate_garage radar_slam_offline)
   radar_slam_add_pytest(ego_cli test/python/test_ego_cli.py candump_to_bag radar_slam_offline radar_ego_motion)
-  radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion radar_landmarks)
+  radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion radar_landmarks
+    simulate_garage)
+  radar_slam_add_pytest(compare_runs test/python/test_compare_runs.py simulate_garage radar_slam_offline)
   radar_slam_add_pytest(robustness test/python/test_robustness.py candump_to_bag radar_slam_offline simulate_garage)
   radar_slam_add_pytest(bundled_lap test/python/test_bundled_lap.py candump_to_bag radar_slam_offline)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
@@ -258,7 +263,7 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_velocity_fusion test/core/test_velocity_fusion.cpp)
   target_link_libraries(test_velocity_fusion radar_slam_core ${GTEST_MAIN_LIBRARIES})
-  catkin_add_gtest(test_conversions test/ros/test_conversions.cpp)
+  catkin_add_gtest(test_conversions test/ros/test_conversions.cpp test/ros/test_bag_merge.cpp)
   target_link_libraries(test_conversions radar_slam_ros ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_options test/ros/test_options.cpp)
@@ -293,8 +298,9 @@ if(CATKIN_ENABLE_TESTING)
   set(SIM_TEST_DEFS CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts"
     SIMULATE_GARAGE="$<TARGET_FILE:simulate_garage>")
   catkin_add_gtest(test_sim test/sim/test_sim_geometry.cpp test/sim/test_sim_doppler.cpp test/sim/test_sim_config.cpp
+    test/sim/test_sim_ground_truth.cpp
     test/sim/test_sim_trajectory.cpp
-    test/sim/test_sim_calibration.cpp)
+    test/sim/test_sim_calibration.cpp test/sim/test_sim_movers.cpp)
   target_link_libraries(test_sim radar_slam_sim ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_sim PRIVATE ${SIM_TEST_DEFS})
   add_dependencies(test_sim simulate_garage)
@@ -304,7 +310,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_sim_outputs simulate_garage)
 endif()
 
-# =============================================================== SLAM (issue 5)
+# =============================================================== SLAM
 # Section owned by the SLAM work: the ROS-free core `radar_slam_slam` (deskew
 # conversion, our fork of MRPT's CGraphSlamEngine and our deciders; MRPT
 # headers stay inside src/slam), its ROS glue, the mrpt_graphslam node and
@@ -313,6 +319,10 @@ find_package(mrpt-graphslam REQUIRED)
 find_package(mrpt-ros1bridge REQUIRED)
 # The Ceres back end of the whole-graph optimisation (src/slam/graph_optimizer_ceres.cpp).
 find_package(Ceres REQUIRED)
+# CHOLMOD itself (SuiteSparse, as Ceres uses it): the incremental back end
+# keeps and updates its factor (src/slam/graph_optimizer_incremental.cpp).
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_path(CHOLMOD_INCLUDE_DIR suitesparse/cholmod.h REQUIRED)
 
 add_library(radar_slam_slam
   src/slam/deskew.cpp
@@ -325,19 +335,21 @@ add_library(radar_slam_slam
   src/slam/radar_gso.cpp
   src/slam/graph_optimizer.cpp
   src/slam/graph_optimizer_ceres.cpp
+  src/slam/graph_optimizer_incremental.cpp
   src/slam/deciders.cpp
   src/slam/loop_closer_erd.cpp
-  src/slam/engine.cpp
+  src/slam/radar_graphslam_engine.cpp
   src/slam/slam_engine.cpp
-  src/slam/pipeline.cpp
+  src/slam/slam_pipeline.cpp
   src/slam/slam_options.cpp
   src/slam/trajectory_io.cpp
   src/slam/metrics.cpp
   src/slam/synthetic_garage.cpp
 )
-target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam Ceres::ceres)
-# DESIGN.md: CLoopCloserERD segfaults when its headers are compiled at -O2
-# (GCC's SLP vectoriser); test_slam_engine runs it.
+target_link_libraries(radar_slam_slam radar_slam_core mrpt::graphslam Ceres::ceres ${CHOLMOD_LIBRARY})
+target_include_directories(radar_slam_slam SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
+# CLoopCloserERD segfaulted with its MRPT 2.5.8 headers compiled at -O2 (GCC's
+# SLP vectoriser; src/slam/loop_closer_erd.cpp says more); test_slam_engine runs it.
 set_source_files_properties(src/slam/loop_closer_erd.cpp PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)
 
 add_executable(slam_synthetic_bench src/nodes/slam_synthetic_bench_main.cpp)
@@ -387,7 +399,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest_gtest(test_slam_node test/slam/slam_node.test test/slam/test_slam_node.cpp)
 
   # The product end to end on the bundled lap: replay.launch as nodes and as nodelets.
-  # Node-level faults (issue 12): one binary, a launch file per fault.
+  # Node-level faults: one binary, a launch file per fault.
   add_rostest_gtest(test_ddaf_scan_time test/launch/ddaf_scan_time.test test/ros/test_ddaf_scan_time.cpp)
   target_link_libraries(test_ddaf_scan_time radar_slam_ros)
   add_dependencies(test_ddaf_scan_time ddaf)

@@ -1,4 +1,4 @@
-"""Issue 12: the tools tried as an adversary would. Each case crashed,
+"""The tools tried as an adversary would. Each case crashed,
 destroyed its input or gave silently wrong output before its fix; each now
 refuses with one line naming the file and line / option / topic and field,
 or counts what it dropped, and never writes over an input."""
@@ -217,7 +217,9 @@ def test_cloud_stamps_jumping_back_keep_what_slam_had_built(run, small_bag, tmp_
                 msg.header.stamp -= rospy.Duration(3.0)
         return msg
     rewrite_bag(small_bag, bad, edit)
-    out = tmp_path / "o"
+    # An output folder with a quote and a backslash: the segment's file names in
+    # summary.json are escaped (json.load below fails on an unescaped quote).
+    out = tmp_path / 'o "x" \\ y'
     r = run("radar_slam_offline", "--bag", bad, "--out", out, check=False)
     assert r.returncode == 0, r.stderr
     assert "SLAM restarted" in r.stderr, r.stderr
@@ -226,6 +228,7 @@ def test_cloud_stamps_jumping_back_keep_what_slam_had_built(run, small_bag, tmp_
     assert os.path.getsize(out / "segment_0.graph") > 0
     s = summary(out)
     assert s["slam_earlier_segments"][0]["scans"] == len(seg)
+    assert s["slam_earlier_segments"][0]["files"] == str(out / "segment_0") + ".*"
     # The restarted engine was fed odometry again: the later scans are used too.
     assert len(open(out / "trajectory.tum").read().splitlines()) > 20
 
@@ -272,6 +275,24 @@ def test_simulate_garage_bounds_its_speed(run, tmp_path):
     for v in ("0.001", "nan", "-1", "9"):
         r = run("simulate_garage", "--scenario", "garage_cars1_reflectors_low", "--speed", v, "--out", tmp_path, check=False)
         one_line_error(r, "--speed")
+    assert not os.listdir(tmp_path)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--laps", "0"], "option --laps: 0 is outside [1, 1000]"),
+    (["--seed", "-1"], "option --seed"),
+    (["--start-time", "nan"], "option --start-time"),
+    (["--speed", "0"], "option --speed: 0 is outside [0.2, 8] m/s"),
+    (["--set", "sim.laps=1001"], "--set sim.laps: 1001 is outside"),
+    (["--set", "sim.speed=slow"], "--set sim.speed: 'slow' is not a number or route"),
+    (["--set", "sim.nope=1"], "--set sim.nope: unknown key (laps, speed, seed, start_time)"),
+    (["--set", "laps=2"], "--set laps: unknown prefix (sim.)"),
+    (["--set", "sim.laps"], "--set needs sim.KEY=VALUE"),
+])
+def test_simulate_garage_options_through_one_table(run, tmp_path, args, needle):
+    r = run("simulate_garage", "--scenario", "garage_cars1_reflectors_low", *args, "--out", tmp_path, check=False)
+    err = one_line_error(r, needle)
+    assert len(err) == 1, err
     assert not os.listdir(tmp_path)
 
 

@@ -1,5 +1,5 @@
 // The SLAM engine: MRPT's CGraphSlamEngine<CNetworkOfPoses2DInf> (2D,
-// headless), patched where MRPT 2.5.8 falls short (src/slam/engine.h), with
+// headless), patched where MRPT 2.5.8 falls short (src/slam/radar_graphslam_engine.h), with
 // node/edge registration deciders and the optimiser chosen by name. This
 // header is MRPT-free (pimpl) so that the ROS glue and the tools compile fast.
 #pragma once
@@ -44,7 +44,7 @@ struct EngineOptions {
   // 10 cm / 0.73 deg (99 %) once the loop is closed; the defaults keep the
   // full optimisations for the closures that move the graph (a handful).
   double full_optimization_min_residual_xy = 0.1;
-  double full_optimization_min_residual_yaw = 0.01745;  // 1 deg
+  double full_optimization_min_residual_yaw = deg2rad(1.0);  // rad
   // The back end of those whole-graph optimisations (and of finish()'s):
   // "levmarq" (MRPT 2.5.8's optimize_graph_spa_levmarq) or "ceres" (Ceres LM,
   // sparse Cholesky on SuiteSparse). Same cost, no robust kernel in either.
@@ -76,6 +76,9 @@ struct EngineStats {
   size_t loop_closures = 0;  // edges between nodes far apart in the chain
   size_t full_optimizations = 0;  // of the whole graph, by our engine (a GSO's own not counted)
   double full_optimization_seconds_total = 0.0, full_optimization_seconds_max = 0.0;  // wall clock
+  // full_optimizer ceres: runs solved with the factor kept from the last one
+  // (the rest by Ceres from scratch), and factors taken.
+  size_t full_optimizations_incremental = 0, full_optimization_factorisations = 0;
   std::map<std::string, size_t> full_optimization_errors;  // refused graphs, by reason
   std::map<std::string, int> edge_types;  // as reported by the edge decider
   // "Say why", per decider of ours (CRadarNRD, CRadarERD): candidate

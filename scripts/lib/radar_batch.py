@@ -295,19 +295,19 @@ def _evaluate_module(path):
 
     ev.detections_with_labels = cached
     mod._batch_path = path
+    mod._batch_lock = threading.Lock()
     sys.modules[name] = mod
     return mod
 
 
-_EVALUATE_LOCK = threading.Lock()  # stdout/stderr are the process's: one in-process evaluate at a time
-
-
 def evaluate_in_process(path, argv, log_path):
     """evaluate's main(argv) in this process, its output to log_path; its exit status.
-    (Worker processes of one thread each, as the study's, never wait on the lock.)"""
+    stdout and stderr are the process's: one in-process evaluate at a time (the lock lives
+    on the loaded module, not in this one, which Dask may pickle by value; worker processes
+    of one thread each, as the study's, never wait on it)."""
     import contextlib
     mod = _evaluate_module(path)
-    with _EVALUATE_LOCK, open(log_path, "w") as log, contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+    with mod._batch_lock, open(log_path, "w") as log, contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
         try:
             return mod.main(argv)
         except SystemExit as e:  # argparse

@@ -15,7 +15,7 @@ def test_candump_to_bag_refuses_bad_ego_options(run, src_dir, tmp_path):
         (["--ego-motion", "--no-gyro"], "--no-wheel-speed and --no-gyro go with --fuse-radar-velocity"),
         (["--nonholonomic-x", "0"], "--nonholonomic-x goes with --ego-motion"),
         (["--ego-motion", "--nonholonomic-x", "abc"], "--nonholonomic-x needs a number"),
-        (["--ego-motion", "--nonholonomic-x", "nan"], "nonholonomic_x must be finite"),
+        (["--ego-motion", "--nonholonomic-x", "nan"], "nonholonomic_x: nan is outside"),
         (["--ego-filter"], "--ego-filter goes with --ego-motion"),
         (["--ego-motion", "--set", "ego.stamp=median"], "ego.stamp"),
     ]

@@ -166,7 +166,7 @@ TEST(Options, EkfEgoAndAggregatorNodesIncludeTheirComponentsTables) {
   EXPECT_EQ(namesOf(radar_slam::EkfRosOptions::docs()),
             cat({"odom_frame", "base_frame", "publish_tf"}, keysOf(radar_slam::VelocityFusionOptions::table())));
   EXPECT_EQ(namesOf(radar_slam::EgoMotionRosOptions::docs()),
-            cat({"config", "base_frame"}, keysOf(radar_slam::EgoMotionOptions::table())));
+            cat(cat({"config", "base_frame"}, keysOf(radar_slam::EgoMotionOptions::table())), {"publish_filtered"}));
   EXPECT_EQ(namesOf(radar_slam::AggregatorRosOptions::docs()),
             (std::vector<std::string>{"config", "candump_file", "realtime", "replay_rate", "loop", "restamp",
                                       "fd_frames", "publish_static_tf", "speed_sigma", "yaw_rate_sigma",

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of test/fuzz/ with clang (ASan + UBSan, every
 # UBSan finding fatal) into a workspace of their own and runs each one for
-# FUZZ_SECONDS (default 60) on the committed seed corpus, then replays the
+# FUZZ_SECONDS (default 60) on the committed seed corpus, or for FUZZ_RUNS
+# executions when that is set (no time bound then), after replaying the
 # committed crash reproducers (test/fuzz/regressions/TARGET/). Prints one
-# line per target: executions, coverage (edges, features), corpus size.
+# line per target: executions, wall time, coverage (edges, features), corpus size.
 # A crash, leak or UB report stops the run with a non-zero status; the input
 # is kept in $FUZZ_WS/artifacts/.
 #   usage: scripts/fuzz.sh CATKIN_WS [TARGET ...]
-#   env:   FUZZ_SECONDS (60), FUZZ_WS (.ws-fuzz), FUZZ_JOBS (2, build only)
+#   env:   FUZZ_SECONDS (60), FUZZ_RUNS (unset), FUZZ_WS (.ws-fuzz), FUZZ_JOBS (2, build only)
 set -euo pipefail
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -20,6 +21,10 @@ all_targets=(fuzz_candump_line fuzz_candump_reader fuzz_dbc fuzz_codec fuzz_aggr
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=("${all_targets[@]}")
 case "$seconds" in ''|*[!0-9]*) echo "fuzz.sh: FUZZ_SECONDS must be a whole number of seconds, got '$seconds'" >&2; exit 2 ;; esac
+runs="${FUZZ_RUNS:-}"
+case "$runs" in *[!0-9]*) echo "fuzz.sh: FUZZ_RUNS must be a whole number of executions, got '$runs'" >&2; exit 2 ;; esac
+bound=(-max_total_time="$seconds")
+[ -n "$runs" ] && bound=(-runs="$runs" -max_total_time=0)
 
 CXX="${FUZZ_CXX:-clang++}"
 command -v "$CXX" > /dev/null || { echo "fuzz.sh: $CXX not found (apt-get install clang)" >&2; exit 2; }
@@ -56,7 +61,7 @@ for t in "${targets[@]}"; do
 done
 
 status=0
-printf '%-22s %12s %10s %8s %8s %7s\n' target executions exec/s cov ft corpus
+printf '%-22s %12s %8s %10s %8s %8s %7s\n' target executions wall_s exec/s cov ft corpus
 for t in "${targets[@]}"; do
   corpus="$out/corpus/$t"
   seeds="$here/test/fuzz/corpus/$t"
@@ -78,17 +83,19 @@ for t in "${targets[@]}"; do
   dict=()
   [ -f "$here/test/fuzz/$t.dict" ] && dict=(-dict="$here/test/fuzz/$t.dict")
   set +e
+  start=$(date +%s)
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ASAN_OPTIONS=detect_leaks=1 \
-    "$out/bin/$t" -max_total_time="$seconds" -print_final_stats=1 -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
+    "$out/bin/$t" "${bound[@]}" -print_final_stats=1 -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
       "${dict[@]}" -artifact_prefix="$out/artifacts/$t-" "$corpus" "$seeds" > "$log" 2>&1
   rc=$?
+  wall=$(( $(date +%s) - start ))
   set -e
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   cov=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | grep -oE '[0-9]+' || echo 0)
   ft=$(grep -oE 'ft: [0-9]+' "$log" | tail -1 | grep -oE '[0-9]+' || echo 0)
   files=$(ls "$corpus" | wc -l)
-  printf '%-22s %12s %10s %8s %8s %7s\n' "$t" "$execs" "$rate" "$cov" "$ft" "$files"
+  printf '%-22s %12s %8s %10s %8s %8s %7s\n' "$t" "$execs" "$wall" "$rate" "$cov" "$ft" "$files"
   if [ $rc -ne 0 ]; then
     echo "fuzz.sh: $t FAILED (exit $rc); the input is in $out/artifacts/, the log in $log:" >&2
     grep -E 'ERROR|SUMMARY|runtime error|deadly signal' "$log" | head -n 10 >&2

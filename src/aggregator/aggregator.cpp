@@ -51,10 +51,11 @@ Aggregator::Aggregator(const VehicleConfig& config, const can::RadarProtocol& pr
   }
 }
 
-void Aggregator::reject(Reject why, int unit_pos, const can::Received& r, const std::string& detail) {
+template <class Detail>
+void Aggregator::reject(Reject why, int unit_pos, const can::Received& r, const Detail& detail) {
   ++stats_.rejected[static_cast<size_t>(why)];
   if (unit_pos >= 0) ++stats_.units[static_cast<size_t>(unit_pos)].rejected[static_cast<size_t>(why)];
-  if (hook_) hook_(why, r, detail);
+  if (hook_) hook_(why, r, detail());  // the detail is built only when someone listens
 }
 
 int Aggregator::unitPosition(const can::Received& r, int sensor_id) {
@@ -68,19 +69,33 @@ int Aggregator::unitPosition(const can::Received& r, int sensor_id) {
   char id[16];
   std::snprintf(id, sizeof(id), "0x%03X", r.frame.id);
   if (other_iface >= 0) {
-    reject(Reject::kWrongInterface, other_iface, r,
-           std::string("CAN id ") + id + " (sensor " + std::to_string(sensor_id) + ") on " + r.iface + ", unit " +
-               config_.units[static_cast<size_t>(other_iface)].name + " is configured on " +
-               config_.units[static_cast<size_t>(other_iface)].can_interface);
+    reject(Reject::kWrongInterface, other_iface, r, [&] {
+      return std::string("CAN id ") + id + " (sensor " + std::to_string(sensor_id) + ") on " + r.iface + ", unit " +
+             config_.units[static_cast<size_t>(other_iface)].name + " is configured on " +
+             config_.units[static_cast<size_t>(other_iface)].can_interface;
+    });
   } else {
-    reject(Reject::kUnitNotConfigured, -1, r,
-           std::string("CAN id ") + id + ": sensor id " + std::to_string(sensor_id) + " on " + r.iface +
-               " is not a configured unit");
+    reject(Reject::kUnitNotConfigured, -1, r, [&] {
+      return std::string("CAN id ") + id + ": sensor id " + std::to_string(sensor_id) + " on " + r.iface +
+             " is not a configured unit";
+    });
   }
   return -1;
 }
 
+void Aggregator::rejectHeldQuality(int pos, const char* why) {
+  const OpenCycle& oc = open_[static_cast<size_t>(pos)];
+  for (size_t k = 0; k < oc.early_quality.size(); ++k)
+    reject(Reject::kQualityWithoutDetection, pos, oc.early_frames[k], [&] {
+      return config_.units[static_cast<size_t>(pos)].name + " quality for detection id " +
+             std::to_string(oc.early_quality[k].id) + why;
+    });
+}
+
 void Aggregator::reset() {
+  // A quality frame held for its detection is neither used nor rejected yet:
+  // count it now, or the books would lose it.
+  for (size_t i = 0; i < open_.size(); ++i) rejectHeldQuality(static_cast<int>(i), " (assembly reset)");
   for (auto& o : open_) o = OpenCycle();
   pending_ = Cloud();
   pending_point_time_.clear();
@@ -107,7 +122,7 @@ bool Aggregator::duplicateFrame(const can::Received& r) {
 
 bool Aggregator::decodedOrRejected(can::DecodeStatus st, int pos, const can::Received& r, const std::string& why) {
   if (st == can::DecodeStatus::kOk) return true;
-  reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, pos, r, why);
+  reject(st == can::DecodeStatus::kWrongDlc ? Reject::kWrongDlc : Reject::kOutOfRange, pos, r, [&] { return why; });
   return false;
 }
 
@@ -126,7 +141,7 @@ void Aggregator::noteTime(const can::Received& r, Time t, Output& out) {
   if (last_stamp_ >= 0.0 && t < last_stamp_ - options_.backwards_tolerance) {
     char d[96];
     std::snprintf(d, sizeof(d), "time jumped back %.3f s; assembly reset", last_stamp_ - t);
-    reject(Reject::kTimeBackwards, -1, r, d);
+    reject(Reject::kTimeBackwards, -1, r, [&] { return std::string(d); });
     reset();
     last_stamp_ = t;
   }
@@ -141,11 +156,13 @@ bool Aggregator::rejectedUnmapped(const can::Classified& cls, const can::Receive
     can::Frame plain = r.frame;
     plain.rtr = plain.error = plain.fd = false;
     if (protocol_.classify(plain).kind != can::FrameKind::kUnknown) {
-      reject(Reject::kCanFrameType, -1, r, "RTR, error or CAN FD frame on a mapped classic id");
+      reject(Reject::kCanFrameType, -1, r, [&] {
+        return std::string("RTR, error or CAN FD frame on a mapped classic id");
+      });
       return true;
     }
   }
-  reject(Reject::kUnknownId, -1, r, "");
+  reject(Reject::kUnknownId, -1, r, [] { return std::string(); });
   return true;
 }
 
@@ -153,8 +170,9 @@ bool Aggregator::rejectedDuplicate(const can::Received& r) {
   if (!duplicateFrame(r)) return false;
   char id[16];
   std::snprintf(id, sizeof(id), "0x%03X", r.frame.id);
-  reject(Reject::kDuplicateFrame, -1, r,
-         std::string("CAN id ") + id + " on " + r.iface + ": same payload at the same time again");
+  reject(Reject::kDuplicateFrame, -1, r, [&] {
+    return std::string("CAN id ") + id + " on " + r.iface + ": same payload at the same time again";
+  });
   return true;
 }
 
@@ -181,7 +199,7 @@ void Aggregator::push(const can::Received& r, Output& out) {
 void Aggregator::pushStatus(int pos, const can::Received& r, Time t, Output& out) {
   can::StatusFields sf;
   std::string bad;
-  if (!decodedOrRejected(protocol_.decodeStatus(r.frame, sf, &bad), pos, r, bad)) return;
+  if (!decodedOrRejected(protocol_.decodeStatus(r.frame, sf, hook_ ? &bad : nullptr), pos, r, bad)) return;
   accept(can::FrameKind::kCycleStart, pos, r);
   OpenCycle& oc = open_[static_cast<size_t>(pos)];
   const UnitConfig& unit = config_.units[static_cast<size_t>(pos)];
@@ -206,28 +224,30 @@ void Aggregator::pushStatus(int pos, const can::Received& r, Time t, Output& out
 void Aggregator::pushDetection(int pos, const can::Received& r, Time t, Output& out) {
   can::DetectionFields df;
   std::string bad;
-  if (!decodedOrRejected(protocol_.decodeDetection(r.frame, df, &bad), pos, r, bad)) return;
+  if (!decodedOrRejected(protocol_.decodeDetection(r.frame, df, hook_ ? &bad : nullptr), pos, r, bad)) return;
   OpenCycle& oc = open_[static_cast<size_t>(pos)];
   const UnitConfig& unit = config_.units[static_cast<size_t>(pos)];
   UnitStats& us = stats_.units[static_cast<size_t>(pos)];
   if (!oc.open) {
     const bool extra = oc.last_closed_complete && t - oc.last_closed_status <= options_.cycle_timeout;
-    reject(extra ? Reject::kExtraDetection : Reject::kNoCycle, pos, r,
-           unit.name + " detection id " + std::to_string(df.id));
+    reject(extra ? Reject::kExtraDetection : Reject::kNoCycle, pos, r, [&] {
+      return unit.name + " detection id " + std::to_string(df.id);
+    });
     return;
   }
   const unsigned id = df.id & 0xFFu;
   if (oc.seen[id / 64] & (1ull << (id % 64))) {
-    reject(Reject::kDuplicateDetection, pos, r, unit.name + " detection id " + std::to_string(df.id));
+    reject(Reject::kDuplicateDetection, pos, r, [&] { return unit.name + " detection id " + std::to_string(df.id); });
     return;
   }
   if (static_cast<int>(df.id) < oc.last_id) {
-    reject(Reject::kOutOfOrderDetection, pos, r,
-           unit.name + " detection id " + std::to_string(df.id) + " after " + std::to_string(oc.last_id));
+    reject(Reject::kOutOfOrderDetection, pos, r, [&] {
+      return unit.name + " detection id " + std::to_string(df.id) + " after " + std::to_string(oc.last_id);
+    });
     return;
   }
   if (oc.cycle.detections.size() >= oc.cycle.announced) {
-    reject(Reject::kExtraDetection, pos, r, unit.name + " detection id " + std::to_string(df.id));
+    reject(Reject::kExtraDetection, pos, r, [&] { return unit.name + " detection id " + std::to_string(df.id); });
     return;
   }
   accept(can::FrameKind::kDetection, pos, r);
@@ -255,7 +275,7 @@ void Aggregator::pushDetection(int pos, const can::Received& r, Time t, Output& 
 void Aggregator::pushQuality(int pos, const can::Received& r, Time t, Output& out) {
   can::QualityFields q;
   std::string bad;
-  if (!decodedOrRejected(protocol_.decodeQuality(r.frame, q, &bad), pos, r, bad)) return;
+  if (!decodedOrRejected(protocol_.decodeQuality(r.frame, q, hook_ ? &bad : nullptr), pos, r, bad)) return;
   OpenCycle& oc = open_[static_cast<size_t>(pos)];
   const UnitConfig& unit = config_.units[static_cast<size_t>(pos)];
   UnitStats& us = stats_.units[static_cast<size_t>(pos)];
@@ -263,8 +283,9 @@ void Aggregator::pushQuality(int pos, const can::Received& r, Time t, Output& ou
     for (auto& d : oc.cycle.detections) {
       if (d.fields.id != q.id) continue;
       if (d.has_quality) {
-        reject(Reject::kQualityWithoutDetection, pos, r,
-               unit.name + " second quality frame for detection id " + std::to_string(q.id));
+        reject(Reject::kQualityWithoutDetection, pos, r, [&] {
+          return unit.name + " second quality frame for detection id " + std::to_string(q.id);
+        });
         return;
       }
       accept(can::FrameKind::kQuality, pos, r);
@@ -287,12 +308,15 @@ void Aggregator::pushQuality(int pos, const can::Received& r, Time t, Output& ou
     const bool of_last = (oc.last_closed_ids[id / 64] >> (id % 64)) & 1u;
     if (of_last && t - oc.last_closed_status <= options_.cycle_timeout) {
       us.sends_quality = 1;  // learned: the next cycle waits for its quality frames
-      reject(Reject::kLateQuality, pos, r,
-             unit.name + " quality for detection id " + std::to_string(q.id) + " after its cycle closed");
+      reject(Reject::kLateQuality, pos, r, [&] {
+        return unit.name + " quality for detection id " + std::to_string(q.id) + " after its cycle closed";
+      });
       return;
     }
   }
-  reject(Reject::kQualityWithoutDetection, pos, r, unit.name + " quality for detection id " + std::to_string(q.id));
+  reject(Reject::kQualityWithoutDetection, pos, r, [&] {
+    return unit.name + " quality for detection id " + std::to_string(q.id);
+  });
 }
 
 void Aggregator::pushVehicle(const can::Classified& cls, const can::Received& r, Time t, Output& out) {
@@ -310,25 +334,27 @@ void Aggregator::pushVehicle(const can::Classified& cls, const can::Received& r,
     if (cls.sensor_id != want) {
       char id[16];
       std::snprintf(id, sizeof(id), "0x%03X", r.frame.id);
-      reject(Reject::kVehicleCopyIgnored, -1, r,
-             std::string("CAN id ") + id + ": the copy for sensor " + std::to_string(cls.sensor_id) +
-                 (want >= 0 ? "; reading sensor " + std::to_string(want) + "'s" : "; no speed frame yet"));
+      reject(Reject::kVehicleCopyIgnored, -1, r, [&] {
+        return std::string("CAN id ") + id + ": the copy for sensor " + std::to_string(cls.sensor_id) +
+               (want >= 0 ? "; reading sensor " + std::to_string(want) + "'s" : "; no speed frame yet");
+      });
       return;
     }
   }
   if (speed) {
     double v = 0.0;
-    if (!decodedOrRejected(protocol_.decodeSpeed(r.frame, v, &bad), -1, r, bad)) return;
+    if (!decodedOrRejected(protocol_.decodeSpeed(r.frame, v, hook_ ? &bad : nullptr), -1, r, bad)) return;
     accept(cls.kind, -1, r);
     last_speed_ = v;
     last_speed_stamp_ = t;
     return;
   }
   double w = 0.0;
-  if (!decodedOrRejected(protocol_.decodeYawRate(r.frame, w, &bad), -1, r, bad)) return;
+  if (!decodedOrRejected(protocol_.decodeYawRate(r.frame, w, hook_ ? &bad : nullptr), -1, r, bad)) return;
   if (last_speed_stamp_ < 0.0 || t - last_speed_stamp_ > options_.vehicle_speed_timeout) {
-    reject(Reject::kYawWithoutSpeed, -1, r,
-           "no speed frame in the last " + std::to_string(options_.vehicle_speed_timeout) + " s");
+    reject(Reject::kYawWithoutSpeed, -1, r, [&] {
+      return "no speed frame in the last " + std::to_string(options_.vehicle_speed_timeout) + " s";
+    });
     return;
   }
   accept(cls.kind, -1, r);
@@ -341,14 +367,15 @@ void Aggregator::pushUnitInfo(const can::Classified& cls, int pos, const can::Re
   const UnitConfig& unit = config_.units[static_cast<size_t>(pos)];
   std::string bad;
   if (cls.kind == can::FrameKind::kObjectList) {
-    reject(Reject::kObjectList, pos, r,
-           unit.name + " sends its object list, not clusters: set its output type to clusters "
-                       "(radar_configure --unit " + unit.name + " --output-type clusters)");
+    reject(Reject::kObjectList, pos, r, [&] {
+      return unit.name + " sends its object list, not clusters: set its output type to clusters " +
+             "(radar_configure --unit " + unit.name + " --output-type clusters)";
+    });
     return;
   }
   if (cls.kind == can::FrameKind::kRadarState) {
     can::RadarStateFields f;
-    if (!decodedOrRejected(protocol_.decodeRadarState(r.frame, f, &bad), pos, r, bad)) return;
+    if (!decodedOrRejected(protocol_.decodeRadarState(r.frame, f, hook_ ? &bad : nullptr), pos, r, bad)) return;
     accept(cls.kind, pos, r);
     us.state = f;
     us.state_stamp = t;
@@ -356,7 +383,7 @@ void Aggregator::pushUnitInfo(const can::Classified& cls, int pos, const can::Re
     return;
   }
   can::VersionFields v;
-  if (!decodedOrRejected(protocol_.decodeVersion(r.frame, v, &bad), pos, r, bad)) return;
+  if (!decodedOrRejected(protocol_.decodeVersion(r.frame, v, hook_ ? &bad : nullptr), pos, r, bad)) return;
   accept(cls.kind, pos, r);
   us.version = v;
   ++us.version_frames;
@@ -401,10 +428,7 @@ void Aggregator::closeCycle(int pos, bool short_cycle, Output& out) {
   UnitCycle& c = oc.cycle;
   c.short_cycle = short_cycle || c.detections.size() < c.announced;
   UnitStats& us = stats_.units[static_cast<size_t>(pos)];
-  for (size_t k = 0; k < oc.early_quality.size(); ++k)
-    reject(Reject::kQualityWithoutDetection, pos, oc.early_frames[k],
-           config_.units[static_cast<size_t>(pos)].name + " quality for detection id " +
-               std::to_string(oc.early_quality[k].id) + " (no such detection in the cycle)");
+  rejectHeldQuality(pos, " (no such detection in the cycle)");
   const bool carried = oc.with_quality > 0 || !oc.early_quality.empty();
   const bool expected = expectQuality(pos) && !qualityUnknown(pos);
   oc.early_quality.clear();

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -296,6 +297,54 @@ TEST_F(Fixture, RandomFramesNeverCrashAndAreAllAccountedFor) {
     }
 }
 
+// The books on random frames (as fuzz_aggregator checks them): after
+// finish(), frames == used + the frames rejected by reason, with the reject
+// hook set or not (without it the details are not built, the counts are the
+// same), and the hook sees exactly the counted rejections.
+TEST_F(Fixture, RandomFramesBalanceTheBooksWithAndWithoutAHook) {
+  std::array<uint64_t, kRejectCount> hooked{};
+  Aggregator listened(config, protocol, config.aggregation), silent(config, protocol, config.aggregation);
+  listened.setRejectHook([&](Reject why, const can::Received&, const std::string& d) {
+    ++hooked[static_cast<size_t>(why)];
+    if (isError(why)) {
+      EXPECT_FALSE(d.empty() || d.find('\n') != std::string::npos) << rejectName(why) << ": " << d;
+    }
+  });
+  std::mt19937 rng(7);
+  const uint32_t ids[] = {0x600, 0x610, 0x701, 0x711, 0x702, 0x712, 0x201, 0x300, 0x301, 0x311, 0x700, 0x123};
+  int64_t t = 1000000000;
+  Aggregator::Output o1, o2;
+  for (int i = 0; i < 100000; ++i) {
+    can::Received r;
+    r.frame.id = ids[rng() % (sizeof(ids) / sizeof(ids[0]))];
+    r.frame.len = static_cast<uint8_t>(rng() % 9);
+    for (int b = 0; b < 8; ++b) r.frame.data[b] = static_cast<uint8_t>(rng() % 4 ? rng() % 8 : rng());
+    t += static_cast<int64_t>(rng() % 3000) - (rng() % 200 == 0 ? 400000 : 0);
+    r.stamp_us = t;
+    r.iface = rng() % 30 ? "can0" : "can1";
+    listened.push(r, o1);
+    silent.push(r, o2);
+    o1.clear();
+    o2.clear();
+  }
+  listened.finish(o1);
+  silent.finish(o2);
+  for (const Aggregator* a : {&listened, &silent}) {
+    const AggregatorStats& st = a->stats();
+    uint64_t accounted = st.used;
+    for (size_t k = 0; k < kRejectCount; ++k)
+      if (isFrameReject(static_cast<Reject>(k))) accounted += st.rejected[k];
+    EXPECT_EQ(st.frames, 100000u);
+    EXPECT_EQ(accounted, st.frames);
+    EXPECT_GT(st.resets, 0u);
+    EXPECT_GT(st.rejected[static_cast<size_t>(Reject::kQualityWithoutDetection)], 0u);
+  }
+  EXPECT_EQ(listened.stats().rejected, silent.stats().rejected);
+  EXPECT_EQ(listened.stats().used, silent.stats().used);
+  EXPECT_EQ(listened.stats().clouds, silent.stats().clouds);
+  EXPECT_EQ(hooked, listened.stats().rejected);
+}
+
 namespace {
 
 // An aggregator that has not been told the units' state (no RadarState yet).
@@ -351,6 +400,27 @@ TEST_F(Bare, QualityBeforeItsDetectionIsHeldAndMatched) {
   ASSERT_EQ(out.cycles.size(), 1u);
   EXPECT_TRUE(out.cycles[0].detections[0].has_quality && out.cycles[0].detections[1].has_quality);
   EXPECT_EQ(agg.stats().used, agg.stats().frames);
+}
+
+// Found by fuzz_aggregator once it checked the books: a quality frame held
+// for its detection was dropped uncounted when time jumped back and the
+// assembly was reset (frames = used + rejected fell one short).
+TEST_F(Bare, AQualityFrameHeldAcrossAResetIsCounted) {
+  push(1.0, status(0, 2));
+  push(1.0003, quality(0, 1));  // before its detection: held
+  push(0.2, status(1, 0));      // time jumps back 0.8 s: assembly reset
+  agg.finish(out);
+  const AggregatorStats& st = agg.stats();
+  EXPECT_EQ(st.frames, 3u);
+  EXPECT_EQ(st.resets, 1u);
+  EXPECT_EQ(count(Reject::kQualityWithoutDetection), 1u);
+  EXPECT_EQ(unitCount(0, Reject::kQualityWithoutDetection), 1u);
+  EXPECT_EQ(st.used + count(Reject::kQualityWithoutDetection), st.frames);
+  bool named = false;
+  for (const auto& r : rejects)
+    named = named || (r.first == Reject::kQualityWithoutDetection &&
+                      r.second == "FL quality for detection id 1 (assembly reset)");
+  EXPECT_TRUE(named);
 }
 
 TEST_F(Bare, AUnitWithoutQualityWaitsOnlyForItsFirstCycle) {

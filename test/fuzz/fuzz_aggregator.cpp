@@ -1,9 +1,15 @@
 // libFuzzer target: frame decoding through cycle assembly. The input is a
 // sequence of 12-byte records, each one frame: id selector, length/kind,
 // time step (signed, so time may jump back), interface, 8 payload bytes.
-// The shipped configuration and protocol decode them; every frame must be
-// counted (accepted or rejected by a reason), every cloud point finite with
-// t >= 0 and every unit index a configured one.
+// The shipped configuration and protocol decode them (loaded once, in
+// LLVMFuzzerInitialize; each input gets a fresh Aggregator). Checked:
+// - the books: after finish(), frames == used + the frames rejected by
+//   reason, and every frame pushed is counted;
+// - every cloud point finite with t >= 0 and a configured unit index;
+// - with the reject hook on (inputs whose length leaves 6..11 bytes after the
+//   last record; the hook's detail strings are built only then), the hook
+//   sees exactly the counted rejections, and every error's detail is one
+//   non-empty line.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -23,16 +29,25 @@ struct Setup {
   radar_slam::can::RadarProtocol protocol =
       radar_slam::can::RadarProtocol::load(config.dbc_file, config.mapping_file);
 };
-Setup& setup() {
-  static Setup s;
-  return s;
-}
+Setup* setup = nullptr;
 }  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  setup = new Setup();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace radar_slam;
-  Setup& s = setup();
+  const Setup& s = *setup;
   Aggregator agg(s.config, s.protocol, s.config.aggregation);
+  std::array<uint64_t, kRejectCount> hooked{};
+  if (size % 12 >= 6) {
+    agg.setRejectHook([&hooked](Reject why, const can::Received&, const std::string& detail) {
+      ++hooked[static_cast<size_t>(why)];
+      if (isError(why) && (detail.empty() || detail.find('\n') != std::string::npos)) std::abort();
+    });
+  }
   Aggregator::Output out;
   can::Received r;
   int64_t t = 1700000000000000LL;
@@ -73,6 +88,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   agg.finish(out);
   check();
-  if (agg.stats().frames != pushed) std::abort();
+  const AggregatorStats& st = agg.stats();
+  if (st.frames != pushed) std::abort();
+  uint64_t accounted = st.used;
+  for (size_t k = 0; k < kRejectCount; ++k)
+    if (isFrameReject(static_cast<Reject>(k))) accounted += st.rejected[k];
+  if (accounted != st.frames) std::abort();  // the books balance
+  if (size % 12 >= 6 && hooked != st.rejected) std::abort();
   return 0;
 }

@@ -156,7 +156,11 @@ class Aggregator {
     double c = 1, s = 0, x = 0, y = 0, z = 0;
   };
 
-  void reject(Reject why, int unit_pos, const can::Received& r, const std::string& detail);
+  // Counts a rejection; `detail()` (a callable returning the one-line
+  // reason) is called only when a reject hook is set.
+  template <class Detail>
+  void reject(Reject why, int unit_pos, const can::Received& r, const Detail& detail);
+  void rejectHeldQuality(int unit_pos, const char* why);  // the quality frames held for a detection
   void closeCycle(int unit_pos, bool short_cycle, Output& out);
   void maybeClose(int unit_pos, Output& out);
   bool expectQuality(int unit_pos) const;

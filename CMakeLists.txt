@@ -224,7 +224,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_robustness PRIVATE TEST_DATA_DIR="${TEST_DATA_DIR}"
     CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
-  catkin_add_gtest(test_fault_injection test/core/test_fault_injection.cpp)
+  catkin_add_gtest(test_fault_injection test/core/test_fault_injection.cpp test/core/test_source_failure.cpp)
   target_link_libraries(test_fault_injection radar_slam_core ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_fault_injection PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 

@@ -1,5 +1,6 @@
 #include "radar_slam/aggregator/runner.h"
 
+#include <cstdio>
 #include <exception>
 
 namespace radar_slam {
@@ -51,6 +52,30 @@ AggregatorRunner::Step AggregatorRunner::handle(can::FrameSource::Result r, doub
       return Step::kQuiet;
   }
   return Step::kQuiet;
+}
+
+AggregatorHealth aggregatorHealth(bool ended, uint64_t frames, uint64_t window_rejected, uint64_t window_source_errors,
+                                  double window_s, const std::string& source_down) {
+  AggregatorHealth h;
+  if (ended) {
+    h.message = "replay finished";
+  } else if (!source_down.empty()) {
+    h.level = AggregatorHealth::kError;
+    h.message = source_down;
+  } else if (frames == 0) {
+    h.level = AggregatorHealth::kWarn;
+    h.message = "no CAN frames yet";
+  } else if (window_rejected > 0 || window_source_errors > 0) {
+    char buf[128];
+    std::snprintf(buf, sizeof(buf), "%lu frames rejected, %lu source errors in the last %.1f s",
+                  static_cast<unsigned long>(window_rejected), static_cast<unsigned long>(window_source_errors),
+                  window_s);
+    h.level = AggregatorHealth::kWarn;
+    h.message = buf;
+  } else {
+    h.message = "ok";
+  }
+  return h;
 }
 
 }  // namespace radar_slam

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -169,13 +170,29 @@ SocketCanSource::~SocketCanSource() {
     if (c.fd >= 0) ::close(c.fd);
 }
 
-void SocketCanSource::markDown(Channel& c, const std::string& why) {
-  if (c.fd >= 0) ::close(c.fd);
+void SocketCanSource::markDown(Channel& c, const std::string& why, bool close_fd) {
+  if (c.fd >= 0 && close_fd) ::close(c.fd);
   c.fd = -1;
   ++disconnects_;
   c.backoff_s = c.backoff_s <= 0.0 ? options_.reconnect_min_s : std::min(c.backoff_s * 2.0, options_.reconnect_max_s);
-  c.retry_at = clock_() + c.backoff_s;
+  c.down_since = clock_();
+  c.retry_at = c.down_since + c.backoff_s;
+  c.why = why;
   error_ = "CAN interface '" + c.iface + "' down (" + why + "); retrying in " + std::to_string(c.backoff_s) + " s";
+}
+
+std::string SocketCanSource::down() const {
+  std::string s;
+  const double now = clock_();
+  char buf[96];
+  for (const auto& c : channels_) {
+    if (c.fd >= 0) continue;
+    std::snprintf(buf, sizeof(buf), " for %.1f s (", now - c.down_since);
+    std::string one = "CAN interface '" + c.iface + "' down" + buf + c.why + ")";
+    std::snprintf(buf, sizeof(buf), "; next retry in %.1f s", std::max(0.0, c.retry_at - now));
+    s += (s.empty() ? "" : "; ") + one + buf;
+  }
+  return s;
 }
 
 void SocketCanSource::retryDown() {
@@ -190,6 +207,7 @@ void SocketCanSource::retryDown() {
     } else {
       c.backoff_s = std::min(c.backoff_s * 2.0, options_.reconnect_max_s);
       c.retry_at = now + c.backoff_s;
+      c.why = err;
       error_ = "CAN interface '" + c.iface + "' still down (" + err + ")";
     }
   }
@@ -230,7 +248,11 @@ FrameSource::Result SocketCanSource::read(Received& out, double timeout_s) {
     if (pfds[k].revents == 0) continue;
     Channel& c = channels_[which[k]];
     next_channel_ = (which[k] + 1) % channels_.size();
-    if (pfds[k].revents & (POLLERR | POLLHUP | POLLNVAL) && !(pfds[k].revents & POLLIN)) {
+    if (pfds[k].revents & POLLNVAL) {  // closed under us: not ours to close again
+      markDown(c, "descriptor closed", false);
+      return Result::kBadInput;
+    }
+    if (pfds[k].revents & (POLLERR | POLLHUP) && !(pfds[k].revents & POLLIN)) {
       markDown(c, "poll reported an error");
       return Result::kBadInput;
     }

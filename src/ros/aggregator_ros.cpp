@@ -26,6 +26,10 @@ const OptionTable<AggregatorRosOptions>& AggregatorRosOptions::table() {
            "start the log again at its end (assembly restarts, stamps keep increasing)");
     t.flag("restamp", [](O& o) -> bool& { return o.restamp; }, "replay: shift log times so the first frame is now");
     t.flag("fd_frames", [](O& o) -> bool& { return o.fd_frames; }, "live: enable CAN FD on the sockets");
+    t.real("reconnect_min", [](O& o) -> double& { return o.reconnect_min; }, 0.0, 60.0, "s",
+           "live: first retry after a CAN interface went down (then doubling)", false, open);
+    t.real("reconnect_max", [](O& o) -> double& { return o.reconnect_max; }, 0.0, 600.0, "s",
+           "live: longest wait between retries to reopen a CAN interface (not below reconnect_min)", false, open);
     t.flag("publish_static_tf", [](O& o) -> bool& { return o.publish_static_tf; }, "publish base_link -> radar_*");
     t.real("speed_sigma", [](O& o) -> double& { return o.speed_sigma; }, 0.0, 100.0, "m/s",
            "vehicle/twist speed standard deviation", false, open);
@@ -42,6 +46,8 @@ AggregatorRosOptions AggregatorRosOptions::fromParams(const ros::NodeHandle& pnh
   o.config = configDir() + "/tuktuk.yaml";
   table().read(o, RosParamReader{pnh});
   table().checkBounds(o);
+  if (o.reconnect_max < o.reconnect_min)
+    throw OptionError("~reconnect_max: must not be below ~reconnect_min (" + std::to_string(o.reconnect_min) + " s)");
   return o;
 }
 
@@ -68,6 +74,8 @@ std::unique_ptr<can::FrameSource> makeFrameSource(const AggregatorRosOptions& o,
   pnh.param("interfaces", ifaces, ifaces);
   so.interfaces = ifaces;
   so.fd_frames = o.fd_frames;
+  so.reconnect_min_s = o.reconnect_min;
+  so.reconnect_max_s = o.reconnect_max;
   return std::make_unique<can::SocketCanSource>(so);
 }
 
@@ -203,17 +211,11 @@ void AggregatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
     last_source_errors_ = runner_->sourceErrors();
     last_diag_ = now;
   }
-  if (ended_) {
-    s.summary(diagnostic_msgs::DiagnosticStatus::OK, "replay finished");
-  } else if (st.frames == 0) {
-    s.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no CAN frames yet");
-  } else if (window_errors_ > 0 || window_source_errors_ > 0) {
-    s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%lu frames rejected, %lu source errors in the last %.1f s",
-               static_cast<unsigned long>(window_errors_), static_cast<unsigned long>(window_source_errors_),
-               window_s_);
-  } else {
-    s.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
-  }
+  const std::string down = runner_->sourceDown();
+  s.add("source down", down.empty() ? "no" : down);
+  const AggregatorHealth h =
+      aggregatorHealth(ended_, st.frames, window_errors_, window_source_errors_, window_s_, down);
+  s.summary(static_cast<unsigned char>(h.level), h.message);
 }
 
 namespace {

@@ -52,6 +52,8 @@ class AggregatorRunner {
   uint64_t sourceErrors() const { return source_errors_; }
   const std::string& lastError() const { return last_error_; }
   size_t passes() const { return clock_.wraps() + 1; }
+  // What of the source is down now (a live interface waiting to be reopened), empty while all is up.
+  std::string sourceDown() const { return source_.down(); }
 
  private:
   Aggregator& agg_;
@@ -65,5 +67,17 @@ class AggregatorRunner {
   uint64_t source_errors_ = 0;
   std::string last_error_;
 };
+
+// The can_aggregator node's /diagnostics summary, ROS-free so tests hold it:
+// ERROR while the CAN source is down (naming the interface), WARN before the
+// first frame and while frames were rejected or the source failed in the last
+// window, else OK. The levels are diagnostic_msgs' OK, WARN, ERROR.
+struct AggregatorHealth {
+  enum Level : unsigned char { kOk = 0, kWarn = 1, kError = 2 };
+  Level level = kOk;
+  std::string message;
+};
+AggregatorHealth aggregatorHealth(bool ended, uint64_t frames, uint64_t window_rejected, uint64_t window_source_errors,
+                                  double window_s, const std::string& source_down);
 
 }  // namespace radar_slam

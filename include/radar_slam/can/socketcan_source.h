@@ -54,6 +54,8 @@ class SocketCanSource : public FrameSource {
   std::string describe() const override;
   std::map<std::string, uint64_t> counters() const override;
   bool liveStamps() const override { return true; }  // kernel timestamps
+  // "CAN interface 'can0' down for 1.2 s (end of stream); next retry in 0.4 s", one per interface down.
+  std::string down() const override;
 
   // Is the interface's descriptor open (false while waiting to reconnect)?
   bool isUp(const std::string& iface) const;
@@ -68,9 +70,13 @@ class SocketCanSource : public FrameSource {
     int fd = -1;
     double backoff_s = 0.0;
     double retry_at = 0.0;
+    double down_since = 0.0;
+    std::string why;  // why it went down, or why the last reopen failed
   };
   void start();
-  void markDown(Channel& c, const std::string& why);
+  // `close_fd` false when the descriptor is not ours to close any more
+  // (closed under us: its number may already belong to another file).
+  void markDown(Channel& c, const std::string& why, bool close_fd = true);
   void retryDown();
 
   SocketCanOptions options_;

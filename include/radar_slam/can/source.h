@@ -31,6 +31,9 @@ class FrameSource {
   // Starts again from the first frame (a looping replay); false when the
   // source cannot (a live bus).
   virtual bool rewind() { return false; }
+  // What of the source is down now, one line naming it (a live interface
+  // waiting to be reopened); empty while everything is up.
+  virtual std::string down() const { return std::string(); }
   // True when the frames' stamps are wall time already (kernel timestamps of
   // a live bus), so a replay clock must not shift them.
   virtual bool liveStamps() const { return false; }

@@ -29,6 +29,8 @@ struct AggregatorRosOptions {
   double replay_rate = 1.0;      // ~replay_rate: replay speed factor
   bool restamp = true;           // ~restamp: shift log times so the first frame is "now"
   bool fd_frames = true;         // ~fd_frames: enable CAN FD on live sockets
+  double reconnect_min = 0.1;    // ~reconnect_min: s, first retry after an interface went down
+  double reconnect_max = 5.0;    // ~reconnect_max: s, the back-off ceiling
   bool publish_static_tf = true; // ~publish_static_tf: base_link -> radar_* transforms
   double speed_sigma = kDefaultSpeedSigma;       // ~speed_sigma: m/s, twist covariance
   double yaw_rate_sigma = kDefaultYawRateSigma;  // ~yaw_rate_sigma: rad/s, twist covariance

@@ -206,6 +206,7 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(ego_cli test/python/test_ego_cli.py candump_to_bag radar_slam_offline radar_ego_motion)
   radar_slam_add_pytest(readme test/python/test_readme.py can_aggregator odometry_ekf ddaf mrpt_graphslam radar_ego_motion radar_landmarks)
   radar_slam_add_pytest(robustness test/python/test_robustness.py candump_to_bag radar_slam_offline simulate_garage)
+  radar_slam_add_pytest(robustness_slam test/python/test_robustness_slam.py candump_to_bag radar_slam_offline)
   radar_slam_add_pytest(bundled_lap test/python/test_bundled_lap.py candump_to_bag radar_slam_offline)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
   # The install space on its own (scripts/run_tests.sh runs `catkin_make install` first).

@@ -23,6 +23,7 @@ can::FrameSource::Result AggregatorRunner::read(double timeout_s) {
 AggregatorRunner::Step AggregatorRunner::handle(can::FrameSource::Result r, double wall_now, double stamp_now,
                                                 Aggregator::Output& out) {
   using R = can::FrameSource::Result;
+  source_down_ = source_.down();
   first_of_pass_ = false;
   if (last_frame_wall_ < 0.0) last_frame_wall_ = wall_now;  // the quiet time counts from the start
   switch (r) {

@@ -52,8 +52,11 @@ class AggregatorRunner {
   uint64_t sourceErrors() const { return source_errors_; }
   const std::string& lastError() const { return last_error_; }
   size_t passes() const { return clock_.wraps() + 1; }
-  // What of the source is down now (a live interface waiting to be reopened), empty while all is up.
-  std::string sourceDown() const { return source_.down(); }
+  // What of the source is down (a live interface waiting to be reopened), as
+  // of the last handle(); empty while all is up. Taken in handle() because the
+  // source is only touched on the reading thread: the node's diagnostics read
+  // this copy under its lock.
+  const std::string& sourceDown() const { return source_down_; }
 
  private:
   Aggregator& agg_;
@@ -66,6 +69,7 @@ class AggregatorRunner {
   bool first_of_pass_ = false, ended_ = false, failed_ = false;
   uint64_t source_errors_ = 0;
   std::string last_error_;
+  std::string source_down_;
 };
 
 // The can_aggregator node's /diagnostics summary, ROS-free so tests hold it:

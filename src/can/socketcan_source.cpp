@@ -137,13 +137,17 @@ int SocketCanSource::openRawSocket(const std::string& iface, const SocketCanOpti
   return fd;
 }
 
-SocketCanSource::SocketCanSource(const SocketCanOptions& options) : options_(options), clock_(steadyNow) {
+SocketCanSource::SocketCanSource(const SocketCanOptions& options)
+    : options_(options), clock_(steadyNow), stamp_(wallNowUs) {
   opener_ = [this](const std::string& iface, std::string& error) { return openRawSocket(iface, options_, error); };
   start();
 }
 
-SocketCanSource::SocketCanSource(const SocketCanOptions& options, Opener opener, Clock clock)
-    : options_(options), opener_(std::move(opener)), clock_(clock ? std::move(clock) : Clock(steadyNow)) {
+SocketCanSource::SocketCanSource(const SocketCanOptions& options, Opener opener, Clock clock, StampClock stamp)
+    : options_(options),
+      opener_(std::move(opener)),
+      clock_(clock ? std::move(clock) : Clock(steadyNow)),
+      stamp_(stamp ? std::move(stamp) : StampClock(wallNowUs)) {
   start();
 }
 
@@ -291,7 +295,7 @@ FrameSource::Result SocketCanSource::read(Received& out, double timeout_s) {
     }
     if (!stamped) {
       ++no_timestamp_;
-      out.stamp_us = wallNowUs();
+      out.stamp_us = stamp_();
     }
     if (!options_.filters.empty()) {
       bool pass = false;

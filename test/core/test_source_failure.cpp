@@ -15,6 +15,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -34,8 +35,6 @@ struct Pair {
     EXPECT_EQ(::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, sv), 0);
     reader = sv[0];
     writer = sv[1];
-    const int on = 1;
-    ::setsockopt(reader, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof(on));
   }
   ~Pair() {
     if (writer >= 0) ::close(writer);  // the reader is the source's to close
@@ -47,8 +46,13 @@ class SourceFailure : public ::testing::Test {
   VehicleConfig config = loadVehicleConfig(std::string(CONFIG_DIR) + "/tuktuk.yaml");
   can::RadarProtocol protocol = can::RadarProtocol::load(config.dbc_file, config.mapping_file);
   Aggregator agg{config, protocol, config.aggregation};
-  double now = 100.0;   // the source's clock (s), for the back-off
-  double wall = 100.0;  // the node's wall clock (s), for closing cycles on a quiet bus
+  double now = 100.0;          // the source's clock (s), for the back-off
+  double wall = 1700000000.0;  // the node's wall clock (s), for closing cycles on a quiet bus
+  // The frames' stamps: no kernel timestamp on a socketpair, so the source
+  // stamps each frame with this clock: 0.3 ms on from the last (a full bus),
+  // never before the node's wall time (so a quiet spell shows as a gap).
+  // Nothing here depends on how fast the test runs.
+  int64_t stamp_us = 1700000000000000;
   bool available = true;
   int opens = 0;
   std::vector<std::unique_ptr<Pair>> pairs;
@@ -74,7 +78,11 @@ class SourceFailure : public ::testing::Test {
           pairs.push_back(std::make_unique<Pair>());
           return pairs.back()->reader;
         },
-        [this] { return now; });
+        [this] { return now; },
+        [this] {
+          stamp_us = std::max(stamp_us + 300, static_cast<int64_t>(wall * 1e6));
+          return stamp_us;
+        });
     runner = std::make_unique<AggregatorRunner>(agg, *src, AggregatorRunnerOptions{false, false});
     for (int s = 0; s < 4; ++s) {
       can::RadarStateFields st;
@@ -176,6 +184,7 @@ class SourceFailure : public ::testing::Test {
     EXPECT_EQ(src->counters().at("disconnects"), 1u);
     EXPECT_EQ(src->counters().at("reconnects"), 1u);
     EXPECT_EQ(src->counters().at("frames"), sent);
+    EXPECT_EQ(src->counters().at("no_kernel_timestamp"), sent);  // every stamp from the test's clock
     // The books: every frame sent is counted and used; nothing is rejected.
     EXPECT_EQ(st.frames, sent);
     EXPECT_EQ(st.used, sent);

@@ -41,12 +41,16 @@ class SocketCanSource : public FrameSource {
   // Opens a descriptor for an interface; returns -1 and sets `error` on failure.
   using Opener = std::function<int(const std::string& iface, std::string& error)>;
   using Clock = std::function<double()>;
+  // Stamps (us since the epoch) a frame that came without a kernel timestamp.
+  using StampClock = std::function<int64_t()>;
 
   // Opens every interface now. Throws std::runtime_error with one clear line
   // when SocketCAN is unavailable or an interface does not exist.
   explicit SocketCanSource(const SocketCanOptions& options);
-  // For tests and adapters: the descriptors come from `opener`.
-  SocketCanSource(const SocketCanOptions& options, Opener opener, Clock clock);
+  // For tests and adapters: the descriptors come from `opener`, the back-off
+  // is timed by `clock` (default: steady time) and a frame without a kernel
+  // timestamp is stamped by `stamp` (default: wall time).
+  SocketCanSource(const SocketCanOptions& options, Opener opener, Clock clock, StampClock stamp = nullptr);
   ~SocketCanSource() override;
 
   Result read(Received& out, double timeout_s) override;
@@ -82,6 +86,7 @@ class SocketCanSource : public FrameSource {
   SocketCanOptions options_;
   Opener opener_;
   Clock clock_;
+  StampClock stamp_;
   std::vector<Channel> channels_;
   size_t next_channel_ = 0;
   std::string error_;

@@ -15,17 +15,19 @@ shift || true
 mkdir -p "$ws" && ws="$(cd "$ws" && pwd)"  # absolute: the script changes directory
 jobs="${SAN_JOBS:-2}"
 # Every gtest binary of the package.
-all=(test_can test_robustness test_fault_injection test_aggregator test_ddaf test_ekf test_conversions test_timing_oracle
-     test_sim test_sim_outputs test_slam_deskew test_slam_matching test_slam_engine test_slam_ros)
+all=(test_can test_robustness test_fault_injection test_aggregator test_node_policy test_package_paths test_ddaf test_ekf
+     test_ego_motion test_velocity_fusion test_options test_conversions test_timing_oracle
+     test_sim test_sim_outputs test_slam_options test_slam_deskew test_slam_matching test_slam_engine test_slam_ros)
 tests=("$@")
 # The rostests run under the sanitizers too (rostest starts its own master):
-# the node-level fault tests, with the nodes they start built the same way.
+# the node-level fault tests and the aggregator node's own, with the nodes
+# they start built the same way.
 rostests=()
 targets=("$@")
 if [ ${#tests[@]} -eq 0 ]; then
   tests=("${all[@]}")
-  rostests=(node_fault_silent_radar node_fault_tf node_fault_loop)
-  targets=("${all[@]}" can_aggregator ddaf mrpt_graphslam test_node_faults)
+  rostests=(node_fault_silent_radar node_fault_tf node_fault_loop aggregator_node aggregator_diagnostics)
+  targets=("${all[@]}" can_aggregator ddaf mrpt_graphslam test_node_faults test_aggregator_node test_aggregator_diagnostics)
 fi
 san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 bash "$here/scripts/link_workspace.sh" "$ws"  # links to the repository's entries, no loop

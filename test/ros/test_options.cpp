@@ -169,7 +169,8 @@ TEST(Options, EkfEgoAndAggregatorNodesIncludeTheirComponentsTables) {
             cat({"config", "base_frame"}, keysOf(radar_slam::EgoMotionOptions::table())));
   EXPECT_EQ(namesOf(radar_slam::AggregatorRosOptions::docs()),
             (std::vector<std::string>{"config", "candump_file", "realtime", "replay_rate", "loop", "restamp",
-                                      "fd_frames", "publish_static_tf", "speed_sigma", "yaw_rate_sigma",
+                                      "fd_frames", "reconnect_min", "reconnect_max", "publish_static_tf",
+                                      "speed_sigma", "yaw_rate_sigma",
                                       "shutdown_at_end", "interfaces"}));
   // A node value out of bounds is refused by name (rosparam reads through the same table).
   radar_slam::AggregatorRosOptions a;

@@ -211,6 +211,7 @@ if(CATKIN_ENABLE_TESTING)
     simulate_garage)
   radar_slam_add_pytest(compare_runs test/python/test_compare_runs.py simulate_garage radar_slam_offline)
   radar_slam_add_pytest(robustness test/python/test_robustness.py candump_to_bag radar_slam_offline simulate_garage)
+  radar_slam_add_pytest(robustness_slam test/python/test_robustness_slam.py candump_to_bag radar_slam_offline)
   radar_slam_add_pytest(bundled_lap test/python/test_bundled_lap.py candump_to_bag radar_slam_offline)
   radar_slam_add_pytest(rviz test/python/test_rviz.py ddaf mrpt_graphslam)
   # The install space on its own (scripts/run_tests.sh runs `catkin_make install` first).
@@ -229,7 +230,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_robustness PRIVATE TEST_DATA_DIR="${TEST_DATA_DIR}"
     CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
-  catkin_add_gtest(test_fault_injection test/core/test_fault_injection.cpp)
+  catkin_add_gtest(test_fault_injection test/core/test_fault_injection.cpp test/core/test_source_failure.cpp)
   target_link_libraries(test_fault_injection radar_slam_core ${GTEST_MAIN_LIBRARIES})
   target_compile_definitions(test_fault_injection PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 

@@ -41,12 +41,16 @@ class SocketCanSource : public FrameSource {
   // Opens a descriptor for an interface; returns -1 and sets `error` on failure.
   using Opener = std::function<int(const std::string& iface, std::string& error)>;
   using Clock = std::function<double()>;
+  // Stamps (us since the epoch) a frame that came without a kernel timestamp.
+  using StampClock = std::function<int64_t()>;
 
   // Opens every interface now. Throws std::runtime_error with one clear line
   // when SocketCAN is unavailable or an interface does not exist.
   explicit SocketCanSource(const SocketCanOptions& options);
-  // For tests and adapters: the descriptors come from `opener`.
-  SocketCanSource(const SocketCanOptions& options, Opener opener, Clock clock);
+  // For tests and adapters: the descriptors come from `opener`, the back-off
+  // is timed by `clock` (default: steady time) and a frame without a kernel
+  // timestamp is stamped by `stamp` (default: wall time).
+  SocketCanSource(const SocketCanOptions& options, Opener opener, Clock clock, StampClock stamp = nullptr);
   ~SocketCanSource() override;
 
   Result read(Received& out, double timeout_s) override;
@@ -54,6 +58,8 @@ class SocketCanSource : public FrameSource {
   std::string describe() const override;
   std::map<std::string, uint64_t> counters() const override;
   bool liveStamps() const override { return true; }  // kernel timestamps
+  // "CAN interface 'can0' down for 1.2 s (end of stream); next retry in 0.4 s", one per interface down.
+  std::string down() const override;
 
   // Is the interface's descriptor open (false while waiting to reconnect)?
   bool isUp(const std::string& iface) const;
@@ -68,14 +74,19 @@ class SocketCanSource : public FrameSource {
     int fd = -1;
     double backoff_s = 0.0;
     double retry_at = 0.0;
+    double down_since = 0.0;
+    std::string why;  // why it went down, or why the last reopen failed
   };
   void start();
-  void markDown(Channel& c, const std::string& why);
+  // `close_fd` false when the descriptor is not ours to close any more
+  // (closed under us: its number may already belong to another file).
+  void markDown(Channel& c, const std::string& why, bool close_fd = true);
   void retryDown();
 
   SocketCanOptions options_;
   Opener opener_;
   Clock clock_;
+  StampClock stamp_;
   std::vector<Channel> channels_;
   size_t next_channel_ = 0;
   std::string error_;

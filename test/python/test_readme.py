@@ -56,23 +56,30 @@ def test_readme_table_matches_help(node, bin_dir, src_dir):
         assert readme[name] == value, "~%s: README says %r, the code %r" % (name, readme[name], value)
 
 
-def _readme_config_keys(src_dir):
+def _readme_key_table(src_dir, section, header, prefix, end_marker):
+    """The `prefix.KEY` rows of the table whose header starts with `header`,
+    within the README section that starts at `section` (up to the next
+    `end_marker`): key -> default as written."""
     text = open(os.path.join(src_dir, "README.md")).read()
-    start = text.index("### can_aggregator")
-    end = text.index("\n### ", start + 1)
+    start = text.index(section)
+    end = text.index(end_marker, start + 1)
     keys = {}
     in_table = False
     for line in text[start:end].splitlines():
-        if line.startswith("| config key |"):
+        if line.startswith(header):
             in_table = True
         elif not line.startswith("|"):
             in_table = False
         if not in_table:
             continue
-        m = re.match(r"\|\s*`(aggregation\.[a-z_]+)`\s*\|\s*([^|]*?)\s*\|", line)
+        m = re.match(r"\|\s*`(" + re.escape(prefix) + r"\.[a-z_]+)`\s*\|\s*([^|]*?)\s*\|", line)
         if m:
             keys[m.group(1)] = m.group(2).replace("`", "").strip()
     return keys
+
+
+def _readme_config_keys(src_dir):
+    return _readme_key_table(src_dir, "### can_aggregator", "| config key |", "aggregation", "\n### ")
 
 
 def test_readme_aggregation_keys_match_help(bin_dir, src_dir):
@@ -94,22 +101,7 @@ def test_readme_aggregation_keys_match_help(bin_dir, src_dir):
 
 
 def _readme_sim_keys(src_dir):
-    text = open(os.path.join(src_dir, "README.md")).read()
-    start = text.index("## Garage simulator")
-    end = text.index("\n## ", start + 1)
-    keys = {}
-    in_table = False
-    for line in text[start:end].splitlines():
-        if line.startswith("| simulate_garage key |"):
-            in_table = True
-        elif not line.startswith("|"):
-            in_table = False
-        if not in_table:
-            continue
-        m = re.match(r"\|\s*`(sim\.[a-z_]+)`\s*\|\s*([^|]*?)\s*\|", line)
-        if m:
-            keys[m.group(1)] = m.group(2).replace("`", "").strip()
-    return keys
+    return _readme_key_table(src_dir, "## Garage simulator", "| simulate_garage key |", "sim", "\n## ")
 
 
 def test_readme_simulator_keys_match_help(bin_dir, src_dir):

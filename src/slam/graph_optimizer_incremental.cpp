@@ -118,8 +118,11 @@ struct IncrementalGraphOptimizer::Impl {
   Impl() { start(); }
   Impl(const Impl& o)
       : slot(o.slot), slot_node(o.slot_node), capacity(o.capacity), root(o.root), edges(o.edges),
-        residuals(o.residuals), pending(o.pending), W(o.W), S(o.S), stats(o.stats) {
+        residuals(o.residuals), pending(o.pending), W(o.W), stats(o.stats) {
     start();
+    // S is computed only with edges pending; a default-constructed LDLT leaves
+    // its status uninitialised, so copying it is a load of an invalid enum (UBSan).
+    if (!o.pending.empty()) S = o.S;
     if (o.L) L = cholmod_copy_factor(o.L, &c);
   }
   ~Impl() {
@@ -254,7 +257,6 @@ struct IncrementalGraphOptimizer::Impl {
     return std::all_of(z.begin(), z.end(), [](double v) { return std::isfinite(v); });
   }
 
-  // Appends edges to the low-rank part: W's new columns, S again.
   // Appends edges to the low-rank part: W's new columns, S again. With them,
   // in the same solve (one pass over the factor for all right-hand sides),
   // extra_solved = M⁻¹ extra; left empty when there is no edge to add.

@@ -82,22 +82,27 @@ def _readme_config_keys(src_dir):
     return _readme_key_table(src_dir, "### can_aggregator", "| config key |", "aggregation", "\n### ")
 
 
-def test_readme_aggregation_keys_match_help(bin_dir, src_dir):
-    """can_aggregator's configuration-key table (the aggregation: section)
-    against the keys its --help prints from AggregatorOptions' table."""
-    out = subprocess.run([os.path.join(bin_dir, "can_aggregator"), "--help"], capture_output=True, text=True,
+def _assert_help_keys_match_readme(bin_dir, tool, prefix, readme):
+    """`tool --help`'s `prefix.KEY  default` lines against the README table
+    `readme` (key -> default): the same keys, the same defaults."""
+    out = subprocess.run([os.path.join(bin_dir, tool), "--help"], capture_output=True, text=True,
                          check=True).stdout
     helped = {}
     for line in out.splitlines():
-        m = re.match(r"\s+(aggregation\.[a-z_]+)\s+(\S+)", line)
+        m = re.match(r"\s+(" + re.escape(prefix) + r"\.[a-z_]+)\s+(\S+)", line)
         if m:
             helped[m.group(1)] = m.group(2)
-    readme = _readme_config_keys(src_dir)
-    assert helped, "no aggregation.* keys in can_aggregator --help"
+    assert helped, "no %s.* keys in %s --help" % (prefix, tool)
     assert set(readme) == set(helped), "README has %s, --help has %s" % (
         sorted(set(readme) - set(helped)), sorted(set(helped) - set(readme)))
     for name, value in helped.items():
         assert readme[name] == value, "%s: README says %r, the code %r" % (name, readme[name], value)
+
+
+def test_readme_aggregation_keys_match_help(bin_dir, src_dir):
+    """can_aggregator's configuration-key table (the aggregation: section)
+    against the keys its --help prints from AggregatorOptions' table."""
+    _assert_help_keys_match_readme(bin_dir, "can_aggregator", "aggregation", _readme_config_keys(src_dir))
 
 
 def _readme_sim_keys(src_dir):
@@ -108,16 +113,4 @@ def test_readme_simulator_keys_match_help(bin_dir, src_dir):
     """The simulator section's key table (simulate_garage --set sim.KEY, and
     --laps, --speed, --seed, --start-time) against the keys its --help prints
     from SimulatorOptions' table."""
-    out = subprocess.run([os.path.join(bin_dir, "simulate_garage"), "--help"], capture_output=True, text=True,
-                         check=True).stdout
-    helped = {}
-    for line in out.splitlines():
-        m = re.match(r"\s+(sim\.[a-z_]+)\s+(\S+)", line)
-        if m:
-            helped[m.group(1)] = m.group(2)
-    readme = _readme_sim_keys(src_dir)
-    assert helped, "no sim.* keys in simulate_garage --help"
-    assert set(readme) == set(helped), "README has %s, --help has %s" % (
-        sorted(set(readme) - set(helped)), sorted(set(helped) - set(readme)))
-    for name, value in helped.items():
-        assert readme[name] == value, "%s: README says %r, the code %r" % (name, readme[name], value)
+    _assert_help_keys_match_readme(bin_dir, "simulate_garage", "sim", _readme_sim_keys(src_dir))

@@ -142,6 +142,15 @@ void Aggregator::noteTime(const can::Received& r, Time t, Output& out) {
     char d[96];
     std::snprintf(d, sizeof(d), "time jumped back %.3f s; assembly reset", last_stamp_ - t);
     reject(Reject::kTimeBackwards, -1, r, [&] { return std::string(d); });
+    // What was assembled before the jump is published, not dropped: a quality
+    // frame still waiting for its detection is counted, each open cycle is
+    // closed (as short when it was) and the pending cloud goes out.
+    for (size_t i = 0; i < open_.size(); ++i) {
+      rejectHeldQuality(static_cast<int>(i), " (assembly reset)");
+      open_[i].early_quality.clear();
+      open_[i].early_frames.clear();
+    }
+    finish(out);
     reset();
     last_stamp_ = t;
   }

@@ -254,9 +254,12 @@ TEST_F(Fixture, TimeJumpingBackwardsResetsAssembly) {
   EXPECT_EQ(count(Reject::kTimeBackwards), 1u);
   EXPECT_EQ(agg.stats().resets, 1u);
   push(10.001, detection(0, 0, 5, 0));
-  ASSERT_EQ(out.cycles.size(), 1u);
-  EXPECT_NEAR(out.cycles[0].status_stamp, 10.0, 1e-9);
-  EXPECT_FALSE(out.cycles[0].short_cycle);
+  // The cycle open before the jump is published (short), then the new one.
+  ASSERT_EQ(out.cycles.size(), 2u);
+  EXPECT_NEAR(out.cycles[0].status_stamp, 100.0, 1e-9);
+  EXPECT_TRUE(out.cycles[0].short_cycle);
+  EXPECT_NEAR(out.cycles[1].status_stamp, 10.0, 1e-9);
+  EXPECT_FALSE(out.cycles[1].short_cycle);
 }
 
 // No input crashes the aggregator: random frames on the mapped ids (random
@@ -421,6 +424,31 @@ TEST_F(Bare, AQualityFrameHeldAcrossAResetIsCounted) {
     named = named || (r.first == Reject::kQualityWithoutDetection &&
                       r.second == "FL quality for detection id 1 (assembly reset)");
   EXPECT_TRUE(named);
+}
+
+// A jump back in time resets the assembly, but what was assembled before it
+// is published (closed as short), not dropped with the old state.
+TEST_F(Bare, ACycleOpenWhenTimeJumpsBackIsPublishedNotDropped) {
+  push(1.0, status(0, 2));
+  push(1.0003, detection(0, 0, 5, 0));  // one detection of two: the cycle is open
+  push(1.0006, status(1, 1));
+  push(1.0009, detection(1, 0, 7, 0));  // FR's cycle is whole but its cloud is pending
+  ASSERT_TRUE(out.clouds.empty());
+  push(0.2, status(2, 0));  // time jumps back 0.8 s
+  EXPECT_EQ(agg.stats().resets, 1u);
+  size_t before = 0;  // the cycles of before the jump (RL's empty one after it closes at once)
+  bool fl_short = false;
+  for (const auto& c : out.cycles) {
+    before += c.status_stamp >= 1.0;
+    fl_short = fl_short || (c.unit == 0 && c.short_cycle && c.detections.size() == 1u);
+  }
+  EXPECT_EQ(before, 2u);
+  EXPECT_TRUE(fl_short);
+  size_t points = 0;
+  for (const auto& c : out.clouds) points += c.points.size();
+  EXPECT_EQ(points, 2u) << "both detections reach a cloud";
+  agg.finish(out);
+  EXPECT_EQ(agg.stats().used, agg.stats().frames) << "time_backwards is an event, every frame is used";
 }
 
 TEST_F(Bare, AUnitWithoutQualityWaitsOnlyForItsFirstCycle) {

@@ -22,7 +22,8 @@
 // vehicle_copy_ignored.
 //
 // Books: after finish(), stats().frames == used + the frames rejected by
-// reason (time_backwards is an event, not a frame rejection).
+// reason (time_backwards is an event, not a frame rejection). A jump back in
+// time publishes what was assembled before it, then resets the assembly.
 //
 // Aggregation: closed unit cycles gather in a pending cloud, which is
 // published when every configured unit has contributed, when a unit comes

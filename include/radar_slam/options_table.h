@@ -331,9 +331,13 @@ class OptionTable {
   static std::string label(const Key& k, const std::string& prefix) {
     return prefix.empty() ? "parameter '" + paramName(k) + "'" : prefix + k.name;
   }
+  // Whole numbers in full ("2147483647", not "2.14748e+09"), others as %g.
   static std::string num(double v) {
     std::ostringstream s;
-    s << v;
+    if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 1e15)
+      s << static_cast<long long>(v);
+    else
+      s << v;
     return s.str();
   }
   static void check(const Key& k, double v, const std::string& prefix) {

@@ -312,9 +312,9 @@ TEST(VelocityFusion, KeyTableRefusesByName) {
     return "";
   };
   EXPECT_EQ(refusal("accel_sigma", "0"), "--set odometry.accel_sigma: 0 is outside (0, 1000] m/s^2/sqrtHz");
-  EXPECT_EQ(refusal("radar_gate", "-1"), "--set odometry.radar_gate: -1 is outside [0, 1e+06]");
+  EXPECT_EQ(refusal("radar_gate", "-1"), "--set odometry.radar_gate: -1 is outside [0, 1000000]");
   EXPECT_EQ(refusal("use_gyro", "yes"), "--set odometry.use_gyro: 'yes' is not true or false");
-  EXPECT_EQ(refusal("max_gap", "inf"), "--set odometry.max_gap: inf is outside (0, 1e+06] s");
+  EXPECT_EQ(refusal("max_gap", "inf"), "--set odometry.max_gap: inf is outside (0, 1000000] s");
   EXPECT_NE(refusal("initial_pose_sigma", "1").find("unknown key"), std::string::npos);
   // Across keys: max_gap below max_dt, and wheels or gyro off without the radar.
   o.ekf.max_gap = 0.1;

@@ -160,6 +160,12 @@ void SocketCanSource::start() {
     c.iface = iface;
     std::string err;
     c.fd = opener_(iface, err);
+    if (c.fd < 0 && options_.retry_at_start) {
+      channels_.push_back(c);
+      markDown(channels_.back(), err, false);
+      --disconnects_;  // never connected: not a disconnect
+      continue;
+    }
     if (c.fd < 0) {
       for (auto& o : channels_)
         if (o.fd >= 0) ::close(o.fd);

@@ -54,8 +54,41 @@ AggregatorRosOptions AggregatorRosOptions::fromParams(const ros::NodeHandle& pnh
 std::vector<ParamDoc> AggregatorRosOptions::docs() {
   std::vector<ParamDoc> d = table().docs();
   // A list, read where the sockets are opened (its default comes from the configuration).
-  d.push_back({"interfaces", "from the config", "", "live: CAN interfaces to open"});
+  d.push_back({"interfaces", "from the config", "", "live: CAN interfaces to open: a list, or one string (\"can0,can1\") as a command line gives it"});
   return d;
+}
+
+// ~interfaces as a YAML list (a launch file's rosparam) or one string, as a
+// command line gives it ("_interfaces:=can0,can1" or "[can0, can1]").
+std::vector<std::string> interfaceList(XmlRpc::XmlRpcValue& v) {
+  std::vector<std::string> out;
+  auto add = [&](std::string name) {
+    if (name.empty()) return;
+    if (name.size() > 15) throw std::runtime_error("parameter 'interfaces': '" + name + "' is longer than a CAN interface name (15 characters)");
+    out.push_back(name);
+  };
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeString) {
+    std::string name;
+    for (char c : static_cast<std::string>(v)) {
+      if (c == ',' || c == ' ' || c == '[' || c == ']' || c == '\'' || c == '"') {
+        add(name);
+        name.clear();
+      } else {
+        name += c;
+      }
+    }
+    add(name);
+  } else if (v.getType() == XmlRpc::XmlRpcValue::TypeArray) {
+    for (int i = 0; i < v.size(); ++i) {
+      if (v[i].getType() != XmlRpc::XmlRpcValue::TypeString)
+        throw std::runtime_error("parameter 'interfaces': element " + std::to_string(i) + " is not a string");
+      add(static_cast<std::string>(v[i]));
+    }
+  } else {
+    throw std::runtime_error("parameter 'interfaces': must be a list of CAN interface names or one string");
+  }
+  if (out.empty()) throw std::runtime_error("parameter 'interfaces': no CAN interface named");
+  return out;
 }
 
 std::unique_ptr<can::FrameSource> makeFrameSource(const AggregatorRosOptions& o, const VehicleConfig& config,
@@ -71,11 +104,13 @@ std::unique_ptr<can::FrameSource> makeFrameSource(const AggregatorRosOptions& o,
   std::vector<std::string> ifaces;
   for (const auto& u : config.units)
     if (std::find(ifaces.begin(), ifaces.end(), u.can_interface) == ifaces.end()) ifaces.push_back(u.can_interface);
-  pnh.param("interfaces", ifaces, ifaces);
+  XmlRpc::XmlRpcValue v;
+  if (pnh.getParam("interfaces", v)) ifaces = interfaceList(v);
   so.interfaces = ifaces;
   so.fd_frames = o.fd_frames;
   so.reconnect_min_s = o.reconnect_min;
   so.reconnect_max_s = o.reconnect_max;
+  so.retry_at_start = true;  // an interface not up yet is an ERROR and retried, not a dead node
   return std::make_unique<can::SocketCanSource>(so);
 }
 
@@ -119,6 +154,8 @@ AggregatorRos::AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, std::uniqu
 
   ROS_INFO("can_aggregator: %zu radar units from %s, reading %s", config_.units.size(), options_.config.c_str(),
            source_->describe().c_str());
+  if (!source_->down().empty()) ROS_ERROR("can_aggregator: %s", source_->down().c_str());
+  copySourceState(ros::WallTime::now().toSec());
   thread_ = std::thread(&AggregatorRos::run, this);
 }
 
@@ -139,9 +176,13 @@ void AggregatorRos::run() {
     const uint64_t errors_before = runner_->sourceErrors();
     const Step step = runner_->handle(r, ros::WallTime::now().toSec(), ros::Time::now().toSec(), out);
     if (runner_->sourceErrors() != errors_before) last_reject_ = runner_->lastError();
+    if (step != Step::kFrame || ros::WallTime::now().toSec() - source_copied_wall_ > 0.2)
+      copySourceState(ros::WallTime::now().toSec());
     if (step == Step::kFrame && runner_->firstOfPass() && options_.publish_static_tf && !source_->liveStamps())
       static_tf_.sendTransform(ros_conv::radarStaticTransforms(config_, runner_->lastLogTime() + runner_->offset()));
     if (step == Step::kBadInput) ROS_WARN_THROTTLE(5.0, "%s", last_reject_.c_str());
+    if (step == Step::kQuiet && !runner_->sourceDown().empty())
+      ROS_ERROR_THROTTLE(10.0, "can_aggregator: %s", runner_->sourceDown().c_str());
     if (step == Step::kEnded && runner_->failed()) ROS_ERROR("can_aggregator: %s", last_reject_.c_str());
     publish(out);
     if (step == Step::kEnded) {
@@ -153,6 +194,12 @@ void AggregatorRos::run() {
       return;
     }
   }
+}
+
+void AggregatorRos::copySourceState(double wall_now) {
+  source_text_ = source_->describe();
+  source_counters_ = source_->counters();
+  source_copied_wall_ = wall_now;
 }
 
 void AggregatorRos::publish(Aggregator::Output& out) {
@@ -184,8 +231,8 @@ void AggregatorRos::publish(Aggregator::Output& out) {
 void AggregatorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto& st = aggregator_->stats();
-  s.add("source", source_->describe());
-  for (const auto& kv : source_->counters()) s.add("source " + kv.first, kv.second);
+  s.add("source", source_text_);
+  for (const auto& kv : source_counters_) s.add("source " + kv.first, kv.second);
   s.add("source errors", runner_->sourceErrors());
   s.add("frames", st.frames);
   s.add("frames used", st.used);

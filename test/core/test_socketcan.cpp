@@ -190,3 +190,50 @@ TEST(SocketCan, OpeningAMissingInterfaceIsAClearError) {
     EXPECT_EQ(what.find('\n'), std::string::npos);
   }
 }
+
+// The live node's choice (retry_at_start): an interface that is not there at
+// start is down, named with the reason and retried, and read once it appears.
+TEST(SocketCan, AnInterfaceMissingAtStartIsRetriedWhenAsked) {
+  double now = 0.0;
+  std::vector<Pair> pairs(1);
+  int opens = 0;
+  bool available = false;
+  SocketCanOptions o;
+  o.reconnect_min_s = 0.1;
+  o.reconnect_max_s = 0.4;
+  o.retry_at_start = true;
+  SocketCanSource src(
+      o,
+      [&](const std::string& iface, std::string& err) {
+        ++opens;
+        if (!available) {
+          err = "CAN interface '" + iface + "' does not exist";
+          return -1;
+        }
+        return pairs.back().reader;
+      },
+      [&] { return now; });
+  EXPECT_EQ(opens, 1);
+  EXPECT_FALSE(src.isUp("can0"));
+  const std::string d = src.down();
+  EXPECT_NE(d.find("CAN interface 'can0' down for 0.0 s (CAN interface 'can0' does not exist); next retry in 0.1 s"),
+            std::string::npos)
+      << d;
+  EXPECT_EQ(d.find('\n'), std::string::npos);
+  Received r;
+  EXPECT_EQ(src.read(r, 0.0), FrameSource::Result::kTimeout);
+  now = 0.11;
+  src.read(r, 0.0);
+  EXPECT_EQ(opens, 2);  // still missing: the back-off doubles
+  available = true;
+  now = 0.25;
+  src.read(r, 0.0);
+  EXPECT_EQ(opens, 2);
+  now = 0.32;
+  send(pairs.back().writer, frame("123#01"));
+  ASSERT_EQ(src.read(r, 1.0), FrameSource::Result::kFrame);
+  EXPECT_EQ(opens, 3);
+  EXPECT_TRUE(src.down().empty());
+  EXPECT_EQ(src.counters().at("disconnects"), 0u) << "never connected: not a disconnect";
+  EXPECT_EQ(src.counters().at("reconnects"), 1u);
+}

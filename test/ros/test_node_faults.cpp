@@ -4,8 +4,10 @@
 //    6 s of the bundled lap's CAN log with FR silent from 2 s on.
 //  - node_fault_tf.test: the ddaf node; this test is its tf and its clouds,
 //    and stops tf for a while.
+//  - node_fault_can_down.test: can_aggregator, started here on a SocketCAN
+//    interface that cannot be opened.
 //  - node_fault_loop.test: rosbag play -l of the bundled bag's first seconds,
-//    looping, through ddaf and mrpt_graphslam.
+//    looping, through ddaf, radar_landmarks and mrpt_graphslam.
 // Waits have generous limits; nothing here asserts a speed.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
@@ -232,6 +234,46 @@ TEST(NodeFaults, SilentRadarIsNamedAndTheOthersGoOn) {
   EXPECT_EQ(core.units[0].missing_in_cloud, 0u);
 }
 
+// The live CAN source down: can_aggregator on a SocketCAN interface that
+// cannot be opened (this kernel has no AF_CAN; a kernel with it has no such
+// interface). The node does not die or block: /diagnostics goes on at 1 Hz,
+// the aggregator's status is ERROR naming the interface, how long it has been
+// down and the next retry, and it stays so while the node retries with its
+// back-off. (Recovery, with frames resuming and the books, is
+// test_source_failure's, over socketpairs with the same source and loop.)
+TEST(NodeFaults, CanInterfaceDownIsAnErrorNamingItAndTheNodeRetries) {
+  ros::NodeHandle nh;
+  Diagnostics diag(nh);
+  const std::string iface = "rs_test_can0";
+  Child node({AGGREGATOR_BIN, "__name:=can_aggregator", "_config:=" + kConfig, "_interfaces:=[" + iface + "]",
+              "_reconnect_min:=0.2", "_reconnect_max:=1.0"});
+  ASSERT_TRUE(node.started());
+  const std::string named = "CAN interface '" + iface + "' down";
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return diag.has("CAN aggregator") && diag.get("CAN aggregator").level == DiagnosticStatus::ERROR &&
+               diag.get("CAN aggregator").message.find(named) != std::string::npos;
+      },
+      30.0))
+      << diag.get("CAN aggregator").message;
+  const auto first = diag.get("CAN aggregator");
+  EXPECT_NE(first.message.find("next retry in"), std::string::npos) << first.message;
+  EXPECT_NE(Diagnostics::value(first, "source down").find(named), std::string::npos);
+  EXPECT_EQ(Diagnostics::count(first, "frames"), 0u);
+  // Three more diagnostics later: still ERROR, still named, down for longer.
+  const size_t arrays = diag.arrays();
+  ASSERT_TRUE(waitFor([&] { return diag.arrays() >= arrays + 3; }, 30.0)) << "no /diagnostics: the node blocked";
+  const auto later = diag.get("CAN aggregator");
+  EXPECT_EQ(later.level, DiagnosticStatus::ERROR) << later.message;
+  EXPECT_NE(later.message.find(named), std::string::npos) << later.message;
+  auto downFor = [](const std::string& m) {
+    const size_t at = m.find(" for ");
+    return at == std::string::npos ? -1.0 : std::atof(m.c_str() + at + 5);
+  };
+  EXPECT_GT(downFor(later.message), downFor(first.message) + 1.0) << first.message << " / " << later.message;
+  EXPECT_EQ(Diagnostics::value(later, "source"), "SocketCAN " + iface + "(down)");
+}
+
 namespace {
 
 // A cloud of a few points ahead of the vehicle, all measured at the stamp.
@@ -381,6 +423,9 @@ TEST(NodeFaults, LoopingBagResetsTheChainOncePerWrap) {
   const auto slam = diag.byPrefix("SLAM");
   EXPECT_EQ(Diagnostics::count(ddaf, "time resets"), seen) << ddaf.name;
   EXPECT_EQ(Diagnostics::count(slam, "resets (time went backwards)"), seen) << slam.name;
+  const auto landmarks = diag.byPrefix("Radar landmarks");
+  EXPECT_EQ(Diagnostics::count(landmarks, "time resets"), seen) << landmarks.name;
+  EXPECT_GT(Diagnostics::count(landmarks, "clouds"), 0u) << landmarks.name;
   EXPECT_EQ(Diagnostics::count(ddaf, "clouds dropped: no tf"), 0u);
   // The SLAM kept what it had built before each wrap: exactly one segment a wrap.
   std::string dir;

@@ -201,3 +201,35 @@ TEST(Options, DdafScanTimeIsShownAsTheConfiguredCycle) {
   for (const auto& d : ConverterOptions::table().docs(false))
     if (d.name == "scan_time") EXPECT_EQ(d.value, "0.072");  // the converter's own default (the documented cycle), for --set ddaf.scan_time
 }
+
+// ~interfaces from a launch file (a YAML list) or from a command line
+// (_interfaces:=... is one string to roscpp): the same names either way; a
+// wrong type or no name is an error naming the parameter, never the
+// configuration's interfaces taken silently instead.
+TEST(Options, CanInterfacesFromAListOrOneString) {
+  using radar_slam::interfaceList;
+  XmlRpc::XmlRpcValue list;
+  list[0] = std::string("can0");
+  list[1] = std::string("can1");
+  EXPECT_EQ(interfaceList(list), (std::vector<std::string>{"can0", "can1"}));
+  for (const char* text : {"can0,can1", "[can0, can1]", "can0 can1", "['can0', \"can1\"]"}) {
+    XmlRpc::XmlRpcValue v(std::string{text});
+    EXPECT_EQ(interfaceList(v), (std::vector<std::string>{"can0", "can1"})) << text;
+  }
+  auto refusal = [](XmlRpc::XmlRpcValue v) {
+    try {
+      interfaceList(v);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(refusal(XmlRpc::XmlRpcValue(3)), "parameter 'interfaces': must be a list of CAN interface names or one string");
+  EXPECT_EQ(refusal(XmlRpc::XmlRpcValue(std::string("[]"))), "parameter 'interfaces': no CAN interface named");
+  XmlRpc::XmlRpcValue mixed;
+  mixed[0] = std::string("can0");
+  mixed[1] = 7;
+  EXPECT_EQ(refusal(mixed), "parameter 'interfaces': element 1 is not a string");
+  EXPECT_EQ(refusal(XmlRpc::XmlRpcValue(std::string("can_interface_too_long"))),
+            "parameter 'interfaces': 'can_interface_too_long' is longer than a CAN interface name (15 characters)");
+}

@@ -29,6 +29,10 @@ struct SocketCanOptions {
   std::vector<IdFilter> filters;     // empty: every frame
   double reconnect_min_s = 0.1;      // first retry after an interface went down
   double reconnect_max_s = 5.0;      // back-off ceiling
+  // An interface that cannot be opened at start: an error (false: a tool that
+  // sends or listens once) or down and retried like one that went away (true:
+  // the live node, whose interfaces or CAN modules may come up after it).
+  bool retry_at_start = false;
 };
 
 // Kernel frame layout <-> Frame. Returns the number of bytes (16 or 72).

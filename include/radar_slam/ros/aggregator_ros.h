@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <memory>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -46,6 +47,9 @@ struct AggregatorRosOptions {
 
 // The node's frame source from its options: the candump log, or SocketCAN on
 // ~interfaces (default: the configuration's).
+// ~interfaces: a YAML list of names or one string ("can0,can1", "[can0 can1]",
+// as a command line's _interfaces:=... gives it); throws naming the parameter.
+std::vector<std::string> interfaceList(XmlRpc::XmlRpcValue& v);
 std::unique_ptr<can::FrameSource> makeFrameSource(const AggregatorRosOptions& o, const VehicleConfig& config,
                                                  const ros::NodeHandle& pnh);
 
@@ -82,6 +86,12 @@ class AggregatorRos {
   std::atomic<bool> stop_{false};
   std::atomic<bool> ended_{false};
   std::string last_reject_;
+  // The source's description and counters, copied by the reading thread
+  // under mutex_ (the source itself is read without the lock).
+  std::string source_text_;
+  std::map<std::string, uint64_t> source_counters_;
+  double source_copied_wall_ = -1.0;
+  void copySourceState(double wall_now);
   // Per-unit rate windows (each unit its own, so one unit's update cannot
   // shorten another's window) and the aggregator's rejection window.
   std::vector<uint64_t> last_cycles_;

@@ -141,6 +141,16 @@ void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     ROS_WARN("radar_landmarks: %s", last_problem_.c_str());
   }
   frame_ = msg->header.frame_id;
+  if (!last_stamp_.isZero() && msg->header.stamp < last_stamp_) {
+    // A looping replay or a restarted clock: the odometry frame starts again,
+    // so the landmarks of the old one are cleared, as the other nodes reset.
+    ++time_resets_;
+    det_ = std::make_unique<LandmarkDetector>(options_.landmarks);
+    last_problem_ = "ddaf/points stamp went back " + std::to_string((last_stamp_ - msg->header.stamp).toSec()) +
+                    " s: landmarks cleared";
+    ROS_WARN("radar_landmarks: %s", last_problem_.c_str());
+  }
+  last_stamp_ = msg->header.stamp;
   pcl::PointCloud<PclBeamPoint> cloud;
   pcl::fromROSMsg(*msg, cloud);
   std::vector<LandmarkInput> in;
@@ -161,6 +171,7 @@ void LandmarksRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("clouds", received_);
   s.add("bad clouds", bad_clouds_);
   s.add("frame changes", frame_changes_);
+  s.add("time resets", time_resets_);
   s.add("points", st.points);
   s.add("points below min_point_rcs or non-finite", st.points_weak);
   s.add("clusterings", st.clusterings);

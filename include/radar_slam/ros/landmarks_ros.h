@@ -50,7 +50,8 @@ class LandmarksRos {
   diagnostic_updater::Updater updater_;
   ros::WallTimer diag_timer_;
   std::mutex mutex_;
-  uint64_t received_ = 0, bad_clouds_ = 0, frame_changes_ = 0;
+  uint64_t received_ = 0, bad_clouds_ = 0, frame_changes_ = 0, time_resets_ = 0;
+  ros::Time last_stamp_;  // of the last cloud used
   std::string frame_, last_problem_;
 };
 

@@ -6,6 +6,7 @@
        roslaunch radar_slam tuktuk.launch candump_file:=bags/garage_cars1_reflectors_low.candump.gz rviz:=true -->
   <arg name="config" default="$(find radar_slam)/config/tuktuk.yaml" doc="vehicle configuration"/>
   <arg name="candump_file" default="" doc="replay this candump log (real time) instead of live SocketCAN"/>
+  <arg name="replay_rate" default="1.0" doc="replay speed factor of candump_file"/>
   <arg name="nodelet" default="true" doc="aggregator, EKF, DDAF and SLAM as nodelets in one manager"/>
   <arg name="manager" default="radar_manager" doc="nodelet manager name"/>
   <arg name="converter" default="ddaf" doc="ddaf or closest"/>
@@ -21,6 +22,7 @@
   <include file="$(find radar_slam)/launch/aggregator.launch">
     <arg name="config" value="$(arg config)"/>
     <arg name="candump_file" value="$(arg candump_file)"/>
+    <arg name="replay_rate" value="$(arg replay_rate)"/>
     <arg name="nodelet" value="$(arg nodelet)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="start_manager" value="false"/>

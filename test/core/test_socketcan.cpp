@@ -8,6 +8,10 @@
 
 #include <chrono>
 #include <cstring>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "radar_slam/can/candump.h"
 #include "radar_slam/can/socketcan_source.h"
@@ -40,6 +44,32 @@ struct Pair {
     const int on = 1;
     ::setsockopt(reader, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof(on));
   }
+};
+
+// A CAN interface that comes and goes: every successful open is a new
+// socketpair (its writer is the bus), an open while !available fails with
+// `why`; `now` is the source's clock.
+struct FlakyInterface {
+  double now = 0.0;
+  std::vector<Pair> pairs;
+  int opens = 0;
+  bool available = true;
+  std::string why = "is down";
+  std::unique_ptr<SocketCanSource> open(const SocketCanOptions& o) {
+    return std::make_unique<SocketCanSource>(
+        o,
+        [this](const std::string& iface, std::string& err) {
+          ++opens;
+          if (!available) {
+            err = "CAN interface '" + iface + "' " + why;
+            return -1;
+          }
+          pairs.emplace_back();
+          return pairs.back().reader;
+        },
+        [this] { return now; });
+  }
+  int writer() const { return pairs.back().writer; }
 };
 
 int64_t nowUs() {
@@ -118,61 +148,39 @@ TEST(SocketCan, IdFiltersDropOtherFrames) {
 }
 
 TEST(SocketCan, RecoversWithBackoffWhenTheInterfaceGoesDown) {
-  double now = 0.0;
-  std::vector<Pair> pairs(1);
-  int opens = 0;
-  bool available = true;
+  FlakyInterface bus;
   SocketCanOptions o;
   o.reconnect_min_s = 0.1;
   o.reconnect_max_s = 0.4;
-  SocketCanSource src(
-      o,
-      [&](const std::string& iface, std::string& err) {
-        ++opens;
-        if (!available) {
-          err = "interface " + iface + " is down";
-          return -1;
-        }
-        if (opens > 1) pairs.emplace_back();
-        return pairs.back().reader;
-      },
-      [&] { return now; });
+  auto src = bus.open(o);
   Received r;
-  send(pairs.back().writer, frame("123#01"));
-  ASSERT_EQ(src.read(r, 1.0), FrameSource::Result::kFrame);
+  send(bus.writer(), frame("123#01"));
+  ASSERT_EQ(src->read(r, 1.0), FrameSource::Result::kFrame);
 
-  ::close(pairs.back().writer);  // the interface goes away
-  available = false;
-  EXPECT_EQ(src.read(r, 1.0), FrameSource::Result::kBadInput);
-  EXPECT_FALSE(src.isUp("can0"));
-  EXPECT_NE(src.lastError().find("down"), std::string::npos);
+  ::close(bus.writer());  // the interface goes away
+  bus.available = false;
+  EXPECT_EQ(src->read(r, 1.0), FrameSource::Result::kBadInput);
+  EXPECT_FALSE(src->isUp("can0"));
+  EXPECT_NE(src->lastError().find("down"), std::string::npos);
   // Retries happen at 0.1 s, then 0.2 s later, then capped at 0.4 s.
-  now = 0.05;
-  src.read(r, 0.0);
-  EXPECT_EQ(opens, 1);
-  now = 0.11;
-  src.read(r, 0.0);
-  EXPECT_EQ(opens, 2);
-  now = 0.25;
-  src.read(r, 0.0);
-  EXPECT_EQ(opens, 2);
-  now = 0.32;
-  src.read(r, 0.0);
-  EXPECT_EQ(opens, 3);
-  available = true;
-  now = 0.70;
-  src.read(r, 0.0);
-  EXPECT_EQ(opens, 3);  // next retry at 0.72
-  now = 0.73;
-  FrameSource::Result st = src.read(r, 0.0);
-  EXPECT_EQ(opens, 4);
-  EXPECT_TRUE(src.isUp("can0"));
-  send(pairs.back().writer, frame("125#03"));
-  st = src.read(r, 1.0);
-  ASSERT_EQ(st, FrameSource::Result::kFrame);
+  for (const auto& step : std::vector<std::pair<double, int>>{{0.05, 1}, {0.11, 2}, {0.25, 2}, {0.32, 3}}) {
+    bus.now = step.first;
+    src->read(r, 0.0);
+    EXPECT_EQ(bus.opens, step.second) << "at " << step.first << " s";
+  }
+  bus.available = true;
+  bus.now = 0.70;
+  src->read(r, 0.0);
+  EXPECT_EQ(bus.opens, 3);  // next retry at 0.72
+  bus.now = 0.73;
+  src->read(r, 0.0);
+  EXPECT_EQ(bus.opens, 4);
+  EXPECT_TRUE(src->isUp("can0"));
+  send(bus.writer(), frame("125#03"));
+  ASSERT_EQ(src->read(r, 1.0), FrameSource::Result::kFrame);
   EXPECT_EQ(r.frame.id, 0x125u);
-  EXPECT_EQ(src.counters().at("reconnects"), 1u);
-  EXPECT_EQ(src.counters().at("disconnects"), 1u);
+  EXPECT_EQ(src->counters().at("reconnects"), 1u);
+  EXPECT_EQ(src->counters().at("disconnects"), 1u);
 }
 
 TEST(SocketCan, OpeningAMissingInterfaceIsAClearError) {
@@ -194,46 +202,36 @@ TEST(SocketCan, OpeningAMissingInterfaceIsAClearError) {
 // The live node's choice (retry_at_start): an interface that is not there at
 // start is down, named with the reason and retried, and read once it appears.
 TEST(SocketCan, AnInterfaceMissingAtStartIsRetriedWhenAsked) {
-  double now = 0.0;
-  std::vector<Pair> pairs(1);
-  int opens = 0;
-  bool available = false;
+  FlakyInterface bus;
+  bus.available = false;
+  bus.why = "does not exist";
   SocketCanOptions o;
   o.reconnect_min_s = 0.1;
   o.reconnect_max_s = 0.4;
   o.retry_at_start = true;
-  SocketCanSource src(
-      o,
-      [&](const std::string& iface, std::string& err) {
-        ++opens;
-        if (!available) {
-          err = "CAN interface '" + iface + "' does not exist";
-          return -1;
-        }
-        return pairs.back().reader;
-      },
-      [&] { return now; });
-  EXPECT_EQ(opens, 1);
-  EXPECT_FALSE(src.isUp("can0"));
-  const std::string d = src.down();
+  auto src = bus.open(o);
+  EXPECT_EQ(bus.opens, 1);
+  EXPECT_FALSE(src->isUp("can0"));
+  const std::string d = src->down();
   EXPECT_NE(d.find("CAN interface 'can0' down for 0.0 s (CAN interface 'can0' does not exist); next retry in 0.1 s"),
             std::string::npos)
       << d;
   EXPECT_EQ(d.find('\n'), std::string::npos);
   Received r;
-  EXPECT_EQ(src.read(r, 0.0), FrameSource::Result::kTimeout);
-  now = 0.11;
-  src.read(r, 0.0);
-  EXPECT_EQ(opens, 2);  // still missing: the back-off doubles
-  available = true;
-  now = 0.25;
-  src.read(r, 0.0);
-  EXPECT_EQ(opens, 2);
-  now = 0.32;
-  send(pairs.back().writer, frame("123#01"));
-  ASSERT_EQ(src.read(r, 1.0), FrameSource::Result::kFrame);
-  EXPECT_EQ(opens, 3);
-  EXPECT_TRUE(src.down().empty());
-  EXPECT_EQ(src.counters().at("disconnects"), 0u) << "never connected: not a disconnect";
-  EXPECT_EQ(src.counters().at("reconnects"), 1u);
+  EXPECT_EQ(src->read(r, 0.0), FrameSource::Result::kTimeout);
+  bus.now = 0.11;
+  src->read(r, 0.0);
+  EXPECT_EQ(bus.opens, 2);  // still missing: the back-off doubles
+  bus.available = true;
+  bus.now = 0.25;
+  src->read(r, 0.0);
+  EXPECT_EQ(bus.opens, 2);
+  bus.now = 0.32;
+  src->read(r, 0.0);
+  EXPECT_EQ(bus.opens, 3);
+  EXPECT_TRUE(src->down().empty());
+  send(bus.writer(), frame("123#01"));
+  ASSERT_EQ(src->read(r, 1.0), FrameSource::Result::kFrame);
+  EXPECT_EQ(src->counters().at("disconnects"), 0u) << "never connected: not a disconnect";
+  EXPECT_EQ(src->counters().at("reconnects"), 1u);
 }

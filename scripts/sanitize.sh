@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the package with AddressSanitizer + UndefinedBehaviorSanitizer in a
 # workspace of its own (default .ws-asan, beside the release workspace) and
-# runs the gtest suites and the node-level fault rostests under them: any ASan error, UBSan report or leak
+# runs every gtest suite and rostest of the package under them: any ASan error, UBSan report or leak
 # fails the run. Leak suppressions (scripts/sanitizers/lsan.supp) are for
 # MRPT's own allocations only, each named there with its stack.
 # Prints "N passed, N failed" last.
@@ -16,18 +16,29 @@ mkdir -p "$ws" && ws="$(cd "$ws" && pwd)"  # absolute: the script changes direct
 jobs="${SAN_JOBS:-2}"
 # Every gtest binary of the package.
 all=(test_can test_robustness test_fault_injection test_aggregator test_node_policy test_package_paths test_ddaf test_ekf
-     test_ego_motion test_velocity_fusion test_options test_conversions test_timing_oracle
-     test_sim test_sim_outputs test_slam_options test_slam_deskew test_slam_matching test_slam_engine test_slam_ros)
+     test_ego_motion test_velocity_fusion test_options test_conversions test_timing_oracle test_landmarks
+     test_landmarks_ros test_pcl_points test_sim test_sim_outputs test_slam_options test_slam_deskew
+     test_slam_matching test_slam_engine test_slam_ros test_slam_garage)
 tests=("$@")
-# The rostests run under the sanitizers too (rostest starts its own master):
-# the node-level fault tests and the aggregator node's own, with the nodes
-# they start built the same way.
+# Every rostest of the package runs under the sanitizers too (rostest starts
+# its own master), with the nodes and nodelets it starts built the same way.
+# A nodelet runs inside Debian's nodelet manager, which is not instrumented:
+# for those tests the sanitizer runtimes are preloaded into every process
+# (RADAR_SLAM_SAN_PRELOAD) and leak checking is off there (the Python tools
+# and the manager would report their own); memory errors and undefined
+# behaviour in our nodelets still end the run. The same code runs as nodes,
+# with leak checking, in the other rostests.
+node_rostests=(node_fault_silent_radar node_fault_tf node_fault_loop node_fault_can_down aggregator_node
+               aggregator_diagnostics ddaf_scan_time ego_motion_node slam_node replay_hz_nodes replay_e2e_nodes)
+nodelet_rostests=(aggregator_nodelet ego_motion_nodelet replay_hz_nodelets replay_e2e_nodelets)
 rostests=()
 targets=("$@")
 if [ ${#tests[@]} -eq 0 ]; then
   tests=("${all[@]}")
-  rostests=(node_fault_silent_radar node_fault_tf node_fault_loop aggregator_node aggregator_diagnostics)
-  targets=("${all[@]}" can_aggregator ddaf mrpt_graphslam test_node_faults test_aggregator_node test_aggregator_diagnostics)
+  rostests=("${node_rostests[@]}" "${nodelet_rostests[@]}")
+  # "all": every node, nodelet library and tool the launch files start.
+  targets=(all "${all[@]}" test_node_faults test_aggregator_node test_aggregator_diagnostics test_ddaf_scan_time
+           test_ego_motion_node test_slam_node test_replay_e2e)
 fi
 san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 bash "$here/scripts/link_workspace.sh" "$ws"  # links to the repository's entries, no loop
@@ -77,15 +88,28 @@ for t in "${tests[@]}"; do
     echo "sanitize: $t clean (${secs} s)"
   fi
 done
+preload="$(gcc -print-file-name=libasan.so):$(gcc -print-file-name=libubsan.so)"
 for t in "${rostests[@]}"; do
   start=$(date +%s)
-  junit="${ROS_HOME:-$HOME/.ros}/test_results/radar_slam/rosunit-$t.xml"
-  rm -f "$junit"
-  timeout "${SAN_TEST_TIMEOUT:-1200}" rostest --text radar_slam "$t.test" > "$results/$t.log" 2>&1
+  file=$(find "$here/test" -name "$t.test" | head -n 1)
+  names=$(grep -o 'test-name="[^"]*"' "$file" | sed 's/test-name="\(.*\)"/\1/')
+  junits=()
+  for n in $names; do
+    junits+=("${ROS_HOME:-$HOME/.ros}/test_results/radar_slam/rosunit-$n.xml")
+  done
+  rm -f "${junits[@]}"
+  if [[ " ${nodelet_rostests[*]} " == *" $t "* ]]; then
+    LD_PRELOAD="$preload" ASAN_OPTIONS="${ASAN_OPTIONS/detect_leaks=1/detect_leaks=0}" \
+      timeout "${SAN_TEST_TIMEOUT:-1200}" rostest --text radar_slam "$t.test" > "$results/$t.log" 2>&1
+  else
+    timeout "${SAN_TEST_TIMEOUT:-1200}" rostest --text radar_slam "$t.test" > "$results/$t.log" 2>&1
+  fi
   rc=$?
   secs=$(( $(date +%s) - start ))
-  # The test's own JUnit file (rostest's summary of it is one case only).
-  cp "$junit" "$results/$t.xml" 2>/dev/null
+  # The tests' own JUnit files (rostest's summary of each is one case only).
+  for j in "${junits[@]}"; do
+    cp "$j" "$results/$t.$(basename "$j")" 2>/dev/null
+  done
   if [ $rc -ne 0 ] || grep -qE 'ERROR: (Address|Leak)Sanitizer|runtime error:' "$results/$t.log"; then
     echo "sanitize: rostest $t FAILED (exit $rc, ${secs} s); the report:"
     grep -nE -A12 'ERROR: (Address|Leak)Sanitizer|runtime error:|Failure' "$results/$t.log" | head -n 40

@@ -121,9 +121,19 @@ void SlamSink::finish(const std::string& out_dir, std::map<std::string, std::str
   const auto& eng = pipeline_->engine();
   std::string err;
   if (!slam::writeTum(out_dir + "/trajectory.tum", eng.trajectory(), &err)) throw std::runtime_error(err);
-  if (!slam::writeMap(eng.map(), out_dir + "/map.pgm", out_dir + "/map.yaml", &err)) throw std::runtime_error(err);
+  const slam::GridMap map = eng.map();
+  if (!slam::writeMap(map, out_dir + "/map.pgm", out_dir + "/map.yaml", &err)) throw std::runtime_error(err);
   eng.saveGraph(out_dir + "/graph.graph");
   const auto st = eng.stats();
+  {
+    size_t occupied = 0;
+    for (int8_t v : map.data) occupied += v > 50 ? 1 : 0;
+    const auto& eo = pipeline_->options().engine;
+    char b[200];
+    std::snprintf(b, sizeof(b), "{\"occupied_cells\": %zu, \"unsupported_cells\": %zu, \"min_scans\": %d, \"support_radius\": %.3f}",
+                  occupied, map.unsupported_cells, eo.map_min_scans, eo.map_support_radius);
+    summary["map"] = b;
+  }
   const auto& c = pipeline_->counters();
   std::string dropped = "{";
   bool first = true;

@@ -87,6 +87,49 @@ std::string joined(const std::vector<std::string>& v) {
 
 Pose2D toPose(const mrpt::poses::CPose2D& p) { return {p.x(), p.y(), p.phi()}; }
 
+// Per cell of `grid`, how many of the scans have a beam end (a valid range
+// no longer than max_range) within `radius` of the cell's centre; saturates
+// at 65535.
+std::vector<uint16_t> mapSupport(
+    const mrpt::maps::COccupancyGridMap2D& grid,
+    const std::vector<std::pair<const mrpt::obs::CObservation2DRangeScan*, mrpt::poses::CPose3D>>& scans,
+    double radius, double max_range) {
+  const int w = int(grid.getSizeX()), h = int(grid.getSizeY());
+  const double res = grid.getResolution();
+  std::vector<uint16_t> count(size_t(w) * size_t(h), 0);
+  std::vector<int32_t> last(size_t(w) * size_t(h), -1);
+  const int rc = int(std::ceil(radius / res));
+  const double r2 = radius * radius;
+  for (size_t s = 0; s < scans.size(); ++s) {
+    const auto& scan = *scans[s].first;
+    const mrpt::poses::CPose3D sensor = scans[s].second + scan.sensorPose;
+    for (size_t i = 0; i < scan.getScanSize(); ++i) {
+      if (!scan.getScanRangeValidity(i)) continue;
+      const double r = scan.getScanRange(i);
+      if (!(r > 0.0) || r > max_range) continue;
+      const double a = scan.getScanAngle(i);
+      double gx, gy, gz;
+      sensor.composePoint(r * std::cos(a), r * std::sin(a), 0.0, gx, gy, gz);
+      const int cx = grid.x2idx(gx), cy = grid.y2idx(gy);
+      for (int dy = -rc; dy <= rc; ++dy) {
+        const int y = cy + dy;
+        if (y < 0 || y >= h) continue;
+        for (int dx = -rc; dx <= rc; ++dx) {
+          const int x = cx + dx;
+          if (x < 0 || x >= w) continue;
+          const double ex = grid.idx2x(x) - gx, ey = grid.idx2y(y) - gy;
+          if (ex * ex + ey * ey > r2) continue;
+          const size_t c = size_t(y) * size_t(w) + size_t(x);
+          if (last[c] == int32_t(s)) continue;
+          last[c] = int32_t(s);
+          if (count[c] < 65535) ++count[c];
+        }
+      }
+    }
+  }
+  return count;
+}
+
 }  // namespace
 
 struct SlamEngine::Impl {
@@ -300,30 +343,42 @@ GridMap SlamEngine::map() const {
   grid.insertionOptions.maxOccupancyUpdateCertainty = float(m.opt.map_update_certainty);
   grid.insertionOptions.wideningBeamsWithDistance = m.opt.map_beam_widening;
   grid.insertionOptions.decimation = 1;
+  // The scans the map is built from, at their poses in the map.
+  std::vector<std::pair<const mrpt::obs::CObservation2DRangeScan*, mrpt::poses::CPose3D>> inserted;
   if (m.opt.map_scan_decimation > 0) {
     const auto traj = trajectory();
     for (const auto& ms : m.map_scans) {
       const Pose2D& p = traj[ms.first].pose;
-      grid.insertObservation(*ms.second, mrpt::poses::CPose3D(p.x, p.y, 0.0, p.yaw, 0.0, 0.0));
+      inserted.push_back({ms.second.get(), mrpt::poses::CPose3D(p.x, p.y, 0.0, p.yaw, 0.0, 0.0)});
     }
   } else {
     for (const auto& ns : scans) {
       auto it = nodes.find(ns.first);
       if (it == nodes.end() || !ns.second) continue;
-      grid.insertObservation(*ns.second, mrpt::poses::CPose3D(it->second));
+      inserted.push_back({ns.second.get(), mrpt::poses::CPose3D(it->second)});
     }
   }
+  for (const auto& sp : inserted) grid.insertObservation(*sp.first, sp.second);
+  const std::vector<uint16_t> support =
+      m.opt.map_min_scans > 1 ? mapSupport(grid, inserted, m.opt.map_support_radius, m.opt.map_max_insertion_range)
+                              : std::vector<uint16_t>();
   out.width = int(grid.getSizeX());
   out.height = int(grid.getSizeY());
   out.origin_x = grid.getXMin();
   out.origin_y = grid.getYMin();
   out.data.resize(size_t(out.width) * size_t(out.height));
+  size_t unsupported = 0;
   for (int y = 0; y < out.height; ++y)
     for (int x = 0; x < out.width; ++x) {
       const float free = grid.getCell(x, y);  // MRPT stores the probability of being free
-      out.data[size_t(y) * size_t(out.width) + size_t(x)] =
-          std::fabs(free - 0.5f) < 1e-3f ? int8_t(-1) : int8_t(std::lround((1.0f - free) * 100.0f));
+      const size_t c = size_t(y) * size_t(out.width) + size_t(x);
+      out.data[c] = std::fabs(free - 0.5f) < 1e-3f ? int8_t(-1) : int8_t(std::lround((1.0f - free) * 100.0f));
+      if (!support.empty() && out.data[c] > 50 && support[c] < unsigned(m.opt.map_min_scans)) {
+        out.data[c] = -1;  // occupied on too few scans' word: unknown
+        ++unsupported;
+      }
     }
+  out.unsupported_cells = unsupported;
   return out;
 }
 

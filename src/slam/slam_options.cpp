@@ -55,6 +55,10 @@ const OptionTable<SlamOptions>& slamOptionsTable() {
            "MRPT's wideningBeamsWithDistance");
     t.real("map_update_certainty", [](O& o) -> double& { return o.engine.map_update_certainty; }, 0.5, 1.0, "",
            "MRPT's maxOccupancyUpdateCertainty per observation");
+    t.integer("map_min_scans", [](O& o) -> int& { return o.engine.map_min_scans; }, 1, 1000, "scans",
+              "an occupied map cell needs beam ends of this many inserted scans within map_support_radius (1: every hit) ...");
+    t.real("map_support_radius", [](O& o) -> double& { return o.engine.map_support_radius; }, 0.0, 5.0, "m",
+           "... of it; the others become unknown");
     t.flag("mrpt_log", [](O& o) -> bool& { return o.engine.mrpt_log; },
            "MRPT's own console log (engine, deciders, optimiser)");
     return t;

@@ -116,3 +116,50 @@ TEST(SlamGarage, ShippedConfigurationFollowsTheOdometrysNoise) {
   EXPECT_LT(est.unaligned, 0.75 * held.slam.unaligned);
   EXPECT_LT(est.aligned, 1.5 * matched.slam.aligned);
 }
+
+namespace {
+struct MapShare {
+  size_t occupied = 0, near = 0;
+};
+MapShare onStructure(const GarageOptions& g, const GridMap& m) {
+  MapShare s;
+  for (int y = 0; y < m.height; ++y)
+    for (int x = 0; x < m.width; ++x)
+      if (m.data[size_t(y) * m.width + x] >= 65) {
+        ++s.occupied;
+        if (distanceToStructure(g, m.origin_x + (x + 0.5) * m.resolution, m.origin_y + (y + 0.5) * m.resolution) <= 0.3)
+          ++s.near;
+      }
+  return s;
+}
+}  // namespace
+
+// Issue 13: a clutter return (snow) is one scan's word, a wall every passing
+// scan's. With map_min_scans, a cell that only one scan's beam ends support
+// is left unknown: the clutter cells go, the structure stays.
+TEST(SlamGarage, MapCellsNeedSupportFromSeveralScans) {
+  GarageOptions g;
+  g.laps = 2;
+  g.outlier_prob = 0.2;  // a return in five is a ghost at 2R or clutter anywhere in range
+  const GarageData d = simulateGarage(g);
+  SlamOptions every = defaultOptions();
+  every.engine.map_min_scans = 1;
+  SlamOptions supported = every;
+  supported.engine.map_min_scans = 3;
+  supported.engine.map_support_radius = 0.2;
+  // The same drive and the same graph: only the map differs.
+  const GridMap all = runGarage(every, d)->engine().map();
+  const GridMap kept = runGarage(supported, d)->engine().map();
+  const MapShare a = onStructure(g, all), k = onStructure(g, kept);
+  std::printf("occupied cells: every hit %zu (%.3f on structure), 3 scans within 0.2 m %zu (%.3f), %zu left unknown\n",
+              a.occupied, double(a.near) / double(a.occupied), k.occupied, double(k.near) / double(k.occupied),
+              kept.unsupported_cells);
+  EXPECT_EQ(all.unsupported_cells, 0u);
+  EXPECT_GT(kept.unsupported_cells, 0u);
+  ASSERT_GT(a.occupied, 500u);
+  ASSERT_GT(k.occupied, 500u);
+  // The cells off the structure mostly go (2,490 -> 1,253 when written) ...
+  EXPECT_LT(double(k.occupied - k.near), 0.6 * double(a.occupied - a.near));
+  // ... and the structure's stay (5,871 -> 5,785)
+  EXPECT_GT(double(k.near), 0.95 * double(a.near));
+}

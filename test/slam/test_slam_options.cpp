@@ -30,12 +30,16 @@ TEST(SlamOptions, SetWritesTheRightMember) {
   radar_slam::applySlamSetting(s, "max_join_steps", "4");
   radar_slam::applySlamSetting(s, "deskew", "false");
   radar_slam::applySlamSetting(s, "map_scan_decimation", "3");
+  radar_slam::applySlamSetting(s, "map_min_scans", "3");
+  radar_slam::applySlamSetting(s, "map_support_radius", "0.25");
   radar_slam::applySlamSetting(s, "full_optimization_min_residual_yaw_deg", "2");
   EXPECT_EQ(s.engine.nrd, "CICPCriteriaNRD");
   EXPECT_EQ(s.engine.map_margin, 20.0);
   EXPECT_EQ(s.deskew.max_join_steps, 4.0);
   EXPECT_FALSE(s.deskew.deskew);
   EXPECT_EQ(s.engine.map_scan_decimation, 3);
+  EXPECT_EQ(s.engine.map_min_scans, 3);
+  EXPECT_EQ(s.engine.map_support_radius, 0.25);
   EXPECT_NEAR(s.engine.full_optimization_min_residual_yaw, 2.0 * M_PI / 180.0, 1e-15);
   EXPECT_NO_THROW(radar_slam::slam::validate(s));
 }
@@ -50,6 +54,9 @@ TEST(SlamOptions, BadValuesAreRefusedByName) {
            {"map_update_certainty", "0.2"},
            {"map_scan_decimation", "-1"},
            {"map_scan_decimation", "4294967297"},
+           {"map_min_scans", "0"},
+           {"map_support_radius", "-0.1"},
+           {"map_support_radius", "nan"},
            {"deskew", "yes"},
            {"nrd", "CRadarNDR"},
            {"full_optimization_min_residual_yaw_deg", "inf"}}) {

@@ -57,6 +57,14 @@ struct EngineOptions {
   int map_scan_decimation = 0;
   bool map_beam_widening = false;       // MRPT's wideningBeamsWithDistance
   double map_update_certainty = 0.8;    // MRPT's maxOccupancyUpdateCertainty (0.5..1) per observation
+  // Support: an occupied cell stays occupied only when beam ends of at least
+  // map_min_scans of the inserted scans lie within map_support_radius (m) of
+  // it (the scan that made it occupied counts); the others become unknown. A
+  // wall or car is seen by every scan that passes it, a snow or clutter
+  // return by one: in open space, with nothing else in range, DDAF's chosen
+  // bin is often a snow return (issue 13). 1: every hit counts (MRPT's map).
+  int map_min_scans = 1;
+  double map_support_radius = 0.2;
   bool mrpt_log = false;                // MRPT's own console log (its engine, deciders, optimiser)
 };
 
@@ -67,6 +75,7 @@ struct GridMap {
   double origin_x = 0.0, origin_y = 0.0;  // m, lower-left corner in map
   int width = 0, height = 0;
   std::vector<int8_t> data;
+  size_t unsupported_cells = 0;  // occupied on fewer than map_min_scans scans, left unknown
 };
 
 struct EngineStats {

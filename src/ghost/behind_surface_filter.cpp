@@ -32,6 +32,10 @@ const OptionTable<BehindSurfaceOptions>& BehindSurfaceOptions::table() {
            "a blocking surface must cross the ray: map points within this of the blocking point ...");
     t.real("crossing_offset", [](O& o) -> double& { return o.crossing_offset; }, 0.0, 10.0, "m",
            "... on both sides of the ray, at least this far from it (0: no crossing test)");
+    t.real("shadow_angle", [](O& o) -> double& { return o.shadow_angle; }, 0.0, 30.0, "deg",
+           "the rays this far beside the detection's, both sides, must be blocked too (0: its own ray only)");
+    t.integer("shadow_rays", [](O& o) -> int& { return o.shadow_rays; }, 1, 20, "rays",
+              "rays per side, evenly spread out to shadow_angle");
     t.integer("min_support", [](O& o) -> int& { return o.min_support; }, 1, 1000, "voxels",
               "surface voxels on the ray that make a detection a ghost");
     t.integer("rebuild_every", [](O& o) -> int& { return o.rebuild_every; }, 1, 100000, "clouds",
@@ -101,6 +105,18 @@ bool BehindSurfaceFilter::behind(double sx, double sy, double px, double py) {
   const double end = len - o_.margin;
   if (!(end > o_.min_range)) return false;
   const double ux = dx / len, uy = dy / len;
+  if (!blocked(sx, sy, ux, uy, end)) return false;
+  if (!(o_.shadow_angle > 0.0)) return true;
+  // The detection's azimuth is uncertain: the rays beside it, on both sides, must be blocked as well.
+  for (int k = 1; k <= o_.shadow_rays; ++k) {
+    const double a = deg2rad(o_.shadow_angle) * k / o_.shadow_rays, ca = std::cos(a), sa = std::sin(a);
+    if (!blocked(sx, sy, ca * ux - sa * uy, sa * ux + ca * uy, end)) return false;
+    if (!blocked(sx, sy, ca * ux + sa * uy, -sa * ux + ca * uy, end)) return false;
+  }
+  return true;
+}
+
+bool BehindSurfaceFilter::blocked(double sx, double sy, double ux, double uy, double end) {
   const double step = o_.lateral_tolerance;  // query spheres of that radius overlap along the ray
   int support = 0;
   for (double d = o_.min_range; d <= end; d += step) {

@@ -96,7 +96,7 @@ TEST(BehindSurface, SilhouetteEdgeDoesNotBlockButTheCrossingTestIsWhatKeepsIt) {
   c.points = {det(0.f, 8.f)};
   f.apply(c, FixedPose({0, 0, 0}));
   EXPECT_EQ(c.points.size(), 1u) << "a one-sided surface beside the ray blocked it";
-  o.crossing_offset = 0.0;  // without the crossing test the same point is dropped
+  o.shadow_angle = 0.0;  // without the shadow test (and no crossing test) the same point is dropped
   BehindSurfaceFilter g(oneUnitAtOrigin(), o);
   mapWall(g, 0.1, 4, 5.0, 3);
   Cloud d;
@@ -104,6 +104,55 @@ TEST(BehindSurface, SilhouetteEdgeDoesNotBlockButTheCrossingTestIsWhatKeepsIt) {
   d.points = {det(0.f, 8.f)};
   g.apply(d, FixedPose({0, 0, 0}));
   EXPECT_TRUE(d.points.empty());
+}
+
+// The direct detections the stage used to drop (measured on five simulated laps:
+// 61 % of them lie, as measured, just behind a nearer car or column, a median
+// 0.8 deg past its edge: the radar's azimuth noise): the ray passes 0.3 m inside
+// a car's end, where the crossing test saw map points on both sides.
+TEST(BehindSurface, DetectionJustPastAnEdgeIsKeptByTheShadowTest) {
+  BehindSurfaceOptions o;
+  o.enabled = true;
+  auto run = [&](const BehindSurfaceOptions& oo) {
+    BehindSurfaceFilter f(oneUnitAtOrigin(), oo);
+    mapWall(f, -4, 0.3, 5.0, 3);  // a car's end face, x in [-4, 0.3] at y = 5
+    Cloud c;
+    c.stamp = 10.2;
+    c.points = {det(0.f, 9.f)};
+    f.apply(c, FixedPose({0, 0, 0}));
+    return c.points.size();
+  };
+  EXPECT_EQ(run(o), 1u) << "the rays beside it on the free side are not blocked";
+  BehindSurfaceOptions old = o;  // the previous test: own ray only, with the crossing test
+  old.shadow_angle = 0.0;
+  old.crossing_offset = 0.2;
+  EXPECT_EQ(run(old), 0u);
+}
+
+// A mirror image behind a wall seen at 20 deg to the ray: the crossing test found
+// the wall's points near the ray all on one side and kept it; the shadow test drops it.
+TEST(BehindSurface, MirrorBehindAnObliqueWallIsDropped) {
+  BehindSurfaceOptions o;
+  o.enabled = true;
+  auto run = [&](const BehindSurfaceOptions& oo) {
+    BehindSurfaceFilter f(oneUnitAtOrigin(), oo);
+    std::vector<Point2D> wall;
+    for (double t = -6; t <= 12; t += 0.1) wall.push_back({t * std::sin(deg2rad(20.0)), 5.0 + t * std::cos(deg2rad(20.0))});
+    for (int k = 0; k < 3; ++k) f.addMapPoints(10.0 + 0.05 * k, wall);
+    Cloud c;
+    c.stamp = 10.2;
+    c.points = {det(0.f, 12.f), det(0.f, 4.5f)};  // 7 m behind the wall; in front of it
+    std::vector<uint8_t> kept;
+    f.apply(c, FixedPose({0, 0, 0}), &kept);
+    return kept;
+  };
+  const auto now = run(o);
+  EXPECT_EQ(now[0], 0);
+  EXPECT_EQ(now[1], 1);
+  BehindSurfaceOptions old = o;
+  old.shadow_angle = 0.0;
+  old.crossing_offset = 0.2;
+  EXPECT_EQ(run(old)[0], 1) << "the crossing test refused the oblique wall";
 }
 
 TEST(BehindSurface, NoMapNoOdometryNoMountAreKeptAndCounted) {
@@ -159,6 +208,8 @@ TEST(BehindSurface, OptionsAreChecked) {
   EXPECT_THROW(BehindSurfaceOptions::table().set(o, "voxel", "0", "--set ghost."), OptionError);
   EXPECT_THROW(BehindSurfaceOptions::table().set(o, "map_source", "slam", "--set ghost."), OptionError);
   EXPECT_THROW(BehindSurfaceOptions::table().set(o, "min_hits", "0", "--set ghost."), OptionError);
+  EXPECT_THROW(BehindSurfaceOptions::table().set(o, "shadow_angle", "31", "--set ghost."), OptionError);
+  EXPECT_THROW(BehindSurfaceOptions::table().set(o, "shadow_rays", "0", "--set ghost."), OptionError);
   BehindSurfaceOptions::table().set(o, "map_source", "detections", "--set ghost.");
   EXPECT_EQ(o.map_source, GhostMapSource::kDetections);
   BehindSurfaceOptions bad;

@@ -5,9 +5,10 @@
 // themselves, what the DDAF buffer holds (measured worse: single noisy
 // detections make more false surfaces). A raw detection whose ray from its unit passes a mapped surface
 // (a voxel with min_hits DDAF points, within lateral_tolerance of the ray,
-// with map points on both sides of the ray within crossing_width: the
-// surface crosses the ray, it is not a silhouette edge or a grazing wall)
-// at least `margin` nearer than the detection lies behind that surface: the
+// at least `margin` nearer than the detection, and whose neighbouring rays
+// within +-shadow_angle are blocked the same way on both sides (the detection
+// is in the map's shadow with its azimuth uncertainty: one seen just past a
+// nearer object's edge has a free side) lies behind that surface: the
 // mirror image of an object seen via a wall, or a vehicle-wall multi-bounce
 // return at 2R, 3R. It is dropped and counted.
 //
@@ -42,8 +43,14 @@ struct BehindSurfaceOptions {
   double margin = 0.8;             // m: ... when at least this much nearer than the detection
   double min_range = 0.5;          // m: surfaces nearer to the unit than this are ignored
   double crossing_width = 0.4;     // m: a blocking surface must cross the ray: map points within this of the
-  double crossing_offset = 0.2;    // m: blocking point on both sides of the ray, at least this far from it
-                                   //    (0: no crossing test; a silhouette edge or a grazing wall is one-sided)
+  double crossing_offset = 0.0;    // m: blocking point on both sides of the ray, at least this far from it
+                                   //    (0: no crossing test, the default: the shadow test below replaces it;
+                                   //    it refused oblique walls, whose points near the ray are all on one side)
+  double shadow_angle = 7.0;       // deg: the rays at +-k/n of this beside the detection's (k = 1..n, n = shadow_rays)
+  int shadow_rays = 3;             //    must be blocked as well: the detection is in the map's shadow with its
+                                   //    azimuth uncertainty (shadow_angle 0: its own ray only). A detection seen
+                                   //    just past a nearer object's edge has one side free; a mirror image
+                                   //    behind a wall, however oblique, has both sides blocked.
   int min_support = 1;             // surface voxels on the ray that make a detection a ghost
   int rebuild_every = 10;          // clouds between rebuilds of the kd-tree
 
@@ -82,6 +89,8 @@ class BehindSurfaceFilter {
   struct Index;  // the kd-tree (PCL), behind a pimpl
   void rebuild(Time now);
   bool behind(double sx, double sy, double px, double py);
+  // A surface voxel on the ray from (sx, sy) along the unit vector (ux, uy), from min_range to `end`.
+  bool blocked(double sx, double sy, double ux, double uy, double end);
 
   std::vector<Mount> mounts_;
   BehindSurfaceOptions o_;

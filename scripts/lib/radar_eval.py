@@ -58,10 +58,44 @@ def read_tum(path):
     return a[:, 0], a[:, 1:4], a[:, 4:8]
 
 
-def write_tum(path, t, xyz, quat):
-    with open(path, "w") as f:
+def refuse_input_as_output(path, inputs, option="--out"):
+    """Raises EvalError when `path` is one of `inputs` (the same file by inode:
+    the same name, another path to it, a symlink or a hard link)."""
+    if not os.path.exists(path):
+        return
+    for i in inputs:
+        if i and os.path.exists(i) and os.path.samefile(i, path):
+            raise EvalError("%s %s: is an input (%s); write the output to another file" % (option, path, i))
+
+
+def _write_atomically(path, write, inputs, option):
+    """Writes through write(f) under a temporary name, renamed into place: an
+    unwritable path is one line and a failed write leaves no half file."""
+    refuse_input_as_output(path, inputs, option)
+    tmp = "%s.%d.part" % (path, os.getpid())
+    try:
+        with open(tmp, "w") as f:
+            write(f)
+        os.replace(tmp, path)
+    except OSError as e:
+        try:
+            os.remove(tmp)
+        except OSError:
+            pass
+        raise EvalError("%s: cannot write (%s)" % (path, e.strerror))
+
+
+def write_json(path, obj, inputs=(), option="--out", indent=2):
+    """A JSON report, refused when `path` is one of `inputs`, written atomically."""
+    import json
+    _write_atomically(path, lambda f: (json.dump(obj, f, indent=indent), f.write("\n")), inputs, option)
+
+
+def write_tum(path, t, xyz, quat, inputs=(), option="--out"):
+    def rows(f):
         for i in range(len(t)):
             f.write("%.6f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n" % (t[i], *xyz[i], *quat[i]))
+    _write_atomically(path, rows, inputs, option)
 
 
 def yaw_of(quat):

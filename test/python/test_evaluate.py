@@ -168,3 +168,42 @@ def test_bad_input_names_the_file_and_line(src_dir, tmp_path):
     far.write_text("".join("%d 0 0 0 0 0 0 1\n" % (i + 10) for i in range(5)))
     r = _evaluate(src_dir, "--gt", gt, "--est", far, "--out", tmp_path / "x.json")
     assert r.returncode == 1 and "associate" in r.stderr
+
+
+def test_an_output_that_is_an_input_is_refused_and_the_input_kept(src_dir, tmp_path):
+    # evaluate --out GT.tum overwrote the ground truth with the report before
+    # (exit 0). The same file by name, by another path, a symlink or a hard
+    # link is refused with one line naming --out and the input; nothing changes.
+    gt, est = _trajectories(tmp_path, 5)
+    before = gt.read_bytes()
+    link = tmp_path / "link.tum"
+    link.symlink_to(gt)
+    hard = tmp_path / "hard.tum"
+    os.link(gt, hard)
+    for out in (gt, tmp_path / "." / "gt.tum", link, hard):
+        r = _evaluate(src_dir, "--gt", gt, "--est", est, "--out", out)
+        assert r.returncode == 1, out
+        assert "--out %s: is an input" % out in r.stderr and r.stderr.count("\n") == 1, r.stderr
+        assert gt.read_bytes() == before
+    r = _evaluate(src_dir, "--gt", gt, "--est", est, "--out", est)
+    assert r.returncode == 1 and "is an input" in r.stderr
+    assert not list(tmp_path.glob("*.part"))
+
+
+def test_the_other_report_tools_refuse_an_input_as_output(src_dir, tmp_path):
+    gt, est = _trajectories(tmp_path, 6)
+    before = gt.read_bytes()
+    relerr = os.path.join(src_dir, "scripts", "relation_error")
+    r = subprocess.run([relerr, "--ref", str(gt), "--est", str(est), "--out", str(gt)], capture_output=True, text=True)
+    assert r.returncode == 1 and "--out %s: is an input" % gt in r.stderr, r.stderr
+    assert gt.read_bytes() == before
+    b = os.path.join(src_dir, "bags", "garage_cars1_reflectors_low")
+    reach = os.path.join(src_dir, "scripts", "floorplan_reach")
+    args = [reach, "--gt", str(gt), "--floorplan", b + ".floorplan.yaml", "--bag", b + ".bag",
+            "--labels", b + ".labels.csv.gz"]
+    r = subprocess.run(args + ["--out", str(gt)], capture_output=True, text=True)
+    assert r.returncode == 1 and "--out %s: is an input" % gt in r.stderr, r.stderr
+    assert gt.read_bytes() == before
+    for bad in ("nan", "0", "-1", "inf"):
+        r = subprocess.run(args + ["--tolerance", bad], capture_output=True, text=True)
+        assert r.returncode == 1 and "--tolerance" in r.stderr and r.stderr.count("\n") == 1, (bad, r.stderr)

@@ -126,8 +126,7 @@ void SlamSink::finish(const std::string& out_dir, std::map<std::string, std::str
   eng.saveGraph(out_dir + "/graph.graph");
   const auto st = eng.stats();
   {
-    size_t occupied = 0;
-    for (int8_t v : map.data) occupied += v > 50 ? 1 : 0;
+    const size_t occupied = map.occupiedCells();
     const auto& eo = pipeline_->options().engine;
     char b[200];
     std::snprintf(b, sizeof(b), "{\"occupied_cells\": %zu, \"unsupported_cells\": %zu, \"min_scans\": %d, \"support_radius\": %.3f}",

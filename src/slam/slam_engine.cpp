@@ -373,7 +373,7 @@ GridMap SlamEngine::map() const {
       const float free = grid.getCell(x, y);  // MRPT stores the probability of being free
       const size_t c = size_t(y) * size_t(out.width) + size_t(x);
       out.data[c] = std::fabs(free - 0.5f) < 1e-3f ? int8_t(-1) : int8_t(std::lround((1.0f - free) * 100.0f));
-      if (!support.empty() && out.data[c] > 50 && support[c] < unsigned(m.opt.map_min_scans)) {
+      if (!support.empty() && GridMap::occupied(out.data[c]) && support[c] < unsigned(m.opt.map_min_scans)) {
         out.data[c] = -1;  // occupied on too few scans' word: unknown
         ++unsupported;
       }

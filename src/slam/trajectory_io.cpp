@@ -31,9 +31,9 @@ bool writeMap(const GridMap& m, const std::string& pgm_path, const std::string& 
     for (int x = 0; x < m.width; ++x) {
       const int v = m.data[size_t(row) * size_t(m.width) + size_t(x)];
       unsigned char c = 205;
-      if (v >= 65)
+      if (GridMap::occupied(v))
         c = 0;
-      else if (v >= 0 && v <= 19)
+      else if (v >= 0 && v <= GridMap::kFree)
         c = 254;
       else if (v >= 0)
         c = (unsigned char)(std::lround(255.0 * (100 - v) / 100.0));
@@ -50,7 +50,7 @@ bool writeMap(const GridMap& m, const std::string& pgm_path, const std::string& 
   }
   std::string image = pgm_path.substr(pgm_path.find_last_of('/') + 1);
   yaml << "image: " << image << "\nresolution: " << m.resolution << "\norigin: [" << m.origin_x << ", " << m.origin_y
-       << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+       << ", 0.0]\nnegate: 0\noccupied_thresh: " << GridMap::kOccupied / 100.0 << "\nfree_thresh: 0.196\n";
   return bool(yaml);
 }
 

@@ -125,7 +125,7 @@ MapShare onStructure(const GarageOptions& g, const GridMap& m) {
   MapShare s;
   for (int y = 0; y < m.height; ++y)
     for (int x = 0; x < m.width; ++x)
-      if (m.data[size_t(y) * m.width + x] >= 65) {
+      if (GridMap::occupied(m.data[size_t(y) * m.width + x])) {
         ++s.occupied;
         if (distanceToStructure(g, m.origin_x + (x + 0.5) * m.resolution, m.origin_y + (y + 0.5) * m.resolution) <= 0.3)
           ++s.near;

@@ -76,6 +76,17 @@ struct GridMap {
   int width = 0, height = 0;
   std::vector<int8_t> data;
   size_t unsupported_cells = 0;  // occupied on fewer than map_min_scans scans, left unknown
+  // The one occupancy convention of data (0..100, -1 unknown), as map.yaml
+  // states it to map_server and the evaluator (occupied_thresh 0.65,
+  // free_thresh 0.196): a cell is occupied from kOccupied on, free up to kFree.
+  static constexpr int kOccupied = 65;
+  static constexpr int kFree = 19;
+  static bool occupied(int v) { return v >= kOccupied; }
+  size_t occupiedCells() const {
+    size_t n = 0;
+    for (int8_t v : data) n += occupied(v) ? 1 : 0;
+    return n;
+  }
 };
 
 struct EngineStats {

@@ -142,15 +142,10 @@ void Aggregator::noteTime(const can::Received& r, Time t, Output& out) {
     char d[96];
     std::snprintf(d, sizeof(d), "time jumped back %.3f s; assembly reset", last_stamp_ - t);
     reject(Reject::kTimeBackwards, -1, r, [&] { return std::string(d); });
-    // What was assembled before the jump is published, not dropped: a quality
-    // frame still waiting for its detection is counted, each open cycle is
-    // closed (as short when it was) and the pending cloud goes out.
-    for (size_t i = 0; i < open_.size(); ++i) {
-      rejectHeldQuality(static_cast<int>(i), " (assembly reset)");
-      open_[i].early_quality.clear();
-      open_[i].early_frames.clear();
-    }
-    finish(out);
+    // What was assembled before the jump is published, not dropped: each open
+    // cycle is closed (as short when it was; a quality frame still held for
+    // its detection counted as the reset's), then the pending cloud goes out.
+    closeAll(" (assembly reset)", out);
     reset();
     last_stamp_ = t;
   }
@@ -430,14 +425,14 @@ void Aggregator::maybeClose(int pos, Output& out) {
   closeCycle(pos, false, out);
 }
 
-void Aggregator::closeCycle(int pos, bool short_cycle, Output& out) {
+void Aggregator::closeCycle(int pos, bool short_cycle, Output& out, const char* held_quality_why) {
   OpenCycle& oc = open_[static_cast<size_t>(pos)];
   if (!oc.open) return;
   oc.open = false;
   UnitCycle& c = oc.cycle;
   c.short_cycle = short_cycle || c.detections.size() < c.announced;
   UnitStats& us = stats_.units[static_cast<size_t>(pos)];
-  rejectHeldQuality(pos, " (no such detection in the cycle)");
+  rejectHeldQuality(pos, held_quality_why);
   const bool carried = oc.with_quality > 0 || !oc.early_quality.empty();
   const bool expected = expectQuality(pos) && !qualityUnknown(pos);
   oc.early_quality.clear();
@@ -525,9 +520,11 @@ void Aggregator::restart() {
 
 void Aggregator::flush(Time now, Output& out) { expire(now, out); }
 
-void Aggregator::finish(Output& out) {
+void Aggregator::finish(Output& out) { closeAll(kNoSuchDetection, out); }
+
+void Aggregator::closeAll(const char* held_quality_why, Output& out) {
   for (size_t i = 0; i < open_.size(); ++i)
-    if (open_[i].open) closeCycle(static_cast<int>(i), false, out);
+    if (open_[i].open) closeCycle(static_cast<int>(i), false, out, held_quality_why);
   publishPending(out);
 }
 

@@ -162,7 +162,11 @@ class Aggregator {
   template <class Detail>
   void reject(Reject why, int unit_pos, const can::Received& r, const Detail& detail);
   void rejectHeldQuality(int unit_pos, const char* why);  // the quality frames held for a detection
-  void closeCycle(int unit_pos, bool short_cycle, Output& out);
+  // A quality frame still held for a detection that never came is rejected
+  // with held_quality_why as its detail's end.
+  static constexpr const char* kNoSuchDetection = " (no such detection in the cycle)";
+  void closeCycle(int unit_pos, bool short_cycle, Output& out, const char* held_quality_why = kNoSuchDetection);
+  void closeAll(const char* held_quality_why, Output& out);  // every open cycle, then the pending cloud
   void maybeClose(int unit_pos, Output& out);
   bool expectQuality(int unit_pos) const;
   bool qualityUnknown(int unit_pos) const;

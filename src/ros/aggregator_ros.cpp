@@ -65,6 +65,8 @@ std::vector<std::string> interfaceList(XmlRpc::XmlRpcValue& v) {
   auto add = [&](std::string name) {
     if (name.empty()) return;
     if (name.size() > 15) throw std::runtime_error("parameter 'interfaces': '" + name + "' is longer than a CAN interface name (15 characters)");
+    if (std::find(out.begin(), out.end(), name) != out.end())
+      throw std::runtime_error("parameter 'interfaces': '" + name + "' is named twice (every frame would be read twice)");
     out.push_back(name);
   };
   if (v.getType() == XmlRpc::XmlRpcValue::TypeString) {
@@ -154,7 +156,6 @@ AggregatorRos::AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, std::uniqu
 
   ROS_INFO("can_aggregator: %zu radar units from %s, reading %s", config_.units.size(), options_.config.c_str(),
            source_->describe().c_str());
-  if (!source_->down().empty()) ROS_ERROR("can_aggregator: %s", source_->down().c_str());
   copySourceState(ros::WallTime::now().toSec());
   thread_ = std::thread(&AggregatorRos::run, this);
 }
@@ -174,10 +175,10 @@ void AggregatorRos::run() {
     const auto r = runner_->read(0.05);  // without the lock: a paced replay sleeps here
     std::lock_guard<std::mutex> lock(mutex_);
     const uint64_t errors_before = runner_->sourceErrors();
-    const Step step = runner_->handle(r, ros::WallTime::now().toSec(), ros::Time::now().toSec(), out);
+    const double wall = ros::WallTime::now().toSec();
+    const Step step = runner_->handle(r, wall, ros::Time::now().toSec(), out);
     if (runner_->sourceErrors() != errors_before) last_reject_ = runner_->lastError();
-    if (step != Step::kFrame || ros::WallTime::now().toSec() - source_copied_wall_ > 0.2)
-      copySourceState(ros::WallTime::now().toSec());
+    if (step != Step::kFrame || wall - source_copied_wall_ > 0.2) copySourceState(wall);
     if (step == Step::kFrame && runner_->firstOfPass() && options_.publish_static_tf && !source_->liveStamps())
       static_tf_.sendTransform(ros_conv::radarStaticTransforms(config_, runner_->lastLogTime() + runner_->offset()));
     if (step == Step::kBadInput) ROS_WARN_THROTTLE(5.0, "%s", last_reject_.c_str());

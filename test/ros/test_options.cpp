@@ -230,6 +230,8 @@ TEST(Options, CanInterfacesFromAListOrOneString) {
   mixed[0] = std::string("can0");
   mixed[1] = 7;
   EXPECT_EQ(refusal(mixed), "parameter 'interfaces': element 1 is not a string");
+  EXPECT_EQ(refusal(XmlRpc::XmlRpcValue(std::string("can0,can1,can0"))),
+            "parameter 'interfaces': 'can0' is named twice (every frame would be read twice)");
   EXPECT_EQ(refusal(XmlRpc::XmlRpcValue(std::string("can_interface_too_long"))),
             "parameter 'interfaces': 'can_interface_too_long' is longer than a CAN interface name (15 characters)");
 }

@@ -58,6 +58,11 @@ struct BehindSurfaceFilter::Index {
 BehindSurfaceFilter::BehindSurfaceFilter(const std::vector<Mount>& mounts, const BehindSurfaceOptions& o)
     : mounts_(mounts), o_(o), index_(std::make_unique<Index>()) {
   o_.validate();
+  if (o_.shadow_angle > 0.0)
+    for (int k = 1; k <= o_.shadow_rays; ++k) {
+      const double a = deg2rad(o_.shadow_angle) * k / o_.shadow_rays;
+      shadow_turns_.push_back({std::cos(a), std::sin(a)});
+    }
 }
 
 BehindSurfaceFilter::~BehindSurfaceFilter() = default;
@@ -106,10 +111,9 @@ bool BehindSurfaceFilter::behind(double sx, double sy, double px, double py) {
   if (!(end > o_.min_range)) return false;
   const double ux = dx / len, uy = dy / len;
   if (!blocked(sx, sy, ux, uy, end)) return false;
-  if (!(o_.shadow_angle > 0.0)) return true;
   // The detection's azimuth is uncertain: the rays beside it, on both sides, must be blocked as well.
-  for (int k = 1; k <= o_.shadow_rays; ++k) {
-    const double a = deg2rad(o_.shadow_angle) * k / o_.shadow_rays, ca = std::cos(a), sa = std::sin(a);
+  for (const auto& turn : shadow_turns_) {
+    const double ca = turn.first, sa = turn.second;
     if (!blocked(sx, sy, ca * ux - sa * uy, sa * ux + ca * uy, end)) return false;
     if (!blocked(sx, sy, ca * ux + sa * uy, -sa * ux + ca * uy, end)) return false;
   }

@@ -20,6 +20,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "radar_slam/cloud.h"
@@ -94,6 +95,7 @@ class BehindSurfaceFilter {
 
   std::vector<Mount> mounts_;
   BehindSurfaceOptions o_;
+  std::vector<std::pair<double, double>> shadow_turns_;  // cos, sin of each shadow ray's angle (from the options)
   std::unordered_map<uint64_t, Voxel> voxels_;  // key: 32-bit cell x, 32-bit cell y
   std::unique_ptr<Index> index_;
   int since_rebuild_ = 0;

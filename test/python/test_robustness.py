@@ -375,3 +375,25 @@ def test_launch_files_do_not_open_the_master_wider(src_dir):
         text = open(os.path.join(d, name)).read()
         for bad in ("<machine", "ROS_IP", "ROS_HOSTNAME", "ROS_MASTER_URI", "0.0.0.0", "address="):
             assert bad not in text, "%s: %s" % (name, bad)
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--nodes", "20"], "--nodes 20 is outside [0.1, 10]"),
+    (["--nodes", "nan"], "--nodes nan is outside [0.1, 10]"),
+    (["--nodes", "0"], "--nodes 0 is outside [0.1, 10]"),
+    (["--laps", "0"], "--laps must be at least 1"),
+    (["--interval", "0"], "--interval must be > 0"),
+    (["--interval", "nan"], "--interval must be > 0"),
+])
+def test_memory_over_time_refuses_bad_options_before_any_work(src_dir, tmp_path, args, needle):
+    work = tmp_path / "w"
+    r = subprocess.run([os.path.join(src_dir, "scripts", "memory_over_time"), "--work", str(work)] + args,
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and needle in r.stderr, r.stderr
+    assert not work.exists(), "nothing simulated or written"
+
+
+def test_memory_over_time_refuses_a_work_dir_inside_the_repository(src_dir):
+    r = subprocess.run([os.path.join(src_dir, "scripts", "memory_over_time"), "--work", os.path.join(src_dir, "out")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "inside the repository" in r.stderr, r.stderr

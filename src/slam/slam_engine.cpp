@@ -139,6 +139,13 @@ struct SlamEngine::Impl {
   std::unique_ptr<Optimizer> gso;
   std::unique_ptr<RadarGraphSlamEngine> engine;
   std::vector<StampedPose> scans;                   // odometry pose at each scan's stamp
+  // MRPT's graph starts at the identity, at the first scan; the map frame is
+  // the odometry frame's origin (DESIGN.md), so everything the engine gives
+  // out is composed with the odometry pose of the first scan. A node started
+  // after the vehicle moved (a late SLAM node, a bag played from its middle)
+  // still puts its map on the odom origin.
+  Pose2D origin;
+  Pose2D inMap(const mrpt::poses::CPose2D& graph_pose) const { return compose(origin, toPose(graph_pose)); }
   std::vector<std::pair<NodeId, size_t>> node_scan;  // node -> index in scans
   std::vector<std::pair<size_t, mrpt::obs::CObservation2DRangeScan::Ptr>> map_scans;  // scan index -> scan
   size_t entry = 0;
@@ -169,7 +176,7 @@ struct SlamEngine::Impl {
       auto it = nodes.find(ns.first);
       if (it == nodes.end()) continue;
       const StampedPose& s = scans[ns.second];
-      c.push_back({s.t, compose(toPose(it->second), inverse(s.pose))});
+      c.push_back({s.t, compose(inMap(it->second), inverse(s.pose))});
     }
     std::stable_sort(c.begin(), c.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     return c;
@@ -249,6 +256,7 @@ void SlamEngine::addScan(const UniformScan& scan, const Pose2D& odom, double odo
     n->addOdometryYawVariance(have ? std::max(0.0, odom_yaw_variance - m.last_yaw_variance) : -1.0);
   }
   m.last_yaw_variance = odom_yaw_variance;
+  if (m.scans.empty()) m.origin = odom;
   const Pose2D delta = m.scans.empty() ? Pose2D{} : between(m.scans.back().pose, odom);
   m.scans.push_back({scan.stamp, odom});
 
@@ -290,7 +298,7 @@ std::vector<StampedPose> SlamEngine::nodePoses() const {
   const auto& nodes = impl_->engine->getGraph().nodes;
   for (const auto& ns : impl_->node_scan) {
     auto it = nodes.find(ns.first);
-    if (it != nodes.end()) out.push_back({impl_->scans[ns.second].t, toPose(it->second)});
+    if (it != nodes.end()) out.push_back({impl_->scans[ns.second].t, impl_->inMap(it->second)});
   }
   return out;
 }
@@ -331,10 +339,11 @@ GridMap SlamEngine::map() const {
   if (nodes.empty() || scans.empty()) return out;
   double x0 = 1e18, x1 = -1e18, y0 = 1e18, y1 = -1e18;
   for (const auto& n : nodes) {
-    x0 = std::min(x0, n.second.x());
-    x1 = std::max(x1, n.second.x());
-    y0 = std::min(y0, n.second.y());
-    y1 = std::max(y1, n.second.y());
+    const Pose2D p = m.inMap(n.second);
+    x0 = std::min(x0, p.x);
+    x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y);
+    y1 = std::max(y1, p.y);
   }
   const double mg = m.opt.map_margin;
   mrpt::maps::COccupancyGridMap2D grid;
@@ -355,7 +364,8 @@ GridMap SlamEngine::map() const {
     for (const auto& ns : scans) {
       auto it = nodes.find(ns.first);
       if (it == nodes.end() || !ns.second) continue;
-      inserted.push_back({ns.second.get(), mrpt::poses::CPose3D(it->second)});
+      const Pose2D p = m.inMap(it->second);
+      inserted.push_back({ns.second.get(), mrpt::poses::CPose3D(p.x, p.y, 0.0, p.yaw, 0.0, 0.0)});
     }
   }
   for (const auto& sp : inserted) grid.insertObservation(*sp.first, sp.second);
@@ -415,7 +425,16 @@ EngineStats SlamEngine::stats() const {
   return s;
 }
 
-void SlamEngine::saveGraph(const std::string& path) const { impl_->engine->getGraph().saveToTextFile(path); }
+void SlamEngine::saveGraph(const std::string& path) const {
+  // In the map frame like every other output: the nodes moved by the origin,
+  // the edges (relative poses) as they are.
+  auto g = impl_->engine->getGraph();
+  for (auto& n : g.nodes) {
+    const Pose2D p = impl_->inMap(n.second);
+    n.second = mrpt::poses::CPose2D(p.x, p.y, p.yaw);
+  }
+  g.saveToTextFile(path);
+}
 
 }  // namespace slam
 }  // namespace radar_slam

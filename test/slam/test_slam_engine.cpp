@@ -16,6 +16,7 @@
 
 #include "deciders.h"
 #include "garage_run.h"
+#include "radar_slam/geometry.h"
 #include "radar_slam/slam/metrics.h"
 
 using namespace radar_slam;
@@ -241,6 +242,12 @@ TEST(SlamEngine, OutputIsTheOptimisedGraphNotTheSpanningTree) {
     mrpt::graphs::CNetworkOfPoses2DInf reopt = tree;
     mrpt::graphslam::TResultInfoSpaLevMarq info;
     mrpt::graphslam::optimize_graph_spa_levmarq(reopt, info);
+    // The spanning tree starts its root at the identity; the saved graph's
+    // root sits at the map origin's offset from the first scan (nodePoses'
+    // frame): both rebuilt graphs are moved back onto it.
+    const mrpt::poses::CPose2D root = g.nodes.at(g.root);
+    for (auto* rebuilt : {&tree, &reopt})
+      for (auto& n : rebuilt->nodes) n.second = root + n.second;
     if (stock) {
       EXPECT_LT(maxTranslationDiff(tree, nodes), 1e-3);  // the output is the spanning tree
       EXPECT_GT(maxTranslationDiff(reopt, nodes), 0.05);
@@ -249,4 +256,49 @@ TEST(SlamEngine, OutputIsTheOptimisedGraphNotTheSpanningTree) {
       EXPECT_LT(maxTranslationDiff(reopt, nodes), 0.02);  // ... but the optimum of the graph
     }
   }
+}
+
+// DESIGN.md: the map frame is the odometry frame's origin. A SLAM started
+// after the vehicle moved (a node late to start on a loaded machine, a bag
+// played from its middle) still puts map, trajectory and graph there, not at
+// the base_link of its first scan (MRPT's graph root).
+TEST(SlamEngine, AStartAfterTheVehicleMovedKeepsTheMapOnTheOdometryOrigin) {
+  const GarageData full = shortDrive(0.6);
+  const double t0 = full.scans.front().stamp + 8.0;  // 20 m into the drive at 2.5 m/s
+  GarageData late;
+  for (const Scan& s : full.scans)
+    if (s.stamp >= t0) late.scans.push_back(s);
+  for (const StampedPose& q : full.odometry)
+    if (q.t >= t0 - 0.5) late.odometry.push_back(q);
+  ASSERT_GT(late.scans.size(), 50u);
+  PoseHistory odom(1e9);
+  for (const StampedPose& q : full.odometry) odom.add(q.t, q.pose);
+  auto p = runGarage(defaultOptions(), late);
+  const auto traj = p->engine().trajectory();
+  const auto nodes = p->engine().nodePoses();
+  ASSERT_FALSE(traj.empty());
+  ASSERT_FALSE(nodes.empty());
+  Pose2D at_start;
+  ASSERT_TRUE(odom.at(nodes.front().t, at_start));
+  ASSERT_GT(std::hypot(at_start.x, at_start.y), 10.0) << "the vehicle had not moved";
+  // The first node is where odometry has the vehicle (map = odom at the start) ...
+  EXPECT_NEAR(nodes.front().pose.x, at_start.x, 1e-6);
+  EXPECT_NEAR(nodes.front().pose.y, at_start.y, 1e-6);
+  EXPECT_NEAR(nodes.front().pose.yaw, at_start.yaw, 1e-6);
+  // ... and the trajectory follows the ground truth without any alignment,
+  // as well as the same drive's from its start does (plus the odometry's
+  // drift over the 20 m it missed).
+  const AteResult from_late = computeAte(traj, full.ground_truth);
+  const AteResult from_start = computeAte(runGarage(defaultOptions(), full)->engine().trajectory(), full.ground_truth);
+  const double missed_drift = std::hypot(at_start.x - 0.0, at_start.y - 0.0) * 0.05;
+  std::printf("raw ATE from the start %.3f m, from 8 s in %.3f m (%zu poses)\n", from_start.unaligned,
+              from_late.unaligned, from_late.matched);
+  EXPECT_LT(from_late.unaligned, from_start.unaligned + missed_drift);
+  // The saved graph's vertices are in the map frame too.
+  const std::string file = ::testing::TempDir() + "/late_graph.graph";
+  p->engine().saveGraph(file);
+  mrpt::graphs::CNetworkOfPoses2DInf g;
+  g.loadFromTextFile(file);
+  ASSERT_EQ(g.nodeCount(), nodes.size());
+  EXPECT_LT(maxTranslationDiff(g, nodes), 1e-3);
 }

@@ -137,12 +137,17 @@ class SlamEngine {
   // A final full optimisation (none with CEmptyGSO or the stock behaviour).
   void finish();
 
+  // Every output is in the map frame, which is the odometry frame's origin
+  // (DESIGN.md): MRPT's graph starts at the first scan, and its poses are
+  // composed with that scan's odometry pose, so a SLAM started after the
+  // vehicle moved still puts the map where odom has it.
   std::vector<StampedPose> nodePoses() const;   // base_link in map at each node's scan
   std::vector<StampedPose> trajectory() const;  // base_link in map at every scan
   Pose2D mapToOdom() const;                     // the latest correction
   GridMap map() const;
   EngineStats stats() const;
-  // The graph in MRPT's text format (VERTEX2 / EDGE2), as graph-slam reads it.
+  // The graph in MRPT's text format (VERTEX2 / EDGE2), as graph-slam reads it;
+  // its vertices in the map frame.
   void saveGraph(const std::string& path) const;
 
   static std::vector<std::string> nodeDeciders();

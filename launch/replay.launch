@@ -18,13 +18,14 @@
   <arg name="output_dir" default="" doc="SLAM: write map, trajectory and graph here on shutdown"/>
   <arg name="rviz" default="false" doc="start rviz with config/radar_slam.rviz"/>
   <arg name="keep_alive" default="false" doc="rosbag play -k: keep the player (and so the launch) alive past the bag's end"/>
+  <arg name="player_args" default="" doc="more rosbag play options, after the bag: e.g. '--wait-for-subscribers --topics /tf /tf_static odometry radar/points' plays only those topics and starts once each has a subscriber (the nodes are up however long they took to start)"/>
   <arg name="landmarks" default="true" doc="corner-reflector landmarks (radar_landmarks) on ddaf/points"/>
 
   <param name="use_sim_time" value="$(arg use_sim_time)"/>
   <node unless="$(arg keep_alive)" pkg="rosbag" type="play" name="player" output="screen" required="true"
-        args="--clock --quiet -r $(arg rate) -s $(arg start) -d $(arg delay) $(arg bag)"/>
+        args="--clock --quiet -r $(arg rate) -s $(arg start) -d $(arg delay) $(arg bag) $(arg player_args)"/>
   <node if="$(arg keep_alive)" pkg="rosbag" type="play" name="player" output="screen" required="true"
-        args="--clock --quiet -k -r $(arg rate) -s $(arg start) -d $(arg delay) $(arg bag)"/>
+        args="--clock --quiet -k -r $(arg rate) -s $(arg start) -d $(arg delay) $(arg bag) $(arg player_args)"/>
 
   <node if="$(arg nodelet)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
   <include file="$(find radar_slam)/launch/ddaf.launch">

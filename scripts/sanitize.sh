@@ -46,17 +46,25 @@ targets=("$@")
 if [ ${#tests[@]} -eq 0 ]; then
   tests=("${all[@]}")
   rostests=("${node_rostests[@]}" ${nodelet_rostests[@]+"${nodelet_rostests[@]}"})
-  # "all": every node, nodelet library and tool the launch files start.
-  targets=(all "${all[@]}" test_node_faults test_aggregator_node test_aggregator_diagnostics)
-  [ "${SAN_ALL:-0}" = 1 ] && targets+=(test_ddaf_scan_time test_ego_motion_node test_slam_node test_replay_e2e)
+  # The nodes the default rostests' launch files start (ddaf.launch,
+  # slam.launch, landmarks.launch, aggregator.launch), not the whole package:
+  # the offline tools and nodelet libraries would add a third to the build.
+  targets=(can_aggregator odometry_ekf radar_ego_motion ddaf mrpt_graphslam radar_landmarks "${all[@]}"
+           test_node_faults test_aggregator_node test_aggregator_diagnostics)
+  # SAN_ALL: "all", every node, nodelet library and tool the launch files start.
+  [ "${SAN_ALL:-0}" = 1 ] && targets+=(all test_ddaf_scan_time test_ego_motion_node test_slam_node test_replay_e2e)
 fi
 san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+# -O1 -g1: line tables for the reports' stacks, and a build about a third
+# shorter than RelWithDebInfo's -O2 -g (45 s -> 29 s for slam_engine.cpp);
+# NDEBUG as in the release build, so the same code is checked.
+opt="-O1 -g1 -DNDEBUG"
 bash "$here/scripts/link_workspace.sh" "$ws"  # links to the repository's entries, no loop
 cd "$ws"
 log="$ws/sanitize-build.log"
 echo "sanitize: building ${#tests[@]} test binaries with ASan + UBSan in $ws (log: $log)"
-if ! catkin_make -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRADAR_SLAM_VENV="$here/.venv" \
-     -DCMAKE_CXX_FLAGS="$san" -DCMAKE_C_FLAGS="$san" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+if ! catkin_make -DCMAKE_BUILD_TYPE=Sanitize -DRADAR_SLAM_VENV="$here/.venv" \
+     -DCMAKE_CXX_FLAGS="$san $opt" -DCMAKE_C_FLAGS="$san $opt" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
      -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" -j"$jobs" "${targets[@]}" > "$log" 2>&1; then
   echo "sanitize: the build failed; the end of $log:"
   tail -n 30 "$log"

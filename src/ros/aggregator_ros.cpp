@@ -1,5 +1,7 @@
 #include "radar_slam/ros/aggregator_ros.h"
 
+#include <net/if.h>
+
 #include "radar_slam/package_paths.h"
 
 #include "radar_slam/can/candump_source.h"
@@ -58,13 +60,18 @@ std::vector<ParamDoc> AggregatorRosOptions::docs() {
   return d;
 }
 
+// The kernel's limit on an interface name, its NUL excluded (IF_NAMESIZE 16).
+constexpr size_t kMaxInterfaceName = IF_NAMESIZE - 1;
+
 // ~interfaces as a YAML list (a launch file's rosparam) or one string, as a
 // command line gives it ("_interfaces:=can0,can1" or "[can0, can1]").
 std::vector<std::string> interfaceList(XmlRpc::XmlRpcValue& v) {
   std::vector<std::string> out;
   auto add = [&](std::string name) {
     if (name.empty()) return;
-    if (name.size() > 15) throw std::runtime_error("parameter 'interfaces': '" + name + "' is longer than a CAN interface name (15 characters)");
+    if (name.size() > kMaxInterfaceName)
+      throw std::runtime_error("parameter 'interfaces': '" + name + "' is longer than a CAN interface name (" +
+                               std::to_string(kMaxInterfaceName) + " characters)");
     if (std::find(out.begin(), out.end(), name) != out.end())
       throw std::runtime_error("parameter 'interfaces': '" + name + "' is named twice (every frame would be read twice)");
     out.push_back(name);

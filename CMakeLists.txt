@@ -86,6 +86,7 @@ add_library(radar_slam_ros
   src/ros/tf_pose_lookup.cpp
   src/ros/ddaf_ros.cpp
   src/offline/bag_merge.cpp
+  src/offline/bag_odometry.cpp
   src/offline/candump_to_bag.cpp
   src/offline/run_offline.cpp
   src/offline/scan_bag_source.cpp
@@ -465,6 +466,7 @@ install(PROGRAMS
     ${RADAR_SLAM_REPO}/scripts/radar_slam_batch ${RADAR_SLAM_REPO}/scripts/radar_slam_study
     ${RADAR_SLAM_REPO}/scripts/evaluate_ego_motion
     ${RADAR_SLAM_REPO}/scripts/carmen_to_bag ${RADAR_SLAM_REPO}/scripts/relation_error
+    ${RADAR_SLAM_REPO}/scripts/floorplan_reach ${RADAR_SLAM_REPO}/scripts/compare_runs
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY ${RADAR_SLAM_REPO}/scripts/lib DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   PATTERN "__pycache__" EXCLUDE)

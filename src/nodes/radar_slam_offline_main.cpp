@@ -122,12 +122,12 @@ int main(int argc, char** argv) {
     radar_slam::OfflineReport r = radar_slam::runOffline(o, slam.get());
     if (tty) std::fprintf(stderr, "\n");
     for (const auto& w : r.warnings) std::fprintf(stderr, "radar_slam_offline: warning: %s\n", w.c_str());
-    if (r.bad_clouds || r.t_out_of_range || r.odometry_non_finite || r.resets)
+    if (r.bad_clouds || r.t_out_of_range || r.odometry_non_finite || r.odometry_refused || r.resets)
       std::fprintf(stderr,
                    "radar_slam_offline: refused %lu clouds, %lu points with t out of range, %lu odometry poses with "
-                   "NaN/Inf; converter time resets %lu (summary.json \"dropped\")\n",
+                   "NaN/Inf, %lu other odometry poses; converter time resets %lu (summary.json \"dropped\")\n",
                    (unsigned long)r.bad_clouds, (unsigned long)r.t_out_of_range, (unsigned long)r.odometry_non_finite,
-                   (unsigned long)r.resets);
+                   (unsigned long)r.odometry_refused, (unsigned long)r.resets);
     std::map<std::string, std::string> extra;
     const auto t_slam0 = std::chrono::steady_clock::now();
     if (slam) slam->finish(o.out_dir, extra);

@@ -21,6 +21,7 @@
 #include "radar_slam/config.h"
 #include "radar_slam/output_file.h"
 #include "radar_slam/text_input.h"
+#include "radar_slam/offline/bag_odometry.h"
 #include "radar_slam/offline/scan_bag_source.h"
 #include "radar_slam/tum.h"
 #include "radar_slam/ros/conversions.h"
@@ -97,56 +98,21 @@ Labels loadLabels(const std::string& path) {
   return out;
 }
 
-// Pass 1: odometry from the bag's odometry topic, or its /tf odom -> base_link
-// when that topic is missing (a node would wait for it on tf; offline it is
-// all there), written to odometry.tum. A pose with a NaN or Inf is refused
-// (counted, the first one named), never interpolated into a scan or written.
+// Pass 1: odometry (bag_odometry.h), written to odometry.tum. A bad pose is
+// refused, counted and the first one named, never interpolated into a scan
+// or written; the rest of the bag goes on.
 PoseHistory readOdometry(const OfflineOptions& o, const VehicleConfig& vc, rosbag::Bag& bag, OfflineReport& rep,
                          ScanSink* sink) {
-  PoseHistory odom(1e12);
-  std::vector<std::pair<Time, double>> yaw_var;  // the messages' yaw variance, when they carry one
   std::ofstream tum(o.out_dir + "/odometry.tum");
   if (!tum) throw std::runtime_error(o.out_dir + "/odometry.tum: cannot write");
-  auto finitePose = [&](const ros::Time& stamp, const Pose2D& q, const std::string& topic) {
-    if (std::isfinite(stamp.toSec()) && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.yaw)) return true;
-    if (rep.odometry_non_finite++ == 0)
-      rep.warnings.push_back(o.bag + ": " + topic + " at " + std::to_string(stamp.toSec()) +
-                             ": pose with NaN/Inf refused (x, y or orientation)");
-    return false;
-  };
-  {
-    rosbag::View v(bag, rosbag::TopicQuery(o.odom_topic));
-    for (const auto& m : v) {
-      const auto od = m.instantiate<nav_msgs::Odometry>();
-      if (!od) continue;
-      const Pose2D q = ros_conv::fromPose(od->pose.pose);
-      if (!finitePose(od->header.stamp, q, o.odom_topic)) continue;
-      if (odom.add(ros_conv::fromRos(od->header.stamp), q)) {
-        writeTumLine(tum, ros_conv::fromRos(od->header.stamp), q);
-        const double v = od->pose.covariance[35];
-        if (std::isfinite(v) && v > 0.0) yaw_var.push_back({ros_conv::fromRos(od->header.stamp), v});
-      }
-    }
-  }
-  if (odom.empty()) {
-    rosbag::View v(bag, rosbag::TopicQuery("/tf"));
-    for (const auto& m : v) {
-      const auto tf = m.instantiate<tf2_msgs::TFMessage>();
-      if (!tf) continue;
-      for (const auto& t : tf->transforms) {
-        if (t.header.frame_id != vc.odom_frame || t.child_frame_id != vc.base_frame) continue;
-        const Pose2D q = ros_conv::fromTransform(t.transform);
-        if (!finitePose(t.header.stamp, q, "/tf")) continue;
-        if (odom.add(ros_conv::fromRos(t.header.stamp), q)) writeTumLine(tum, ros_conv::fromRos(t.header.stamp), q);
-      }
-    }
-  }
-  if (sink && !yaw_var.empty()) sink->setOdometryYawVariance(yaw_var);
+  BagOdometry od = readBagOdometry(bag, o.bag, o.odom_topic, vc.odom_frame, vc.base_frame, BadOdometry::kSkip, tum);
+  rep.odometry_non_finite = od.refused["nan_or_inf"];
+  rep.odometry_refused = od.refusedTotal() - rep.odometry_non_finite;
+  rep.odometry_duplicates = od.duplicates;
+  for (auto& w : od.warnings) rep.warnings.push_back(std::move(w));
+  if (sink && !od.yaw_variance.empty()) sink->setOdometryYawVariance(od.yaw_variance);
   tum.close();
-  if (odom.empty())
-    throw std::runtime_error(o.bag + ": no odometry (topic '" + o.odom_topic + "' or /tf " + vc.odom_frame + " -> " +
-                             vc.base_frame + ")");
-  return odom;
+  return std::move(od.poses);
 }
 
 // --scans-bag: written under a temporary name (renamed by commit()), with
@@ -417,6 +383,8 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
                   {"non_finite", r.non_finite},
                   {"t_out_of_range", r.t_out_of_range},
                   {"odometry_non_finite", r.odometry_non_finite},
+                  {"odometry_refused", r.odometry_refused},
+                  {"odometry_duplicates", r.odometry_duplicates},
                   {"clouds", counts(r.dropped_clouds)},
                   {"time_resets", r.resets}};
   if (r.have_labels)

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "radar_slam/offline/bag_odometry.h"
 #include "radar_slam/ros/conversions.h"
 #include "radar_slam/tum.h"
 
@@ -19,7 +20,6 @@ namespace radar_slam {
 namespace {
 
 const char* kLaserScan = "sensor_msgs/LaserScan";
-const char* kOdometry = "nav_msgs/Odometry";
 
 // The data type of a topic's connections ("" when none, the first
 // other type when they disagree with `want`).
@@ -85,61 +85,15 @@ OfflineReport runScanBag(const OfflineOptions& o, const VehicleConfig& vc, const
   OfflineReport rep;
   rep.input = "laser_scan";
 
-  // Odometry: the topic (nav_msgs/Odometry), else /tf odom -> base_link.
-  PoseHistory odom(1e12);
+  // Odometry (bag_odometry.h): a LaserScan bag is refused whole on its
+  // first bad pose, as on its first bad scan.
   std::ofstream tum(o.out_dir + "/odometry.tum");
   if (!tum) throw std::runtime_error(o.out_dir + "/odometry.tum: cannot write");
-  const std::string otype = topicType(bag, o.odom_topic, kOdometry);
-  if (!otype.empty() && otype != kOdometry)
-    throw std::runtime_error(B + ": topic '" + o.odom_topic + "' is " + otype + ", not " + kOdometry);
-  size_t k = 0;
-  std::vector<std::pair<Time, double>> yaw_var;  // the messages' yaw variance, when they carry one
-  {
-    rosbag::View v(bag, rosbag::TopicQuery(o.odom_topic));
-    for (const auto& m : v) {
-      ++k;
-      const auto od = m.instantiate<nav_msgs::Odometry>();
-      if (!od) continue;
-      const std::string at = B + ": " + o.odom_topic + " message " + std::to_string(k) + ": ";
-      const auto& p = od->pose.pose;
-      if (!finite(p.position.x) || !finite(p.position.y) || !finite(p.orientation.z) || !finite(p.orientation.w) ||
-          !finite(p.orientation.x) || !finite(p.orientation.y))
-        throw std::runtime_error(at + "pose.pose is not finite");
-      const double qn = std::sqrt(p.orientation.x * p.orientation.x + p.orientation.y * p.orientation.y +
-                                  p.orientation.z * p.orientation.z + p.orientation.w * p.orientation.w);
-      if (std::fabs(qn - 1.0) > 0.01) throw std::runtime_error(at + "pose.pose.orientation is not a unit quaternion (norm " + num(qn) + ")");
-      if (!od->child_frame_id.empty() && od->child_frame_id != vc.base_frame)
-        throw std::runtime_error(at + "child_frame_id '" + od->child_frame_id + "' is not '" + vc.base_frame + "'");
-      const Time t = ros_conv::fromRos(od->header.stamp);
-      if (!odom.empty() && t < odom.latest())
-        throw std::runtime_error(at + "header.stamp " + num(t) + " is before the previous one (" + num(odom.latest()) + ")");
-      const Pose2D q = ros_conv::fromPose(p);
-      if (odom.add(t, q)) {
-        writeTumLine(tum, t, q);
-        const double v = od->pose.covariance[35];
-        if (std::isfinite(v) && v > 0.0) yaw_var.push_back({t, v});
-      }
-    }
-  }
-  if (odom.empty()) {
-    rosbag::View v(bag, rosbag::TopicQuery("/tf"));
-    for (const auto& m : v) {
-      const auto tf = m.instantiate<tf2_msgs::TFMessage>();
-      if (!tf) continue;
-      for (const auto& t : tf->transforms) {
-        if (t.header.frame_id != vc.odom_frame || t.child_frame_id != vc.base_frame) continue;
-        const Pose2D q = ros_conv::fromTransform(t.transform);
-        if (!finite(q.x) || !finite(q.y) || !finite(q.yaw))
-          throw std::runtime_error(B + ": /tf " + vc.odom_frame + " -> " + vc.base_frame + " is not finite");
-        if (odom.add(ros_conv::fromRos(t.header.stamp), q)) writeTumLine(tum, ros_conv::fromRos(t.header.stamp), q);
-      }
-    }
-  }
+  BagOdometry od = readBagOdometry(bag, B, o.odom_topic, vc.odom_frame, vc.base_frame, BadOdometry::kRefuseBag, tum);
   tum.close();
-  if (sink && !yaw_var.empty()) sink->setOdometryYawVariance(yaw_var);
-  if (odom.empty())
-    throw std::runtime_error(B + ": no odometry (topic '" + o.odom_topic + "' (" + kOdometry + ") or /tf " +
-                             vc.odom_frame + " -> " + vc.base_frame + ")");
+  rep.odometry_duplicates = od.duplicates;
+  if (sink && !od.yaw_variance.empty()) sink->setOdometryYawVariance(od.yaw_variance);
+  const PoseHistory odom = std::move(od.poses);
 
   // Static transforms base_link -> scan frame.
   std::map<std::string, Pose2D> frames{{vc.base_frame, Pose2D{}}};
@@ -157,7 +111,7 @@ OfflineReport runScanBag(const OfflineOptions& o, const VehicleConfig& vc, const
   const double t_begin = scans.getBeginTime().toSec(), t_end = scans.getEndTime().toSec();
   std::string frame;
   Time last_stamp = -1e300;
-  k = 0;
+  size_t k = 0;
   for (const auto& m : scans) {
     ++k;
     const auto msg = m.instantiate<sensor_msgs::LaserScan>();

@@ -239,6 +239,15 @@ def _odom(stamp, x, child="base_link"):
     return m
 
 
+def _tf_odom(stamp, x):
+    t = TransformStamped()
+    t.header.stamp = rospy.Time.from_sec(stamp)
+    t.header.frame_id, t.child_frame_id = "odom", "base_link"
+    t.transform.translation.x = x
+    t.transform.rotation.w = 1.0
+    return TFMessage([t])
+
+
 def _static(child="laser"):
     t = TransformStamped()
     t.header.frame_id, t.child_frame_id = "base_link", child
@@ -251,7 +260,10 @@ def _write(path, scans, odoms, static=True):
         if static:
             b.write("/tf_static", _static(), rospy.Time.from_sec(10))
         for k, m in enumerate(odoms):
-            b.write("odometry", m, rospy.Time.from_sec(10 + 0.5 * k))
+            if isinstance(m, TFMessage):  # odometry on /tf odom -> base_link instead
+                b.write("/tf", m, rospy.Time.from_sec(10 + 0.5 * k))
+            else:
+                b.write("odometry", m, rospy.Time.from_sec(10 + 0.5 * k))
         for k, m in enumerate(scans):  # recorded in this order, whatever the stamps say
             b.write("scan", m, rospy.Time.from_sec(10 + k))
 
@@ -285,6 +297,11 @@ def _bad_cases():
     case("child_frame", odoms=o[:1] + [_odom(10.2, 0.0, child="imu")], why="odometry message 2: child_frame_id 'imu'")
     bo = _odom(10.2, float("nan"))
     case("nan_odometry", odoms=o[:1] + [bo], why="odometry message 2: pose.pose is not finite")
+    case("odometry_backwards", odoms=o[:3] + [_odom(10.5, 0.0)],
+         why="odometry message 4: header.stamp 10.500000 is before the previous one (11.000000)")
+    tf = [_tf_odom(10.0 + 0.5 * i, 0.05 * i) for i in range(10)]
+    case("tf_odometry", odoms=tf[:2] + [_tf_odom(11.0, float("inf"))] + tf[3:],
+         why="/tf message 3 transform 1 (odom -> base_link): transform is not finite")
     return cases
 
 

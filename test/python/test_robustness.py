@@ -205,6 +205,50 @@ def test_nan_odometry_is_refused_counted_and_never_written(run, small_bag, tmp_p
     assert "NaN/Inf refused" in r.stderr
 
 
+def test_other_bad_odometry_is_refused_counted_and_named(run, small_bag, tmp_path):
+    """Odometry poses with a quaternion far from unit length, another child
+    frame, or a stamp before the previous one: each refused and counted
+    (summary.json dropped.odometry_refused), the first named by message
+    number, none written; the run goes on. One reader for both offline
+    inputs (src/offline/bag_odometry.cpp)."""
+    bad = tmp_path / "bad_odom.bag"
+    state = {"n": 0, "prev": None}
+
+    def edit(topic, msg, t):
+        if topic == "odometry":
+            state["n"] += 1
+            n = state["n"]
+            if n == 100:
+                msg.pose.pose.orientation.w *= 1.5  # norm about 1.5
+            elif n == 120:
+                msg.child_frame_id = "imu_link"
+            elif n == 140:
+                import copy
+                old = copy.deepcopy(state["prev"])  # the 139th's pose again, 1 s back
+                old.header.stamp = msg.header.stamp - rospy_duration(1.0)
+                return old
+            state["prev"] = msg
+        return msg
+    rewrite_bag(small_bag, bad, edit)
+    out = tmp_path / "o"
+    r = run("radar_slam_offline", "--bag", bad, "--out", out, check=False)
+    assert r.returncode == 0, r.stderr
+    d = summary(out)["dropped"]
+    assert d["odometry_refused"] == 3, d
+    assert d["odometry_non_finite"] == 0, d
+    assert "odometry message 100: pose.pose.orientation is not a unit quaternion (norm 1.5" in r.stderr, r.stderr
+    assert "3 other odometry poses" in r.stderr, r.stderr
+    good = sum(1 for _ in open(out / "odometry.tum"))
+    assert good == state["n"] - 3, (good, state["n"])
+    ts = [float(l.split()[0]) for l in open(out / "odometry.tum")]
+    assert ts == sorted(ts)
+
+
+def rospy_duration(s):
+    import rospy
+    return rospy.Duration.from_sec(s)
+
+
 def test_cloud_stamps_jumping_back_keep_what_slam_had_built(run, small_bag, tmp_path):
     import rospy
     bad = tmp_path / "back.bag"

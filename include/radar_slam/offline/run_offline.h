@@ -1,7 +1,8 @@
 // radar_slam_offline's engine: a recorded bag through the converter stage
 // (DDAF or closest, the same core the nodelet runs) and on to the SLAM
 // stage, as fast as the CPU allows. Odometry comes from the bag's `odometry`
-// topic (or its /tf odom -> base_link when that topic is missing).
+// topic (or its /tf odom -> base_link when that topic is missing), read and
+// checked by bag_odometry.h.
 #pragma once
 
 #include <functional>
@@ -60,6 +61,8 @@ struct OfflineReport {
   uint64_t dropped_no_odom = 0, non_finite = 0, resets = 0;
   uint64_t t_out_of_range = 0;       // points with t outside [0, kMaxPointTime]
   uint64_t odometry_non_finite = 0;  // odometry poses with NaN/Inf, refused
+  uint64_t odometry_refused = 0;     // other odometry poses refused (not a unit quaternion, child frame, time back)
+  uint64_t odometry_duplicates = 0;  // odometry poses at an already-read stamp, ignored
   uint64_t bad_clouds = 0;           // clouds refused whole ...
   std::map<std::string, uint64_t> dropped_clouds;  // ... by reason (bad_layout, missing_field, ...)
   std::vector<std::string> warnings;  // the first of each kind, one line each

@@ -114,3 +114,11 @@ def test_readme_simulator_keys_match_help(bin_dir, src_dir):
     --laps, --speed, --seed, --start-time) against the keys its --help prints
     from SimulatorOptions' table."""
     _assert_help_keys_match_readme(bin_dir, "simulate_garage", "sim", _readme_sim_keys(src_dir))
+
+def test_readme_offline_stage_keys_match_help(bin_dir, src_dir):
+    """The command-line section's ghost-rejection key table (radar_slam_offline
+    --set doppler.KEY / ghost.KEY) against the keys and defaults its --help
+    prints from DopplerFilterOptions' and BehindSurfaceOptions' tables."""
+    for prefix in ("doppler", "ghost"):
+        readme = _readme_key_table(src_dir, "## Command-line tools", "| offline stage key |", prefix, "\n## ")
+        _assert_help_keys_match_readme(bin_dir, "radar_slam_offline", prefix, readme)

@@ -40,6 +40,11 @@ const OptionTable<SlamRosOptions>& SlamRosOptions::table() {
            "shortest map and robot_trajectory refresh period (stretched so that building the map takes at most "
            "10 % of the time)",
            false, /*min_open=*/true);
+    t.integer("scan_queue_size", [](O& o) -> int& { return o.scan_queue_size; }, 1, 1000000, "scans",
+              "input/laser_scan subscriber queue: scans arriving while an optimisation or a map build holds the "
+              "node wait here (beyond it they are lost, and counted)");
+    t.integer("odometry_queue_size", [](O& o) -> int& { return o.odometry_queue_size; }, 1, 1000000, "messages",
+              "input/odom subscriber queue, likewise");
     t.text("output_dir", [](O& o) -> std::string& { return o.output_dir; },
            "on shutdown, write map, trajectory and graph here (created at start; earlier maps as segment_N.* when "
            "time goes back)");
@@ -105,11 +110,11 @@ SlamRos::SlamRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   });
   map_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
   path_pub_ = nh.advertise<nav_msgs::Path>("robot_trajectory", 1, true);
-  scan_sub_ = nh.subscribe("input/laser_scan", 50, &SlamRos::onScan, this);
+  scan_sub_ = nh.subscribe("input/laser_scan", uint32_t(options_.scan_queue_size), &SlamRos::onScan, this);
   if (options_.odometry_from_tf)
     tf_odom_timer_ = nh.createTimer(ros::Duration(1.0 / options_.tf_odometry_rate), [this](const ros::TimerEvent&) { pollTfOdometry(); });
   else
-    odom_sub_ = nh.subscribe("input/odom", 500, &SlamRos::onOdometry, this);
+    odom_sub_ = nh.subscribe("input/odom", uint32_t(options_.odometry_queue_size), &SlamRos::onOdometry, this);
   save_srv_ = pnh.advertiseService("save", &SlamRos::onSave, this);
   map_timer_ = nh.createTimer(ros::Duration(options_.map_update_period), [this](const ros::TimerEvent&) { publishMap(); });
   if (options_.publish_map_odom_tf)

@@ -40,6 +40,11 @@ struct SlamRosOptions {
   bool publish_map_odom_tf = true;           // ~publish_map_odom_tf
   double tf_publish_rate = 20.0;             // ~tf_publish_rate (Hz) of map->odom
   double map_update_period = 2.0;            // ~map_update_period (s) of map and robot_trajectory
+  // Subscriber queues (messages): a whole-graph optimisation or a map build
+  // holds the callbacks; the queues take what arrives meanwhile (scans lost
+  // beyond them are counted, lost_in_subscriber_queue).
+  int scan_queue_size = 1000;                // ~scan_queue_size: 72 s of scans at 13.9 Hz
+  int odometry_queue_size = 5000;            // ~odometry_queue_size: 100 s of odometry at 50 Hz
   std::string output_dir;                    // ~output_dir: on shutdown, map/trajectory/graph go here
   slam::SlamOptions slam;                    // every key of slam::slamOptionsTable() (~ini_file,
                                              // ~deciders_optimizers/{NRD,ERD,GSO}, ~deskew, ~map_*, ...)

@@ -128,6 +128,18 @@ SlamRos::SlamRos(ros::NodeHandle nh, ros::NodeHandle pnh)
 }
 
 SlamRos::~SlamRos() {
+  {
+    // The run's books on stderr (rosout may be gone): scans received, used,
+    // dropped by reason (lost_in_subscriber_queue: never received, seen as
+    // gaps in header.seq).
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto& c = pipeline_->counters();
+    std::string dropped;
+    for (const auto& d : c.dropped) dropped += ", " + d.first + " " + std::to_string(d.second);
+    std::fprintf(stderr, "mrpt_graphslam: scans in %lu, used %lu%s; %zu nodes\n", (unsigned long)c.scans_in,
+                 (unsigned long)c.scans_used, dropped.empty() ? ", none dropped" : dropped.c_str(),
+                 pipeline_->engine().stats().nodes);
+  }
   if (options_.output_dir.empty()) return;
   std::string msg;
   {

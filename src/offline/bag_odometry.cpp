@@ -24,8 +24,9 @@ std::string fmt(const char* f, double v) {
 }
 
 // What is wrong with one pose ("" when nothing), and the reason's key.
+// `what` names the pose's field, `rotation` its quaternion's.
 std::string check(const ros::Time& stamp, const geometry_msgs::Point& p, const geometry_msgs::Quaternion& q,
-                  const char* what, std::string* reason) {
+                  const char* what, const char* rotation, std::string* reason) {
   const bool finite = std::isfinite(stamp.toSec()) && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) &&
                       std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w);
   if (!finite) {
@@ -35,7 +36,7 @@ std::string check(const ros::Time& stamp, const geometry_msgs::Point& p, const g
   const double n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
   if (std::fabs(n - 1.0) > 0.01) {
     *reason = "not_unit";
-    return std::string(what) + ".orientation is not a unit quaternion (norm " + fmt("%.4g", n) + ")";
+    return std::string(rotation) + " is not a unit quaternion (norm " + fmt("%.4g", n) + ")";
   }
   return "";
 }
@@ -45,21 +46,24 @@ class Reader {
   Reader(BagOdometry& out, const std::string& bag_name, BadOdometry policy, std::ostream& tum)
       : out_(out), bag_(bag_name), policy_(policy), tum_(tum) {}
 
-  // `at`: "TOPIC message K" (or "/tf message K transform J"); "" for `problem` when the pose is good.
-  bool refuse(const std::string& at, const std::string& reason, const std::string& problem) {
+  // Refuses one pose: throws (kRefuseBag) or counts it under `reason` and
+  // names the first (kSkip). `at`: "TOPIC message K" or "/tf message K
+  // transform J (...)"; `problem`: what is wrong, naming the field.
+  void refuse(const std::string& at, const std::string& reason, const std::string& problem) {
     const std::string line = bag_ + ": " + at + ": " + problem;
     if (policy_ == BadOdometry::kRefuseBag) throw std::runtime_error(line);
     if (out_.refusedTotal() == 0) out_.warnings.push_back(line);
     ++out_.refused[reason];
-    return false;
   }
 
   // Adds one pose after the time check; false when refused or a duplicate.
   bool add(const std::string& at, const ros::Time& stamp, const Pose2D& q) {
     const Time t = ros_conv::fromRos(stamp);
-    if (!out_.poses.empty() && t < out_.poses.latest())
-      return refuse(at, "time_back", "header.stamp " + fmt("%.6f", t) + " is before the previous one (" +
-                                         fmt("%.6f", out_.poses.latest()) + ")");
+    if (!out_.poses.empty() && t < out_.poses.latest()) {
+      refuse(at, "time_back", "header.stamp " + fmt("%.6f", t) + " is before the previous one (" +
+                                  fmt("%.6f", out_.poses.latest()) + ")");
+      return false;
+    }
     if (!out_.poses.add(t, q)) {
       ++out_.duplicates;
       return false;
@@ -94,7 +98,8 @@ BagOdometry readBagOdometry(const rosbag::Bag& bag, const std::string& bag_name,
       if (!od) continue;
       const std::string at = topic + " message " + std::to_string(k);
       std::string reason;
-      const std::string bad = check(od->header.stamp, od->pose.pose.position, od->pose.pose.orientation, "pose.pose", &reason);
+      const std::string bad = check(od->header.stamp, od->pose.pose.position, od->pose.pose.orientation, "pose.pose",
+                                     "pose.pose.orientation", &reason);
       if (!bad.empty()) {
         r.refuse(at, reason, bad);
         continue;
@@ -128,7 +133,7 @@ BagOdometry readBagOdometry(const rosbag::Bag& bag, const std::string& bag_name,
         p.y = t.transform.translation.y;
         p.z = t.transform.translation.z;
         std::string reason;
-        const std::string bad = check(t.header.stamp, p, t.transform.rotation, "transform", &reason);
+        const std::string bad = check(t.header.stamp, p, t.transform.rotation, "transform", "transform.rotation", &reason);
         if (!bad.empty()) {
           r.refuse(at, reason, bad);
           continue;

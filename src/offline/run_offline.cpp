@@ -109,6 +109,7 @@ PoseHistory readOdometry(const OfflineOptions& o, const VehicleConfig& vc, rosba
   rep.odometry_non_finite = od.refused["nan_or_inf"];
   rep.odometry_refused = od.refusedTotal() - rep.odometry_non_finite;
   rep.odometry_duplicates = od.duplicates;
+  rep.odometry_source = od.source;
   for (auto& w : od.warnings) rep.warnings.push_back(std::move(w));
   if (sink && !od.yaw_variance.empty()) sink->setOdometryYawVariance(od.yaw_variance);
   tum.close();
@@ -379,6 +380,7 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
     j["clouds"] = r.clouds;
   }
   j["scans"] = r.scans;
+  j["odometry_source"] = r.odometry_source;
   j["dropped"] = {{"no_odometry", r.dropped_no_odom},
                   {"non_finite", r.non_finite},
                   {"t_out_of_range", r.t_out_of_range},

@@ -92,6 +92,7 @@ OfflineReport runScanBag(const OfflineOptions& o, const VehicleConfig& vc, const
   BagOdometry od = readBagOdometry(bag, B, o.odom_topic, vc.odom_frame, vc.base_frame, BadOdometry::kRefuseBag, tum);
   tum.close();
   rep.odometry_duplicates = od.duplicates;
+  rep.odometry_source = od.source;
   if (sink && !od.yaw_variance.empty()) sink->setOdometryYawVariance(od.yaw_variance);
   const PoseHistory odom = std::move(od.poses);
 

@@ -302,6 +302,9 @@ def _bad_cases():
     tf = [_tf_odom(10.0 + 0.5 * i, 0.05 * i) for i in range(10)]
     case("tf_odometry", odoms=tf[:2] + [_tf_odom(11.0, float("inf"))] + tf[3:],
          why="/tf message 3 transform 1 (odom -> base_link): transform is not finite")
+    bt = _tf_odom(11.0, 0.1); bt.transforms[0].transform.rotation.w = 2.0
+    case("tf_quaternion", odoms=tf[:2] + [bt] + tf[3:],
+         why="/tf message 3 transform 1 (odom -> base_link): transform.rotation is not a unit quaternion (norm 2)")
     return cases
 
 
@@ -320,6 +323,18 @@ def test_scan_bag_without_odometry(tmp_path, run):
     _write(tmp_path / "b.bag", s, [])
     r = run("radar_slam_offline", "--bag", tmp_path / "b.bag", "--out", tmp_path / "out", check=False)
     assert r.returncode == 1 and "no odometry (topic 'odometry'" in r.stderr
+
+
+def test_scan_bag_odometry_from_tf_when_the_topic_is_absent(tmp_path, run):
+    s, o = _good()
+    tf = [_tf_odom(10.0 + 0.5 * i, 0.05 * i) for i in range(10)]
+    for name, odoms, source in (("topic", o, "odometry"), ("tf", tf, "/tf")):
+        _write(tmp_path / (name + ".bag"), s, odoms)
+        out = tmp_path / name
+        run("radar_slam_offline", "--bag", tmp_path / (name + ".bag"), "--out", out)
+        summ = json.load(open(out / "summary.json"))
+        assert summ["odometry_source"] == source and summ["scans"] == 5, summ
+    assert open(tmp_path / "topic" / "odometry.tum").read() == open(tmp_path / "tf" / "odometry.tum").read()
 
 
 def test_scan_bag_options_refused(tmp_path, run):

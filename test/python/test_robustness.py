@@ -244,6 +244,64 @@ def test_other_bad_odometry_is_refused_counted_and_named(run, small_bag, tmp_pat
     assert ts == sorted(ts)
 
 
+def test_odometry_on_tf_only_is_read_from_tf_and_said(run, small_bag, tmp_path):
+    """A radar bag whose odometry is on /tf (odom -> base_link) and not on an
+    odometry topic: the same run, and summary.json says where it came from."""
+    from geometry_msgs.msg import TransformStamped
+    from tf2_msgs.msg import TFMessage
+    import rosbag
+    tf_bag = tmp_path / "tf_odom.bag"
+    n = 0
+    with rosbag.Bag(str(small_bag)) as i, rosbag.Bag(str(tf_bag), "w") as o:
+        for topic, msg, t in i.read_messages():
+            if topic == "odometry":
+                n += 1
+                tr = TransformStamped()
+                tr.header = msg.header
+                tr.child_frame_id = msg.child_frame_id or "base_link"
+                p_, q = msg.pose.pose.position, msg.pose.pose.orientation
+                tr.transform.translation.x, tr.transform.translation.y, tr.transform.translation.z = p_.x, p_.y, p_.z
+                tr.transform.rotation = q
+                o.write("/tf", TFMessage([tr]), t)
+            elif topic != "/tf":
+                o.write(topic, msg, t)
+    assert n > 100
+    for bag, source in ((small_bag, "odometry"), (tf_bag, "/tf")):
+        out = tmp_path / source.strip("/")
+        r = run("radar_slam_offline", "--bag", bag, "--out", out, "--no-slam", check=False)
+        assert r.returncode == 0, r.stderr
+        s = summary(out)
+        assert s["odometry_source"] == source, s
+        assert s["scans"] > 150
+    assert open(tmp_path / "odometry" / "odometry.tum").read() == open(tmp_path / "tf" / "odometry.tum").read()
+
+
+def test_every_odometry_pose_refused_is_one_error_naming_the_count(run, small_bag, tmp_path):
+    bad = tmp_path / "all_nan.bag"
+    state = {"n": 0}
+
+    def edit(topic, msg, t):
+        if topic == "odometry":
+            state["n"] += 1
+            msg.pose.pose.orientation.w = float("nan")
+        return msg
+    rewrite_bag(small_bag, bad, edit)
+    r = run("radar_slam_offline", "--bag", bad, "--out", tmp_path / "o", check=False)
+    one_line_error(r, str(bad), "no odometry", "all %d refused" % state["n"])
+    assert "Traceback" not in r.stderr and "terminate" not in r.stderr
+
+
+def test_a_truncated_bag_is_refused_naming_it(run, small_bag, tmp_path):
+    cut = tmp_path / "cut.bag"
+    data = open(small_bag, "rb").read()
+    open(cut, "wb").write(data[: len(data) // 2])
+    before = sha(cut)
+    r = run("radar_slam_offline", "--bag", cut, "--out", tmp_path / "o", check=False)
+    err = one_line_error(r, str(cut))
+    assert len(err) <= 2, err
+    assert sha(cut) == before  # the input is left as it was
+
+
 def rospy_duration(s):
     import rospy
     return rospy.Duration.from_sec(s)

@@ -12,7 +12,9 @@
 #include <cmath>
 #include <limits>
 
+#include "radar_slam/options_table.h"
 #include "radar_slam/ros/conversions.h"
+#include "radar_slam/ros/slam_ros.h"
 #include "radar_slam/slam/deskew.h"
 
 using namespace radar_slam;
@@ -144,4 +146,30 @@ TEST(SlamRos, DeskewAgreesWithLaserGeometryHighFidelity) {
     blind = std::max(blind, toPolyline(o.x, o.y));
   }
   EXPECT_GT(blind, 0.1);
+}
+
+// ~scan_queue_size and ~odometry_queue_size: whole numbers in [1, 1e6]; a
+// zero (an unbounded roscpp queue), a negative, a fraction, a huge or a
+// non-numeric value is refused naming the parameter, the default kept.
+TEST(SlamRos, QueueSizesAreBoundedAndRefusedByName) {
+  for (const std::string key : {"scan_queue_size", "odometry_queue_size"}) {
+    for (const char* bad : {"0", "-1", "12.5", "1e12", "4294967297", "1000001", "many", "", "nan"}) {
+      SlamRosOptions o;
+      try {
+        SlamRosOptions::table().set(o, key, bad);
+        SlamRosOptions::table().checkBounds(o);
+        ADD_FAILURE() << key << "=" << bad << " accepted";
+      } catch (const OptionError& e) {
+        EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+      }
+      EXPECT_EQ(o.scan_queue_size, 1000);
+      EXPECT_EQ(o.odometry_queue_size, 5000);
+    }
+    SlamRosOptions o;
+    SlamRosOptions::table().set(o, key, "1");
+    EXPECT_EQ(key == "scan_queue_size" ? o.scan_queue_size : o.odometry_queue_size, 1);
+    SlamRosOptions::table().set(o, key, "1000000");
+    EXPECT_EQ(key == "scan_queue_size" ? o.scan_queue_size : o.odometry_queue_size, 1000000);
+    EXPECT_NO_THROW(SlamRosOptions::table().checkBounds(o));
+  }
 }

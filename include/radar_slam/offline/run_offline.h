@@ -63,6 +63,7 @@ struct OfflineReport {
   uint64_t odometry_non_finite = 0;  // odometry poses with NaN/Inf, refused
   uint64_t odometry_refused = 0;     // other odometry poses refused (not a unit quaternion, child frame, time back)
   uint64_t odometry_duplicates = 0;  // odometry poses at an already-read stamp, ignored
+  std::string odometry_source;       // the odometry topic read, or "/tf" (odom -> base_link) when it had none
   uint64_t bad_clouds = 0;           // clouds refused whole ...
   std::map<std::string, uint64_t> dropped_clouds;  // ... by reason (bad_layout, missing_field, ...)
   std::vector<std::string> warnings;  // the first of each kind, one line each

@@ -338,6 +338,7 @@ add_library(radar_slam_slam
   src/slam/radar_gso.cpp
   src/slam/graph_optimizer.cpp
   src/slam/graph_optimizer_ceres.cpp
+  src/slam/graph_optimizer_levmarq.cpp
   src/slam/graph_optimizer_incremental.cpp
   src/slam/deciders.cpp
   src/slam/loop_closer_erd.cpp

@@ -37,7 +37,7 @@ bool touchesFree(const std::set<TNodeID>& free, TNodeID a, TNodeID b) { return f
 }  // namespace
 
 const std::vector<std::string>& graphOptimizerBackends() {
-  static const std::vector<std::string> b{"levmarq", "ceres"};
+  static const std::vector<std::string> b{"levmarq", "mrpt_levmarq", "ceres"};
   return b;
 }
 
@@ -115,10 +115,11 @@ double graphCost(const Graph2DOpt& g, const std::set<TNodeID>* free_in) {
 }
 
 GraphOptimizerResult optimizeGraph(Graph2DOpt& g, const GraphOptimizerOptions& o, const std::set<TNodeID>* free) {
-  if (o.backend != "levmarq" && o.backend != "ceres")
-    throw GraphOptimizerError("unknown_backend", "'" + o.backend + "' (known: levmarq, ceres)");
+  if (o.backend != "levmarq" && o.backend != "mrpt_levmarq" && o.backend != "ceres")
+    throw GraphOptimizerError("unknown_backend", "'" + o.backend + "' (known: levmarq, mrpt_levmarq, ceres)");
   checkGraph(g, free);
   if (o.backend == "ceres") return optimizeGraphCeres(g, o.max_iterations, free);
+  if (o.backend == "levmarq") return optimizeGraphLevmarq(g, o.max_iterations, free);
   GraphOptimizerResult r;
   std::set<TNodeID> own;
   if (!free) own = allButRoot(g);

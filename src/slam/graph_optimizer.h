@@ -1,15 +1,20 @@
-// Whole-graph (or free-subset) optimisation of a 2D pose graph, by one of two
-// back ends chosen by name: MRPT 2.5.8's sparse levmarq
-// (optimize_graph_spa_levmarq) or Ceres (Levenberg-Marquardt trust region,
-// SPARSE_NORMAL_CHOLESKY on SuiteSparse/CHOLMOD). Internal to src/slam.
+// Whole-graph (or free-subset) optimisation of a 2D pose graph, by one of
+// three back ends chosen by name:
+//   levmarq       MRPT 2.5.8's sparse levmarq (optimize_graph_spa_levmarq),
+//                 its steps on a scalable solver (graph_optimizer_levmarq.cpp:
+//                 the same result, tested against MRPT's function);
+//   mrpt_levmarq  MRPT's function itself;
+//   ceres         Ceres (Levenberg-Marquardt trust region,
+//                 SPARSE_NORMAL_CHOLESKY on SuiteSparse/CHOLMOD).
+// Internal to src/slam.
 //
-// Both minimise the same cost, MRPT's: for every edge i -> j with mean z and
+// All minimise the same cost, MRPT's: for every edge i -> j with mean z and
 // information Λ,  e = pseudo-log(z⁻¹ ⊕ (x_i⁻¹ ⊕ x_j)) = [x, y, wrap(φ)],
 // cost = Σ eᵀ Λ e, the root (or every node outside `free`) held fixed. No
-// robust kernel: levmarq has none, so the two agree on the same minimum and
+// robust kernel: levmarq has none, so they agree on the same minimum and
 // a closure the deciders accepted pulls with its full information in either.
 //
-// Before either runs, the graph is checked; a degenerate one is refused with
+// Before any runs, the graph is checked; a degenerate one is refused with
 // a GraphOptimizerError naming the reason and the node or edge, and the
 // graph is left untouched.
 #pragma once
@@ -41,7 +46,7 @@ class GraphOptimizerError : public std::runtime_error {
 };
 
 struct GraphOptimizerOptions {
-  std::string backend = "levmarq";  // "levmarq" or "ceres"
+  std::string backend = "levmarq";  // "levmarq", "mrpt_levmarq" or "ceres"
   int max_iterations = 100;         // levmarq's default
 };
 
@@ -55,7 +60,7 @@ struct GraphOptimizerResult {
   bool factorised = false;     // it took a new factor during the call
 };
 
-const std::vector<std::string>& graphOptimizerBackends();  // {"levmarq", "ceres"}
+const std::vector<std::string>& graphOptimizerBackends();  // {"levmarq", "mrpt_levmarq", "ceres"}
 
 // Throws GraphOptimizerError when the graph cannot be optimised.
 void checkGraph(const Graph2DOpt& g, const std::set<mrpt::graphs::TNodeID>* free = nullptr);
@@ -74,6 +79,12 @@ double graphCost(const Graph2DOpt& g, const std::set<mrpt::graphs::TNodeID>* fre
 // GraphOptimizerError before touching the graph.
 GraphOptimizerResult optimizeGraph(Graph2DOpt& g, const GraphOptimizerOptions& o,
                                    const std::set<mrpt::graphs::TNodeID>* free = nullptr);
+
+// The levmarq back end alone (graph_optimizer_levmarq.cpp): MRPT's steps on
+// CHOLMOD's sparse Cholesky; optimizeGraph checks the graph first (here an edge
+// to a node without a pose throws std::out_of_range).
+GraphOptimizerResult optimizeGraphLevmarq(Graph2DOpt& g, int max_iterations,
+                                          const std::set<mrpt::graphs::TNodeID>* free);
 
 // The Ceres back end alone (graph_optimizer_ceres.cpp); optimizeGraph checks first.
 // function_tolerance: Ceres's (relative cost change to stop at).

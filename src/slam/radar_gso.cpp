@@ -2,11 +2,12 @@
 
 #include <mrpt/config/CConfigFile.h>
 #include <mrpt/containers/yaml.h>
-#include <mrpt/graphslam/levmarq.h>
 
 #include <algorithm>
 #include <iostream>
 #include <vector>
+
+#include "graph_optimizer.h"
 
 namespace radar_slam {
 namespace slam {
@@ -100,10 +101,9 @@ void CRadarGSO::optimizeGraph() {
   if (free_.empty() || fixed == mrpt::graphs::INVALID_NODEID) return;  // nothing fixed: gauge undefined
   sub.root = fixed;
 
-  mrpt::containers::yaml cfg = mrpt::containers::yaml::Map();
-  cfg["max_iterations"] = double(params.max_iterations);
-  mrpt::graphslam::TResultInfoSpaLevMarq info;
-  mrpt::graphslam::optimize_graph_spa_levmarq(sub, info, &free_, cfg);
+  // MRPT's levmarq steps (graph_optimizer_levmarq.cpp: its result, without
+  // its O(edges x nodes) index walk).
+  optimizeGraphLevmarq(sub, params.max_iterations, &free_);
   for (NodeId id : free_) g.nodes[id] = sub.nodes[id];
   ++local_optimizations_;
 }

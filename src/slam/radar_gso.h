@@ -1,5 +1,6 @@
 // CRadarGSO: our graph optimiser, written against MRPT's CGraphSlamOptimizer
-// interface. After each new node it optimises, with MRPT's sparse levmarq,
+// interface. After each new node it optimises, with MRPT's sparse levmarq steps
+// (optimizeGraphLevmarq, graph_optimizer.h),
 // the recent nodes near the newest one (the last window_nodes node ids within
 // optimization_distance of it) and the older nodes their loop closures tie
 // them to (with partner_span chain neighbours each side, also within

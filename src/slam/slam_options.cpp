@@ -41,8 +41,9 @@ const OptionTable<SlamOptions>& slamOptionsTable() {
            [](O& o) -> double& { return o.engine.full_optimization_min_residual_yaw; }, 0.0, 180.0, "deg",
            "... or this")
         .degrees();
-    t.choice("full_optimizer", [](O& o) -> std::string& { return o.engine.full_optimizer; }, {"levmarq", "ceres"},
-             "back end of the whole-graph optimisations: levmarq (MRPT) or ceres (sparse Cholesky)");
+    t.choice("full_optimizer", [](O& o) -> std::string& { return o.engine.full_optimizer; }, {"levmarq", "mrpt_levmarq", "ceres"},
+             "back end of the whole-graph optimisations: levmarq (MRPT's steps on CHOLMOD, the same "
+             "result), mrpt_levmarq (MRPT's own function) or ceres (sparse Cholesky, kept factor)");
     t.real("map_resolution", [](O& o) -> double& { return o.engine.map_resolution; }, 0.01, 1.0, "m",
            "occupancy grid cell size");
     t.real("map_max_insertion_range", [](O& o) -> double& { return o.engine.map_max_insertion_range; }, 0.0, 250.0,

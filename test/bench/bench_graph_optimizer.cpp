@@ -1,5 +1,5 @@
-// Whole-graph optimisation (src/slam/graph_optimizer.h), MRPT's levmarq
-// against Ceres, on a garage-like pose graph shaped as CRadarERD builds it on
+// Whole-graph optimisation (src/slam/graph_optimizer.h), levmarq (MRPT's
+// steps on CHOLMOD), MRPT's own levmarq function (MrptLevmarq) and Ceres, on a garage-like pose graph shaped as CRadarERD builds it on
 // the five-lap garage (604 nodes, 2,058 edges: from the second lap on, every
 // node has 3 loop closures, to the same place 1, 2, 3 or 4 laps earlier):
 // laps of a 40 m x 20 m rectangle (115 m), a node every 0.96 m (120 a lap),
@@ -188,17 +188,21 @@ void BM_FullOptimizationWarm_Incremental(benchmark::State& s) { runIncremental(s
 void BM_FullOptimizationGrown_Incremental(benchmark::State& s) { runIncremental(s, true); }
 
 void BM_FullOptimizationWarm_Levmarq(benchmark::State& s) { run(s, "levmarq", true); }
+void BM_FullOptimizationWarm_MrptLevmarq(benchmark::State& s) { run(s, "mrpt_levmarq", true); }
 void BM_FullOptimizationWarm_Ceres(benchmark::State& s) { run(s, "ceres", true); }
 void BM_FullOptimizationCold_Levmarq(benchmark::State& s) { run(s, "levmarq", false); }
+void BM_FullOptimizationCold_MrptLevmarq(benchmark::State& s) { run(s, "mrpt_levmarq", false); }
 void BM_FullOptimizationCold_Ceres(benchmark::State& s) { run(s, "ceres", false); }
 
 }  // namespace
 
 BENCHMARK(BM_FullOptimizationWarm_Levmarq)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullOptimizationWarm_MrptLevmarq)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FullOptimizationWarm_Ceres)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FullOptimizationWarm_Incremental)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FullOptimizationGrown_Incremental)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FullOptimizationCold_Levmarq)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullOptimizationCold_MrptLevmarq)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FullOptimizationCold_Ceres)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -189,7 +189,7 @@ TEST(GraphOptimizer, FreeSubsetMovesOnlyTheFreeNodes) {
 }
 
 TEST(GraphOptimizer, DegenerateGraphsAreRefusedByName) {
-  for (const std::string b : {"levmarq", "ceres"}) {
+  for (const std::string b : {"levmarq", "mrpt_levmarq", "ceres"}) {
     SCOPED_TRACE(b);
     Graph2DOpt one;
     one.root = 0;
@@ -472,5 +472,46 @@ TEST(IncrementalGraphOptimizer, ManyNewEdgesOrNodesTakeANewFactor) {
     EXPECT_GE(opt.stats().factorisations, 2u);
     EXPECT_EQ(opt.stats().updates, 0u);  // the new factor holds them all
     expectSameMinimum(start, g, r.final_cost);
+  }
+}
+
+// The levmarq back end takes MRPT's steps (graph_optimizer_levmarq.cpp):
+// against MRPT's own function (mrpt_levmarq) after 1, 2, 3, 5 and 100 steps,
+// from a dead-reckoned start (metres of correction), with a free subset, and
+// from an optimised graph given a closure 0.2 m / 1 deg off (where a step is
+// soon rejected and MRPT's loop runs out), the same poses to 1e-9 m and
+// 1e-9 rad and the same cost.
+TEST(GraphOptimizer, LevmarqIsMrptsLevmarqStepForStep) {
+  std::set<TNodeID> subset;
+  for (TNodeID i = 60; i < 150; ++i) subset.insert(i);
+  for (unsigned seed : {1u, 2u, 3u}) {
+    for (int iters : {1, 2, 3, 5, 100}) {
+      for (int kind = 0; kind < 3; ++kind) {
+        SCOPED_TRACE("seed " + std::to_string(seed) + ", " + std::to_string(iters) + " iterations, case " +
+                     std::to_string(kind));
+        Graph2DOpt g = loopGraph(seed);
+        if (kind == 2) {
+          levmarqConverged(g);
+          disagreeingClosure(g, 10, 85);
+        }
+        Graph2DOpt ours = g, theirs = g;
+        GraphOptimizerOptions a = backend("levmarq"), b = backend("mrpt_levmarq");
+        a.max_iterations = b.max_iterations = iters;
+        const std::set<TNodeID>* free = kind == 1 ? &subset : nullptr;
+        const auto ra = optimizeGraph(ours, a, free);
+        const auto rb = optimizeGraph(theirs, b, free);
+        expectSamePoses(ours, theirs, 1e-9, 1e-9);
+        EXPECT_NEAR(ra.final_cost, rb.final_cost, 1e-9 * (1.0 + rb.final_cost));
+        EXPECT_EQ(ra.edges, rb.edges);
+        EXPECT_LE(ra.iterations, iters);
+        if (kind == 1)
+          for (const auto& n : g.nodes)
+            if (!subset.count(n.first)) {
+              EXPECT_TRUE(sameBits(n.second.x(), ours.nodes.at(n.first).x()));
+              EXPECT_TRUE(sameBits(n.second.phi(), ours.nodes.at(n.first).phi()));
+            }
+        if (iters == 100 && kind == 0) EXPECT_LT(ra.final_cost, 0.01 * ra.initial_cost);
+      }
+    }
   }
 }

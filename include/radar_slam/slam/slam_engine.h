@@ -46,8 +46,10 @@ struct EngineOptions {
   double full_optimization_min_residual_xy = 0.1;
   double full_optimization_min_residual_yaw = deg2rad(1.0);  // rad
   // The back end of those whole-graph optimisations (and of finish()'s):
-  // "levmarq" (MRPT 2.5.8's optimize_graph_spa_levmarq) or "ceres" (Ceres LM,
-  // sparse Cholesky on SuiteSparse). Same cost, no robust kernel in either.
+  // "levmarq" (the steps of MRPT 2.5.8's optimize_graph_spa_levmarq on
+  // CHOLMOD: its result, faster), "mrpt_levmarq" (MRPT's
+  // function itself) or "ceres" (Ceres LM, sparse Cholesky on SuiteSparse).
+  // Same cost, no robust kernel in any.
   std::string full_optimizer = "levmarq";
   double map_resolution = 0.05;         // m per cell
   double map_max_insertion_range = 12;  // m: longer beams are not inserted

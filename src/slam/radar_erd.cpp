@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <iomanip>
-#include <sstream>
 #include <iostream>
+#include <sstream>
+#include <thread>
 
 namespace radar_slam {
 namespace slam {
@@ -43,6 +45,10 @@ void CRadarERD::loadParams(const std::string& fname) {
   p.sigma_xy = c.read_double(s, "lc_sigma_xy", p.sigma_xy, false);
   readDeg(c, s, "lc_sigma_yaw_deg", p.sigma_yaw);
   p.max_edges_per_node = c.read_int(s, "max_edges_per_node", p.max_edges_per_node, false);
+  p.lc_match_threads = c.read_int(s, "lc_match_threads", p.lc_match_threads, false);
+  if (p.lc_match_threads < 1 || p.lc_match_threads > 16)
+    THROW_EXCEPTION(mrpt::format("%s [%s]: lc_match_threads (%d) must be in [1, 16]", fname.c_str(), s.c_str(),
+                                 p.lc_match_threads));
   p.gate_sigmas = c.read_double(s, "gate_sigmas", p.gate_sigmas, false);
   readDeg(c, s, "gate_yaw_max_deg", p.gate_yaw_max);
   this->setMinLoggingLevel(mrpt::system::VerbosityLevel(c.read_int(s, "class_verbosity", 1, false)));
@@ -70,6 +76,7 @@ bool CRadarERD::updateState(mrpt::obs::CActionCollection::Ptr action, mrpt::obs:
     return true;
   }
   m_just_inserted_lc = false;
+  last_sources_.clear();
   const size_t count = m_graph->nodeCount();
   if (count <= last_node_count_) return true;
   const NodeId node = NodeId(count - 1);
@@ -107,22 +114,62 @@ void CRadarERD::checkLoopClosures(NodeId node) {
   for (int i = 0; i < p.query_keyframes && NodeId(i) <= node; ++i) qids.push_back(node - NodeId(i));
   std::vector<XY> query;
   keyframes_.submap(*m_graph, qids, node, &query);
-  LineMap ref;
 
   // One candidate submap matched from a prior; the gates hold the correction
-  // of the graph (`graph_prior`), whatever the match started from.
-  std::vector<Candidate> cands;
-  auto tryCandidate = [&](NodeId j, const CPose2D& start, const char* how) {
+  // of the graph (`graph_prior`), whatever the match started from. The
+  // matches of one node are independent: they run on lc_match_threads
+  // threads, each with its own submap, and are judged afterwards in the
+  // candidates' order, so the result does not depend on the thread count.
+  struct Job {
+    NodeId j;
+    CPose2D start;
+    IcpFit fit;
+  };
+  std::vector<LineMap> refs(size_t(std::max(1, p.lc_match_threads)));
+  auto match = [&](Job& job, LineMap& ref) {
     std::vector<NodeId> rids;
     for (int w = -p.lc_submap_halfwidth; w <= p.lc_submap_halfwidth; ++w) {
-      const long id = long(j) + w;
+      const long id = long(job.j) + w;
       if (id >= 0 && id + p.lc_min_nodeid_diff <= long(node)) rids.push_back(NodeId(id));
     }
-    keyframes_.submap(*m_graph, rids, j, &ref);
+    keyframes_.submap(*m_graph, rids, job.j, &ref);
     ref.index(float(p.match.min_dist));
     ref.estimateNormals(p.match.normal_neighbours, p.match.normal_radius);
+    job.fit = matchPointToLine(ref, query, job.start, p.match);
+  };
+  auto matchAll = [&](std::vector<Job>& jobs) {
+    const size_t threads = std::min(refs.size(), jobs.size());
+    // CPose2D caches its cos/sin in mutable members: brought up to date here,
+    // so that the threads, which compose the same node poses, only read them.
+    for (const Job& job : jobs)
+      for (long id = long(job.j) - p.lc_submap_halfwidth; id <= long(job.j) + p.lc_submap_halfwidth; ++id) {
+        auto it = m_graph->nodes.find(NodeId(std::max(0L, id)));
+        if (it != m_graph->nodes.end()) (void)it->second.phi_cos();
+      }
+    if (threads <= 1) {
+      for (Job& job : jobs) match(job, refs[0]);
+      return;
+    }
+    std::vector<std::exception_ptr> errors(threads);
+    auto run = [&](size_t t) {
+      try {
+        for (size_t k = t; k < jobs.size(); k += threads) match(jobs[k], refs[t]);
+      } catch (...) {
+        errors[t] = std::current_exception();
+      }
+    };
+    std::vector<std::thread> pool;
+    for (size_t t = 1; t < threads; ++t) pool.emplace_back(run, t);
+    run(0);
+    for (auto& th : pool) th.join();
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
+  };
+  std::vector<Candidate> cands;
+  auto judge = [&](const Job& job, const char* how) {
+    const NodeId j = job.j;
+    const IcpFit& fit = job.fit;
     const CPose2D graph_prior = here - m_graph->nodes.at(j);
-    const IcpFit fit = matchPointToLine(ref, query, start, p.match);
     candidates_["LC_candidates"]++;
     log_.tried();
     const CPose2D corr = fit.pose - graph_prior;
@@ -151,7 +198,12 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     }
     cands.push_back({j, fit, m_graph->nodes.at(j) + fit.pose, line.str()});
   };
-  for (NodeId j : chosen) tryCandidate(j, here - m_graph->nodes.at(j), "");
+  {
+    std::vector<Job> jobs;
+    for (NodeId j : chosen) jobs.push_back({j, here - m_graph->nodes.at(j), IcpFit{}});
+    matchAll(jobs);
+    for (const Job& job : jobs) judge(job, "");
+  }
   if (cands.empty()) return;
 
   auto agree = [&](const CPose2D& a, const CPose2D& b) {
@@ -188,12 +240,15 @@ void CRadarERD::checkLoopClosures(NodeId node) {
   // supports it only if it then passes every gate and agrees.
   if (best_support < p.min_support && p.second_look) {
     const Candidate lead = cands[best];
+    std::vector<Job> jobs;
     for (NodeId j : chosen) {
       bool agrees = false;
       for (const Candidate& c : cands) agrees = agrees || (c.from == j && agree(c.implied, lead.implied));
       if (agrees || j == lead.from) continue;
-      tryCandidate(j, lead.implied - m_graph->nodes.at(j), " (second look)");
+      jobs.push_back({j, lead.implied - m_graph->nodes.at(j), IcpFit{}});
     }
+    matchAll(jobs);
+    for (const Job& job : jobs) judge(job, " (second look)");
     rank();
   }
   if (best_support < p.min_support) {
@@ -219,6 +274,7 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     const auto edge = edgeFromInformation(c.fit.pose, c.fit.information, p.information_inflation, p.sigma_xy, p.sigma_yaw);
     registerNewEdge(c.from, node, edge);
     m_graph->insertEdge(c.from, node, edge);
+    last_sources_.push_back(c.from);
     stats_["ICP2D"]++;
     stats_["LC"]++;
     ++added;

@@ -56,12 +56,17 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
     double information_inflation = 2.0;
     double sigma_xy = 0.02, sigma_yaw = 0.2 * M_PI / 180.0;  // m, rad (lc_sigma_yaw_deg): floor of a closure's uncertainty
     int max_edges_per_node = 3;
+    int lc_match_threads = 2;           // threads matching one node's candidates (1: the caller's only)
     // The yaw gate also opens to gate_sigmas standard deviations of the
     // heading drift the odometry noise in use (CRadarNRD's) allows over the
     // chain between the two nodes, up to gate_yaw_max (0: the fixed gate).
     double gate_sigmas = 4.0;
     double gate_yaw_max = 45.0 * M_PI / 180.0;  // rad (gate_yaw_max_deg)
   } params;
+
+  // The older nodes of the loop closures inserted for the newest node by the
+  // last updateState() (each an edge from -> newest), in insertion order.
+  const std::vector<NodeId>& lastClosureSources() const { return last_sources_; }
 
   // The odometry noise in use (CRadarNRD's estimate), for the yaw gate.
   void setOdometryNoise(const OdometryNoiseEstimator* n) { noise_ = n; }
@@ -88,6 +93,7 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
   double path_ = 0.0;                  // m of odometry so far
   std::map<NodeId, double> path_at_;   // ... at each node
   NodeId last_lc_node_ = mrpt::graphs::INVALID_NODEID;
+  std::vector<NodeId> last_sources_;
   mrpt::poses::CPose2D last_lc_implied_;
 };
 

@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <set>
+
+#include "radar_erd.h"
 
 namespace radar_slam {
 namespace slam {
@@ -134,15 +137,31 @@ void RadarGraphSlamEngine::keepRootFixed() {
 
 std::pair<double, double> RadarGraphSlamEngine::closureResidual(mrpt::graphs::TNodeID node) const {
   double xy = 0, yaw = 0;
-  for (const auto& e : m_graph.edges) {
+  auto take = [&](const Graph2D::edges_map_t::value_type& e) {
     const auto from = e.first.first, to = e.first.second;
-    if ((from != node && to != node) || (from > to ? from - to : to - from) <= 1) continue;
+    if ((from != node && to != node) || (from > to ? from - to : to - from) <= 1) return;
     auto a = m_graph.nodes.find(from), b = m_graph.nodes.find(to);
-    if (a == m_graph.nodes.end() || b == m_graph.nodes.end()) continue;
+    if (a == m_graph.nodes.end() || b == m_graph.nodes.end()) return;
     const mrpt::poses::CPose2D err = (mrpt::poses::CPose2D() - e.second.mean) + (b->second - a->second);
     xy = std::max(xy, err.norm());
     yaw = std::max(yaw, std::fabs(mrpt::math::wrapToPi(err.phi())));
+  };
+  // The newest node's edges are the ones its deciders just inserted: with
+  // CRadarERD, its closures (from -> node, listed) and none from the node;
+  // with another decider, every edge is looked at.
+  const auto* erd = dynamic_cast<const CRadarERD*>(m_edge_reg);
+  if (erd && node + 1 == m_graph.nodeCount()) {
+    std::set<mrpt::graphs::TNodeID> seen;
+    for (auto from : erd->lastClosureSources()) {
+      if (!seen.insert(from).second) continue;
+      const auto r = m_graph.edges.equal_range({from, node});
+      for (auto it = r.first; it != r.second; ++it) take(*it);
+    }
+    for (auto it = m_graph.edges.lower_bound({node, 0}); it != m_graph.edges.end() && it->first.first == node; ++it)
+      take(*it);
+    return {xy, yaw};
   }
+  for (const auto& e : m_graph.edges) take(e);
   return {xy, yaw};
 }
 

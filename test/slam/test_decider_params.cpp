@@ -76,3 +76,25 @@ TEST(DeciderParams, AnglesGivenInDegreesAreStoredInRadians) {
   EXPECT_EQ(nrd.params.match.max_dist, 0.8);
   std::remove(ini.c_str());
 }
+
+// lc_match_threads: 2 by default (the 2 cores), read when given, and refused
+// by name outside [1, 16].
+TEST(DeciderParams, MatchThreadsAreBoundedAndNamed) {
+  EXPECT_EQ(CRadarERD::Params().lc_match_threads, 2);
+  {
+    CRadarERD erd;
+    erd.loadParams(writeIni("threads_ok.ini", "[EdgeRegistrationDeciderParameters]\nlc_match_threads = 1\n"));
+    EXPECT_EQ(erd.params.lc_match_threads, 1);
+  }
+  for (const char* bad : {"0", "-1", "17"}) {
+    CRadarERD erd;
+    const std::string ini =
+        writeIni("threads_bad.ini", std::string("[EdgeRegistrationDeciderParameters]\nlc_match_threads = ") + bad + "\n");
+    try {
+      erd.loadParams(ini);
+      ADD_FAILURE() << "lc_match_threads = " << bad << " accepted";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("lc_match_threads (" + std::string(bad) + ")"), std::string::npos) << e.what();
+    }
+  }
+}

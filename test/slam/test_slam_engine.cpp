@@ -179,6 +179,51 @@ TEST(SlamEngine, CeresFullOptimizerClosesTheLoopAsWellAsLevmarq) {
   EXPECT_LT(ate["ceres"].aligned, ate["levmarq"].aligned + 0.01);
 }
 
+// Two speed-ups that must not change a result, on a lap and a fifth with a
+// whole-graph optimisation after every closure: CRadarERD's candidate
+// matches on 2 threads against 1 (lc_match_threads), and the levmarq back
+// end (MRPT's steps on CHOLMOD) against MRPT's own function (mrpt_levmarq),
+// for the whole-graph runs and, through CRadarGSO, the local ones. The same
+// trajectory to 1e-9 m, the same loop closures and optimisations.
+TEST(SlamEngine, MatchingThreadsAndTheLevmarqBackEndLeaveTheResultAsItIs) {
+  const GarageData d = shortDrive(1.2);
+  std::ifstream in(syntheticGarageIni());  // the .ini of defaultOptions()
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string ini = text.str();
+  const std::string two = "lc_match_threads = 2";
+  ASSERT_NE(ini.find(two), std::string::npos);
+  ini.replace(ini.find(two), two.size(), "lc_match_threads = 1");
+  const std::string one_thread = ::testing::TempDir() + "/one_thread.ini";
+  std::ofstream(one_thread) << ini;
+  auto run = [&](const std::string& backend, const std::string& ini_file) {
+    SlamOptions o = defaultOptions();
+    o.engine.full_optimizer = backend;
+    o.engine.full_optimization_min_residual_xy = 0.0;
+    o.engine.full_optimization_min_residual_yaw = 0.0;
+    if (!ini_file.empty()) o.engine.ini_file = ini_file;
+    return runGarage(o, d);
+  };
+  const auto shipped = run("levmarq", "");
+  const auto st = shipped->engine().stats();
+  EXPECT_GT(st.loop_closures, 10u);
+  EXPECT_GT(st.full_optimizations, 1u);
+  const auto ref = shipped->engine().trajectory();
+  for (const auto& other : {std::make_pair(std::string("levmarq"), one_thread),
+                            std::make_pair(std::string("mrpt_levmarq"), std::string())}) {
+    SCOPED_TRACE(other.first + (other.second.empty() ? ", 2 threads" : ", 1 thread"));
+    const auto p = run(other.first, other.second);
+    EXPECT_EQ(p->engine().stats().loop_closures, st.loop_closures);
+    EXPECT_EQ(p->engine().stats().full_optimizations, st.full_optimizations);
+    const auto t = p->engine().trajectory();
+    ASSERT_EQ(t.size(), ref.size());
+    double worst = 0.0;
+    for (size_t k = 0; k < t.size(); ++k)
+      worst = std::max(worst, std::hypot(t[k].pose.x - ref[k].pose.x, t[k].pose.y - ref[k].pose.y));
+    EXPECT_LT(worst, 1e-9);
+  }
+}
+
 // odom_scale_estimate: the odometry's distance scale error comes out of the
 // matches (synthetic odometry 3 % long: within 1 % of it; exact odometry:
 // within 0.7 % of 0), and is 0 while the key is off (the shipped .ini).

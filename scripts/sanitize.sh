@@ -6,7 +6,7 @@
 # MRPT's own allocations only, each named there with its stack.
 # Prints "N passed, N failed" last.
 #   usage: scripts/sanitize.sh [WORKSPACE] [TEST ...]
-#   env:   SAN_JOBS (2); SAN_ALL=1 also the suites not yet run clean in CI's time
+#   env:   SAN_JOBS (2); SAN_ALL=1 also the suites kept out of CI for time (clean: README)
 set -uo pipefail
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -19,8 +19,8 @@ all=(test_can test_robustness test_fault_injection test_aggregator test_node_pol
      test_ego_motion test_velocity_fusion test_options test_conversions test_timing_oracle test_landmarks
      test_landmarks_ros test_pcl_points test_sim test_sim_outputs test_slam_options test_slam_deskew
      test_slam_matching test_slam_engine test_slam_ros)
-# test_slam_garage (whole synthetic garage runs) only with SAN_ALL=1: not yet
-# run clean under the sanitizers within CI's time.
+# test_slam_garage (whole synthetic garage runs) only with SAN_ALL=1, kept
+# out of CI for time (clean in SAN_ALL runs: README, Known limits).
 [ "${SAN_ALL:-0}" = 1 ] && all+=(test_slam_garage)
 tests=("$@")
 # Every rostest of the package runs under the sanitizers too (rostest starts
@@ -31,9 +31,9 @@ tests=("$@")
 # and the manager would report their own); memory errors and undefined
 # behaviour in our nodelets still end the run. The same code runs as nodes,
 # with leak checking, in the other rostests.
-# By default the rostests that have run clean under the sanitizers in a whole
-# make sanitize; SAN_ALL=1 adds the others (SLAM, replay, ego-motion, DDAF
-# scan time and the nodelet tests), not yet run clean so in CI's time.
+# By default the node-level fault and aggregator rostests; SAN_ALL=1 adds the
+# others (SLAM, replay, ego-motion, DDAF scan time and the nodelet tests),
+# clean in SAN_ALL runs but kept out of CI for the time of building them all.
 node_rostests=(node_fault_silent_radar node_fault_tf node_fault_loop node_fault_can_down aggregator_node
                aggregator_diagnostics)
 nodelet_rostests=()
@@ -58,7 +58,14 @@ san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=
 # -O1 -g1: line tables for the reports' stacks, and a build about a third
 # shorter than RelWithDebInfo's -O2 -g (45 s -> 29 s for slam_engine.cpp);
 # NDEBUG as in the release build, so the same code is checked.
-opt="-O1 -g1 -DNDEBUG"
+# EIGEN_MALLOC_ALREADY_ALIGNED=1: under ASan Eigen assumes malloc is not
+# 16-byte aligned and frees its aligned blocks by hand, while Debian's
+# uninstrumented PCL and MRPT allocate them with plain malloc; where a nodelet
+# gets PCL's copy of an inline allocator function (vector<PointXYZ>::reserve
+# from libpcl_features) the two meet, and ASan reports a heap-buffer-overflow
+# in handmade_aligned_free (SAN_ALL, replay_hz_nodelets). ASan's malloc is
+# 16-byte aligned, as glibc's is: the release build's setting.
+opt="-O1 -g1 -DNDEBUG -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
 bash "$here/scripts/link_workspace.sh" "$ws"  # links to the repository's entries, no loop
 cd "$ws"
 log="$ws/sanitize-build.log"

@@ -56,7 +56,7 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
     double information_inflation = 2.0;
     double sigma_xy = 0.02, sigma_yaw = 0.2 * M_PI / 180.0;  // m, rad (lc_sigma_yaw_deg): floor of a closure's uncertainty
     int max_edges_per_node = 3;
-    int lc_match_threads = 2;           // threads matching one node's candidates (1: the caller's only)
+    int lc_match_threads = 1;           // threads matching one node's candidates (1: the caller's only)
     // The yaw gate also opens to gate_sigmas standard deviations of the
     // heading drift the odometry noise in use (CRadarNRD's) allows over the
     // chain between the two nodes, up to gate_yaw_max (0: the fixed gate).

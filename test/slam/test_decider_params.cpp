@@ -77,14 +77,14 @@ TEST(DeciderParams, AnglesGivenInDegreesAreStoredInRadians) {
   std::remove(ini.c_str());
 }
 
-// lc_match_threads: 2 by default (the 2 cores), read when given, and refused
-// by name outside [1, 16].
+// lc_match_threads: 1 by default, read when given, and refused by name
+// outside [1, 16].
 TEST(DeciderParams, MatchThreadsAreBoundedAndNamed) {
-  EXPECT_EQ(CRadarERD::Params().lc_match_threads, 2);
+  EXPECT_EQ(CRadarERD::Params().lc_match_threads, 1);
   {
     CRadarERD erd;
-    erd.loadParams(writeIni("threads_ok.ini", "[EdgeRegistrationDeciderParameters]\nlc_match_threads = 1\n"));
-    EXPECT_EQ(erd.params.lc_match_threads, 1);
+    erd.loadParams(writeIni("threads_ok.ini", "[EdgeRegistrationDeciderParameters]\nlc_match_threads = 4\n"));
+    EXPECT_EQ(erd.params.lc_match_threads, 4);
   }
   for (const char* bad : {"0", "-1", "17"}) {
     CRadarERD erd;

@@ -191,11 +191,11 @@ TEST(SlamEngine, MatchingThreadsAndTheLevmarqBackEndLeaveTheResultAsItIs) {
   std::stringstream text;
   text << in.rdbuf();
   std::string ini = text.str();
-  const std::string two = "lc_match_threads = 2";
-  ASSERT_NE(ini.find(two), std::string::npos);
-  ini.replace(ini.find(two), two.size(), "lc_match_threads = 1");
-  const std::string one_thread = ::testing::TempDir() + "/one_thread.ini";
-  std::ofstream(one_thread) << ini;
+  const std::string one = "lc_match_threads = 1";
+  ASSERT_NE(ini.find(one), std::string::npos);
+  ini.replace(ini.find(one), one.size(), "lc_match_threads = 2");
+  const std::string two_threads = ::testing::TempDir() + "/two_threads.ini";
+  std::ofstream(two_threads) << ini;
   auto run = [&](const std::string& backend, const std::string& ini_file) {
     SlamOptions o = defaultOptions();
     o.engine.full_optimizer = backend;
@@ -209,9 +209,9 @@ TEST(SlamEngine, MatchingThreadsAndTheLevmarqBackEndLeaveTheResultAsItIs) {
   EXPECT_GT(st.loop_closures, 10u);
   EXPECT_GT(st.full_optimizations, 1u);
   const auto ref = shipped->engine().trajectory();
-  for (const auto& other : {std::make_pair(std::string("levmarq"), one_thread),
+  for (const auto& other : {std::make_pair(std::string("levmarq"), two_threads),
                             std::make_pair(std::string("mrpt_levmarq"), std::string())}) {
-    SCOPED_TRACE(other.first + (other.second.empty() ? ", 2 threads" : ", 1 thread"));
+    SCOPED_TRACE(other.first + (other.second.empty() ? ", 1 thread" : ", 2 threads"));
     const auto p = run(other.first, other.second);
     EXPECT_EQ(p->engine().stats().loop_closures, st.loop_closures);
     EXPECT_EQ(p->engine().stats().full_optimizations, st.full_optimizations);

@@ -43,6 +43,26 @@ double maxTranslationDiff(const mrpt::graphs::CNetworkOfPoses2DInf& g, const std
 
 // The MRPT constructor calls mrpt::system::pause(): with stdin an open pipe
 // that never delivers, an unguarded construction would block forever.
+namespace {
+
+// A copy of the .ini at `from` (in the test's temporary folder, as `name`)
+// with its line `line` replaced; "" when `from` has no such line.
+std::string iniWith(const std::string& from, const std::string& line, const std::string& replacement,
+                    const std::string& name) {
+  std::ifstream in(from);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string ini = text.str();
+  const size_t at = ini.find(line);
+  if (at == std::string::npos) return "";
+  ini.replace(at, line.size(), replacement);
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << ini;
+  return path;
+}
+
+}  // namespace
+
 TEST(SlamEngine, StartsHeadlessWhateverStdinIs) {
   int fds[2];
   ASSERT_EQ(::pipe(fds), 0);
@@ -187,15 +207,10 @@ TEST(SlamEngine, CeresFullOptimizerClosesTheLoopAsWellAsLevmarq) {
 // trajectory to 1e-9 m, the same loop closures and optimisations.
 TEST(SlamEngine, MatchingThreadsAndTheLevmarqBackEndLeaveTheResultAsItIs) {
   const GarageData d = shortDrive(1.2);
-  std::ifstream in(syntheticGarageIni());  // the .ini of defaultOptions()
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string ini = text.str();
-  const std::string one = "lc_match_threads = 1";
-  ASSERT_NE(ini.find(one), std::string::npos);
-  ini.replace(ini.find(one), one.size(), "lc_match_threads = 2");
-  const std::string two_threads = ::testing::TempDir() + "/two_threads.ini";
-  std::ofstream(two_threads) << ini;
+  // the .ini of defaultOptions(), with 2 threads
+  const std::string two_threads =
+      iniWith(syntheticGarageIni(), "lc_match_threads = 1", "lc_match_threads = 2", "two_threads.ini");
+  ASSERT_FALSE(two_threads.empty());
   auto run = [&](const std::string& backend, const std::string& ini_file) {
     SlamOptions o = defaultOptions();
     o.engine.full_optimizer = backend;
@@ -228,15 +243,9 @@ TEST(SlamEngine, MatchingThreadsAndTheLevmarqBackEndLeaveTheResultAsItIs) {
 // matches (synthetic odometry 3 % long: within 1 % of it; exact odometry:
 // within 0.7 % of 0), and is 0 while the key is off (the shipped .ini).
 TEST(SlamEngine, OdometryScaleErrorIsEstimatedWhenAsked) {
-  std::ifstream in(std::string(CONFIG_DIR) + "/graphslam.ini");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string ini = text.str();
-  const std::string off = "odom_scale_estimate = false";
-  ASSERT_NE(ini.find(off), std::string::npos);
-  ini.replace(ini.find(off), off.size(), "odom_scale_estimate = true");
-  const std::string path = ::testing::TempDir() + "/scale_on.ini";
-  std::ofstream(path) << ini;
+  const std::string path = iniWith(std::string(CONFIG_DIR) + "/graphslam.ini", "odom_scale_estimate = false",
+                                    "odom_scale_estimate = true", "scale_on.ini");
+  ASSERT_FALSE(path.empty());
   for (double e : {0.03, 0.0}) {
     SCOPED_TRACE("odometry scale error " + std::to_string(e));
     GarageOptions g;

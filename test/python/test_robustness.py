@@ -121,16 +121,23 @@ def test_truncated_and_corrupt_gzip_logs_are_errors_with_file_and_line(run, smal
         assert int(line.split(str(gz) + ":")[1].split(":")[0]) > 0  # the line reached
 
 
-def cloud_edit(fn, which):
+def topic_edit(topic_name, fn, which):
+    """edit() for rewrite_bag: fn(msg) on the messages of topic_name whose
+    number (from 1) passes which(n); edit.state["n"] counts them all."""
     state = {"n": 0}
 
     def edit(topic, msg, t):
-        if topic == "radar/points":
+        if topic == topic_name:
             state["n"] += 1
             if which(state["n"]):
                 fn(msg)
         return msg
+    edit.state = state
     return edit
+
+
+def cloud_edit(fn, which):
+    return topic_edit("radar/points", fn, which)
 
 
 def summary(d):
@@ -186,15 +193,10 @@ def test_summary_json_stays_valid_for_a_bag_path_with_quotes_backslashes_and_a_n
 
 def test_nan_odometry_is_refused_counted_and_never_written(run, small_bag, tmp_path):
     bad = tmp_path / "nan.bag"
-    state = {"n": 0}
 
-    def edit(topic, msg, t):
-        if topic == "odometry":
-            state["n"] += 1
-            if 100 <= state["n"] < 119:
-                msg.pose.pose.position.x = float("nan")
-        return msg
-    rewrite_bag(small_bag, bad, edit)
+    def spoil(m):
+        m.pose.pose.position.x = float("nan")
+    rewrite_bag(small_bag, bad, topic_edit("odometry", spoil, lambda n: 100 <= n < 119))
     out = tmp_path / "o"
     r = run("radar_slam_offline", "--bag", bad, "--out", out, check=False)
     assert r.returncode == 0, r.stderr
@@ -278,16 +280,14 @@ def test_odometry_on_tf_only_is_read_from_tf_and_said(run, small_bag, tmp_path):
 
 def test_every_odometry_pose_refused_is_one_error_naming_the_count(run, small_bag, tmp_path):
     bad = tmp_path / "all_nan.bag"
-    state = {"n": 0}
 
-    def edit(topic, msg, t):
-        if topic == "odometry":
-            state["n"] += 1
-            msg.pose.pose.orientation.w = float("nan")
-        return msg
+    def spoil(m):
+        m.pose.pose.orientation.w = float("nan")
+    edit = topic_edit("odometry", spoil, lambda n: True)
     rewrite_bag(small_bag, bad, edit)
+    assert edit.state["n"] > 100
     r = run("radar_slam_offline", "--bag", bad, "--out", tmp_path / "o", check=False)
-    one_line_error(r, str(bad), "no odometry", "all %d refused" % state["n"])
+    one_line_error(r, str(bad), "no odometry", "all %d refused" % edit.state["n"])
     assert "Traceback" not in r.stderr and "terminate" not in r.stderr
 
 

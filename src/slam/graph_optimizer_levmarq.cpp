@@ -141,7 +141,7 @@ GraphOptimizerResult optimizeGraphLevmarq(Graph2DOpt& g, int max_iterations, con
       if (n.first != g.root) free_ids.push_back(n.first);
   GraphOptimizerResult r;
   r.free_nodes = free_ids.size();
-  if (free_ids.empty()) return r;
+  if (free_ids.empty() || g.nodes.empty()) return r;
   const TNodeID max_id = std::max(g.nodes.rbegin()->first, free_ids.back());
   std::vector<int> index(size_t(max_id) + 1, -1);
   for (size_t k = 0; k < free_ids.size(); ++k) index[free_ids[k]] = int(k);

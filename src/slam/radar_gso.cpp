@@ -1,7 +1,6 @@
 #include "radar_gso.h"
 
 #include <mrpt/config/CConfigFile.h>
-#include <mrpt/containers/yaml.h>
 
 #include <algorithm>
 #include <iostream>

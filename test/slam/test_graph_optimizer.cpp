@@ -515,3 +515,27 @@ TEST(GraphOptimizer, LevmarqIsMrptsLevmarqStepForStep) {
     }
   }
 }
+
+// CRadarGSO calls the levmarq back end without optimizeGraph's checks: a NaN
+// or infinite edge mean or pose there moves no node (the step's norm is not
+// finite, so it stops before the first step), and nothing throws.
+TEST(GraphOptimizer, LevmarqAloneLeavesANonFiniteGraphAsItIs) {
+  for (int kind = 0; kind < 3; ++kind) {
+    SCOPED_TRACE("case " + std::to_string(kind));
+    Graph2DOpt g = loopGraph(4);
+    const double bad = kind == 1 ? std::numeric_limits<double>::infinity() : std::numeric_limits<double>::quiet_NaN();
+    if (kind < 2)
+      g.edges.begin()->second.mean.x(bad);
+    else
+      g.nodes.at(70).y(bad);
+    const Graph2DOpt before = g;
+    GraphOptimizerResult r;
+    ASSERT_NO_THROW(r = optimizeGraphLevmarq(g, 100, nullptr));
+    EXPECT_EQ(r.iterations, 1);
+    for (const auto& n : before.nodes) {
+      const CPose2D& q = g.nodes.at(n.first);
+      EXPECT_TRUE(sameBits(n.second.x(), q.x()) && sameBits(n.second.y(), q.y()) && sameBits(n.second.phi(), q.phi()))
+          << "node " << n.first;
+    }
+  }
+}

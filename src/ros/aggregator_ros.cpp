@@ -1,5 +1,7 @@
 #include "radar_slam/ros/aggregator_ros.h"
 
+#include <cstdio>
+
 #include <net/if.h>
 
 #include "radar_slam/package_paths.h"
@@ -170,6 +172,22 @@ AggregatorRos::AggregatorRos(ros::NodeHandle nh, ros::NodeHandle pnh, std::uniqu
 AggregatorRos::~AggregatorRos() {
   stop_ = true;
   if (thread_.joinable()) thread_.join();
+  // The run's books on stderr (rosout may be gone at shutdown).
+  std::lock_guard<std::mutex> lock(mutex_);
+  const AggregatorStats& s = aggregator_->stats();
+  std::string reasons;  // "unknown_id 30210, ..." (ignored ids are counted here too)
+  for (size_t r = 0; r < s.rejected.size(); ++r)
+    if (s.rejected[r] > 0)
+      reasons += std::string(reasons.empty() ? "" : ", ") + rejectName(static_cast<Reject>(r)) + " " +
+                 std::to_string(s.rejected[r]);
+  // The offset maps every published stamp back to the log's time (a replay
+  // evaluated against the log's ground truth).
+  std::fprintf(stderr,
+               "can_aggregator: frames %lu, used %lu, not used: %s; clouds made %lu, published %lu; stamp offset "
+               "%.6f s (published stamp = log time + offset)\n",
+               static_cast<unsigned long>(s.frames), static_cast<unsigned long>(s.used),
+               reasons.empty() ? "none" : reasons.c_str(), static_cast<unsigned long>(s.clouds),
+               static_cast<unsigned long>(clouds_published_), runner_->offset());
 }
 
 ros::Time AggregatorRos::stampOf(Time t) const { return ros_conv::toRos(t + runner_->offset()); }
@@ -216,6 +234,7 @@ void AggregatorRos::publish(Aggregator::Output& out) {
       auto m = ros_conv::toPointCloud2(c, config_.base_frame);
       m.header.stamp = stampOf(c.stamp);
       points_pub_.publish(m);
+      ++clouds_published_;
     }
   }
   if (!out.cycles.empty() && detections_pub_.getNumSubscribers() > 0) {

@@ -1,5 +1,7 @@
 #include "radar_slam/ros/ddaf_ros.h"
 
+#include <cstdio>
+
 #include "radar_slam/package_paths.h"
 
 #include "radar_slam/ros/conversions.h"
@@ -116,6 +118,20 @@ DdafRos::DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh)
            options_.converter.beams(), options_.converter.timingName().c_str(), options_.converter.buffer_size);
 }
 
+DdafRos::~DdafRos() {
+  // The run's books on stderr (rosout may be gone at shutdown), the first
+  // link of the chain aggregator -> ddaf -> mrpt_graphslam.
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  const CloudQueueStats& q = pending_.stats();
+  std::fprintf(stderr,
+               "ddaf: clouds received %lu, lost in subscriber queue %lu, dropped: no tf %lu, unreadable %lu; "
+               "scans published %lu (%lu with no subscriber)\n",
+               static_cast<unsigned long>(received_), static_cast<unsigned long>(cloud_seq_.total()),
+               static_cast<unsigned long>(q.dropped_waiting + q.dropped_no_odometry),
+               static_cast<unsigned long>(bad_clouds_), static_cast<unsigned long>(q.scans),
+               static_cast<unsigned long>(scans_unheard_));
+}
+
 void DdafRos::connectCb() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   const bool wanted = !options_.lazy || scan_pub_.getNumSubscribers() > 0 || points_pub_.getNumSubscribers() > 0;
@@ -147,6 +163,12 @@ void DdafRos::onReconfigure(radar_slam::DdafConfig& cfg, uint32_t) {
 void DdafRos::onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   ++received_;
+  // Clouds the subscriber queue discarded while we were busy leave a gap in
+  // the aggregator's sequence numbers.
+  if (const uint64_t lost = cloud_seq_.observe(msg->header.seq)) {
+    last_problem_ = std::to_string(lost) + " cloud(s) lost in the subscriber queue (processing behind the input)";
+    ROS_WARN_THROTTLE(5.0, "ddaf: %s", last_problem_.c_str());
+  }
   Cloud c;
   ros_conv::CloudReadStats st;
   std::string err;
@@ -197,6 +219,7 @@ void DdafRos::processPending() {
                                        " at the cloud's times (" + odom.lastError() + "): dropped";
                        ROS_WARN_THROTTLE(5.0, "ddaf: %s", last_problem_.c_str());
                      } else if (e == E::kScan) {
+                       if (scan_pub_.getNumSubscribers() == 0) ++scans_unheard_;
                        scan_pub_.publish(ros_conv::toLaserScan(out.scan, options_.base_frame));
                        if (options_.publish_points && points_pub_.getNumSubscribers() > 0)
                          points_pub_.publish(
@@ -226,6 +249,7 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("scan timing", options_.converter.timingName());
   s.add("buffer fill", std::to_string(converter_->bufferFill()) + " / " + std::to_string(options_.converter.buffer_size));
   s.add("clouds received", received_);
+  s.add("clouds lost in subscriber queue", cloud_seq_.total());
   const CloudQueueStats& q = pending_.stats();
   s.add("clouds waiting for tf", pending_.size());
   s.add("tf waits", q.waits);
@@ -236,14 +260,16 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("points dropped: t out of range", t_out_of_range_);
   s.add("time resets", q.time_resets);
   s.add("scans published", q.scans);
+  s.add("scans published with no subscriber", scans_unheard_);
   s.add("output rate (Hz)", rate_);
   s.add("valid beams per scan", st.scans ? static_cast<double>(st.beams_valid) / st.scans : 0.0);
   s.add("last problem", last_problem_);
   if (received_ == 0)
     s.summary(diagnostic_msgs::DiagnosticStatus::WARN, sub_ ? "no radar/points yet" : "idle (lazy: no subscribers)");
-  else if (q.dropped_waiting + q.dropped_no_odometry > 0 || bad_clouds_ > 0)
-    s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%lu clouds dropped",
-               static_cast<unsigned long>(q.dropped_waiting + q.dropped_no_odometry + bad_clouds_));
+  else if (q.dropped_waiting + q.dropped_no_odometry > 0 || bad_clouds_ > 0 || cloud_seq_.total() > 0)
+    s.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%lu clouds dropped, %lu lost in the subscriber queue",
+               static_cast<unsigned long>(q.dropped_waiting + q.dropped_no_odometry + bad_clouds_),
+               static_cast<unsigned long>(cloud_seq_.total()));
   else
     s.summary(diagnostic_msgs::DiagnosticStatus::OK, "ok");
 }

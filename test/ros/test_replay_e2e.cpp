@@ -1,7 +1,9 @@
 // End to end on the bundled recording: replay.launch plays the lap (rosbag
 // play --clock) through DDAF and mrpt_graphslam; map and robot_trajectory must
 // appear and the SLAM trajectory must stay within a bound of the ground truth
-// (/ground_truth/odom in the same bag).
+// (/ground_truth/odom in the same bag). The scans the DDAF published and
+// the SLAM received must tally ("the books", on /diagnostics): none lost.
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
@@ -10,11 +12,29 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <mutex>
+#include <string>
 
 #include "wait_for.h"
 
 namespace {
+
+// The latest status of each diagnostic task whose name ends with `suffix`,
+// as key -> value, with the wall time it arrived.
+struct LatestStatus {
+  std::map<std::string, std::string> values;
+  ros::WallTime at;
+};
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+long count(const LatestStatus& s, const std::string& key) {
+  auto it = s.values.find(key);
+  return it == s.values.end() ? 0L : std::stol(it->second);
+}
 
 }  // namespace
 
@@ -36,6 +56,20 @@ TEST(ReplayEndToEnd, MapAndTrajectoryAppearAndFollowTheGroundTruth) {
     std::lock_guard<std::mutex> l(m);
     map = *g;
   });
+  LatestStatus ddaf, slam;
+  auto s4 = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 50, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& a) {
+        std::lock_guard<std::mutex> l(m);
+        for (const auto& st : a->status) {
+          LatestStatus* to = endsWith(st.name, ": Radar to LaserScan (ddaf)") ? &ddaf
+                             : endsWith(st.name, ": SLAM")                      ? &slam
+                                                                                : nullptr;
+          if (!to) continue;
+          to->values.clear();
+          for (const auto& kv : st.values) to->values[kv.key] = kv.value;
+          to->at = ros::WallTime::now();
+        }
+      });
   auto s3 = nh.subscribe<nav_msgs::Odometry>("ground_truth/odom", 2000, [&](const nav_msgs::Odometry::ConstPtr& o) {
     std::lock_guard<std::mutex> l(m);
     gt.push_back(*o);
@@ -62,6 +96,15 @@ TEST(ReplayEndToEnd, MapAndTrajectoryAppearAndFollowTheGroundTruth) {
       ros::WallDuration(0.05).sleep();
     }
   }
+  // The books once both nodes have reported after the trajectory settled
+  // (each publishes its diagnostics every second).
+  const ros::WallTime settled = ros::WallTime::now();
+  const bool reported = waitFor(
+      [&] {
+        std::lock_guard<std::mutex> l(m);
+        return (ddaf.at - settled).toSec() > 1.5 && (slam.at - settled).toSec() > 1.5;
+      },
+      20.0, 0.05);
   std::lock_guard<std::mutex> l(m);
   ASSERT_TRUE(enough) << "robot_trajectory covered less than " << min_span << " s (" << path.poses.size() << " poses)";
   EXPECT_EQ(path.header.frame_id, "map");
@@ -85,6 +128,18 @@ TEST(ReplayEndToEnd, MapAndTrajectoryAppearAndFollowTheGroundTruth) {
   EXPECT_GT(checked, path.poses.size() / 2);
   EXPECT_LT(worst, bound) << "worst distance to ground truth over " << checked << " poses";
   RecordProperty("worst_error_m", std::to_string(worst));
+
+  ASSERT_TRUE(reported) << "no diagnostics from the DDAF and the SLAM after the trajectory settled";
+  ASSERT_TRUE(ddaf.values.count("scans published")) << "the DDAF's diagnostics have no 'scans published'";
+  ASSERT_TRUE(slam.values.count("scans in")) << "the SLAM's diagnostics have no 'scans in'";
+  EXPECT_EQ(count(ddaf, "clouds lost in subscriber queue"), 0);
+  EXPECT_EQ(count(slam, "scans dropped: lost_in_subscriber_queue"), 0);
+  EXPECT_GT(count(ddaf, "scans published"), 100);
+  // Every scan the DDAF published while the SLAM listened reached it.
+  EXPECT_EQ(count(ddaf, "scans published") - count(ddaf, "scans published with no subscriber"),
+            count(slam, "scans in") + count(slam, "scans dropped: lost_in_subscriber_queue"));
+  RecordProperty("ddaf_scans_published", std::to_string(count(ddaf, "scans published")));
+  RecordProperty("slam_scans_in", std::to_string(count(slam, "scans in")));
 }
 
 int main(int argc, char** argv) {

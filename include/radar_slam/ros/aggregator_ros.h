@@ -82,6 +82,7 @@ class AggregatorRos {
   ros::WallTimer diag_timer_;
 
   std::mutex mutex_;  // guards aggregator_ stats for diagnostics
+  uint64_t clouds_published_ = 0;  // on radar/points (a cloud made with no subscriber is not)
   std::thread thread_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> ended_{false};

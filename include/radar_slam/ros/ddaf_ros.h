@@ -25,6 +25,7 @@
 #include "radar_slam/ddaf/cloud_queue.h"
 #include "radar_slam/ddaf/scan_converter.h"
 #include "radar_slam/ego/doppler_filter.h"
+#include "radar_slam/sequence_gap.h"
 
 namespace radar_slam {
 
@@ -53,6 +54,7 @@ void fromReconfigure(const radar_slam::DdafConfig& cfg, ConverterOptions& o);
 class DdafRos {
  public:
   DdafRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+  ~DdafRos();  // prints the run's books on stderr
 
  private:
   void onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg);
@@ -79,6 +81,8 @@ class DdafRos {
   std::recursive_mutex mutex_;
   CloudQueue pending_;  // clouds waiting for tf (its policy and counts)
   bool warned_no_t_ = false;
+  uint64_t scans_unheard_ = 0;  // published while nobody subscribed to scan
+  SequenceGap cloud_seq_;  // clouds the subscriber queue discarded (gaps in header.seq)
   uint64_t received_ = 0, bad_clouds_ = 0, no_t_clouds_ = 0, non_finite_ = 0, t_out_of_range_ = 0;
   std::string last_problem_;
   ros::WallTime rate_t0_;

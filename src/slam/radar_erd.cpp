@@ -28,6 +28,10 @@ void CRadarERD::loadParams(const std::string& fname) {
   p.lc_max_candidates = c.read_int(s, "lc_max_candidates", p.lc_max_candidates, false);
   p.lc_candidate_spacing = c.read_int(s, "lc_candidate_spacing", p.lc_candidate_spacing, false);
   p.lc_submap_halfwidth = c.read_int(s, "lc_submap_halfwidth", p.lc_submap_halfwidth, false);
+  p.lc_submap_radius = c.read_double(s, "lc_submap_radius", p.lc_submap_radius, false);
+  if (!(p.lc_submap_radius >= 0.0 && p.lc_submap_radius <= 100.0))
+    THROW_EXCEPTION(mrpt::format("%s [%s]: lc_submap_radius (%g) must be in [0, 100] m", fname.c_str(), s.c_str(),
+                                 p.lc_submap_radius));
   p.query_keyframes = c.read_int(s, "query_keyframes", p.query_keyframes, false);
   p.match.load(c, s, "match_");
   p.keyframe_scans = c.read_int(s, "keyframe_scans", p.keyframe_scans, false);
@@ -124,15 +128,40 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     NodeId j;
     CPose2D start;
     IcpFit fit;
+    std::vector<NodeId> rids;  // the submap's nodes
+  };
+  // A candidate's submap: the chain's keyframes j +- lc_submap_halfwidth, or
+  // (lc_submap_radius > 0) the 2 * halfwidth + 1 old-enough nodes nearest to
+  // j, from any lap: at the chain's start the id window holds no keyframes
+  // behind the start, and matches onto it were measured biased along track.
+  auto submapIds = [&](NodeId j) {
+    std::vector<NodeId> rids;
+    if (p.lc_submap_radius > 0.0) {
+      const CPose2D at = m_graph->nodes.at(j);
+      std::vector<std::pair<double, NodeId>> near_j;
+      for (const auto& n : m_graph->nodes) {
+        if (long(n.first) + p.lc_min_nodeid_diff > long(node)) continue;
+        const double d = n.second.distanceTo(at);
+        if (d <= p.lc_submap_radius) near_j.push_back({d, n.first});
+      }
+      const size_t keep = size_t(2 * std::max(0, p.lc_submap_halfwidth) + 1);
+      if (near_j.size() > keep) {
+        std::nth_element(near_j.begin(), near_j.begin() + long(keep), near_j.end());
+        near_j.resize(keep);
+      }
+      for (const auto& dn : near_j) rids.push_back(dn.second);
+      std::sort(rids.begin(), rids.end());
+      return rids;
+    }
+    for (int w = -p.lc_submap_halfwidth; w <= p.lc_submap_halfwidth; ++w) {
+      const long id = long(j) + w;
+      if (id >= 0 && id + p.lc_min_nodeid_diff <= long(node)) rids.push_back(NodeId(id));
+    }
+    return rids;
   };
   std::vector<LineMap> refs(size_t(std::max(1, p.lc_match_threads)));
   auto match = [&](Job& job, LineMap& ref) {
-    std::vector<NodeId> rids;
-    for (int w = -p.lc_submap_halfwidth; w <= p.lc_submap_halfwidth; ++w) {
-      const long id = long(job.j) + w;
-      if (id >= 0 && id + p.lc_min_nodeid_diff <= long(node)) rids.push_back(NodeId(id));
-    }
-    keyframes_.submap(*m_graph, rids, job.j, &ref);
+    keyframes_.submap(*m_graph, job.rids, job.j, &ref);
     ref.index(float(p.match.min_dist));
     ref.estimateNormals(p.match.normal_neighbours, p.match.normal_radius);
     job.fit = matchPointToLine(ref, query, job.start, p.match);
@@ -141,11 +170,11 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     const size_t threads = std::min(refs.size(), jobs.size());
     // CPose2D caches its cos/sin in mutable members: brought up to date here,
     // so that the threads, which compose the same node poses, only read them.
-    for (const Job& job : jobs)
-      for (long id = long(job.j) - p.lc_submap_halfwidth; id <= long(job.j) + p.lc_submap_halfwidth; ++id) {
-        auto it = m_graph->nodes.find(NodeId(std::max(0L, id)));
-        if (it != m_graph->nodes.end()) (void)it->second.phi_cos();
-      }
+    for (Job& job : jobs) {
+      job.rids = submapIds(job.j);
+      (void)m_graph->nodes.at(job.j).phi_cos();
+      for (NodeId id : job.rids) (void)m_graph->nodes.at(id).phi_cos();
+    }
     if (threads <= 1) {
       for (Job& job : jobs) match(job, refs[0]);
       return;
@@ -200,7 +229,7 @@ void CRadarERD::checkLoopClosures(NodeId node) {
   };
   {
     std::vector<Job> jobs;
-    for (NodeId j : chosen) jobs.push_back({j, here - m_graph->nodes.at(j), IcpFit{}});
+    for (NodeId j : chosen) jobs.push_back({j, here - m_graph->nodes.at(j), IcpFit{}, {}});
     matchAll(jobs);
     for (const Job& job : jobs) judge(job, "");
   }
@@ -245,7 +274,7 @@ void CRadarERD::checkLoopClosures(NodeId node) {
       bool agrees = false;
       for (const Candidate& c : cands) agrees = agrees || (c.from == j && agree(c.implied, lead.implied));
       if (agrees || j == lead.from) continue;
-      jobs.push_back({j, lead.implied - m_graph->nodes.at(j), IcpFit{}});
+      jobs.push_back({j, lead.implied - m_graph->nodes.at(j), IcpFit{}, {}});
     }
     matchAll(jobs);
     for (const Job& job : jobs) judge(job, " (second look)");

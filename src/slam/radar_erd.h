@@ -40,6 +40,9 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
     int lc_max_candidates = 6;
     int lc_candidate_spacing = 3;       // node ids between chosen candidates
     int lc_submap_halfwidth = 3;        // keyframes on each side of a candidate
+    // > 0: a candidate's submap is instead the 2 * lc_submap_halfwidth + 1 nodes
+    // nearest to it (graph poses, within this radius, m, old enough), from any lap
+    double lc_submap_radius = 0.0;
     int query_keyframes = 3;
     int keyframe_scans = 3;             // scans per keyframe (0: all since the last node) ...
     double keyframe_time = 0.0;         // s: ... or, when > 0, the scans measured less than this before the node's

@@ -79,6 +79,21 @@ TEST(DeciderParams, AnglesGivenInDegreesAreStoredInRadians) {
 
 // lc_match_threads: 1 by default, read when given, and refused by name
 // outside [1, 16].
+TEST(DeciderParams, SubmapRadiusIsBoundedAndNamed) {
+  EXPECT_EQ(CRadarERD::Params().lc_submap_radius, 0.0);  // off: the chain window
+  for (const char* bad : {"-1", "nan", "101"}) {
+    CRadarERD erd;
+    const std::string ini =
+        writeIni("radius_bad.ini", std::string("[EdgeRegistrationDeciderParameters]\nlc_submap_radius = ") + bad + "\n");
+    try {
+      erd.loadParams(ini);
+      ADD_FAILURE() << "lc_submap_radius = " << bad << " accepted";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("lc_submap_radius"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(DeciderParams, MatchThreadsAreBoundedAndNamed) {
   EXPECT_EQ(CRadarERD::Params().lc_match_threads, 1);
   {

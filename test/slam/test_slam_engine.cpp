@@ -239,6 +239,31 @@ TEST(SlamEngine, MatchingThreadsAndTheLevmarqBackEndLeaveTheResultAsItIs) {
   }
 }
 
+// lc_submap_radius (off in the shipped .ini): a candidate's submap from the
+// old-enough nodes nearest to it, of any lap, instead of its chain window.
+// On two laps it must act (another trajectory), still close the loops and
+// stay as accurate as the window.
+TEST(SlamEngine, SpatialSubmapsActAndStillCloseTheLoops) {
+  const GarageData d = shortDrive(2.2);
+  const std::string spatial = iniWith(syntheticGarageIni(), "lc_submap_radius = 0", "lc_submap_radius = 3.5", "spatial_submaps.ini");
+  ASSERT_FALSE(spatial.empty());
+  const auto window = runGarage(defaultOptions(), d);
+  SlamOptions o = defaultOptions();
+  o.engine.ini_file = spatial;
+  const auto near = runGarage(o, d);
+  EXPECT_GT(near->engine().stats().loop_closures, 10u);
+  const auto a = window->engine().trajectory(), b = near->engine().trajectory();
+  ASSERT_EQ(a.size(), b.size());
+  double differ = 0.0;
+  for (size_t k = 0; k < a.size(); ++k) differ = std::max(differ, std::hypot(a[k].pose.x - b[k].pose.x, a[k].pose.y - b[k].pose.y));
+  EXPECT_GT(differ, 1e-6) << "lc_submap_radius changed nothing";
+  const AteResult ate_window = computeAte(a, d.ground_truth), ate_near = computeAte(b, d.ground_truth);
+  RecordProperty("ate_window_m", std::to_string(ate_window.unaligned));
+  RecordProperty("ate_spatial_m", std::to_string(ate_near.unaligned));
+  EXPECT_LT(ate_near.unaligned, std::max(0.15, 1.5 * ate_window.unaligned));
+  EXPECT_LT(ate_near.aligned, std::max(0.10, 1.5 * ate_window.aligned));
+}
+
 // odom_scale_estimate: the odometry's distance scale error comes out of the
 // matches (synthetic odometry 3 % long: within 1 % of it; exact odometry:
 // within 0.7 % of 0), and is 0 while the key is off (the shipped .ini).

@@ -21,6 +21,18 @@ std::string writeIni(const std::string& name, const std::string& text) {
   std::ofstream(path) << text;
   return path;
 }
+
+// CRadarERD refuses `key = value` with a message holding `needle`.
+void expectErdRefuses(const std::string& key, const std::string& value, const std::string& needle) {
+  CRadarERD erd;
+  const std::string ini = writeIni(key + "_bad.ini", "[EdgeRegistrationDeciderParameters]\n" + key + " = " + value + "\n");
+  try {
+    erd.loadParams(ini);
+    ADD_FAILURE() << key << " = " << value << " accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
 }  // namespace
 
 TEST(DeciderParams, KeysNotGivenKeepTheStructDefaults) {
@@ -77,23 +89,14 @@ TEST(DeciderParams, AnglesGivenInDegreesAreStoredInRadians) {
   std::remove(ini.c_str());
 }
 
-// lc_match_threads: 1 by default, read when given, and refused by name
-// outside [1, 16].
+// lc_submap_radius: off (0) by default, refused by name outside [0, 100] m.
 TEST(DeciderParams, SubmapRadiusIsBoundedAndNamed) {
   EXPECT_EQ(CRadarERD::Params().lc_submap_radius, 0.0);  // off: the chain window
-  for (const char* bad : {"-1", "nan", "101"}) {
-    CRadarERD erd;
-    const std::string ini =
-        writeIni("radius_bad.ini", std::string("[EdgeRegistrationDeciderParameters]\nlc_submap_radius = ") + bad + "\n");
-    try {
-      erd.loadParams(ini);
-      ADD_FAILURE() << "lc_submap_radius = " << bad << " accepted";
-    } catch (const std::exception& e) {
-      EXPECT_NE(std::string(e.what()).find("lc_submap_radius"), std::string::npos) << e.what();
-    }
-  }
+  for (const char* bad : {"-1", "nan", "101"}) expectErdRefuses("lc_submap_radius", bad, "lc_submap_radius (");
 }
 
+// lc_match_threads: 1 by default, read when given, and refused by name
+// outside [1, 16].
 TEST(DeciderParams, MatchThreadsAreBoundedAndNamed) {
   EXPECT_EQ(CRadarERD::Params().lc_match_threads, 1);
   {
@@ -101,15 +104,6 @@ TEST(DeciderParams, MatchThreadsAreBoundedAndNamed) {
     erd.loadParams(writeIni("threads_ok.ini", "[EdgeRegistrationDeciderParameters]\nlc_match_threads = 4\n"));
     EXPECT_EQ(erd.params.lc_match_threads, 4);
   }
-  for (const char* bad : {"0", "-1", "17"}) {
-    CRadarERD erd;
-    const std::string ini =
-        writeIni("threads_bad.ini", std::string("[EdgeRegistrationDeciderParameters]\nlc_match_threads = ") + bad + "\n");
-    try {
-      erd.loadParams(ini);
-      ADD_FAILURE() << "lc_match_threads = " << bad << " accepted";
-    } catch (const std::exception& e) {
-      EXPECT_NE(std::string(e.what()).find("lc_match_threads (" + std::string(bad) + ")"), std::string::npos) << e.what();
-    }
-  }
+  for (const char* bad : {"0", "-1", "17"})
+    expectErdRefuses("lc_match_threads", bad, "lc_match_threads (" + std::string(bad) + ")");
 }

@@ -96,14 +96,21 @@ void CRadarERD::checkLoopClosures(NodeId node) {
   if (node < NodeId(p.lc_min_nodeid_diff)) return;
   const CPose2D here = m_graph->nodes.at(node);
 
+  // The nodes old enough to close a loop with `node` within `radius` of `at`
+  // (graph poses), nearest first (ties: the lower id).
+  using Near = std::vector<std::pair<double, NodeId>>;
+  auto oldNodesNear = [&](const CPose2D& at, double radius) {
+    Near out;
+    for (const auto& n : m_graph->nodes) {
+      if (n.first + NodeId(p.lc_min_nodeid_diff) > node) continue;
+      const double d = n.second.distanceTo(at);
+      if (d <= radius) out.push_back({d, n.first});
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
   // Candidates: older nodes nearby at the graph's current poses, nearest first.
-  std::vector<std::pair<double, NodeId>> near;
-  for (const auto& n : m_graph->nodes) {
-    if (n.first + NodeId(p.lc_min_nodeid_diff) > node) continue;
-    const double d = n.second.distanceTo(here);
-    if (d <= p.lc_search_radius) near.push_back({d, n.first});
-  }
-  std::sort(near.begin(), near.end());
+  const Near near = oldNodesNear(here, p.lc_search_radius);
   std::vector<NodeId> chosen;
   for (const auto& dn : near) {
     bool spaced = true;
@@ -134,21 +141,21 @@ void CRadarERD::checkLoopClosures(NodeId node) {
   // (lc_submap_radius > 0) the 2 * halfwidth + 1 old-enough nodes nearest to
   // j, from any lap: at the chain's start the id window holds no keyframes
   // behind the start, and matches onto it were measured biased along track.
+  // Every candidate lies within lc_search_radius of `node`, so its spatial
+  // submap within lc_search_radius + lc_submap_radius: one pass over the graph
+  // per node, not one per candidate.
+  const Near wide = p.lc_submap_radius > 0.0 ? oldNodesNear(here, p.lc_search_radius + p.lc_submap_radius) : Near();
   auto submapIds = [&](NodeId j) {
     std::vector<NodeId> rids;
     if (p.lc_submap_radius > 0.0) {
       const CPose2D at = m_graph->nodes.at(j);
-      std::vector<std::pair<double, NodeId>> near_j;
-      for (const auto& n : m_graph->nodes) {
-        if (long(n.first) + p.lc_min_nodeid_diff > long(node)) continue;
-        const double d = n.second.distanceTo(at);
-        if (d <= p.lc_submap_radius) near_j.push_back({d, n.first});
+      Near near_j;
+      for (const auto& w : wide) {
+        const double d = m_graph->nodes.at(w.second).distanceTo(at);
+        if (d <= p.lc_submap_radius) near_j.push_back({d, w.second});
       }
-      const size_t keep = size_t(2 * std::max(0, p.lc_submap_halfwidth) + 1);
-      if (near_j.size() > keep) {
-        std::nth_element(near_j.begin(), near_j.begin() + long(keep), near_j.end());
-        near_j.resize(keep);
-      }
+      std::sort(near_j.begin(), near_j.end());
+      near_j.resize(std::min(near_j.size(), size_t(2 * std::max(0, p.lc_submap_halfwidth) + 1)));
       for (const auto& dn : near_j) rids.push_back(dn.second);
       std::sort(rids.begin(), rids.end());
       return rids;

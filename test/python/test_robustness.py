@@ -495,6 +495,62 @@ def test_memory_over_time_refuses_bad_options_before_any_work(src_dir, tmp_path,
     assert not work.exists(), "nothing simulated or written"
 
 
+def _memory_over_time(src_dir):
+    import importlib.machinery
+    import importlib.util
+    path = os.path.join(src_dir, "scripts", "memory_over_time")
+    loader = importlib.machinery.SourceFileLoader("memory_over_time", path)
+    spec = importlib.util.spec_from_loader("memory_over_time", loader)
+    mod = importlib.util.module_from_spec(spec)
+    loader.exec_module(mod)
+    return mod
+
+
+AGGREGATOR_BOOKS = ("can_aggregator: frames 10, used 9, not used: unknown_id 1; clouds made 3, published 3; "
+                    "stamp offset 1000.500000 s (published stamp = log time + offset)\n")
+
+
+def test_memory_over_time_books_from_a_missing_empty_or_partial_log(src_dir, tmp_path, capsys):
+    mot = _memory_over_time(src_dir)
+    assert mot.print_books(str(tmp_path / "missing.log")) == {}
+    assert "missing.log: No such file or directory" in capsys.readouterr().err
+    (tmp_path / "empty.log").write_text("")
+    assert mot.print_books(str(tmp_path / "empty.log")) == {}
+    assert capsys.readouterr().out.count("no books printed") == 3
+    (tmp_path / "part.log").write_bytes(b"\xff\xfe garbage\n[ WARN] x " + AGGREGATOR_BOOKS.encode() + b"ddaf: clouds rec")
+    books = mot.print_books(str(tmp_path / "part.log"))
+    out = capsys.readouterr().out
+    assert list(books) == ["can_aggregator: frames"] and "stamp offset 1000.500000 s" in out
+    assert out.count("no books printed") == 2  # the cut-off ddaf line and the missing SLAM line
+    # no offset, no trajectory: said, nothing written
+    mot.evaluate_replay(str(tmp_path), {}, str(tmp_path / "drive"))
+    assert "no stamp offset" in capsys.readouterr().out
+    mot.evaluate_replay(str(tmp_path), books, str(tmp_path / "drive"))
+    assert "trajectory.tum" in capsys.readouterr().out
+    assert not (tmp_path / "trajectory.log_time.tum").exists()
+
+
+def test_memory_over_time_scores_the_replay_in_log_time(src_dir, tmp_path, capsys):
+    # The ground truth in log time, the replay's trajectory the same poses
+    # stamped log time + offset, with garbage rows among them: the rows are
+    # named and skipped, the shift taken off, and the ATE is 0.
+    mot = _memory_over_time(src_dir)
+    gt = ["%.3f %.3f %.3f 0 0 0 0 1" % (100 + 0.1 * k, 0.25 * k, 0.01 * k * k) for k in range(200)]
+    (tmp_path / "drive.gt.tum").write_text("\n".join(gt) + "\n")
+    est = ["%.6f %s" % (float(r.split()[0]) + 1000.5, " ".join(r.split()[1:])) for r in gt[::3]]
+    est[5] = "not a pose"
+    est[9] = "nan 1 2"
+    (tmp_path / "trajectory.tum").write_text("\n".join(est) + "\n")
+    books = {"can_aggregator: frames": AGGREGATOR_BOOKS.strip()}
+    mot.evaluate_replay(str(tmp_path), books, str(tmp_path / "drive"))
+    out = capsys.readouterr().out
+    assert "2 row(s) not a TUM pose, skipped (first at line 6)" in out, out
+    assert "ATE rmse 0.000 m raw" in out, out
+    report = json.load(open(tmp_path / "eval.json"))
+    assert report["ate"]["poses"] == len(est) - 2
+    assert report["ate"]["raw_rmse"] < 1e-6
+
+
 def test_memory_over_time_refuses_a_work_dir_inside_the_repository(src_dir):
     r = subprocess.run([os.path.join(src_dir, "scripts", "memory_over_time"), "--work", os.path.join(src_dir, "out")],
                        capture_output=True, text=True)

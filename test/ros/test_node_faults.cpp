@@ -34,62 +34,13 @@
 #include "radar_slam/can/candump_source.h"
 #include "radar_slam/ros/conversions.h"
 
+#include "diagnostics.h"
 #include "wait_for.h"
 
 using namespace radar_slam;
 using diagnostic_msgs::DiagnosticStatus;
 
 namespace {
-
-// The statuses of /diagnostics, the latest per name (the part after "node: ").
-class Diagnostics {
- public:
-  explicit Diagnostics(ros::NodeHandle& nh)
-      : sub_(nh.subscribe("/diagnostics", 100, &Diagnostics::onDiag, this)) {}
-  void onDiag(const diagnostic_msgs::DiagnosticArray::ConstPtr& d) {
-    std::lock_guard<std::mutex> l(m_);
-    for (const auto& st : d->status) {
-      latest_[st.name.substr(st.name.find(": ") + 2)] = st;
-      history_.push_back(st);
-    }
-    ++arrays_;
-  }
-  bool has(const std::string& name) {
-    std::lock_guard<std::mutex> l(m_);
-    return latest_.count(name) > 0;
-  }
-  DiagnosticStatus get(const std::string& name) {
-    std::lock_guard<std::mutex> l(m_);
-    return latest_[name];
-  }
-  // The first status whose name starts with prefix.
-  DiagnosticStatus byPrefix(const std::string& prefix) {
-    std::lock_guard<std::mutex> l(m_);
-    for (const auto& kv : latest_)
-      if (kv.first.compare(0, prefix.size(), prefix) == 0) return kv.second;
-    return DiagnosticStatus();
-  }
-  size_t arrays() {
-    std::lock_guard<std::mutex> l(m_);
-    return arrays_;
-  }
-  static std::string value(const DiagnosticStatus& s, const std::string& key) {
-    for (const auto& v : s.values)
-      if (v.key == key) return v.value;
-    return "<missing " + key + ">";
-  }
-  static uint64_t count(const DiagnosticStatus& s, const std::string& key) {
-    const std::string v = value(s, key);
-    return v.empty() || !isdigit(static_cast<unsigned char>(v[0])) ? ~0ull : std::stoull(v);
-  }
-
- private:
-  std::mutex m_;
-  std::map<std::string, DiagnosticStatus> latest_;
-  std::vector<DiagnosticStatus> history_;
-  size_t arrays_ = 0;
-  ros::Subscriber sub_;
-};
 
 // A child process, interrupted (SIGINT, as roslaunch does) and reaped on destruction.
 class Child {

@@ -3,7 +3,6 @@
 // appear and the SLAM trajectory must stay within a bound of the ground truth
 // (/ground_truth/odom in the same bag). The scans the DDAF published and
 // the SLAM received must tally ("the books", on /diagnostics): none lost.
-#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
@@ -12,31 +11,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <mutex>
 #include <string>
 
+#include "diagnostics.h"
 #include "wait_for.h"
 
-namespace {
-
-// The latest status of each diagnostic task whose name ends with `suffix`,
-// as key -> value, with the wall time it arrived.
-struct LatestStatus {
-  std::map<std::string, std::string> values;
-  ros::WallTime at;
-};
-
-bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-long count(const LatestStatus& s, const std::string& key) {
-  auto it = s.values.find(key);
-  return it == s.values.end() ? 0L : std::stol(it->second);
-}
-
-}  // namespace
 
 TEST(ReplayEndToEnd, MapAndTrajectoryAppearAndFollowTheGroundTruth) {
   ros::NodeHandle nh, pnh("~");
@@ -56,20 +36,7 @@ TEST(ReplayEndToEnd, MapAndTrajectoryAppearAndFollowTheGroundTruth) {
     std::lock_guard<std::mutex> l(m);
     map = *g;
   });
-  LatestStatus ddaf, slam;
-  auto s4 = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
-      "/diagnostics", 50, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& a) {
-        std::lock_guard<std::mutex> l(m);
-        for (const auto& st : a->status) {
-          LatestStatus* to = endsWith(st.name, ": Radar to LaserScan (ddaf)") ? &ddaf
-                             : endsWith(st.name, ": SLAM")                      ? &slam
-                                                                                : nullptr;
-          if (!to) continue;
-          to->values.clear();
-          for (const auto& kv : st.values) to->values[kv.key] = kv.value;
-          to->at = ros::WallTime::now();
-        }
-      });
+  Diagnostics diag(nh);
   auto s3 = nh.subscribe<nav_msgs::Odometry>("ground_truth/odom", 2000, [&](const nav_msgs::Odometry::ConstPtr& o) {
     std::lock_guard<std::mutex> l(m);
     gt.push_back(*o);
@@ -99,11 +66,9 @@ TEST(ReplayEndToEnd, MapAndTrajectoryAppearAndFollowTheGroundTruth) {
   // The books once both nodes have reported after the trajectory settled
   // (each publishes its diagnostics every second).
   const ros::WallTime settled = ros::WallTime::now();
+  const std::string kDdaf = "Radar to LaserScan (ddaf)", kSlam = "SLAM";
   const bool reported = waitFor(
-      [&] {
-        std::lock_guard<std::mutex> l(m);
-        return (ddaf.at - settled).toSec() > 1.5 && (slam.at - settled).toSec() > 1.5;
-      },
+      [&] { return (diag.arrived(kDdaf) - settled).toSec() > 1.5 && (diag.arrived(kSlam) - settled).toSec() > 1.5; },
       20.0, 0.05);
   std::lock_guard<std::mutex> l(m);
   ASSERT_TRUE(enough) << "robot_trajectory covered less than " << min_span << " s (" << path.poses.size() << " poses)";
@@ -130,16 +95,20 @@ TEST(ReplayEndToEnd, MapAndTrajectoryAppearAndFollowTheGroundTruth) {
   RecordProperty("worst_error_m", std::to_string(worst));
 
   ASSERT_TRUE(reported) << "no diagnostics from the DDAF and the SLAM after the trajectory settled";
-  ASSERT_TRUE(ddaf.values.count("scans published")) << "the DDAF's diagnostics have no 'scans published'";
-  ASSERT_TRUE(slam.values.count("scans in")) << "the SLAM's diagnostics have no 'scans in'";
-  EXPECT_EQ(count(ddaf, "clouds lost in subscriber queue"), 0);
-  EXPECT_EQ(count(slam, "scans dropped: lost_in_subscriber_queue"), 0);
-  EXPECT_GT(count(ddaf, "scans published"), 100);
+  const auto ddaf = diag.get(kDdaf), slam = diag.get(kSlam);
+  // The SLAM lists a drop reason only once it has dropped for it.
+  const std::string kLost = "scans dropped: lost_in_subscriber_queue";
+  const uint64_t slam_lost = Diagnostics::hasKey(slam, kLost) ? Diagnostics::count(slam, kLost) : 0;
+  EXPECT_EQ(Diagnostics::count(ddaf, "clouds lost in subscriber queue"), 0u);
+  EXPECT_EQ(slam_lost, 0u);
+  ASSERT_TRUE(Diagnostics::hasKey(ddaf, "scans published")) << "the DDAF's diagnostics have no 'scans published'";
+  ASSERT_TRUE(Diagnostics::hasKey(slam, "scans in")) << "the SLAM's diagnostics have no 'scans in'";
+  EXPECT_GT(Diagnostics::count(ddaf, "scans published"), 100u);
   // Every scan the DDAF published while the SLAM listened reached it.
-  EXPECT_EQ(count(ddaf, "scans published") - count(ddaf, "scans published with no subscriber"),
-            count(slam, "scans in") + count(slam, "scans dropped: lost_in_subscriber_queue"));
-  RecordProperty("ddaf_scans_published", std::to_string(count(ddaf, "scans published")));
-  RecordProperty("slam_scans_in", std::to_string(count(slam, "scans in")));
+  EXPECT_EQ(Diagnostics::count(ddaf, "scans published") - Diagnostics::count(ddaf, "scans published with no subscriber"),
+            Diagnostics::count(slam, "scans in") + slam_lost);
+  RecordProperty("ddaf_scans_published", std::to_string(Diagnostics::count(ddaf, "scans published")));
+  RecordProperty("slam_scans_in", std::to_string(Diagnostics::count(slam, "scans in")));
 }
 
 int main(int argc, char** argv) {

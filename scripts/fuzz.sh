@@ -8,7 +8,8 @@
 # A crash, leak or UB report stops the run with a non-zero status; the input
 # is kept in $FUZZ_WS/artifacts/.
 #   usage: scripts/fuzz.sh CATKIN_WS [TARGET ...]
-#   env:   FUZZ_SECONDS (60), FUZZ_RUNS (unset), FUZZ_WS (.ws-fuzz), FUZZ_JOBS (2, build only)
+#   env:   FUZZ_SECONDS (60), FUZZ_RUNS (unset), FUZZ_WS (.ws-fuzz), FUZZ_JOBS (2, build only),
+#          FUZZ_PARALLEL (2: targets fuzzed at once, one core each)
 set -euo pipefail
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -60,21 +61,26 @@ for t in "${targets[@]}"; do
   "$CXX" "${flags[@]}" -fsanitize=fuzzer "$here/test/fuzz/$t.cpp" "${objs[@]}" "${libs[@]}" -o "$out/bin/$t"
 done
 
-status=0
-printf '%-22s %12s %8s %10s %8s %8s %7s\n' target executions wall_s exec/s cov ft corpus
-for t in "${targets[@]}"; do
+# Each target is one libFuzzer process (one core): up to FUZZ_PARALLEL of them
+# run at once, each still for its own FUZZ_SECONDS; the lines come out in the
+# targets' order.
+parallel="${FUZZ_PARALLEL:-2}"
+case "$parallel" in ''|*[!0-9]*|0) echo "fuzz.sh: FUZZ_PARALLEL must be a whole number >= 1, got '$parallel'" >&2; exit 2 ;; esac
+run_target() {  # TARGET: writes $out/TARGET.result (the table's line) and $out/TARGET.status
+  local t="$1" corpus seeds log reg max_len dict rc start wall execs rate cov ft files
   corpus="$out/corpus/$t"
   seeds="$here/test/fuzz/corpus/$t"
   mkdir -p "$corpus" "$seeds"
   log="$out/$t.log"
+  : > "$out/$t.result"
+  echo 1 > "$out/$t.status"
   # Replay the committed reproducers first: each must run clean.
   reg="$here/test/fuzz/regressions/$t"
   if [ -d "$reg" ] && [ -n "$(ls -A "$reg")" ]; then
     if ! "$out/bin/$t" "$reg"/* > "$out/$t.regressions.log" 2>&1; then
-      echo "fuzz.sh: $t: a committed reproducer fails again (log: $out/$t.regressions.log)" >&2
-      tail -n 30 "$out/$t.regressions.log" >&2
-      status=1
-      continue
+      { echo "fuzz.sh: $t: a committed reproducer fails again (log: $out/$t.regressions.log)"
+        tail -n 30 "$out/$t.regressions.log"; } > "$out/$t.errors"
+      return
     fi
   fi
   # Cycle assembly runs a whole frame sequence per input: shorter inputs, more of them.
@@ -82,24 +88,41 @@ for t in "${targets[@]}"; do
   [ "$t" = fuzz_aggregator ] && max_len=1200
   dict=()
   [ -f "$here/test/fuzz/$t.dict" ] && dict=(-dict="$here/test/fuzz/$t.dict")
-  set +e
   start=$(date +%s)
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ASAN_OPTIONS=detect_leaks=1 \
     "$out/bin/$t" "${bound[@]}" -print_final_stats=1 -max_len="$max_len" -timeout=10 -rss_limit_mb=2048 \
-      "${dict[@]}" -artifact_prefix="$out/artifacts/$t-" "$corpus" "$seeds" > "$log" 2>&1
+      ${dict[@]+"${dict[@]}"} -artifact_prefix="$out/artifacts/$t-" "$corpus" "$seeds" > "$log" 2>&1
   rc=$?
   wall=$(( $(date +%s) - start ))
-  set -e
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   cov=$(grep -oE 'cov: [0-9]+' "$log" | tail -1 | grep -oE '[0-9]+' || echo 0)
   ft=$(grep -oE 'ft: [0-9]+' "$log" | tail -1 | grep -oE '[0-9]+' || echo 0)
   files=$(ls "$corpus" | wc -l)
-  printf '%-22s %12s %8s %10s %8s %8s %7s\n' "$t" "$execs" "$wall" "$rate" "$cov" "$ft" "$files"
+  printf '%-22s %12s %8s %10s %8s %8s %7s\n' "$t" "$execs" "$wall" "$rate" "$cov" "$ft" "$files" > "$out/$t.result"
   if [ $rc -ne 0 ]; then
-    echo "fuzz.sh: $t FAILED (exit $rc); the input is in $out/artifacts/, the log in $log:" >&2
-    grep -E 'ERROR|SUMMARY|runtime error|deadly signal' "$log" | head -n 10 >&2
-    status=1
+    { echo "fuzz.sh: $t FAILED (exit $rc); the input is in $out/artifacts/, the log in $log:"
+      grep -E 'ERROR|SUMMARY|runtime error|deadly signal' "$log" | head -n 10; } > "$out/$t.errors"
+    return
   fi
+  echo 0 > "$out/$t.status"
+}
+
+set +e
+running=()
+for t in "${targets[@]}"; do
+  rm -f "$out/$t.errors" "$out/$t.status" "$out/$t.result"
+  run_target "$t" &
+  running+=($!)
+  if [ ${#running[@]} -ge "$parallel" ]; then wait "${running[0]}"; running=("${running[@]:1}"); fi
+done
+for p in ${running[@]+"${running[@]}"}; do wait "$p"; done
+set -e
+status=0
+printf '%-22s %12s %8s %10s %8s %8s %7s\n' target executions wall_s exec/s cov ft corpus
+for t in "${targets[@]}"; do
+  [ -s "$out/$t.result" ] && cat "$out/$t.result"
+  [ -f "$out/$t.errors" ] && cat "$out/$t.errors" >&2
+  [ "$(cat "$out/$t.status" 2>/dev/null)" = 0 ] || status=1
 done
 exit $status

@@ -6,7 +6,9 @@
 # MRPT's own allocations only, each named there with its stack.
 # Prints "N passed, N failed" last.
 #   usage: scripts/sanitize.sh [WORKSPACE] [TEST ...]
-#   env:   SAN_JOBS (2); SAN_ALL=1 also the suites kept out of CI for time (clean: README)
+#   env:   SAN_JOBS (2); SAN_QUICK=1 leaves out the whole-garage gtest and
+#          the SLAM, replay, ego-motion, DDAF scan-time and nodelet rostests
+#          (a developer's shorter run; CI runs everything)
 set -uo pipefail
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -14,14 +16,13 @@ ws="${1:-$here/.ws-asan}"
 shift || true
 mkdir -p "$ws" && ws="$(cd "$ws" && pwd)"  # absolute: the script changes directory
 jobs="${SAN_JOBS:-2}"
+quick="${SAN_QUICK:-0}"
 # Every gtest binary of the package.
 all=(test_can test_robustness test_fault_injection test_aggregator test_node_policy test_package_paths test_ddaf test_ekf
      test_ego_motion test_velocity_fusion test_options test_conversions test_timing_oracle test_landmarks
      test_landmarks_ros test_pcl_points test_sim test_sim_outputs test_slam_options test_slam_deskew
      test_slam_matching test_slam_engine test_slam_ros)
-# test_slam_garage (whole synthetic garage runs) only with SAN_ALL=1, kept
-# out of CI for time (clean in SAN_ALL runs: README, Known limits).
-[ "${SAN_ALL:-0}" = 1 ] && all+=(test_slam_garage)
+[ "$quick" = 1 ] || all+=(test_slam_garage)
 tests=("$@")
 # Every rostest of the package runs under the sanitizers too (rostest starts
 # its own master), with the nodes and nodelets it starts built the same way.
@@ -31,13 +32,10 @@ tests=("$@")
 # and the manager would report their own); memory errors and undefined
 # behaviour in our nodelets still end the run. The same code runs as nodes,
 # with leak checking, in the other rostests.
-# By default the node-level fault and aggregator rostests; SAN_ALL=1 adds the
-# others (SLAM, replay, ego-motion, DDAF scan time and the nodelet tests),
-# clean in SAN_ALL runs but kept out of CI for the time of building them all.
 node_rostests=(node_fault_silent_radar node_fault_tf node_fault_loop node_fault_can_down aggregator_node
                aggregator_diagnostics)
 nodelet_rostests=()
-if [ "${SAN_ALL:-0}" = 1 ]; then
+if [ "$quick" != 1 ]; then
   node_rostests+=(ddaf_scan_time ego_motion_node slam_node replay_hz_nodes replay_e2e_nodes)
   nodelet_rostests=(aggregator_nodelet ego_motion_nodelet replay_hz_nodelets replay_e2e_nodelets)
 fi
@@ -46,13 +44,15 @@ targets=("$@")
 if [ ${#tests[@]} -eq 0 ]; then
   tests=("${all[@]}")
   rostests=("${node_rostests[@]}" ${nodelet_rostests[@]+"${nodelet_rostests[@]}"})
-  # The nodes the default rostests' launch files start (ddaf.launch,
-  # slam.launch, landmarks.launch, aggregator.launch), not the whole package:
-  # the offline tools and nodelet libraries would add a third to the build.
+  # What the tests run and the rostests' launch files start (aggregator,
+  # ddaf, slam, landmarks and replay.launch): the nodes, the nodelet
+  # libraries and the test binaries, not the whole package (the offline
+  # tools, the simulator's and the benchmarks' mains are not run by a test
+  # from this workspace: they would add about a third to the build).
   targets=(can_aggregator odometry_ekf radar_ego_motion ddaf mrpt_graphslam radar_landmarks "${all[@]}"
            test_node_faults test_aggregator_node test_aggregator_diagnostics)
-  # SAN_ALL: "all", every node, nodelet library and tool the launch files start.
-  [ "${SAN_ALL:-0}" = 1 ] && targets+=(all test_ddaf_scan_time test_ego_motion_node test_slam_node test_replay_e2e)
+  [ "$quick" = 1 ] || targets+=(radar_slam_nodelets radar_slam_landmarks_ros radar_slam_slam_nodelet
+                                test_ddaf_scan_time test_ego_motion_node test_slam_node test_replay_e2e)
 fi
 san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 # -O1 -g1: line tables for the reports' stacks, and a build about a third

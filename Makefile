@@ -10,8 +10,8 @@
 #   make demo    the pipeline on the bundled lap -> out/demo/report.md
 #   make bags    regenerate all scenarios (5 laps each) into bags/generated/
 #   make experiments  the README's results tables (deskew vs speed, all scenarios)
-#   make fuzz    libFuzzer targets, FUZZ_SECONDS each (default 60)
-#   make sanitize  the gtest suites under ASan + UBSan (workspace .ws-asan)
+#   make fuzz    libFuzzer targets, FUZZ_SECONDS each (default 60), FUZZ_PARALLEL (2) at a time
+#   make sanitize  every gtest suite and rostest under ASan + UBSan (workspace .ws-asan; SAN_QUICK=1: a subset)
 
 SHELL := /bin/bash
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)

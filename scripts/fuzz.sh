@@ -24,6 +24,8 @@ targets=("$@")
 case "$seconds" in ''|*[!0-9]*) echo "fuzz.sh: FUZZ_SECONDS must be a whole number of seconds, got '$seconds'" >&2; exit 2 ;; esac
 runs="${FUZZ_RUNS:-}"
 case "$runs" in *[!0-9]*) echo "fuzz.sh: FUZZ_RUNS must be a whole number of executions, got '$runs'" >&2; exit 2 ;; esac
+parallel="${FUZZ_PARALLEL:-2}"
+case "$parallel" in ''|*[!0-9]*|0) echo "fuzz.sh: FUZZ_PARALLEL must be a whole number >= 1, got '$parallel'" >&2; exit 2 ;; esac
 bound=(-max_total_time="$seconds")
 [ -n "$runs" ] && bound=(-runs="$runs" -max_total_time=0)
 
@@ -64,8 +66,6 @@ done
 # Each target is one libFuzzer process (one core): up to FUZZ_PARALLEL of them
 # run at once, each still for its own FUZZ_SECONDS; the lines come out in the
 # targets' order.
-parallel="${FUZZ_PARALLEL:-2}"
-case "$parallel" in ''|*[!0-9]*|0) echo "fuzz.sh: FUZZ_PARALLEL must be a whole number >= 1, got '$parallel'" >&2; exit 2 ;; esac
 run_target() {  # TARGET: writes $out/TARGET.result (the table's line) and $out/TARGET.status
   local t="$1" corpus seeds log reg max_len dict rc start wall execs rate cov ft files
   corpus="$out/corpus/$t"

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <mrpt/config/CConfigFile.h>
+#include <mrpt/system/string_utils.h>
 
 #include <algorithm>
 #include <cmath>
@@ -18,21 +19,43 @@ using mrpt::poses::CPose2D;
 
 CRadarERD::CRadarERD() { this->initializeLoggers("CRadarERD"); }
 
+namespace {
+// A count option: kept when the key is absent, otherwise a whole number in
+// [lo, hi] or refused by name (read_int would take "abc" as 0, and a negative
+// LC_min_nodeid_diff, cast to a node id, silently ended every loop closure).
+void readCount(const mrpt::config::CConfigFile& c, const std::string& fname, const std::string& s,
+               const std::string& key, int lo, int hi, int* value) {
+  const std::string text = mrpt::system::trim(c.read_string(s, key, "", false));
+  if (text.empty()) return;
+  size_t used = 0;
+  long v = 0;
+  try {
+    v = std::stol(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || v < lo || v > hi)
+    THROW_EXCEPTION(mrpt::format("%s [%s]: %s (%s) must be a whole number in [%d, %d]", fname.c_str(), s.c_str(),
+                                 key.c_str(), text.c_str(), lo, hi));
+  *value = int(v);
+}
+}  // namespace
+
 void CRadarERD::loadParams(const std::string& fname) {
   parent::loadParams(fname);
   mrpt::config::CConfigFile c(fname);
   const std::string s = "EdgeRegistrationDeciderParameters";
   Params& p = params;
-  p.lc_min_nodeid_diff = c.read_int(s, "LC_min_nodeid_diff", p.lc_min_nodeid_diff, false);
+  readCount(c, fname, s, "LC_min_nodeid_diff", 1, 1000000, &p.lc_min_nodeid_diff);
   p.lc_search_radius = c.read_double(s, "lc_search_radius", p.lc_search_radius, false);
-  p.lc_max_candidates = c.read_int(s, "lc_max_candidates", p.lc_max_candidates, false);
-  p.lc_candidate_spacing = c.read_int(s, "lc_candidate_spacing", p.lc_candidate_spacing, false);
-  p.lc_submap_halfwidth = c.read_int(s, "lc_submap_halfwidth", p.lc_submap_halfwidth, false);
+  readCount(c, fname, s, "lc_max_candidates", 1, 100, &p.lc_max_candidates);
+  readCount(c, fname, s, "lc_candidate_spacing", 0, 1000, &p.lc_candidate_spacing);
+  readCount(c, fname, s, "lc_submap_halfwidth", 0, 100, &p.lc_submap_halfwidth);
   p.lc_submap_radius = c.read_double(s, "lc_submap_radius", p.lc_submap_radius, false);
   if (!(p.lc_submap_radius >= 0.0 && p.lc_submap_radius <= 100.0))
     THROW_EXCEPTION(mrpt::format("%s [%s]: lc_submap_radius (%g) must be in [0, 100] m", fname.c_str(), s.c_str(),
                                  p.lc_submap_radius));
-  p.query_keyframes = c.read_int(s, "query_keyframes", p.query_keyframes, false);
+  readCount(c, fname, s, "query_keyframes", 1, 100, &p.query_keyframes);
   p.match.load(c, s, "match_");
   p.keyframe_scans = c.read_int(s, "keyframe_scans", p.keyframe_scans, false);
   p.keyframe_time = c.read_double(s, "keyframe_time", p.keyframe_time, false);
@@ -49,10 +72,7 @@ void CRadarERD::loadParams(const std::string& fname) {
   p.sigma_xy = c.read_double(s, "lc_sigma_xy", p.sigma_xy, false);
   readDeg(c, s, "lc_sigma_yaw_deg", p.sigma_yaw);
   p.max_edges_per_node = c.read_int(s, "max_edges_per_node", p.max_edges_per_node, false);
-  p.lc_match_threads = c.read_int(s, "lc_match_threads", p.lc_match_threads, false);
-  if (p.lc_match_threads < 1 || p.lc_match_threads > 16)
-    THROW_EXCEPTION(mrpt::format("%s [%s]: lc_match_threads (%d) must be in [1, 16]", fname.c_str(), s.c_str(),
-                                 p.lc_match_threads));
+  readCount(c, fname, s, "lc_match_threads", 1, 16, &p.lc_match_threads);
   p.gate_sigmas = c.read_double(s, "gate_sigmas", p.gate_sigmas, false);
   readDeg(c, s, "gate_yaw_max_deg", p.gate_yaw_max);
   this->setMinLoggingLevel(mrpt::system::VerbosityLevel(c.read_int(s, "class_verbosity", 1, false)));

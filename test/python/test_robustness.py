@@ -555,3 +555,19 @@ def test_memory_over_time_refuses_a_work_dir_inside_the_repository(src_dir):
     r = subprocess.run([os.path.join(src_dir, "scripts", "memory_over_time"), "--work", os.path.join(src_dir, "out")],
                        capture_output=True, text=True)
     assert r.returncode == 2 and "inside the repository" in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("env,needle", [
+    ({"FUZZ_PARALLEL": "abc"}, "FUZZ_PARALLEL must be a whole number >= 1, got 'abc'"),
+    ({"FUZZ_PARALLEL": "0"}, "FUZZ_PARALLEL must be a whole number >= 1, got '0'"),
+    ({"FUZZ_PARALLEL": "-2"}, "FUZZ_PARALLEL must be a whole number >= 1, got '-2'"),
+    ({"FUZZ_SECONDS": "1.5"}, "FUZZ_SECONDS must be a whole number of seconds, got '1.5'"),
+    ({"FUZZ_RUNS": "1e6"}, "FUZZ_RUNS must be a whole number of executions, got '1e6'"),
+])
+def test_fuzz_refuses_bad_settings_before_building(src_dir, tmp_path, env, needle):
+    # Refused by name, exit 2, and nothing built or written in FUZZ_WS.
+    fuzz_ws = tmp_path / "fuzz_ws"
+    r = subprocess.run(["bash", os.path.join(src_dir, "scripts", "fuzz.sh"), str(tmp_path / "ws")],
+                       env=dict(os.environ, FUZZ_WS=str(fuzz_ws), **env), capture_output=True, text=True)
+    assert r.returncode == 2 and needle in r.stderr, r.stderr
+    assert not fuzz_ws.exists()

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "radar_erd.h"
 #include "radar_nrd.h"
@@ -106,4 +107,37 @@ TEST(DeciderParams, MatchThreadsAreBoundedAndNamed) {
   }
   for (const char* bad : {"0", "-1", "17"})
     expectErdRefuses("lc_match_threads", bad, "lc_match_threads (" + std::string(bad) + ")");
+}
+
+// CRadarERD's counts: read when given, refused by name when not a whole
+// number in range (before, "abc" was read as 0, and LC_min_nodeid_diff = -1,
+// cast to a node id, silently ended every loop closure).
+TEST(DeciderParams, CountsAreWholeNumbersInRange) {
+  struct Count {
+    const char* key;
+    const char* good;
+    int want;
+    std::vector<const char*> bad;
+  };
+  const std::vector<Count> counts = {
+      {"LC_min_nodeid_diff", "40", 40, {"0", "-1", "1000001", "abc", "2.5", "nan", "25x"}},
+      {"lc_max_candidates", "8", 8, {"0", "-3", "101", "abc", "1e3", "inf"}},
+      {"lc_candidate_spacing", "0", 0, {"-1", "1001", "x", "3.0"}},
+      {"lc_submap_halfwidth", "5", 5, {"-1", "101", "nan", "4294967299"}},
+      {"query_keyframes", "2", 2, {"0", "101", "two"}},
+  };
+  for (const Count& k : counts) {
+    CRadarERD erd;
+    erd.loadParams(writeIni("count_ok.ini", std::string("[EdgeRegistrationDeciderParameters]\n") + k.key + " = " + k.good + "\n"));
+    const CRadarERD::Params& p = erd.params;
+    const std::string key = k.key;
+    const int got = key == "LC_min_nodeid_diff"     ? p.lc_min_nodeid_diff
+                    : key == "lc_max_candidates"    ? p.lc_max_candidates
+                    : key == "lc_candidate_spacing" ? p.lc_candidate_spacing
+                    : key == "lc_submap_halfwidth"  ? p.lc_submap_halfwidth
+                                                    : p.query_keyframes;
+    EXPECT_EQ(got, k.want) << key;
+    for (const char* bad : k.bad) expectErdRefuses(key, bad, key + " (" + bad + ") must be a whole number");
+  }
+  for (const char* bad : {"abc", "1.5"}) expectErdRefuses("lc_match_threads", bad, "lc_match_threads (" + std::string(bad) + ")");
 }

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "radar_erd.h"
+#include "radar_gso.h"
 
 namespace radar_slam {
 namespace slam {
@@ -40,7 +41,12 @@ RadarGraphSlamEngine::RadarGraphSlamEngine(const std::string& ini,
       stock_(spanning_tree_rebuild),
       full_opt_on_lc_(full_optimization_on_loop_closure),
       full_min_xy_(full_optimization_min_residual_xy),
-      full_min_yaw_(full_optimization_min_residual_yaw) {}
+      full_min_yaw_(full_optimization_min_residual_yaw) {
+  // CRadarGSO finds the edges CRadarERD added by their sources.
+  auto* radar_gso = dynamic_cast<CRadarGSO*>(gso);
+  const auto* radar_erd = dynamic_cast<const CRadarERD*>(erd);
+  if (radar_gso && radar_erd) radar_gso->closure_sources = [radar_erd] { return radar_erd->lastClosureSources(); };
+}
 
 bool RadarGraphSlamEngine::_execGraphSlamStep(mrpt::obs::CActionCollection::Ptr& action,
                                               mrpt::obs::CSensoryFrame::Ptr& observations,

@@ -60,11 +60,24 @@ void CRadarGSO::optimizeGraph() {
   const NodeId first = newest >= NodeId(params.window_nodes) ? newest - NodeId(params.window_nodes) + 1 : 0;
   for (const auto& n : g.nodes)
     if (nearNewest(n.second)) flag_[n.first] = (n.first >= first && n.first != g.root) ? 1 : 3;
+  // The edges touching a flagged node, each once (from its lower flagged
+  // end), then in the edge map's order: the sub-graph, and so the result, are
+  // the same as from a walk over every edge.
+  indexEdges(g);
   near_edges_.clear();
-  for (const auto& e : g.edges) {
-    const NodeId a = e.first.first, b = e.first.second;
-    if (a <= newest && b <= newest && (flag_[a] || flag_[b])) near_edges_.push_back(&e);
+  const NodeId span = std::min<NodeId>(newest + 1, NodeId(adj_.size()));
+  for (NodeId f = 0; f < span; ++f) {
+    if (!flag_[f]) continue;
+    for (EdgeRef e : adj_[f]) {
+      const NodeId a = e->first.first, b = e->first.second;
+      if (a > newest || b > newest) continue;
+      const NodeId other = a == f ? b : a;
+      if (flag_[other] && other < f) continue;  // listed from `other`
+      near_edges_.push_back(e);
+    }
   }
+  std::stable_sort(near_edges_.begin(), near_edges_.end(),
+                   [](EdgeRef x, EdgeRef y) { return x->first < y->first; });
   if (params.partner_span >= 0) {
     // Older nodes an edge ties to a recent one (loop closures), with
     // partner_span chain neighbours on each side, near the newest node.
@@ -105,6 +118,59 @@ void CRadarGSO::optimizeGraph() {
   optimizeGraphLevmarq(sub, params.max_iterations, &free_);
   for (NodeId id : free_) g.nodes[id] = sub.nodes[id];
   ++local_optimizations_;
+}
+
+void CRadarGSO::indexOne(EdgeRef e) {
+  const NodeId a = e->first.first, b = e->first.second;
+  const NodeId hi = std::max(a, b);
+  if (hi >= adj_.size()) adj_.resize(size_t(hi) + 1);
+  adj_[a].push_back(e);
+  if (b != a) adj_[b].push_back(e);
+  indexed_end_ = std::max(indexed_end_, hi + 1);
+}
+
+void CRadarGSO::indexAll(const Graph2D& g) {
+  adj_.clear();
+  indexed_end_ = 0;
+  for (const auto& e : g.edges) indexOne(&e);
+  indexed_edges_ = g.edges.size();
+  indexed_graph_ = &g;
+  ++full_reindexes_;
+}
+
+// Edges are only ever added to the graph (by the deciders; multimap elements
+// keep their addresses). The ones added since the last call touch a node id
+// >= indexed_end_ when they come from the node decider (last node -> new one)
+// or from CRadarERD (its listed closure sources -> the new node): those are
+// found by key. When that accounts for fewer than were added (another
+// decider: closures between old nodes), or edges went missing, every edge is
+// indexed again, as the walk before this index did on every call.
+void CRadarGSO::indexEdges(const Graph2D& g) {
+  if (indexed_graph_ != &g || g.edges.size() < indexed_edges_) {
+    indexAll(g);
+    return;
+  }
+  const size_t added = g.edges.size() - indexed_edges_;
+  if (added == 0) return;
+  const NodeId end = indexed_end_;
+  std::vector<EdgeRef> found;
+  for (auto it = g.edges.lower_bound({end, 0}); it != g.edges.end(); ++it) found.push_back(&*it);
+  std::vector<NodeId> from;
+  if (end > 0) from.push_back(end - 1);
+  if (closure_sources)
+    for (NodeId s : closure_sources())
+      if (s < end) from.push_back(s);
+  std::sort(from.begin(), from.end());
+  from.erase(std::unique(from.begin(), from.end()), from.end());
+  for (NodeId s : from)
+    for (auto it = g.edges.lower_bound({s, end}); it != g.edges.end() && it->first.first == s; ++it)
+      found.push_back(&*it);
+  if (found.size() != added) {
+    indexAll(g);
+    return;
+  }
+  for (EdgeRef e : found) indexOne(e);
+  indexed_edges_ = g.edges.size();
 }
 
 }  // namespace slam

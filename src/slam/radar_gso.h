@@ -7,7 +7,10 @@
 // optimization_distance), while every other node they are tied to stays
 // fixed, on a copy of just those nodes and edges. The free set is bounded by
 // the window and the closures per node, not by how often the place was
-// visited.
+// visited. The edges of those nodes come from an index of the edges per node,
+// kept up to date from the edges added since the last update, not from a walk
+// over the whole edge map (on the 48-lap drive that walk was 13 % of the
+// offline run's time); the sub-graph, and so the result, are the same.
 //
 // Why not CLevMarqGSO (MRPT 2.5.8): its local update frees every node within
 // optimization_distance, from every earlier pass over the same place, it
@@ -21,6 +24,7 @@
 
 #include <mrpt/graphslam/interfaces/CGraphSlamOptimizer.h>
 
+#include <functional>
 #include <set>
 #include <vector>
 
@@ -57,8 +61,29 @@ class CRadarGSO : public mrpt::graphslam::optimizers::CGraphSlamOptimizer<Graph2
   size_t last_node_count_ = 0;
   std::set<NodeId> free_;
   std::vector<char> flag_;  // per node id (radar_gso.cpp)
-  std::vector<const Graph2D::edges_map_t::value_type*> near_edges_;
+  using EdgeRef = const Graph2D::edges_map_t::value_type*;
+  std::vector<EdgeRef> near_edges_;
   size_t local_optimizations_ = 0;
+  // The edges touching each node id (both ends), kept up to date from the
+  // edges added since the last call (radar_gso.cpp: indexEdges), so that a
+  // local update reads the edges of the nodes near the newest one instead of
+  // walking the whole edge map.
+  void indexEdges(const Graph2D& g);
+  void indexAll(const Graph2D& g);
+  void indexOne(EdgeRef e);
+  std::vector<std::vector<EdgeRef>> adj_;
+  size_t indexed_edges_ = 0;  // g.edges.size() when indexed
+  NodeId indexed_end_ = 0;    // 1 + the largest node id of an indexed edge
+  const Graph2D* indexed_graph_ = nullptr;
+  size_t full_reindexes_ = 0;
+
+ public:
+  // How often the edge index was rebuilt from every edge (the edges added
+  // since the last call could not all be found from the newest nodes).
+  size_t fullReindexes() const { return full_reindexes_; }
+  // The sources of the newest node's loop closures, when the edge decider
+  // lists them (CRadarERD): where to look for the edges it added.
+  std::function<std::vector<NodeId>()> closure_sources;
 };
 
 }  // namespace slam

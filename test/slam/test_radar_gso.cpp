@@ -145,3 +145,63 @@ TEST(RadarGso, BadParametersNameTheFile) {
   }
   std::remove(ini.c_str());
 }
+
+namespace {
+
+// Grows a drifting circle by one node per step (chain edge, and from step 30
+// on a closure onto an older node every third step, listed as CRadarERD
+// lists them); `unlisted` steps add a closure between two old nodes as well,
+// which no list names. After each step the GSO kept over the whole drive
+// moves the nodes exactly as a new GSO (indexing every edge) does on a copy.
+void growAndCompare(bool list_sources, const std::set<int>& unlisted, size_t* reindexes) {
+  Graph2D g = driftingCircle(3), ref;
+  CRadarGSO kept;
+  kept.params.window_nodes = 30;
+  kept.params.optimization_distance = 8.0;
+  std::vector<NodeId> sources;
+  if (list_sources) kept.closure_sources = [&sources] { return sources; };
+  kept.setGraphPtr(&g);
+  for (int i = 3; i < 2 * kNodes; ++i) {
+    sources.clear();
+    const CPose2D odo = (truePose(i) - truePose(i - 1)) + CPose2D(0, 0, 0.004);
+    g.nodes[NodeId(i)] = g.nodes[NodeId(i - 1)] + odo;
+    g.insertEdge(NodeId(i - 1), NodeId(i), edge(odo));
+    if (i >= kNodes && i % 3 == 0) {
+      const NodeId j = NodeId(i - kNodes);
+      g.insertEdge(j, NodeId(i), edge(truePose(i) - truePose(int(j))));
+      g.insertEdge(j, NodeId(i), edge(truePose(i) - truePose(int(j))));  // a parallel edge too
+      sources.push_back(j);
+    }
+    if (unlisted.count(i)) g.insertEdge(NodeId(i - 40), NodeId(i - 30), edge(truePose(i - 30) - truePose(i - 40)));
+    ref = g;
+    CRadarGSO fresh;
+    fresh.params = kept.params;
+    fresh.setGraphPtr(&ref);
+    kept.updateState(nullptr, nullptr, nullptr);
+    fresh.updateState(nullptr, nullptr, nullptr);
+    ASSERT_EQ(kept.lastFreeNodes(), fresh.lastFreeNodes()) << "step " << i;
+    for (const auto& n : ref.nodes) {
+      const CPose2D& p = g.nodes.at(n.first);
+      ASSERT_EQ(p.x(), n.second.x()) << "step " << i << " node " << n.first;
+      ASSERT_EQ(p.y(), n.second.y()) << "step " << i << " node " << n.first;
+      ASSERT_EQ(p.phi(), n.second.phi()) << "step " << i << " node " << n.first;
+    }
+  }
+  *reindexes = kept.fullReindexes();
+}
+
+}  // namespace
+
+TEST(RadarGso, TheEdgeIndexFollowsAGrowingGraphAsAWalkOverEveryEdgeWould) {
+  size_t reindexes = 0;
+  // the closures' sources listed: one index of every edge, at the first step
+  growAndCompare(true, {}, &reindexes);
+  EXPECT_EQ(reindexes, 1u);
+  // two closures between old nodes that no list names: each found out by the
+  // count of new edges, and everything indexed again
+  growAndCompare(true, {150, 151}, &reindexes);
+  EXPECT_EQ(reindexes, 3u);
+  // no list (another edge decider): a new index after every closure step
+  growAndCompare(false, {}, &reindexes);
+  EXPECT_EQ(reindexes, 1u + size_t((2 * kNodes - 1) / 3 - (kNodes - 1) / 3));
+}

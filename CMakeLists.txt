@@ -88,6 +88,7 @@ add_library(radar_slam_ros
   src/offline/bag_merge.cpp
   src/offline/bag_odometry.cpp
   src/offline/candump_to_bag.cpp
+  src/offline/queued_sink.cpp
   src/offline/run_offline.cpp
   src/offline/scan_bag_source.cpp
 )
@@ -266,7 +267,7 @@ if(CATKIN_ENABLE_TESTING)
 
   catkin_add_gtest(test_velocity_fusion test/core/test_velocity_fusion.cpp)
   target_link_libraries(test_velocity_fusion radar_slam_core ${GTEST_MAIN_LIBRARIES})
-  catkin_add_gtest(test_conversions test/ros/test_conversions.cpp test/ros/test_bag_merge.cpp)
+  catkin_add_gtest(test_conversions test/ros/test_conversions.cpp test/ros/test_bag_merge.cpp test/ros/test_queued_sink.cpp)
   target_link_libraries(test_conversions radar_slam_ros ${GTEST_MAIN_LIBRARIES})
 
   catkin_add_gtest(test_options test/ros/test_options.cpp)

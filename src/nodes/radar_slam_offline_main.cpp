@@ -11,6 +11,7 @@
 
 #include "radar_slam/cli.h"
 #include "radar_slam/output_file.h"
+#include "radar_slam/offline/queued_sink.h"
 #include "radar_slam/offline/run_offline.h"
 #include "radar_slam/offline/slam_sink.h"
 #include "radar_slam/slam/slam_options.h"
@@ -46,12 +47,15 @@ const char* kHelp =
     "  --scans-bag FILE         also write scan, ddaf/points, radar/points, odometry and tf to a bag\n"
     "  --labels CSV             the simulator's detection labels: adds ghost survival to summary.json\n"
     "  --no-deskew              SLAM stage: timing-blind conversion (as mrpt ros1bridge)\n"
+    "  --stage-queue N          scans the converter stage may run ahead of the SLAM stage,\n"
+    "                           which then runs on a thread of its own (default 64, 0..100000;\n"
+    "                           0: both stages on one thread); the results are the same\n"
     "  -h, --help               this text\n";
 }
 
 int main(int argc, char** argv) {
   try {
-    radar_slam::Cli cli(argc, argv, {"bag", "out", "config", "converter", "scans-bag", "labels"},
+    radar_slam::Cli cli(argc, argv, {"bag", "out", "config", "converter", "scans-bag", "labels", "stage-queue"},
                         {"no-deskew", "no-slam"}, {"set"});
     if (cli.help()) {
       std::cout << kHelp << "\n--set keys (default, unit):\n";
@@ -68,6 +72,9 @@ int main(int argc, char** argv) {
     radar_slam::ConverterOptions::table().set(o.converter, "converter", cli.get("converter", "ddaf"), "--");
     o.scans_bag = cli.get("scans-bag");
     o.labels = cli.get("labels");
+    const long stage_queue = cli.getInt("stage-queue", 64);
+    if (stage_queue < 0 || stage_queue > 100000)
+      throw radar_slam::CliError("--stage-queue " + cli.get("stage-queue") + ": must be a whole number in [0, 100000]");
     radar_slam::slam::SlamOptions slam_options;
     slam_options.engine.ini_file = radar_slam::configDir() + "/graphslam.ini";
     if (cli.flag("no-deskew")) slam_options.deskew.deskew = false;
@@ -119,7 +126,12 @@ int main(int argc, char** argv) {
       slam = std::make_unique<radar_slam::SlamSink>(slam_options, o.out_dir);
       slam->setDecisionLog(o.out_dir + "/decisions.log");
     }
-    radar_slam::OfflineReport r = radar_slam::runOffline(o, slam.get());
+    // The SLAM stage on its own thread, up to --stage-queue scans behind the
+    // converter stage (declared after `slam`: stopped before it goes).
+    std::unique_ptr<radar_slam::QueuedSink> queued;
+    if (slam && stage_queue > 0) queued = std::make_unique<radar_slam::QueuedSink>(slam.get(), size_t(stage_queue));
+    radar_slam::ScanSink* sink = queued ? static_cast<radar_slam::ScanSink*>(queued.get()) : slam.get();
+    radar_slam::OfflineReport r = radar_slam::runOffline(o, sink);
     if (tty) std::fprintf(stderr, "\n");
     for (const auto& w : r.warnings) std::fprintf(stderr, "radar_slam_offline: warning: %s\n", w.c_str());
     if (r.bad_clouds || r.t_out_of_range || r.odometry_non_finite || r.odometry_refused || r.resets)
@@ -130,7 +142,7 @@ int main(int argc, char** argv) {
                    (unsigned long)r.odometry_refused, (unsigned long)r.resets);
     std::map<std::string, std::string> extra;
     const auto t_slam0 = std::chrono::steady_clock::now();
-    if (slam) slam->finish(o.out_dir, extra);
+    if (sink) sink->finish(o.out_dir, extra);  // the queue's: the rest of the scans first
     r.wall_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_slam0).count();
     radar_slam::writeSummary(o.out_dir + "/summary.json", o, r, extra);
     if (r.input == "laser_scan")

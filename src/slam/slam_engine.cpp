@@ -235,6 +235,8 @@ SlamEngine::SlamEngine(const EngineOptions& options) : impl_(new Impl) {
                                                  options.full_optimization_min_residual_xy,
                                                  options.full_optimization_min_residual_yaw));
     impl_->engine->logging_enable_console_output = options.mrpt_log;
+    if (options.lc_match_threads > 0)  // after the engine has read the .ini into the deciders
+      if (auto* e = dynamic_cast<CRadarERD*>(impl_->erd.get())) e->params.lc_match_threads = options.lc_match_threads;
     GraphOptimizerOptions fo;
     fo.backend = options.full_optimizer;
     impl_->engine->setFullOptimizer(fo);
@@ -421,6 +423,7 @@ EngineStats SlamEngine::stats() const {
   if (auto* erd = dynamic_cast<const CRadarERD*>(impl_->erd.get())) {
     for (const auto& c : erd->candidateStats()) s.edge_types[c.first] = c.second;
     s.decisions["CRadarERD"] = erd->decisions().counts();
+    s.lc_match_threads = erd->params.lc_match_threads;
   }
   return s;
 }

@@ -60,6 +60,9 @@ const OptionTable<SlamOptions>& slamOptionsTable() {
               "an occupied map cell needs beam ends of this many inserted scans within map_support_radius (1: every hit) ...");
     t.real("map_support_radius", [](O& o) -> double& { return o.engine.map_support_radius; }, 0.0, 5.0, "m",
            "... of it; the others become unknown");
+    t.integer("lc_match_threads", [](O& o) -> int& { return o.engine.lc_match_threads; }, 0, 16, "threads",
+              "CRadarERD: threads matching a node's loop-closure candidates, the same result with any count "
+              "(0: the .ini's lc_match_threads)");
     t.flag("mrpt_log", [](O& o) -> bool& { return o.engine.mrpt_log; },
            "MRPT's own console log (engine, deciders, optimiser)");
     return t;

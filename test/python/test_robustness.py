@@ -366,11 +366,35 @@ def test_a_long_log_gap_is_warned_and_not_extrapolated(run, small_log, tmp_path)
     ("ddaf.buffer_size=4294967297", "--set ddaf.buffer_size"),
     ("ddaf.buffer_size=0", "buffer_size"),
     ("ddaf.max_range=inf", "max_range"),
+    ("slam.lc_match_threads=17", "--set slam.lc_match_threads"),
+    ("slam.lc_match_threads=-1", "--set slam.lc_match_threads"),
+    ("slam.lc_match_threads=1.5", "--set slam.lc_match_threads"),
 ])
 def test_every_option_is_bounded_and_named(run, small_bag, tmp_path, setting, needle):
     r = run("radar_slam_offline", "--bag", small_bag, "--out", tmp_path / "o", "--set", setting, check=False)
     err = one_line_error(r, needle)
     assert len(err) == 1, err
+
+
+@pytest.mark.parametrize("value", ["-1", "abc", "100001", "", "2.5"])
+def test_the_stage_queue_is_bounded_and_named(run, small_bag, tmp_path, value):
+    r = run("radar_slam_offline", "--bag", small_bag, "--out", tmp_path / "o", "--stage-queue", value, check=False)
+    err = one_line_error(r, "--stage-queue")
+    assert len(err) == 1, err
+    assert not (tmp_path / "o").exists()  # refused before any work
+
+
+def test_the_stage_queue_and_the_matching_threads_leave_every_output_as_it_is(run, small_bag, tmp_path):
+    outs = {}
+    for name, args in [("one_thread", ["--stage-queue", "0"]), ("queue_1", ["--stage-queue", "1"]),
+                       ("default", []), ("two_matchers", ["--set", "slam.lc_match_threads=2"])]:
+        out = tmp_path / name
+        r = run("radar_slam_offline", "--bag", small_bag, "--out", out, *args, check=False)
+        assert r.returncode == 0, r.stderr
+        outs[name] = {f: sha(out / f) for f in ("trajectory.tum", "map.pgm", "graph.graph", "decisions.log")}
+    assert len(open(tmp_path / "default" / "trajectory.tum").read().splitlines()) > 50
+    for name in ("queue_1", "default", "two_matchers"):
+        assert outs[name] == outs["one_thread"], name
 
 
 def test_simulate_garage_bounds_its_speed(run, tmp_path):

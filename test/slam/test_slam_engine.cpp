@@ -221,6 +221,7 @@ TEST(SlamEngine, MatchingThreadsAndTheLevmarqBackEndLeaveTheResultAsItIs) {
   };
   const auto shipped = run("levmarq", "");
   const auto st = shipped->engine().stats();
+  EXPECT_EQ(st.lc_match_threads, 1);
   EXPECT_GT(st.loop_closures, 10u);
   EXPECT_GT(st.full_optimizations, 1u);
   const auto ref = shipped->engine().trajectory();
@@ -236,6 +237,20 @@ TEST(SlamEngine, MatchingThreadsAndTheLevmarqBackEndLeaveTheResultAsItIs) {
     for (size_t k = 0; k < t.size(); ++k)
       worst = std::max(worst, std::hypot(t[k].pose.x - ref[k].pose.x, t[k].pose.y - ref[k].pose.y));
     EXPECT_LT(worst, 1e-9);
+  }
+  // slam.lc_match_threads (radar_slam_offline --set, the node's parameter)
+  // over the shipped .ini's 1: in use, and again the same trajectory, bit for bit
+  SlamOptions o = defaultOptions();
+  o.engine.full_optimization_min_residual_xy = 0.0;
+  o.engine.full_optimization_min_residual_yaw = 0.0;
+  o.engine.lc_match_threads = 3;
+  const auto three = runGarage(o, d);
+  EXPECT_EQ(three->engine().stats().lc_match_threads, 3);
+  const auto t3 = three->engine().trajectory();
+  ASSERT_EQ(t3.size(), ref.size());
+  for (size_t k = 0; k < t3.size(); ++k) {
+    EXPECT_EQ(t3[k].pose.x, ref[k].pose.x) << "scan " << k;
+    EXPECT_EQ(t3[k].pose.y, ref[k].pose.y) << "scan " << k;
   }
 }
 

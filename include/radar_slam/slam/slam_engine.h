@@ -67,6 +67,10 @@ struct EngineOptions {
   // bin is often a snow return (issue 13). 1: every hit counts (MRPT's map).
   int map_min_scans = 1;
   double map_support_radius = 0.2;
+  // CRadarERD's matching threads (lc_match_threads) instead of the .ini's; 0:
+  // the .ini's. The matches are judged in the candidates' order after all are
+  // done, so the result is the same with any count.
+  int lc_match_threads = 0;
   bool mrpt_log = false;                // MRPT's own console log (its engine, deciders, optimiser)
 };
 
@@ -97,6 +101,7 @@ struct EngineStats {
   size_t edges = 0;
   size_t loop_closures = 0;  // edges between nodes far apart in the chain
   size_t full_optimizations = 0;  // of the whole graph, by our engine (a GSO's own not counted)
+  int lc_match_threads = 0;       // CRadarERD's matching threads in use (0: another edge decider)
   double full_optimization_seconds_total = 0.0, full_optimization_seconds_max = 0.0;  // wall clock
   // full_optimizer ceres: runs solved with the factor kept from the last one
   // (the rest by Ceres from scratch), and factors taken.

@@ -369,6 +369,8 @@ def test_a_long_log_gap_is_warned_and_not_extrapolated(run, small_log, tmp_path)
     ("slam.lc_match_threads=17", "--set slam.lc_match_threads"),
     ("slam.lc_match_threads=-1", "--set slam.lc_match_threads"),
     ("slam.lc_match_threads=1.5", "--set slam.lc_match_threads"),
+    ("slam.lc_match_threads=nan", "--set slam.lc_match_threads"),
+    ("slam.lc_match_threads=", "--set slam.lc_match_threads"),
 ])
 def test_every_option_is_bounded_and_named(run, small_bag, tmp_path, setting, needle):
     r = run("radar_slam_offline", "--bag", small_bag, "--out", tmp_path / "o", "--set", setting, check=False)
@@ -376,7 +378,7 @@ def test_every_option_is_bounded_and_named(run, small_bag, tmp_path, setting, ne
     assert len(err) == 1, err
 
 
-@pytest.mark.parametrize("value", ["-1", "abc", "100001", "", "2.5"])
+@pytest.mark.parametrize("value", ["-1", "abc", "100001", "", "2.5", "nan", "inf", "99999999999999999999", "64x"])
 def test_the_stage_queue_is_bounded_and_named(run, small_bag, tmp_path, value):
     r = run("radar_slam_offline", "--bag", small_bag, "--out", tmp_path / "o", "--stage-queue", value, check=False)
     err = one_line_error(r, "--stage-queue")

@@ -52,6 +52,13 @@ struct FixedLookup : PoseLookup {  // not a PoseHistory
   Time latest() const override { return 1e9; }
 };
 
+// Odometry of one pose at t = 0 (these tests look only at the scans).
+PoseHistory standing() {
+  PoseHistory odom(1e9);
+  odom.add(0.0, Pose2D{});
+  return odom;
+}
+
 Scan scanAt(Time t) {
   Scan s;
   s.stamp = t;
@@ -91,8 +98,7 @@ TEST(QueuedSink, EveryScanInOrderOnOneOtherThreadWithTheOdometry) {
 }
 
 TEST(QueuedSink, AnErrorOfTheInnerSinkReachesTheCallerAndStopsTheRest) {
-  PoseHistory odom(1e9);
-  odom.add(0.0, Pose2D{});
+  const PoseHistory odom = standing();
   Recorder inner;
   inner.throw_at = 5;
   QueuedSink q(&inner, 4);
@@ -109,8 +115,7 @@ TEST(QueuedSink, AnErrorOfTheInnerSinkReachesTheCallerAndStopsTheRest) {
 }
 
 TEST(QueuedSink, StoppedWithScansWaitingWithoutHandingThemOn) {
-  PoseHistory odom(1e9);
-  odom.add(0.0, Pose2D{});
+  const PoseHistory odom = standing();
   Recorder inner;
   inner.slow_ms = 20;
   {

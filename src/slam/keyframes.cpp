@@ -139,21 +139,23 @@ IcpFit matchPointToLine(const LineMap& ref, const std::vector<XY>& query, const 
     long j = -1;
   };
   std::vector<Nearest> memo(nq);
-  auto nearest = [&](size_t i, float wx, float wy, float max_d2, float* dd) -> long {
+  // max_d = sqrt(max_d2), taken once per iteration by the caller.
+  auto nearest = [&](size_t i, float wx, float wy, float max_d2, float max_d, float* dd) -> long {
     Nearest& m = memo[i];
     if (m.margin >= 0) {
       const float mx = wx - m.sx, my = wy - m.sy;
       const float moved = std::sqrt(mx * mx + my * my) + 1e-4f;  // + float rounding, generously
+      const float room = m.margin - moved;
       if (m.j >= 0) {
         const XY& p = ref.point(size_t(m.j));
         const float dx = wx - p.x, dy = wy - p.y;
         const float d = dx * dx + dy * dy;
-        if (std::sqrt(d) + moved < m.margin) {  // still the nearest
+        if (room > 0 && d < room * room) {  // still the nearest (sqrt(d) + moved < margin)
           if (d > max_d2) return -1;
           *dd = d;
           return m.j;
         }
-      } else if (m.margin - moved > std::sqrt(max_d2)) {
+      } else if (room > max_d) {
         return -1;  // still nothing within the radius
       }
     }
@@ -169,23 +171,35 @@ IcpFit matchPointToLine(const LineMap& ref, const std::vector<XY>& query, const 
   for (int it = 0; it < o.iterations; ++it) {
     const double frac = o.iterations > 1 ? double(it) / double(o.iterations - 1) : 1.0;
     const double maxd = std::max(o.min_dist, o.max_dist * std::pow(o.min_dist / o.max_dist, std::min(1.0, 2.0 * frac)));
-    const float maxd2 = float(maxd * maxd);
+    const float maxd2 = float(maxd * maxd), maxd_f = std::sqrt(maxd2);
     const double c = std::cos(a), s = std::sin(a);
-    H.setZero();
-    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    // H and g summed in scalars, entry by entry as Eigen's H += w·J·Jᵀ would
+    // (the same products in the same order, so the same bits): through
+    // Eigen's temporaries every sum went through the stack, and the stores
+    // stalled the loads after them (a third of this function's time).
+    double h[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, gs[3] = {0, 0, 0};
     for (size_t i = 0; i < nq; ++i) {
       const float qx = query[i].x, qy = query[i].y;
       const double wx = x + c * qx - s * qy, wy = y + s * qx + c * qy;
       float dd;
-      const long j = nearest(i, float(wx), float(wy), maxd2, &dd);
+      const long j = nearest(i, float(wx), float(wy), maxd2, maxd_f, &dd);
       if (j < 0 || !ref.hasNormal(size_t(j))) continue;
       const XY& op = ref.point(size_t(j));
       const float nxj = ref.normal(size_t(j)).x, nyj = ref.normal(size_t(j)).y;
       const double r = nxj * (wx - op.x) + nyj * (wy - op.y);
       const double w = std::fabs(r) <= o.huber ? 1.0 : o.huber / std::fabs(r);
-      Eigen::Vector3d J(nxj, nyj, nxj * (-s * qx - c * qy) + nyj * (c * qx - s * qy));
-      H += w * inv_s2 * J * J.transpose();
-      g += w * inv_s2 * J * r;
+      const double J[3] = {double(nxj), double(nyj), nxj * (-s * qx - c * qy) + nyj * (c * qx - s * qy)};
+      const double ws = w * inv_s2;
+      for (int p = 0; p < 3; ++p) {
+        const double wj = ws * J[p];
+        h[p][0] += wj * J[0], h[p][1] += wj * J[1], h[p][2] += wj * J[2];
+        gs[p] += wj * r;
+      }
+    }
+    Eigen::Vector3d g;
+    for (int p = 0; p < 3; ++p) {
+      g(p) = gs[p];
+      for (int q = 0; q < 3; ++q) H(p, q) = h[p][q];
     }
     Eigen::Matrix3d Ht = H;
     Eigen::Vector3d gt = g;
@@ -207,13 +221,13 @@ IcpFit matchPointToLine(const LineMap& ref, const std::vector<XY>& query, const 
   fit.pose = CPose2D(x, y, a);
   // fit measure at the final pose
   const double c = std::cos(a), s = std::sin(a);
-  const float lim2 = float(o.inlier_distance * o.inlier_distance);
+  const float lim2 = float(o.inlier_distance * o.inlier_distance), lim2x4 = 4 * lim2, lim_x2 = std::sqrt(lim2x4);
   double sum2 = 0;
   for (size_t i = 0; i < nq; ++i) {
     const float qx = query[i].x, qy = query[i].y;
     const double wx = x + c * qx - s * qy, wy = y + s * qx + c * qy;
     float dd;
-    const long j = nearest(i, float(wx), float(wy), 4 * lim2, &dd);
+    const long j = nearest(i, float(wx), float(wy), lim2x4, lim_x2, &dd);
     if (j < 0) continue;
     const XY& op = ref.point(size_t(j));
     const double r = ref.hasNormal(size_t(j))

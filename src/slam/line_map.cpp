@@ -134,6 +134,7 @@ long LineMap::nearest(float x, float y, float max_d2, float* d2, float* others) 
     long idx = -1;
     void cell(uint32_t a, uint32_t b) {
       const XY* p = m.sorted_.data();
+      const uint32_t* items = m.items_.data();  // once: the stores below would reload it
       for (uint32_t k = a; k < b; ++k) {
         const float dx = x - p[k].x, dy = y - p[k].y;
         const float d = dx * dx + dy * dy;
@@ -141,7 +142,7 @@ long LineMap::nearest(float x, float y, float max_d2, float* d2, float* others) 
           second = std::min(second, d);
           continue;
         }
-        const long i = long(m.items_[k]);
+        const long i = long(items[k]);
         if (d < best || i < idx) {  // ties: the lowest index
           second = std::min(second, best);
           best = d, idx = i;
@@ -163,29 +164,47 @@ long LineMap::nearest(float x, float y, float max_d2, float* d2, float* others) 
 void LineMap::nearestK(float x, float y, size_t k, float max_d2, std::vector<std::pair<float, uint32_t>>* out) const {
   out->clear();
   if (k == 0) return;
+  using E = std::pair<float, uint32_t>;  // (squared distance, index): ties by the lower index
+  // The k best so far, sorted, in `best` (a local array for the usual small
+  // k: the normals ask for ~6, and through the vector every insertion
+  // reloaded its size and data), else in *out.
+  constexpr size_t kLocal = 16;
   struct V {
     const LineMap& m;
-    float x, y, lim;
+    float x, y, lim;  // lim: the radius², then (k found) the k-th distance²
     size_t k;
-    std::vector<std::pair<float, uint32_t>>* out;
+    E* best;
+    size_t n = 0;
     void cell(uint32_t a, uint32_t b) {
       const XY* p = m.sorted_.data();
+      const uint32_t* items = m.items_.data();
       for (uint32_t j = a; j < b; ++j) {
         const float dx = x - p[j].x, dy = y - p[j].y;
         const float d = dx * dx + dy * dy;
-        if (d > lim) continue;
-        const uint32_t i = m.items_[j];
-        const std::pair<float, uint32_t> e{d, i};
-        if (out->size() == k) {
-          if (!(e < out->back())) continue;
-          out->pop_back();
+        if (d > lim) continue;  // farther than the radius, or than the k-th
+        const E e{d, items[j]};
+        size_t at = n;
+        if (n == k) {
+          if (!(e < best[k - 1])) continue;
+          at = k - 1;  // the k-th drops out
+        } else {
+          ++n;
         }
-        out->insert(std::upper_bound(out->begin(), out->end(), e), e);
+        for (; at > 0 && e < best[at - 1]; --at) best[at] = best[at - 1];
+        best[at] = e;
+        if (n == k) lim = best[k - 1].first;
       }
     }
-    bool done(float bound2) const { return out->size() == k && out->back().first <= bound2; }
-  } v{*this, x, y, max_d2, k, out};
+    bool done(float bound2) const { return n == k && best[k - 1].first <= bound2; }
+  };
+  E local[kLocal];
+  if (k > kLocal) out->resize(k);
+  V v{*this, x, y, max_d2, k, k > kLocal ? out->data() : local};
   (void)rings(x, y, max_d2, v);
+  if (k > kLocal)
+    out->resize(v.n);
+  else
+    out->assign(v.best, v.best + v.n);
 }
 
 bool LineMap::lineNormal(float px, float py, int neighbours, double radius, float* nx, float* ny) const {

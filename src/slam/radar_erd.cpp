@@ -5,6 +5,7 @@
 #include <mrpt/system/string_utils.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <exception>
 #include <iomanip>
@@ -121,10 +122,10 @@ void CRadarERD::checkLoopClosures(NodeId node) {
   using Near = std::vector<std::pair<double, NodeId>>;
   auto oldNodesNear = [&](const CPose2D& at, double radius) {
     Near out;
-    for (const auto& n : m_graph->nodes) {
-      if (n.first + NodeId(p.lc_min_nodeid_diff) > node) continue;
-      const double d = n.second.distanceTo(at);
-      if (d <= radius) out.push_back({d, n.first});
+    for (const NodePoses::Node* n : poses_.of(*m_graph)) {
+      if (n->first + NodeId(p.lc_min_nodeid_diff) > node) break;  // in id order: the rest are newer still
+      const double d = n->second.distanceTo(at);
+      if (d <= radius) out.push_back({d, n->first});
     }
     std::sort(out.begin(), out.end());
     return out;
@@ -206,12 +207,16 @@ void CRadarERD::checkLoopClosures(NodeId node) {
       for (Job& job : jobs) match(job, refs[0]);
       return;
     }
+    // Each thread takes the next job not taken yet (the matches differ in
+    // size: a fixed share each left one thread waiting for the other).
     std::vector<std::exception_ptr> errors(threads);
+    std::atomic<size_t> next{0};
     auto run = [&](size_t t) {
       try {
-        for (size_t k = t; k < jobs.size(); k += threads) match(jobs[k], refs[t]);
+        for (size_t k = next++; k < jobs.size(); k = next++) match(jobs[k], refs[t]);
       } catch (...) {
         errors[t] = std::current_exception();
+        next = jobs.size();  // the others stop after their current job
       }
     };
     std::vector<std::thread> pool;

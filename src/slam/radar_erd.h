@@ -15,6 +15,7 @@
 
 #include "decisions.h"
 #include "keyframes.h"
+#include "node_poses.h"
 
 namespace radar_slam {
 namespace slam {
@@ -73,6 +74,8 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
 
   // The odometry noise in use (CRadarNRD's estimate), for the yaw gate.
   void setOdometryNoise(const OdometryNoiseEstimator* n) { noise_ = n; }
+  // The list of the graph's nodes its walks over them all read (node_poses.h).
+  NodePoses& nodePoses() { return poses_; }
 
  private:
   struct Candidate {
@@ -87,6 +90,7 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
   }
 
   Keyframes keyframes_;
+  NodePoses poses_;  // the graph's nodes, for the walk over them all
   size_t last_node_count_ = 0;
   bool seen_first_ = false;
   std::map<std::string, int> stats_{{"ICP2D", 0}, {"LC", 0}};

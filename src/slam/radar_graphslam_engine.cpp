@@ -46,6 +46,10 @@ RadarGraphSlamEngine::RadarGraphSlamEngine(const std::string& ini,
   auto* radar_gso = dynamic_cast<CRadarGSO*>(gso);
   const auto* radar_erd = dynamic_cast<const CRadarERD*>(erd);
   if (radar_gso && radar_erd) radar_gso->closure_sources = [radar_erd] { return radar_erd->lastClosureSources(); };
+  // Our step only adds nodes and assigns poses in place; the stock one
+  // rebuilds the node map after every node (node_poses.h).
+  if (radar_gso) radar_gso->nodePoses().setNodesStayInPlace(!stock_);
+  if (auto* e = dynamic_cast<CRadarERD*>(erd)) e->nodePoses().setNodesStayInPlace(!stock_);
 }
 
 bool RadarGraphSlamEngine::_execGraphSlamStep(mrpt::obs::CActionCollection::Ptr& action,

@@ -58,8 +58,8 @@ void CRadarGSO::optimizeGraph() {
   // partner: 2); 0 farther. The edges touching them are gathered in one pass.
   flag_.assign(newest + 1, 0);
   const NodeId first = newest >= NodeId(params.window_nodes) ? newest - NodeId(params.window_nodes) + 1 : 0;
-  for (const auto& n : g.nodes)
-    if (nearNewest(n.second)) flag_[n.first] = (n.first >= first && n.first != g.root) ? 1 : 3;
+  for (const NodePoses::Node* n : poses_.of(g))
+    if (nearNewest(n->second)) flag_[n->first] = (n->first >= first && n->first != g.root) ? 1 : 3;
   // The edges touching a flagged node, each once (from its lower flagged
   // end), then in the edge map's order: the sub-graph, and so the result, are
   // the same as from a walk over every edge.

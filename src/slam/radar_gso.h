@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "deciders.h"
+#include "node_poses.h"
 
 namespace radar_slam {
 namespace slam {
@@ -61,6 +62,7 @@ class CRadarGSO : public mrpt::graphslam::optimizers::CGraphSlamOptimizer<Graph2
   size_t last_node_count_ = 0;
   std::set<NodeId> free_;
   std::vector<char> flag_;  // per node id (radar_gso.cpp)
+  NodePoses poses_;         // the graph's nodes, for the walk over them all
   using EdgeRef = const Graph2D::edges_map_t::value_type*;
   std::vector<EdgeRef> near_edges_;
   size_t local_optimizations_ = 0;
@@ -84,6 +86,8 @@ class CRadarGSO : public mrpt::graphslam::optimizers::CGraphSlamOptimizer<Graph2
   // The sources of the newest node's loop closures, when the edge decider
   // lists them (CRadarERD): where to look for the edges it added.
   std::function<std::vector<NodeId>()> closure_sources;
+  // The list of the graph's nodes its walks over them all read (node_poses.h).
+  NodePoses& nodePoses() { return poses_; }
 };
 
 }  // namespace slam

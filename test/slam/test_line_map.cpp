@@ -84,11 +84,31 @@ TEST(LineMap, NearestKAgreesWithBruteForce) {
     const bool on = i % 2 == 0;
     const size_t p = size_t(i) % m.size();
     const float x = on ? m.point(p).x : q(rng), y = on ? m.point(p).y : q(rng);
-    for (size_t k : {1u, 6u, 20u}) {
+    // 16 and 17: either side of nearestK's local buffer
+    for (size_t k : {1u, 6u, 16u, 17u, 20u}) {
       m.nearestK(x, y, k, 0.64f, &got);
       const auto b = bruteK(m, x, y, k, 0.64f);
       ASSERT_EQ(got.size(), b.size());
-      for (size_t j = 0; j < b.size(); ++j) EXPECT_EQ(got[j].first, b[j].first);
+      for (size_t j = 0; j < b.size(); ++j) {
+        EXPECT_EQ(got[j].first, b[j].first);
+        EXPECT_EQ(got[j].second, b[j].second);  // the same points, ties by the lower index
+      }
+    }
+  }
+}
+
+TEST(LineMap, NearestKKeepsTheLowerIndexAmongEqualDistances) {
+  // Every point eight times over: each distance ties eight ways.
+  LineMap m;
+  for (int copy = 0; copy < 8; ++copy)
+    for (int i = 0; i < 30; ++i) m.add(0.1f * float(i % 6), 0.1f * float(i / 6));
+  m.index(0.3f);
+  std::vector<std::pair<float, uint32_t>> got;
+  for (size_t k : {3u, 6u, 16u, 17u, 40u}) {
+    for (int p = 0; p < 30; ++p) {
+      m.nearestK(m.point(size_t(p)).x + 0.01f, m.point(size_t(p)).y, k, 0.25f, &got);
+      const auto b = bruteK(m, m.point(size_t(p)).x + 0.01f, m.point(size_t(p)).y, k, 0.25f);
+      ASSERT_EQ(got, b) << "k " << k << " point " << p;
     }
   }
 }

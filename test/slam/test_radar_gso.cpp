@@ -205,3 +205,59 @@ TEST(RadarGso, TheEdgeIndexFollowsAGrowingGraphAsAWalkOverEveryEdgeWould) {
   growAndCompare(false, {}, &reindexes);
   EXPECT_EQ(reindexes, 1u + size_t((2 * kNodes - 1) / 3 - (kNodes - 1) / 3));
 }
+
+// NodePoses (node_poses.h), the list CRadarGSO and CRadarERD walk instead of
+// the graph's node map: always the map's nodes in id order with their
+// current poses, as the graph grows and is assigned in place, and when it
+// shrinks or gains a node below the last one; a graph that does not keep
+// nodes in place (copied over, cleared and refilled) is listed afresh.
+TEST(NodePoses, ListsTheGraphsNodesInIdOrderWithTheirCurrentPoses) {
+  using radar_slam::slam::NodePoses;
+  NodePoses::Graph g;
+  NodePoses list;
+  list.setNodesStayInPlace(true);
+  auto same = [&](const char* step) {
+    const auto& l = list.of(g);
+    ASSERT_EQ(l.size(), g.nodes.size()) << step;
+    size_t i = 0;
+    for (const auto& n : g.nodes) {
+      EXPECT_EQ(l[i]->first, n.first) << step;
+      EXPECT_EQ(&l[i]->second, &n.second) << step;  // the graph's own pose, not a copy
+      ++i;
+    }
+  };
+  same("empty");
+  for (mrpt::graphs::TNodeID id = 0; id < 50; ++id) {
+    g.nodes[id] = mrpt::poses::CPose2D(double(id), 0.0, 0.0);
+    same("growing");
+  }
+  EXPECT_EQ(list.rebuilds(), 0u);  // every call appended to the list
+  g.nodes[7] = mrpt::poses::CPose2D(-1.0, 2.0, 0.5);  // in place, as the optimisers write
+  same("assigned");
+  EXPECT_EQ(list.of(g)[7]->second.x(), -1.0);
+  EXPECT_EQ(list.rebuilds(), 0u);
+  g.nodes.erase(std::prev(g.nodes.end()));
+  same("shrunk");
+  g.nodes.erase(g.nodes.begin());
+  same("first gone");
+  g.nodes.erase(20);
+  g.nodes[200] = mrpt::poses::CPose2D();  // as many as before, the last one new
+  g.nodes.erase(21);
+  g.nodes[20] = mrpt::poses::CPose2D();   // ... and one back below the last
+  same("below the last");
+  EXPECT_EQ(list.rebuilds(), 3u);  // shrunk, first gone, below the last (by the count)
+  g.nodes.clear();
+  same("cleared");
+  // Not in place (the stock step's rebuild of the node map): listed every call.
+  list.setNodesStayInPlace(false);
+  for (int round = 0; round < 3; ++round) {
+    NodePoses::Graph other;
+    for (mrpt::graphs::TNodeID id = 0; id < NodePoses::Graph::global_poses_t::key_type(40 + round); ++id)
+      other.nodes[id] = mrpt::poses::CPose2D(double(round), double(id), 0.0);
+    g.nodes = other.nodes;  // copied over: the map may reuse or replace its elements
+    same("copied over");
+    g.nodes.clear();
+    for (mrpt::graphs::TNodeID id = 0; id < 41; ++id) g.nodes[id] = mrpt::poses::CPose2D(0.0, double(id), 1.0);
+    same("cleared and refilled");
+  }
+}

@@ -198,10 +198,12 @@ void LineMap::nearestK(float x, float y, size_t k, float max_d2, std::vector<std
     bool done(float bound2) const { return n == k && best[k - 1].first <= bound2; }
   };
   E local[kLocal];
-  if (k > kLocal) out->resize(k);
-  V v{*this, x, y, max_d2, k, k > kLocal ? out->data() : local};
+  // never more than the map's points, whatever k asks for
+  const bool big = k > kLocal && pts_.size() > kLocal;
+  if (big) out->resize(std::min(k, pts_.size()));
+  V v{*this, x, y, max_d2, k, big ? out->data() : local};
   (void)rings(x, y, max_d2, v);
-  if (k > kLocal)
+  if (big)
     out->resize(v.n);
   else
     out->assign(v.best, v.best + v.n);

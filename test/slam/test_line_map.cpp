@@ -97,6 +97,22 @@ TEST(LineMap, NearestKAgreesWithBruteForce) {
   }
 }
 
+TEST(LineMap, NearestKAsksForNoMoreRoomThanThePoints) {
+  // k far above the map's size (an .ini's match_normal_neighbours of 2e9):
+  // every point within the radius, and no buffer of k entries.
+  std::mt19937 rng(5);
+  for (size_t n : {5u, 16u, 17u, 300u}) {
+    LineMap m = garageLike(rng, n);
+    m.index(0.3f);
+    std::vector<std::pair<float, uint32_t>> got;
+    for (size_t k : {size_t(1) << 40, size_t(2000000000)}) {
+      m.nearestK(0.f, 0.f, k, 400.f, &got);
+      EXPECT_EQ(got, bruteK(m, 0.f, 0.f, k, 400.f)) << "n " << n << " k " << k;
+      EXPECT_LE(got.capacity(), std::max<size_t>(n, 16)) << "n " << n;
+    }
+  }
+}
+
 TEST(LineMap, NearestKKeepsTheLowerIndexAmongEqualDistances) {
   // Every point eight times over: each distance ties eight ways.
   LineMap m;

@@ -1,11 +1,14 @@
 #include "keyframes.h"
 
 #include <mrpt/obs/CActionRobotMovement2D.h>
+#include <mrpt/system/string_utils.h>
 
 #include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <string>
 
 namespace radar_slam {
 namespace slam {
@@ -107,13 +110,14 @@ void Keyframes::submap(const Graph2D& g, const std::vector<NodeId>& ids, NodeId 
   });
 }
 
-void MatchOptions::load(const mrpt::config::CConfigFileBase& c, const std::string& s, const std::string& pre) {
+void MatchOptions::load(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& s,
+                        const std::string& pre) {
   max_dist = c.read_double(s, pre + "max_dist", max_dist, false);
   min_dist = c.read_double(s, pre + "min_dist", min_dist, false);
-  iterations = c.read_int(s, pre + "iterations", iterations, false);
+  readCount(c, fname, s, pre + "iterations", 1, 1000, &iterations);
   huber = c.read_double(s, pre + "huber", huber, false);
   sigma = c.read_double(s, pre + "sigma", sigma, false);
-  normal_neighbours = c.read_int(s, pre + "normal_neighbours", normal_neighbours, false);
+  readCount(c, fname, s, pre + "normal_neighbours", 3, 100, &normal_neighbours);
   normal_radius = c.read_double(s, pre + "normal_radius", normal_radius, false);
   inlier_distance = c.read_double(s, "inlier_distance", inlier_distance, false);
 }
@@ -292,6 +296,23 @@ void OdometryNoise::load(const mrpt::config::CConfigFileBase& c, const std::stri
 mrpt::poses::CPosePDFGaussianInf OdometryNoise::edge(const CPose2D& mean, double dist) const {
   const double walk = yaw_per_sqrt_m * std::sqrt(dist), scale = yaw_per_rad * std::fabs(mean.phi());
   return makeEdge(mean, std::max(xy_min, xy_rel * dist), std::max(yaw_min, std::sqrt(walk * walk + scale * scale)));
+}
+
+void readCount(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& s,
+               const std::string& key, int lo, int hi, int* value) {
+  const std::string text = mrpt::system::trim(c.read_string(s, key, "", false));
+  if (text.empty()) return;
+  size_t used = 0;
+  long v = 0;
+  try {
+    v = std::stol(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || v < lo || v > hi)
+    THROW_EXCEPTION(mrpt::format("%s [%s]: %s (%s) must be a whole number in [%d, %d]", fname.c_str(), s.c_str(),
+                                 key.c_str(), text.c_str(), lo, hi));
+  *value = int(v);
 }
 
 void readDeg(const mrpt::config::CConfigFileBase& c, const std::string& section, const std::string& key,

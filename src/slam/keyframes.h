@@ -83,7 +83,10 @@ struct MatchOptions {
   int normal_neighbours = 6;
   double normal_radius = 0.8;  // m: neighbours farther away are not used for the normal
   double inlier_distance = 0.3;  // m: for the fit measure
-  void load(const mrpt::config::CConfigFileBase& c, const std::string& section, const std::string& prefix);
+  // match_iterations in [1, 1000] and match_normal_neighbours in [3, 100]
+  // (a line needs 3 points), refused by name (readCount) otherwise.
+  void load(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& section,
+            const std::string& prefix);
 };
 
 struct IcpFit {
@@ -129,6 +132,13 @@ struct OdometryNoise {
   void load(const mrpt::config::CConfigFileBase& c, const std::string& section);
   mrpt::poses::CPosePDFGaussianInf edge(const mrpt::poses::CPose2D& mean, double dist) const;
 };
+
+// A count option: kept when the key is absent, otherwise a whole number in
+// [lo, hi] or refused naming the file, section, key and text (read_int would
+// take "abc" as 0, and a negative LC_min_nodeid_diff, cast to a node id,
+// silently ended every loop closure).
+void readCount(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& section,
+               const std::string& key, int lo, int hi, int* value);
 
 // An angle given in degrees in the .ini, stored in radians; left as it is
 // (the struct's default, the only default) when the key is not given.

@@ -36,25 +36,18 @@ class NodePoses {
   // The nodes of `g`, in the map's (id) order.
   const std::vector<const Node*>& of(const Graph& g) {
     const auto& nodes = g.nodes;
-    if (!stay_) list_.clear();
-    bool fresh = list_.size() > nodes.size() || (!list_.empty() && list_.front() != &*nodes.begin());
-    auto it = nodes.begin();
-    if (!fresh && !list_.empty()) {
-      it = nodes.find(last_id_);  // by the id kept apart: the listed node may be gone
-      fresh = it == nodes.end() || &*it != list_.back();
-      if (!fresh) ++it;
+    const bool kept = stay_ && !list_.empty() && list_.size() <= nodes.size() && list_.front() == &*nodes.begin();
+    auto it = kept ? nodes.find(last_id_) : nodes.end();  // by the id kept apart: the listed node may be gone
+    if (kept && it != nodes.end() && &*it == list_.back()) {
+      for (++it; it != nodes.end(); ++it) list_.push_back(&*it);
+      if (list_.size() == nodes.size()) {  // else a node came below the last listed
+        last_id_ = list_.back()->first;
+        return list_;
+      }
     }
-    if (fresh) {
-      list_.clear();
-      it = nodes.begin();
-      ++rebuilds_;
-    }
-    for (; it != nodes.end(); ++it) list_.push_back(&*it);
-    if (list_.size() != nodes.size()) {  // a node inserted below the last listed
-      list_.clear();
-      for (const Node& n : nodes) list_.push_back(&n);
-      ++rebuilds_;
-    }
+    if (stay_ && !list_.empty()) ++rebuilds_;
+    list_.clear();
+    for (const Node& n : nodes) list_.push_back(&n);
     if (!list_.empty()) last_id_ = list_.back()->first;
     return list_;
   }

@@ -20,28 +20,6 @@ using mrpt::poses::CPose2D;
 
 CRadarERD::CRadarERD() { this->initializeLoggers("CRadarERD"); }
 
-namespace {
-// A count option: kept when the key is absent, otherwise a whole number in
-// [lo, hi] or refused by name (read_int would take "abc" as 0, and a negative
-// LC_min_nodeid_diff, cast to a node id, silently ended every loop closure).
-void readCount(const mrpt::config::CConfigFile& c, const std::string& fname, const std::string& s,
-               const std::string& key, int lo, int hi, int* value) {
-  const std::string text = mrpt::system::trim(c.read_string(s, key, "", false));
-  if (text.empty()) return;
-  size_t used = 0;
-  long v = 0;
-  try {
-    v = std::stol(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || v < lo || v > hi)
-    THROW_EXCEPTION(mrpt::format("%s [%s]: %s (%s) must be a whole number in [%d, %d]", fname.c_str(), s.c_str(),
-                                 key.c_str(), text.c_str(), lo, hi));
-  *value = int(v);
-}
-}  // namespace
-
 void CRadarERD::loadParams(const std::string& fname) {
   parent::loadParams(fname);
   mrpt::config::CConfigFile c(fname);
@@ -57,7 +35,7 @@ void CRadarERD::loadParams(const std::string& fname) {
     THROW_EXCEPTION(mrpt::format("%s [%s]: lc_submap_radius (%g) must be in [0, 100] m", fname.c_str(), s.c_str(),
                                  p.lc_submap_radius));
   readCount(c, fname, s, "query_keyframes", 1, 100, &p.query_keyframes);
-  p.match.load(c, s, "match_");
+  p.match.load(c, fname, s, "match_");
   p.keyframe_scans = c.read_int(s, "keyframe_scans", p.keyframe_scans, false);
   p.keyframe_time = c.read_double(s, "keyframe_time", p.keyframe_time, false);
   p.min_conditioning = c.read_double(s, "min_conditioning", p.min_conditioning, false);

@@ -24,7 +24,7 @@ void CRadarNRD::loadParams(const std::string& fname) {
   readDeg(c, s, "registration_max_angle", p.registration_max_angle);
   p.submap_keyframes = c.read_int(s, "submap_keyframes", p.submap_keyframes, false);
   p.query_scans = c.read_int(s, "query_scans", p.query_scans, false);
-  p.match.load(c, s, "match_");
+  p.match.load(c, fname, s, "match_");
   p.keyframe_scans = c.read_int(s, "keyframe_scans", p.keyframe_scans, false);
   p.inlier_distance = c.read_double(s, "inlier_distance", p.inlier_distance, false);
   p.min_inlier_fraction = c.read_double(s, "min_inlier_fraction", p.min_inlier_fraction, false);

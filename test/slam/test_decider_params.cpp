@@ -141,3 +141,34 @@ TEST(DeciderParams, CountsAreWholeNumbersInRange) {
   }
   for (const char* bad : {"abc", "1.5"}) expectErdRefuses("lc_match_threads", bad, "lc_match_threads (" + std::string(bad) + ")");
 }
+
+// The ICP keys both deciders share (MatchOptions::load): match_iterations in
+// [1, 1000] and match_normal_neighbours in [3, 100], refused by name. Before,
+// read_int took "abc" as 0 (no normals, so no match, silently) and
+// 2000000000 as given (a k-nearest search for two billion neighbours).
+TEST(DeciderParams, MatchCountsAreWholeNumbersInRange) {
+  for (const char* bad : {"2000000000", "-1", "0", "2", "101", "abc", "6.5", "nan"})
+    expectErdRefuses("match_normal_neighbours", bad, std::string("match_normal_neighbours (") + bad + ") must be a whole number in [3, 100]");
+  for (const char* bad : {"0", "-5", "1001", "x", "1e9", "inf"})
+    expectErdRefuses("match_iterations", bad, std::string("match_iterations (") + bad + ") must be a whole number in [1, 1000]");
+  {
+    CRadarERD erd;
+    erd.loadParams(writeIni("match_counts_ok.ini", "[EdgeRegistrationDeciderParameters]\nmatch_normal_neighbours = 8\n"
+                                                   "match_iterations = 12\n"));
+    EXPECT_EQ(erd.params.match.normal_neighbours, 8);
+    EXPECT_EQ(erd.params.match.iterations, 12);
+  }
+  {
+    // the node decider reads them through the same loader
+    CRadarNRD nrd;
+    const std::string ini = writeIni("nrd_match_bad.ini", "[NodeRegistrationDeciderParameters]\nmatch_normal_neighbours = 2000000000\n");
+    try {
+      nrd.loadParams(ini);
+      ADD_FAILURE() << "NRD accepted match_normal_neighbours = 2000000000";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(ini + " [NodeRegistrationDeciderParameters]: match_normal_neighbours (2000000000)"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}

@@ -333,6 +333,7 @@ add_library(radar_slam_slam
   src/slam/mrpt_scan.cpp
   src/slam/line_map.cpp
   src/slam/keyframes.cpp
+  src/slam/ini_values.cpp
   src/slam/decisions.cpp
   src/slam/radar_nrd.cpp
   src/slam/radar_erd.cpp

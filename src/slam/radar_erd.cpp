@@ -13,6 +13,8 @@
 #include <sstream>
 #include <thread>
 
+#include "ini_values.h"
+
 namespace radar_slam {
 namespace slam {
 

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <iostream>
 
+#include "ini_values.h"
+
 namespace radar_slam {
 namespace slam {
 

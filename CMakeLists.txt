@@ -392,6 +392,7 @@ if(CATKIN_ENABLE_TESTING)
     test/slam/test_decider_params.cpp test/slam/test_graph_optimizer.cpp)
   target_link_libraries(test_slam_matching radar_slam_slam ${GTEST_MAIN_LIBRARIES})
   target_include_directories(test_slam_matching PRIVATE src/slam)
+  target_compile_definitions(test_slam_matching PRIVATE CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
   catkin_add_gtest(test_slam_engine test/slam/test_slam_engine.cpp test/slam/test_slam_pipeline.cpp
     TIMEOUT 600)

@@ -18,10 +18,18 @@ namespace slam {
 void readCount(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& section,
                const std::string& key, int lo, int hi, int* value);
 
-// An angle given in degrees in the .ini, stored in radians; left as it is
-// (the struct's default, the only default) when the key is not given.
-void readDeg(const mrpt::config::CConfigFileBase& c, const std::string& section, const std::string& key,
-             double& rad);
+// A real option: kept when the key is absent, otherwise a finite number in
+// [lo, hi] ((lo, hi] when above_lo: a divisor or a scale that must not be 0)
+// or refused naming the file, section, key, text, range and unit (read_double
+// takes "abc" as 0 and passes nan and inf on; a nan gate accepts nothing and
+// compares false everywhere, silently).
+void readReal(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& section,
+              const std::string& key, double lo, double hi, const char* unit, double* value, bool above_lo = false);
+
+// An angle given in degrees in the .ini, in [lo_deg, hi_deg] ((lo_deg,
+// hi_deg] when above_lo) as readReal, stored in radians.
+void readDeg(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& section,
+             const std::string& key, double lo_deg, double hi_deg, double* rad, bool above_lo = false);
 
 }  // namespace slam
 }  // namespace radar_slam

@@ -112,14 +112,17 @@ void Keyframes::submap(const Graph2D& g, const std::vector<NodeId>& ids, NodeId 
 
 void MatchOptions::load(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& s,
                         const std::string& pre) {
-  max_dist = c.read_double(s, pre + "max_dist", max_dist, false);
-  min_dist = c.read_double(s, pre + "min_dist", min_dist, false);
+  readReal(c, fname, s, pre + "max_dist", 0, 100, "m", &max_dist, true);
+  readReal(c, fname, s, pre + "min_dist", 0, 100, "m", &min_dist, true);
+  if (min_dist > max_dist)
+    THROW_EXCEPTION(mrpt::format("%s [%s]: %smin_dist (%g m) must not exceed %smax_dist (%g m)", fname.c_str(),
+                                 s.c_str(), pre.c_str(), min_dist, pre.c_str(), max_dist));
   readCount(c, fname, s, pre + "iterations", 1, 1000, &iterations);
-  huber = c.read_double(s, pre + "huber", huber, false);
-  sigma = c.read_double(s, pre + "sigma", sigma, false);
+  readReal(c, fname, s, pre + "huber", 0, 100, "m", &huber, true);
+  readReal(c, fname, s, pre + "sigma", 0, 10, "m", &sigma, true);
   readCount(c, fname, s, pre + "normal_neighbours", 3, 100, &normal_neighbours);
-  normal_radius = c.read_double(s, pre + "normal_radius", normal_radius, false);
-  inlier_distance = c.read_double(s, "inlier_distance", inlier_distance, false);
+  readReal(c, fname, s, pre + "normal_radius", 0, 100, "m", &normal_radius, true);
+  readReal(c, fname, s, "inlier_distance", 0, 10, "m", &inlier_distance, true);
 }
 
 IcpFit matchPointToLine(const LineMap& ref, const std::vector<XY>& query, const CPose2D& guess, const MatchOptions& o,
@@ -285,12 +288,12 @@ CPose2D odometryIncrement(const mrpt::obs::CActionCollection::Ptr& action) {
   return mv->poseChange->getMeanVal();
 }
 
-void OdometryNoise::load(const mrpt::config::CConfigFileBase& c, const std::string& section) {
-  xy_rel = c.read_double(section, "odom_sigma_xy_per_m", xy_rel, false);
-  xy_min = c.read_double(section, "odom_sigma_xy_min", xy_min, false);
-  readDeg(c, section, "odom_sigma_yaw_deg_per_sqrt_m", yaw_per_sqrt_m);
-  readDeg(c, section, "odom_sigma_yaw_min_deg", yaw_min);
-  yaw_per_rad = c.read_double(section, "odom_sigma_yaw_per_rad", yaw_per_rad, false);
+void OdometryNoise::load(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& s) {
+  readReal(c, fname, s, "odom_sigma_xy_per_m", 0, 10, "m/m", &xy_rel);
+  readReal(c, fname, s, "odom_sigma_xy_min", 0, 10, "m", &xy_min, true);
+  readDeg(c, fname, s, "odom_sigma_yaw_deg_per_sqrt_m", 0, 90, &yaw_per_sqrt_m);
+  readDeg(c, fname, s, "odom_sigma_yaw_min_deg", 0, 90, &yaw_min, true);
+  readReal(c, fname, s, "odom_sigma_yaw_per_rad", 0, 10, "rad/rad", &yaw_per_rad);
 }
 
 mrpt::poses::CPosePDFGaussianInf OdometryNoise::edge(const CPose2D& mean, double dist) const {

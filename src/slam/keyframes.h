@@ -84,7 +84,8 @@ struct MatchOptions {
   double normal_radius = 0.8;  // m: neighbours farther away are not used for the normal
   double inlier_distance = 0.3;  // m: for the fit measure
   // match_iterations in [1, 1000] and match_normal_neighbours in [3, 100]
-  // (a line needs 3 points), refused by name (readCount) otherwise.
+  // (a line needs 3 points), the distances above 0 and min_dist at most
+  // max_dist; refused by name (ini_values.h) otherwise.
   void load(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& section,
             const std::string& prefix);
 };
@@ -129,7 +130,9 @@ struct OdometryNoise {
   double yaw_per_sqrt_m = 0.0087;  // rad per sqrt(m) (0.5 deg)
   double yaw_min = 0.002;          // rad
   double yaw_per_rad = 0.0;        // rad per rad turned (a gyro's scale error)
-  void load(const mrpt::config::CConfigFileBase& c, const std::string& section);
+  // xy_min and yaw_min above 0 (the floor of a zero-length edge's sigma),
+  // the rest in ranges as readReal; refused by name otherwise.
+  void load(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& section);
   mrpt::poses::CPosePDFGaussianInf edge(const mrpt::poses::CPose2D& mean, double dist) const;
 };
 

@@ -27,35 +27,34 @@ void CRadarERD::loadParams(const std::string& fname) {
   mrpt::config::CConfigFile c(fname);
   const std::string s = "EdgeRegistrationDeciderParameters";
   Params& p = params;
+  // Each key's range and unit; a value outside, or not a number, is refused
+  // by name (ini_values.h).
   readCount(c, fname, s, "LC_min_nodeid_diff", 1, 1000000, &p.lc_min_nodeid_diff);
-  p.lc_search_radius = c.read_double(s, "lc_search_radius", p.lc_search_radius, false);
+  readReal(c, fname, s, "lc_search_radius", 0, 1000, "m", &p.lc_search_radius, true);
   readCount(c, fname, s, "lc_max_candidates", 1, 100, &p.lc_max_candidates);
   readCount(c, fname, s, "lc_candidate_spacing", 0, 1000, &p.lc_candidate_spacing);
   readCount(c, fname, s, "lc_submap_halfwidth", 0, 100, &p.lc_submap_halfwidth);
-  p.lc_submap_radius = c.read_double(s, "lc_submap_radius", p.lc_submap_radius, false);
-  if (!(p.lc_submap_radius >= 0.0 && p.lc_submap_radius <= 100.0))
-    THROW_EXCEPTION(mrpt::format("%s [%s]: lc_submap_radius (%g) must be in [0, 100] m", fname.c_str(), s.c_str(),
-                                 p.lc_submap_radius));
+  readReal(c, fname, s, "lc_submap_radius", 0, 100, "m", &p.lc_submap_radius);
   readCount(c, fname, s, "query_keyframes", 1, 100, &p.query_keyframes);
   p.match.load(c, fname, s, "match_");
-  p.keyframe_scans = c.read_int(s, "keyframe_scans", p.keyframe_scans, false);
-  p.keyframe_time = c.read_double(s, "keyframe_time", p.keyframe_time, false);
-  p.min_conditioning = c.read_double(s, "min_conditioning", p.min_conditioning, false);
-  p.information_inflation = c.read_double(s, "information_inflation", p.information_inflation, false);
-  p.min_inlier_fraction = c.read_double(s, "min_inlier_fraction", p.min_inlier_fraction, false);
-  p.gate_xy = c.read_double(s, "gate_xy", p.gate_xy, false);
-  readDeg(c, s, "gate_yaw_deg", p.gate_yaw);
-  p.consistency_xy = c.read_double(s, "consistency_xy", p.consistency_xy, false);
-  readDeg(c, s, "consistency_yaw_deg", p.consistency_yaw);
-  p.min_support = c.read_int(s, "min_support", p.min_support, false);
-  p.carry_forward_nodes = c.read_int(s, "carry_forward_nodes", p.carry_forward_nodes, false);
+  readCount(c, fname, s, "keyframe_scans", 0, 1000, &p.keyframe_scans);
+  readReal(c, fname, s, "keyframe_time", 0, 10, "s", &p.keyframe_time);
+  readReal(c, fname, s, "min_conditioning", 0, 1, "(ratio)", &p.min_conditioning);
+  readReal(c, fname, s, "information_inflation", 0, 1000, "(factor)", &p.information_inflation, true);
+  readReal(c, fname, s, "min_inlier_fraction", 0, 1, "(fraction)", &p.min_inlier_fraction);
+  readReal(c, fname, s, "gate_xy", 0, 1000, "m", &p.gate_xy);
+  readDeg(c, fname, s, "gate_yaw_deg", 0, 180, &p.gate_yaw);
+  readReal(c, fname, s, "consistency_xy", 0, 100, "m", &p.consistency_xy);
+  readDeg(c, fname, s, "consistency_yaw_deg", 0, 180, &p.consistency_yaw);
+  readCount(c, fname, s, "min_support", 1, 100, &p.min_support);
+  readCount(c, fname, s, "carry_forward_nodes", 0, 1000000, &p.carry_forward_nodes);
   p.second_look = c.read_bool(s, "lc_second_look", p.second_look, false);
-  p.sigma_xy = c.read_double(s, "lc_sigma_xy", p.sigma_xy, false);
-  readDeg(c, s, "lc_sigma_yaw_deg", p.sigma_yaw);
-  p.max_edges_per_node = c.read_int(s, "max_edges_per_node", p.max_edges_per_node, false);
+  readReal(c, fname, s, "lc_sigma_xy", 0, 10, "m", &p.sigma_xy);
+  readDeg(c, fname, s, "lc_sigma_yaw_deg", 0, 90, &p.sigma_yaw);
+  readCount(c, fname, s, "max_edges_per_node", 1, 100, &p.max_edges_per_node);
   readCount(c, fname, s, "lc_match_threads", 1, 16, &p.lc_match_threads);
-  p.gate_sigmas = c.read_double(s, "gate_sigmas", p.gate_sigmas, false);
-  readDeg(c, s, "gate_yaw_max_deg", p.gate_yaw_max);
+  readReal(c, fname, s, "gate_sigmas", 0, 1000, "(sigmas)", &p.gate_sigmas);
+  readDeg(c, fname, s, "gate_yaw_max_deg", 0, 180, &p.gate_yaw_max);
   this->setMinLoggingLevel(mrpt::system::VerbosityLevel(c.read_int(s, "class_verbosity", 1, false)));
 }
 

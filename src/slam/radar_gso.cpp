@@ -8,6 +8,8 @@
 
 #include "graph_optimizer.h"
 
+#include "ini_values.h"
+
 namespace radar_slam {
 namespace slam {
 
@@ -18,15 +20,12 @@ void CRadarGSO::loadParams(const std::string& fname) {
   mrpt::config::CConfigFile c(fname);
   const std::string s = "OptimizerParameters";
   Params& p = params;
-  p.optimization_distance = c.read_double(s, "optimization_distance", p.optimization_distance, false);
-  p.window_nodes = c.read_int(s, "window_nodes", p.window_nodes, false);
-  p.partner_span = c.read_int(s, "partner_span", p.partner_span, false);
-  p.max_iterations = c.read_int(s, "max_iterations", p.max_iterations, false);
-  if (!(p.optimization_distance > 0) || p.window_nodes < 1 || p.max_iterations < 1)
-    THROW_EXCEPTION(mrpt::format("%s [%s]: optimization_distance (%g) must be > 0, window_nodes (%d) and "
-                                 "max_iterations (%d) >= 1",
-                                 fname.c_str(), s.c_str(), p.optimization_distance, p.window_nodes,
-                                 p.max_iterations));
+  // Each key's range and unit; a value outside, or not a number, is refused
+  // by name (ini_values.h).
+  readReal(c, fname, s, "optimization_distance", 0, 100000, "m", &p.optimization_distance, true);
+  readCount(c, fname, s, "window_nodes", 1, 100000000, &p.window_nodes);
+  readCount(c, fname, s, "partner_span", -1, 1000, &p.partner_span);
+  readCount(c, fname, s, "max_iterations", 1, 100000, &p.max_iterations);
 }
 
 void CRadarGSO::printParams() const {

@@ -22,38 +22,37 @@ void CRadarNRD::loadParams(const std::string& fname) {
   mrpt::config::CConfigFile c(fname);
   const std::string s = "NodeRegistrationDeciderParameters";
   Params& p = params;
-  p.registration_max_distance = c.read_double(s, "registration_max_distance", p.registration_max_distance, false);
-  readDeg(c, s, "registration_max_angle", p.registration_max_angle);
-  p.submap_keyframes = c.read_int(s, "submap_keyframes", p.submap_keyframes, false);
-  p.query_scans = c.read_int(s, "query_scans", p.query_scans, false);
+  // Each key's range and unit; a value outside, or not a number, is refused
+  // by name (ini_values.h).
+  readReal(c, fname, s, "registration_max_distance", 0, 100, "m", &p.registration_max_distance, true);
+  readDeg(c, fname, s, "registration_max_angle", 0, 180, &p.registration_max_angle, true);
+  readCount(c, fname, s, "submap_keyframes", 1, 1000, &p.submap_keyframes);
+  readCount(c, fname, s, "query_scans", 1, 1000, &p.query_scans);
   p.match.load(c, fname, s, "match_");
-  p.keyframe_scans = c.read_int(s, "keyframe_scans", p.keyframe_scans, false);
-  p.inlier_distance = c.read_double(s, "inlier_distance", p.inlier_distance, false);
-  p.min_inlier_fraction = c.read_double(s, "min_inlier_fraction", p.min_inlier_fraction, false);
-  p.gate_xy_abs = c.read_double(s, "gate_xy_abs", p.gate_xy_abs, false);
-  p.gate_xy_per_m = c.read_double(s, "gate_xy_per_m", p.gate_xy_per_m, false);
-  readDeg(c, s, "gate_yaw_abs_deg", p.gate_yaw_abs);
-  readDeg(c, s, "gate_yaw_per_m_deg", p.gate_yaw_per_m);
-  p.information_inflation = c.read_double(s, "information_inflation", p.information_inflation, false);
-  p.floor_xy = c.read_double(s, "floor_sigma_xy", p.floor_xy, false);
-  readDeg(c, s, "floor_sigma_yaw_deg", p.floor_yaw);
-  p.odometry.load(c, s);
-  p.gate_sigmas = c.read_double(s, "gate_sigmas", p.gate_sigmas, false);
+  readCount(c, fname, s, "keyframe_scans", 0, 1000, &p.keyframe_scans);
+  readReal(c, fname, s, "inlier_distance", 0, 10, "m", &p.inlier_distance, true);
+  readReal(c, fname, s, "min_inlier_fraction", 0, 1, "(fraction)", &p.min_inlier_fraction);
+  readReal(c, fname, s, "gate_xy_abs", 0, 100, "m", &p.gate_xy_abs);
+  readReal(c, fname, s, "gate_xy_per_m", 0, 10, "m/m", &p.gate_xy_per_m);
+  readDeg(c, fname, s, "gate_yaw_abs_deg", 0, 180, &p.gate_yaw_abs);
+  readDeg(c, fname, s, "gate_yaw_per_m_deg", 0, 180, &p.gate_yaw_per_m);
+  readReal(c, fname, s, "information_inflation", 0, 1000, "(factor)", &p.information_inflation, true);
+  readReal(c, fname, s, "floor_sigma_xy", 0, 10, "m", &p.floor_xy);
+  readDeg(c, fname, s, "floor_sigma_yaw_deg", 0, 90, &p.floor_yaw);
+  p.odometry.load(c, fname, s);
+  readReal(c, fname, s, "gate_sigmas", 0, 1000, "(sigmas)", &p.gate_sigmas);
   p.noise.enabled = c.read_bool(s, "odom_noise_estimate", p.noise.enabled, false);
-  p.noise.window = c.read_int(s, "odom_noise_window", p.noise.window, false);
-  p.noise.min_samples = c.read_int(s, "odom_noise_min_samples", p.noise.min_samples, false);
-  p.noise.min_ratio = c.read_double(s, "odom_noise_min_ratio", p.noise.min_ratio, false);
+  readCount(c, fname, s, "odom_noise_window", 1, 100000, &p.noise.window);
+  readCount(c, fname, s, "odom_noise_min_samples", 1, 100000, &p.noise.min_samples);
+  readReal(c, fname, s, "odom_noise_min_ratio", 0, 1000, "(x prior)", &p.noise.min_ratio);
   p.use_message_covariance = c.read_bool(s, "odom_use_message_covariance", p.use_message_covariance, false);
   p.scale_estimate = c.read_bool(s, "odom_scale_estimate", p.scale_estimate, false);
-  p.scale_min_samples = c.read_int(s, "odom_scale_min_samples", p.scale_min_samples, false);
-  p.scale_max = c.read_double(s, "odom_scale_max", p.scale_max, false);
-  if (p.scale_min_samples < 1 || !(p.scale_max >= 0.0 && p.scale_max < 0.5))
-    THROW_EXCEPTION(mrpt::format("%s [%s]: odom_scale_min_samples (%d) must be >= 1 and odom_scale_max (%g) in [0, 0.5)",
-                                 fname.c_str(), s.c_str(), p.scale_min_samples, p.scale_max));
+  readCount(c, fname, s, "odom_scale_min_samples", 1, 100000, &p.scale_min_samples);
+  readReal(c, fname, s, "odom_scale_max", 0, 0.49, "(fraction)", &p.scale_max);
   p.noise.yaw_prior = p.odometry.yaw_per_sqrt_m;
-  readDeg(c, s, "odom_sigma_yaw_max_deg_per_sqrt_m", p.noise.yaw_max);
+  readDeg(c, fname, s, "odom_sigma_yaw_max_deg_per_sqrt_m", 0, 90, &p.noise.yaw_max);
   p.noise.xy_prior = p.odometry.xy_rel;
-  p.noise.xy_max = c.read_double(s, "odom_sigma_xy_per_m_max", p.noise.xy_max, false);
+  readReal(c, fname, s, "odom_sigma_xy_per_m_max", 0, 10, "m/m", &p.noise.xy_max);
   noise_.setOptions(p.noise);
   this->setMinLoggingLevel(mrpt::system::VerbosityLevel(c.read_int(s, "class_verbosity", 1, false)));
 }

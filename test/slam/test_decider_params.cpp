@@ -6,10 +6,15 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <sstream>
+#include <algorithm>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "radar_erd.h"
+#include "radar_gso.h"
 #include "radar_nrd.h"
 
 using namespace radar_slam::slam;
@@ -171,4 +176,170 @@ TEST(DeciderParams, MatchCountsAreWholeNumbersInRange) {
           << e.what();
     }
   }
+}
+
+namespace {
+// The shipped graphslam.ini, with `key = value` in `section` in place of the
+// shipped line (or added at the section's end when the file has no such key).
+std::string shippedWith(const std::string& section, const std::string& key, const std::string& value) {
+  std::ifstream in(CONFIG_DIR "/graphslam.ini");
+  std::stringstream out;
+  std::string line, current;
+  bool done = false;
+  auto flush = [&] {
+    if (current == section && !done) out << key << " = " << value << "\n";
+    done = done || current == section;
+  };
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '[') {
+      flush();
+      current = line.substr(1, line.find(']') - 1);
+    }
+    const size_t eq = line.find('=');
+    if (current == section && eq != std::string::npos && line[0] != '#' &&
+        line.substr(0, line.find_last_not_of(' ', eq - 1) + 1) == key) {
+      out << key << " = " << value << "\n";
+      done = true;
+      continue;
+    }
+    out << line << "\n";
+  }
+  flush();
+  return writeIni(section + "_" + key + ".ini", out.str());
+}
+
+// The keys of `section` in the shipped file that the MRPT parent classes read
+// or that are switches, not numbers: not ours to range-check.
+const std::set<std::string> kNotOurs = {"class_verbosity", "ICP_max_distance", "ICP_goodness_thresh",
+                                        "use_scan_matching", "prev_nodes_for_ICP", "LC_min_remote_nodes",
+                                        "LC_eigenvalues_ratio_thresh", "LC_check_curr_partition_only",
+                                        "full_partition_per_nodes", "optimization_on_second_thread",
+                                        "LC_min_nodeid_diff", "max_used_consecutive_loop_closures",
+                                        "max_ignored_consecutive_loop_closures", "odom_noise_estimate",
+                                        "odom_use_message_covariance", "odom_scale_estimate", "lc_second_look"};
+
+std::vector<std::string> shippedKeys(const std::string& section) {
+  std::ifstream in(CONFIG_DIR "/graphslam.ini");
+  std::vector<std::string> keys;
+  std::string line, current;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '[') current = line.substr(1, line.find(']') - 1);
+    const size_t eq = line.find('=');
+    if (current != section || line.empty() || line[0] == '#' || eq == std::string::npos) continue;
+    const std::string key = line.substr(0, line.find_last_not_of(' ', eq - 1) + 1);
+    if (!kNotOurs.count(key)) keys.push_back(key);
+  }
+  return keys;
+}
+
+using Loader = std::function<void(const std::string&)>;
+const std::vector<std::pair<std::string, Loader>> kSections = {
+    {"NodeRegistrationDeciderParameters", [](const std::string& f) { CRadarNRD().loadParams(f); }},
+    {"EdgeRegistrationDeciderParameters", [](const std::string& f) { CRadarERD().loadParams(f); }},
+    {"OptimizerParameters", [](const std::string& f) { CRadarGSO().loadParams(f); }},
+};
+}  // namespace
+
+// Every number our deciders and optimiser read from the shipped file is
+// checked: nan, inf, text, a trailing unit and a value far out of range are
+// each refused naming the file, the section and the key with its text (before,
+// read_double took "abc" as 0 and passed nan on; a nan gate compares false
+// everywhere and a nan sigma poisons every edge, silently). LC_min_nodeid_diff
+// is read by MRPT's own classes as well and is covered above.
+TEST(DeciderParams, EveryShippedNumberIsCheckedOnLoad) {
+  size_t checked = 0;
+  for (const auto& [section, load] : kSections) {
+    ASSERT_NO_THROW(load(CONFIG_DIR "/graphslam.ini")) << section;
+    const std::vector<std::string> keys = shippedKeys(section);
+    EXPECT_GE(keys.size(), section == "OptimizerParameters" ? 4u : 20u) << section;
+    for (const std::string& key : keys) {
+      for (const char* bad : {"nan", "inf", "-inf", "abc", "0.3m", "1e300", "-1e300"}) {
+        const std::string ini = shippedWith(section, key, bad);
+        try {
+          load(ini);
+          ADD_FAILURE() << section << ": " << key << " = " << bad << " accepted";
+        } catch (const std::exception& e) {
+          const std::string want = ini + " [" + section + "]: " + key + " (" + bad + ") must be a ";
+          EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+        }
+        std::remove(ini.c_str());
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GE(checked, 7u * 60u);
+}
+
+// A number read is the number written, to the bit (strtod, as read_double's
+// atof), and the ranges' ends are accepted: (lo, hi] refuses lo itself.
+TEST(DeciderParams, RealsReadToTheBitWithTheirRangesEnds) {
+  {
+    CRadarERD erd;
+    erd.loadParams(shippedWith("EdgeRegistrationDeciderParameters", "gate_xy", "2.7182818284590451"));
+    EXPECT_EQ(erd.params.gate_xy, 2.7182818284590451);
+  }
+  {
+    CRadarERD erd;
+    erd.loadParams(shippedWith("EdgeRegistrationDeciderParameters", "min_inlier_fraction", "1"));
+    EXPECT_EQ(erd.params.min_inlier_fraction, 1.0);
+  }
+  {
+    CRadarERD erd;
+    erd.loadParams(shippedWith("EdgeRegistrationDeciderParameters", "gate_yaw_deg", "180"));
+    EXPECT_EQ(erd.params.gate_yaw, 180.0 * M_PI / 180.0);
+  }
+  {
+    CRadarNRD nrd;
+    nrd.loadParams(shippedWith("NodeRegistrationDeciderParameters", "gate_sigmas", "0"));  // 0: the gate off
+    EXPECT_EQ(nrd.params.gate_sigmas, 0.0);
+  }
+  {
+    CRadarGSO gso;
+    gso.loadParams(shippedWith("OptimizerParameters", "partner_span", "-1"));  // -1: no closure partners
+    EXPECT_EQ(gso.params.partner_span, -1);
+  }
+  struct Bad {
+    const char* section;
+    const char* key;
+    const char* value;
+    const char* says;
+  };
+  for (const Bad& b : std::vector<Bad>{
+           {"EdgeRegistrationDeciderParameters", "information_inflation", "0", "must be a number in (0, 1000] (factor)"},
+           {"NodeRegistrationDeciderParameters", "match_sigma", "0", "must be a number in (0, 10] m"},
+           {"NodeRegistrationDeciderParameters", "odom_sigma_xy_min", "0", "must be a number in (0, 10] m"},
+           {"NodeRegistrationDeciderParameters", "odom_sigma_yaw_min_deg", "0", "must be a number in (0, 90] deg"},
+           {"NodeRegistrationDeciderParameters", "min_inlier_fraction", "1.01", "must be a number in [0, 1] (fraction)"},
+           {"NodeRegistrationDeciderParameters", "odom_scale_max", "0.5", "must be a number in [0, 0.49] (fraction)"},
+           {"EdgeRegistrationDeciderParameters", "gate_yaw_max_deg", "181", "must be a number in [0, 180] deg"},
+           {"EdgeRegistrationDeciderParameters", "max_edges_per_node", "0", "must be a whole number in [1, 100]"},
+           {"EdgeRegistrationDeciderParameters", "min_support", "2.5", "must be a whole number in [1, 100]"},
+           {"OptimizerParameters", "partner_span", "-2", "must be a whole number in [-1, 1000]"},
+           {"OptimizerParameters", "window_nodes", "0", "must be a whole number in [1, 100000000]"},
+           {"OptimizerParameters", "optimization_distance", "0", "must be a number in (0, 100000] m"},
+       }) {
+    const std::string ini = shippedWith(b.section, b.key, b.value);
+    const Loader& load = std::find_if(kSections.begin(), kSections.end(), [&](const auto& s) { return s.first == b.section; })->second;
+    try {
+      load(ini);
+      ADD_FAILURE() << b.key << " = " << b.value << " accepted";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(b.key) + " (" + b.value + ") " + b.says), std::string::npos) << e.what();
+    }
+    std::remove(ini.c_str());
+  }
+}
+
+// The ICP's correspondence distance shrinks from max_dist to min_dist: a
+// min_dist above max_dist (a growing one) is refused with both named.
+TEST(DeciderParams, MatchMinDistMayNotExceedMaxDist) {
+  const std::string ini = shippedWith("EdgeRegistrationDeciderParameters", "match_min_dist", "2");
+  try {
+    CRadarERD().loadParams(ini);
+    ADD_FAILURE() << "match_min_dist 2 > match_max_dist 1.5 accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("match_min_dist (2 m) must not exceed match_max_dist (1.5 m)"), std::string::npos)
+        << e.what();
+  }
+  std::remove(ini.c_str());
 }

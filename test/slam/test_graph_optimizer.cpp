@@ -510,7 +510,9 @@ TEST(GraphOptimizer, LevmarqIsMrptsLevmarqStepForStep) {
               EXPECT_TRUE(sameBits(n.second.x(), ours.nodes.at(n.first).x()));
               EXPECT_TRUE(sameBits(n.second.phi(), ours.nodes.at(n.first).phi()));
             }
-        if (iters == 100 && kind == 0) EXPECT_LT(ra.final_cost, 0.01 * ra.initial_cost);
+        if (iters == 100 && kind == 0) {
+          EXPECT_LT(ra.final_cost, 0.01 * ra.initial_cost);
+        }
       }
     }
   }

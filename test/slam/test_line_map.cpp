@@ -59,7 +59,9 @@ TEST(LineMap, NearestAgreesWithBruteForce) {
         const auto b = bruteK(m, x, y, 1, r * r);
         // every other point is at least `others` away
         for (size_t q = 0; q < m.size(); ++q)
-          if (long(q) != j) ASSERT_GE(std::hypot(x - m.point(q).x, y - m.point(q).y), others - 1e-5f);
+          if (long(q) != j) {
+            ASSERT_GE(std::hypot(x - m.point(q).x, y - m.point(q).y), others - 1e-5f);
+          }
         SCOPED_TRACE(testing::Message() << "cell " << cell << " radius " << r << " at " << x << ", " << y);
         if (b.empty()) {
           EXPECT_EQ(j, -1);

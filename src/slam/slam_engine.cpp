@@ -14,6 +14,7 @@
 #include <deque>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "deciders.h"
 #include "radar_graphslam_engine.h"
@@ -25,6 +26,26 @@ namespace radar_slam {
 namespace slam {
 
 namespace {
+
+// The reason an MRPT exception carries, on one line. MRPT's what() opens with
+// a "==== MRPT exception ====" banner and gives the text on a "Message:" line
+// (one per level it was rethrown through), then the location and a call
+// stack; the first line alone is the banner. Other exceptions: their first
+// line.
+std::string mrptMessage(const std::exception& e) {
+  std::istringstream in(e.what());
+  std::string line, out;
+  while (std::getline(in, line)) {
+    const size_t at = line.find("Message:");
+    if (at == std::string::npos) continue;
+    const size_t from = line.find_first_not_of(' ', at + 8);
+    if (from == std::string::npos) continue;
+    out += (out.empty() ? "" : "; ") + line.substr(from);
+  }
+  if (!out.empty()) return out;
+  const std::string what = e.what();
+  return what.substr(0, what.find('\n'));
+}
 
 // CGraphSlamEngine's constructor calls mrpt::system::pause() (its list of
 // tested constraint classes lacks the namespaced class name), which waits for
@@ -243,9 +264,7 @@ SlamEngine::SlamEngine(const EngineOptions& options) : impl_(new Impl) {
     guard.reset();
   } catch (const std::exception& e) {
     guard.reset();
-    std::string what = e.what();
-    what = what.substr(0, what.find('\n'));
-    throw SlamConfigError("ini_file '" + options.ini_file + "': MRPT engine failed to start: " + what);
+    throw SlamConfigError("ini_file '" + options.ini_file + "': MRPT engine failed to start: " + mrptMessage(e));
   }
 }
 

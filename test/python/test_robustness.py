@@ -6,6 +6,7 @@ import gzip
 import json
 import math
 import os
+import re
 import shutil
 import struct
 import subprocess
@@ -376,6 +377,33 @@ def test_every_option_is_bounded_and_named(run, small_bag, tmp_path, setting, ne
     r = run("radar_slam_offline", "--bag", small_bag, "--out", tmp_path / "o", "--set", setting, check=False)
     err = one_line_error(r, needle)
     assert len(err) == 1, err
+
+
+@pytest.mark.parametrize("section,key,value,says", [
+    ("EdgeRegistrationDeciderParameters", "gate_xy", "nan", "must be a number in [0, 1000] m"),
+    ("OptimizerParameters", "window_nodes", "0", "must be a whole number in [1, 100000000]"),
+])
+def test_a_bad_ini_value_is_named_by_the_tool(run, src_dir, small_bag, tmp_path, section, key, value, says):
+    # The engine's start-up error once kept only the first line of MRPT's
+    # exception, its "==== MRPT exception ====" banner: the reason never
+    # reached the user.
+    lines, current, done = [], None, False
+    with open(os.path.join(src_dir, "config", "graphslam.ini")) as f:
+        for line in f:
+            if line.startswith("["):
+                current = line.strip()[1:-1]
+            if current == section and re.match(re.escape(key) + r"\s*=", line):
+                line, done = "%s = %s\n" % (key, value), True
+            lines.append(line)
+    assert done, key
+    ini = tmp_path / "bad.ini"
+    ini.write_text("".join(lines))
+    r = run("radar_slam_offline", "--bag", small_bag, "--out", tmp_path / "o", "--set", "slam.ini_file=%s" % ini,
+            check=False)
+    err = one_line_error(r, "%s [%s]: %s (%s) %s" % (ini, section, key, value, says))
+    assert len(err) == 1, err
+    assert "====" not in r.stderr, r.stderr
+    assert not (tmp_path / "o" / "trajectory.tum").exists()
 
 
 @pytest.mark.parametrize("value", ["-1", "abc", "100001", "", "2.5", "nan", "inf", "99999999999999999999", "64x"])

@@ -123,6 +123,21 @@ TEST(SlamEngine, StartupErrorsAreOneLineNamingTheField) {
   EXPECT_NE(m.find("ini_file"), std::string::npos);
   EXPECT_NE(m.find("/nonexistent/graphslam.ini"), std::string::npos);
   EXPECT_EQ(m.find('\n'), std::string::npos);
+  // A value a decider refuses on load reaches the user as the decider's own
+  // sentence (MRPT's what() opens with a banner line, which was all that came
+  // through), on one line.
+  o = defaultOptions().engine;
+  const std::string bad = iniWith(o.ini_file, "\ngate_xy = 2.5\n", "\ngate_xy = nan\n", "engine_gate_xy_nan.ini");
+  ASSERT_FALSE(bad.empty());
+  o.ini_file = bad;
+  const std::string n = message(o);
+  EXPECT_NE(n.find("ini_file '" + bad + "': MRPT engine failed to start: " + bad +
+                   " [EdgeRegistrationDeciderParameters]: gate_xy (nan) must be a number in [0, 1000] m"),
+            std::string::npos)
+      << n;
+  EXPECT_EQ(n.find("===="), std::string::npos) << n;
+  EXPECT_EQ(n.find('\n'), std::string::npos) << n;
+  std::remove(bad.c_str());
 }
 
 // Every combination the parameters offer starts and runs a short drive; this

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <mrpt/config/CConfigFileBase.h>
+#include <mrpt/system/COutputLogger.h>
 
 #include <string>
 
@@ -23,13 +24,27 @@ void readCount(const mrpt::config::CConfigFileBase& c, const std::string& fname,
 // or refused naming the file, section, key, text, range and unit (read_double
 // takes "abc" as 0 and passes nan and inf on; a nan gate accepts nothing and
 // compares false everywhere, silently).
-void readReal(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& section,
+// Returns whether the key was given (and read).
+bool readReal(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& section,
               const std::string& key, double lo, double hi, const char* unit, double* value, bool above_lo = false);
 
 // An angle given in degrees in the .ini, in [lo_deg, hi_deg] ((lo_deg,
 // hi_deg] when above_lo) as readReal, stored in radians.
 void readDeg(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& section,
              const std::string& key, double lo_deg, double hi_deg, double* rad, bool above_lo = false);
+
+// A switch: kept when the key is absent, otherwise true / yes / 1 or false /
+// no / 0 (any case), or refused naming the file, section, key and text
+// (read_bool takes anything else, "ture" or "on" included, as false,
+// silently).
+void readSwitch(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& section,
+                const std::string& key, bool* value);
+
+// class_verbosity: MRPT's level, 0 (debug) to 3 (error), 1 when absent, set on
+// `logger`; refused by name otherwise (read_int took "abc" as 0, debug, and
+// 9 as a level that prints nothing).
+void readVerbosity(const mrpt::config::CConfigFileBase& c, const std::string& fname, const std::string& section,
+                   mrpt::system::COutputLogger* logger);
 
 }  // namespace slam
 }  // namespace radar_slam

@@ -48,14 +48,14 @@ void CRadarERD::loadParams(const std::string& fname) {
   readDeg(c, fname, s, "consistency_yaw_deg", 0, 180, &p.consistency_yaw);
   readCount(c, fname, s, "min_support", 1, 100, &p.min_support);
   readCount(c, fname, s, "carry_forward_nodes", 0, 1000000, &p.carry_forward_nodes);
-  p.second_look = c.read_bool(s, "lc_second_look", p.second_look, false);
+  readSwitch(c, fname, s, "lc_second_look", &p.second_look);
   readReal(c, fname, s, "lc_sigma_xy", 0, 10, "m", &p.sigma_xy);
   readDeg(c, fname, s, "lc_sigma_yaw_deg", 0, 90, &p.sigma_yaw);
   readCount(c, fname, s, "max_edges_per_node", 1, 100, &p.max_edges_per_node);
   readCount(c, fname, s, "lc_match_threads", 1, 16, &p.lc_match_threads);
   readReal(c, fname, s, "gate_sigmas", 0, 1000, "(sigmas)", &p.gate_sigmas);
   readDeg(c, fname, s, "gate_yaw_max_deg", 0, 180, &p.gate_yaw_max);
-  this->setMinLoggingLevel(mrpt::system::VerbosityLevel(c.read_int(s, "class_verbosity", 1, false)));
+  readVerbosity(c, fname, s, this);
 }
 
 void CRadarERD::printParams() const {

@@ -26,6 +26,7 @@ void CRadarGSO::loadParams(const std::string& fname) {
   readCount(c, fname, s, "window_nodes", 1, 100000000, &p.window_nodes);
   readCount(c, fname, s, "partner_span", -1, 1000, &p.partner_span);
   readCount(c, fname, s, "max_iterations", 1, 100000, &p.max_iterations);
+  readVerbosity(c, fname, s, this);
 }
 
 void CRadarGSO::printParams() const {

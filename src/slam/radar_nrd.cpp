@@ -41,12 +41,12 @@ void CRadarNRD::loadParams(const std::string& fname) {
   readDeg(c, fname, s, "floor_sigma_yaw_deg", 0, 90, &p.floor_yaw);
   p.odometry.load(c, fname, s);
   readReal(c, fname, s, "gate_sigmas", 0, 1000, "(sigmas)", &p.gate_sigmas);
-  p.noise.enabled = c.read_bool(s, "odom_noise_estimate", p.noise.enabled, false);
+  readSwitch(c, fname, s, "odom_noise_estimate", &p.noise.enabled);
   readCount(c, fname, s, "odom_noise_window", 1, 100000, &p.noise.window);
   readCount(c, fname, s, "odom_noise_min_samples", 1, 100000, &p.noise.min_samples);
   readReal(c, fname, s, "odom_noise_min_ratio", 0, 1000, "(x prior)", &p.noise.min_ratio);
-  p.use_message_covariance = c.read_bool(s, "odom_use_message_covariance", p.use_message_covariance, false);
-  p.scale_estimate = c.read_bool(s, "odom_scale_estimate", p.scale_estimate, false);
+  readSwitch(c, fname, s, "odom_use_message_covariance", &p.use_message_covariance);
+  readSwitch(c, fname, s, "odom_scale_estimate", &p.scale_estimate);
   readCount(c, fname, s, "odom_scale_min_samples", 1, 100000, &p.scale_min_samples);
   readReal(c, fname, s, "odom_scale_max", 0, 0.49, "(fraction)", &p.scale_max);
   p.noise.yaw_prior = p.odometry.yaw_per_sqrt_m;
@@ -54,7 +54,7 @@ void CRadarNRD::loadParams(const std::string& fname) {
   p.noise.xy_prior = p.odometry.xy_rel;
   readReal(c, fname, s, "odom_sigma_xy_per_m_max", 0, 10, "m/m", &p.noise.xy_max);
   noise_.setOptions(p.noise);
-  this->setMinLoggingLevel(mrpt::system::VerbosityLevel(c.read_int(s, "class_verbosity", 1, false)));
+  readVerbosity(c, fname, s, this);
 }
 
 void CRadarNRD::printParams() const {

@@ -381,6 +381,7 @@ def test_every_option_is_bounded_and_named(run, small_bag, tmp_path, setting, ne
 
 @pytest.mark.parametrize("section,key,value,says", [
     ("EdgeRegistrationDeciderParameters", "gate_xy", "nan", "must be a number in [0, 1000] m"),
+    ("NodeRegistrationDeciderParameters", "odom_noise_estimate", "ture", "must be a switch"),
     ("OptimizerParameters", "window_nodes", "0", "must be a whole number in [1, 100000000]"),
 ])
 def test_a_bad_ini_value_is_named_by_the_tool(run, src_dir, small_bag, tmp_path, section, key, value, says):

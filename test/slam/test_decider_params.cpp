@@ -179,6 +179,14 @@ TEST(DeciderParams, MatchCountsAreWholeNumbersInRange) {
 }
 
 namespace {
+// The key of a `key = value` line of an .ini ("" for a comment, a section or
+// anything else).
+std::string keyOf(const std::string& line) {
+  const size_t eq = line.find('=');
+  if (line.empty() || line[0] == '#' || line[0] == '[' || eq == std::string::npos || eq == 0) return "";
+  return line.substr(0, line.find_last_not_of(' ', eq - 1) + 1);
+}
+
 // The shipped graphslam.ini, with `key = value` in `section` in place of the
 // shipped line (or added at the section's end when the file has no such key).
 std::string shippedWith(const std::string& section, const std::string& key, const std::string& value) {
@@ -195,9 +203,7 @@ std::string shippedWith(const std::string& section, const std::string& key, cons
       flush();
       current = line.substr(1, line.find(']') - 1);
     }
-    const size_t eq = line.find('=');
-    if (current == section && eq != std::string::npos && line[0] != '#' &&
-        line.substr(0, line.find_last_not_of(' ', eq - 1) + 1) == key) {
+    if (current == section && keyOf(line) == key) {
       out << key << " = " << value << "\n";
       done = true;
       continue;
@@ -208,15 +214,14 @@ std::string shippedWith(const std::string& section, const std::string& key, cons
   return writeIni(section + "_" + key + ".ini", out.str());
 }
 
-// The keys of `section` in the shipped file that the MRPT parent classes read
-// or that are switches, not numbers: not ours to range-check.
-const std::set<std::string> kNotOurs = {"class_verbosity", "ICP_max_distance", "ICP_goodness_thresh",
-                                        "use_scan_matching", "prev_nodes_for_ICP", "LC_min_remote_nodes",
-                                        "LC_eigenvalues_ratio_thresh", "LC_check_curr_partition_only",
-                                        "full_partition_per_nodes", "optimization_on_second_thread",
-                                        "LC_min_nodeid_diff", "max_used_consecutive_loop_closures",
-                                        "max_ignored_consecutive_loop_closures", "odom_noise_estimate",
-                                        "odom_use_message_covariance", "odom_scale_estimate", "lc_second_look"};
+// The keys of `section` in the shipped file that only the MRPT parent classes
+// read: not ours to check. (class_verbosity the parents read too, and ours
+// again, checked.)
+const std::set<std::string> kNotOurs = {"ICP_max_distance", "ICP_goodness_thresh", "use_scan_matching",
+                                        "prev_nodes_for_ICP", "LC_min_remote_nodes", "LC_eigenvalues_ratio_thresh",
+                                        "LC_check_curr_partition_only", "full_partition_per_nodes",
+                                        "optimization_on_second_thread", "LC_min_nodeid_diff",
+                                        "max_used_consecutive_loop_closures", "max_ignored_consecutive_loop_closures"};
 
 std::vector<std::string> shippedKeys(const std::string& section) {
   std::ifstream in(CONFIG_DIR "/graphslam.ini");
@@ -224,10 +229,8 @@ std::vector<std::string> shippedKeys(const std::string& section) {
   std::string line, current;
   while (std::getline(in, line)) {
     if (!line.empty() && line[0] == '[') current = line.substr(1, line.find(']') - 1);
-    const size_t eq = line.find('=');
-    if (current != section || line.empty() || line[0] == '#' || eq == std::string::npos) continue;
-    const std::string key = line.substr(0, line.find_last_not_of(' ', eq - 1) + 1);
-    if (!kNotOurs.count(key)) keys.push_back(key);
+    const std::string key = keyOf(line);
+    if (current == section && !key.empty() && !kNotOurs.count(key)) keys.push_back(key);
   }
   return keys;
 }
@@ -240,7 +243,7 @@ const std::vector<std::pair<std::string, Loader>> kSections = {
 };
 }  // namespace
 
-// Every number our deciders and optimiser read from the shipped file is
+// Every value our deciders and optimiser read from the shipped file is
 // checked: nan, inf, text, a trailing unit and a value far out of range are
 // each refused naming the file, the section and the key with its text (before,
 // read_double took "abc" as 0 and passed nan on; a nan gate compares false
@@ -342,4 +345,52 @@ TEST(DeciderParams, MatchMinDistMayNotExceedMaxDist) {
         << e.what();
   }
   std::remove(ini.c_str());
+}
+
+// Switches take true / yes / 1 and false / no / 0 in any case; anything else
+// ("ture", "on": read_bool took them as false, silently) is refused by name.
+// class_verbosity is MRPT's level 0-3, refused outside (read_int took "abc"
+// as 0, debug).
+TEST(DeciderParams, SwitchesAndVerbosityAreReadOrRefusedByName) {
+  const std::string nrd_s = "NodeRegistrationDeciderParameters", erd_s = "EdgeRegistrationDeciderParameters";
+  for (const auto& [text, want] : std::vector<std::pair<std::string, bool>>{
+           {"true", true}, {"TRUE", true}, {"Yes", true}, {"1", true}, {"false", false}, {"No", false}, {"0", false}}) {
+    CRadarNRD nrd;
+    nrd.loadParams(shippedWith(nrd_s, "odom_scale_estimate", text));
+    EXPECT_EQ(nrd.params.scale_estimate, want) << text;
+    CRadarERD erd;
+    erd.loadParams(shippedWith(erd_s, "lc_second_look", text));
+    EXPECT_EQ(erd.params.second_look, want) << text;
+  }
+  {
+    CRadarNRD nrd;
+    nrd.loadParams(shippedWith(nrd_s, "class_verbosity", "3"));
+    EXPECT_EQ(nrd.getMinLoggingLevel(), mrpt::system::LVL_ERROR);
+    nrd.loadParams(shippedWith(nrd_s, "class_verbosity", "0"));
+    EXPECT_EQ(nrd.getMinLoggingLevel(), mrpt::system::LVL_DEBUG);
+  }
+  struct Bad {
+    std::string section, key, value, says;
+  };
+  for (const Bad& b : std::vector<Bad>{
+           {nrd_s, "odom_noise_estimate", "ture", "must be a switch: true or false (yes / no, 1 / 0)"},
+           {nrd_s, "odom_use_message_covariance", "on", "must be a switch"},
+           {erd_s, "lc_second_look", "2", "must be a switch"},
+           {nrd_s, "class_verbosity", "4", "must be a whole number in [0, 3]"},
+           {erd_s, "class_verbosity", "-1", "must be a whole number in [0, 3]"},
+           {"OptimizerParameters", "class_verbosity", "abc", "must be a whole number in [0, 3]"},
+       }) {
+    const std::string ini = shippedWith(b.section, b.key, b.value);
+    const Loader& load =
+        std::find_if(kSections.begin(), kSections.end(), [&](const auto& s) { return s.first == b.section; })->second;
+    try {
+      load(ini);
+      ADD_FAILURE() << b.section << ": " << b.key << " = " << b.value << " accepted";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(ini + " [" + b.section + "]: " + b.key + " (" + b.value + ") " + b.says),
+                std::string::npos)
+          << e.what();
+    }
+    std::remove(ini.c_str());
+  }
 }

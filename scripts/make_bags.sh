@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the simulated recordings with simulate_garage.
 #
-#   scripts/make_bags.sh WORKSPACE            all eight scenarios x 5 laps -> bags/generated/,
+#   scripts/make_bags.sh WORKSPACE            every scenario (simulate_garage --list) x 5 laps -> bags/generated/,
 #                                             each checked with validate_bag, plus SHA256SUMS
 #   scripts/make_bags.sh WORKSPACE --bundled  the bundled lap -> bags/ (one garage lap, cars in
 #                                             configuration 1, reflectors at radar height,

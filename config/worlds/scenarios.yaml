@@ -1,6 +1,7 @@
 # The simulator's scenarios (thesis §4.2): the basement garage with two
 # configurations of parked cars and three reflector settings (none, at radar
-# height, on 1.2 m tripods), and the snowy outdoor parking lot.
+# height, on 1.2 m tripods), the snowy outdoor parking lot, and a larger open
+# lot in snow with little structure within the scans' reach (issue 13).
 scenarios:
   - name: garage_cars1_noreflectors
     description: garage, parked cars in configuration 1, no corner reflectors
@@ -41,5 +42,10 @@ scenarios:
   - name: parking_lot_snow
     description: outdoor parking lot in snow (reference), corner reflectors at radar height
     world: parking_lot.yaml
+    cars: default
+    reflectors: radar_height
+  - name: open_lot_snow
+    description: large open lot in snow, few structures within the scans' reach (issue 13), corner reflectors at radar height
+    world: open_lot.yaml
     cars: default
     reflectors: radar_height

@@ -117,6 +117,20 @@ TEST(SimCalibration, OneOutdoorLapMatchesTheThesis) {
   EXPECT_GT(r.sum.by_class[3], r.sum.by_class[1] + r.sum.by_class[2]);
 }
 
+// The larger open lot (issue 13) is the open-space case: along its route far
+// less structure is within reach than in the snowy parking lot, and the snow
+// clutter outnumbers the direct returns several times over.
+TEST(SimCalibration, OpenLotHasLittleStructureInReach) {
+  const SimRun open = simulate("open_lot_snow", 1), lot = simulate("parking_lot_snow", 1);
+  report("open_lot_snow x1", open);
+  const double open_direct_per_m = static_cast<double>(open.sum.by_class[0]) / open.sum.distance;
+  const double lot_direct_per_m = static_cast<double>(lot.sum.by_class[0]) / lot.sum.distance;
+  EXPECT_GT(open.sum.lap_length, 1.5 * lot.sum.lap_length);  // larger
+  EXPECT_LT(open_direct_per_m, 0.35 * lot_direct_per_m) << open_direct_per_m << " vs " << lot_direct_per_m;
+  EXPECT_GT(open.sum.by_class[3], 4 * open.sum.by_class[0]);
+  EXPECT_EQ(open.sum.by_class[1] + open.sum.by_class[2], 0u);  // nothing to bounce off
+}
+
 // --speed up to 8 m/s: turns are taken slower, with yaw rates a small vehicle reaches.
 TEST(SimCalibration, HighSpeedKeepsRealisticYawRates) {
   const SimSetup setup = loadSetup(defaultWorldsDir(), "garage_cars1_reflectors_low", vehicle(), 1);

@@ -66,13 +66,15 @@ std::string loadError(const std::string& dir, const std::string& scenario = "gar
 
 TEST(SimConfig, EveryBundledScenarioLoads) {
   const auto all = loadScenarios(defaultWorldsDir());
-  ASSERT_EQ(all.size(), 8u);
-  int garage = 0;
+  ASSERT_EQ(all.size(), 9u);  // seven garages, the snowy parking lot, the larger open lot
+  int garage = 0, lots = 0;
   for (const auto& s : all) {
     EXPECT_EQ(loadError(defaultWorldsDir(), s.name), "") << s.name;
     garage += s.name.rfind("garage_", 0) == 0;
+    lots += s.name == "parking_lot_snow" || s.name == "open_lot_snow";
   }
   EXPECT_EQ(garage, 7);
+  EXPECT_EQ(lots, 2);
 }
 
 TEST(SimConfig, ScenarioSelectsCarsAndReflectorHeights) {

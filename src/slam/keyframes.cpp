@@ -255,6 +255,33 @@ IcpFit matchPointToLine(const LineMap& ref, const std::vector<XY>& query, const 
   return fit;
 }
 
+double inlierFractionAt(const LineMap& ref, const std::vector<XY>& query, const CPose2D& pose, double inlier_distance) {
+  if (query.empty()) return 0.0;
+  const double c = std::cos(pose.phi()), s = std::sin(pose.phi()), x = pose.x(), y = pose.y();
+  const float lim2 = float(inlier_distance * inlier_distance);
+  size_t inliers = 0;
+  for (const XY& q : query) {
+    const double wx = x + c * q.x - s * q.y, wy = y + s * q.x + c * q.y;
+    float dd;
+    const long j = ref.nearest(float(wx), float(wy), 4 * lim2, &dd);
+    if (j < 0) continue;
+    const XY& op = ref.point(size_t(j));
+    const double r = ref.hasNormal(size_t(j))
+                         ? ref.normal(size_t(j)).x * (wx - op.x) + ref.normal(size_t(j)).y * (wy - op.y)
+                         : std::sqrt(double(dd));
+    if (r * r <= lim2) ++inliers;
+  }
+  return double(inliers) / double(query.size());
+}
+
+double chanceInlierFraction(const LineMap& ref, const std::vector<XY>& query, const CPose2D& pose, double shift,
+                            double inlier_distance) {
+  double sum = 0;
+  for (const auto& d : {std::make_pair(shift, 0.0), std::make_pair(-shift, 0.0), std::make_pair(0.0, shift), std::make_pair(0.0, -shift)})
+    sum += inlierFractionAt(ref, query, CPose2D(pose.x() + d.first, pose.y() + d.second, pose.phi()), inlier_distance);
+  return sum / 4.0;
+}
+
 mrpt::poses::CPosePDFGaussianInf makeEdge(const CPose2D& mean, double sigma_xy, double sigma_yaw) {
   mrpt::poses::CPosePDFGaussianInf e;
   e.mean = mean;

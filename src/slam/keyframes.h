@@ -113,6 +113,17 @@ struct PosePrior {
 IcpFit matchPointToLine(const LineMap& ref, const std::vector<XY>& query, const mrpt::poses::CPose2D& guess,
                         const MatchOptions& options, const PosePrior* prior = nullptr);
 
+// The fraction of `query` points that are inliers (as IcpFit::inlier_fraction
+// counts them) at `pose`, without matching.
+double inlierFractionAt(const LineMap& ref, const std::vector<XY>& query, const mrpt::poses::CPose2D& pose,
+                        double inlier_distance);
+// What a fit at `pose` would count by chance: the mean inlier fraction with
+// the query moved by +-shift along the reference's x and y axes. Where the
+// inliers are structure the shifted query misses it; where they are clutter
+// (snow, open space) about as many points find a neighbour anywhere.
+double chanceInlierFraction(const LineMap& ref, const std::vector<XY>& query, const mrpt::poses::CPose2D& pose,
+                            double shift, double inlier_distance);
+
 mrpt::poses::CPosePDFGaussianInf makeEdge(const mrpt::poses::CPose2D& mean, double sigma_xy, double sigma_yaw);
 // An edge whose covariance is inflation · information⁻¹ plus a floor
 // (sigma_xy², sigma_xy², sigma_yaw²): weak directions stay weak.

@@ -42,6 +42,8 @@ void CRadarERD::loadParams(const std::string& fname) {
   readReal(c, fname, s, "min_conditioning", 0, 1, "(ratio)", &p.min_conditioning);
   readReal(c, fname, s, "information_inflation", 0, 1000, "(factor)", &p.information_inflation, true);
   readReal(c, fname, s, "min_inlier_fraction", 0, 1, "(fraction)", &p.min_inlier_fraction);
+  readReal(c, fname, s, "min_inlier_excess", 0, 1, "(fraction)", &p.min_inlier_excess);
+  readReal(c, fname, s, "inlier_excess_shift", 0, 100, "m", &p.inlier_excess_shift, true);
   readReal(c, fname, s, "gate_xy", 0, 1000, "m", &p.gate_xy);
   readDeg(c, fname, s, "gate_yaw_deg", 0, 180, &p.gate_yaw);
   readReal(c, fname, s, "consistency_xy", 0, 100, "m", &p.consistency_xy);
@@ -136,6 +138,7 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     CPose2D start;
     IcpFit fit;
     std::vector<NodeId> rids;  // the submap's nodes
+    double chance = 0;         // the inlier fraction with the fit moved by +-inlier_excess_shift (mean of 4)
   };
   // A candidate's submap: the chain's keyframes j +- lc_submap_halfwidth, or
   // (lc_submap_radius > 0) the 2 * halfwidth + 1 old-enough nodes nearest to
@@ -172,6 +175,7 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     ref.index(float(p.match.min_dist));
     ref.estimateNormals(p.match.normal_neighbours, p.match.normal_radius);
     job.fit = matchPointToLine(ref, query, job.start, p.match);
+    job.chance = p.min_inlier_excess > 0 ? chanceInlierFraction(ref, query, job.fit.pose, p.inlier_excess_shift, p.match.inlier_distance) : 0.0;
   };
   auto matchAll = [&](std::vector<Job>& jobs) {
     const size_t threads = std::min(refs.size(), jobs.size());
@@ -221,13 +225,16 @@ void CRadarERD::checkLoopClosures(NodeId node) {
       gate_yaw = std::min(std::max(p.gate_yaw, p.gate_yaw_max), std::max(p.gate_yaw, p.gate_sigmas * noise_->yawPerSqrtM() * std::sqrt(chain)));
     }
     const char* gate = nullptr;
+    const double excess = fit.inlier_fraction - job.chance;
     if (fit.inlier_fraction < p.min_inlier_fraction) gate = "inlier_fraction";
+    else if (excess < p.min_inlier_excess) gate = "inlier_excess";
     else if (fit.conditioning < p.min_conditioning) gate = "conditioning";
     else if (corr.norm() > p.gate_xy) gate = "gate_xy";
     else if (std::fabs(mrpt::math::wrapToPi(corr.phi())) > gate_yaw) gate = "gate_yaw";
     std::ostringstream line;
     line << std::fixed << std::setprecision(3) << "CRadarERD node " << node << " <- " << j << how << ": inliers "
-         << fit.inlier_fraction << " (min " << p.min_inlier_fraction << "), conditioning " << fit.conditioning
+         << fit.inlier_fraction << " (min " << p.min_inlier_fraction << "), excess over chance " << excess << " (min "
+         << p.min_inlier_excess << "), conditioning " << fit.conditioning
          << " (min " << p.min_conditioning << "), correction " << corr.norm() << " m (gate " << p.gate_xy << ") "
          << std::setprecision(2) << mrpt::RAD2DEG(mrpt::math::wrapToPi(corr.phi())) << " deg (gate "
          << mrpt::RAD2DEG(gate_yaw) << ")";

@@ -49,6 +49,12 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
     double keyframe_time = 0.0;         // s: ... or, when > 0, the scans measured less than this before the node's
     MatchOptions match{/*max_dist=*/1.5};  // keys match_* of the section
     double min_inlier_fraction = 0.5;
+    // Structure, not clutter: the inliers must exceed by this fraction of the
+    // query those found with the fit moved by +-inlier_excess_shift along x
+    // and along y (the mean of the four), which is what clutter gives by
+    // chance (0: off).
+    double min_inlier_excess = 0.15;
+    double inlier_excess_shift = 1.2;   // m
     double gate_xy = 2.5;               // m: largest correction of the graph accepted
     double gate_yaw = 10.0 * M_PI / 180.0;      // rad (gate_yaw_deg)
     double consistency_xy = 0.3;        // m between implied poses

@@ -188,3 +188,59 @@ TEST(Keyframes, ScansWithinATimeWindow) {
   radar_slam::slam::Keyframes empty;
   EXPECT_EQ(empty.scansWithin(1.0), 0u);
 }
+
+// CRadarERD's inlier-excess gate (chanceInlierFraction): walls that the
+// query matches exactly are missed once the query is moved by 1.2 m, so the
+// inliers exceed chance by most of the query; a query of clutter drawn like
+// the reference's finds about as many neighbours at any offset, so its
+// inliers are chance. The excess tells the two apart where the inlier
+// fraction alone does not (both are well above a 0.5 gate here).
+namespace {
+std::vector<radar_slam::slam::XY> wallsSample(std::mt19937& rng, size_t n) {
+  std::uniform_real_distribution<float> u(-10.f, 10.f);
+  std::normal_distribution<float> noise(0.f, 0.03f);
+  std::vector<radar_slam::slam::XY> p;
+  for (size_t i = 0; i < n; ++i) {
+    if (i % 3 == 0) p.push_back({u(rng), -4.f + noise(rng)});
+    else if (i % 3 == 1) p.push_back({u(rng), 5.f + noise(rng)});
+    else p.push_back({7.f + noise(rng), u(rng)});
+  }
+  return p;
+}
+std::vector<radar_slam::slam::XY> clutterSample(std::mt19937& rng, size_t n) {
+  std::uniform_real_distribution<float> u(-10.f, 10.f);
+  std::vector<radar_slam::slam::XY> p;
+  for (size_t i = 0; i < n; ++i) p.push_back({u(rng), u(rng)});
+  return p;
+}
+}  // namespace
+
+TEST(Matching, InlierExcessTellsStructureFromClutter) {
+  std::mt19937 rng(11);
+  const mrpt::poses::CPose2D at(0, 0, 0);
+  auto measure = [&](const std::vector<radar_slam::slam::XY>& ref_pts, const std::vector<radar_slam::slam::XY>& query,
+                     double* inliers, double* chance) {
+    LineMap ref;
+    for (const auto& q : ref_pts) ref.add(q.x, q.y);
+    ref.index(0.3f);
+    ref.estimateNormals(6, 0.8);
+    *inliers = radar_slam::slam::inlierFractionAt(ref, query, at, 0.3);
+    *chance = radar_slam::slam::chanceInlierFraction(ref, query, at, 1.2, 0.3);
+  };
+  double inl = 0, ch = 0;
+  measure(wallsSample(rng, 1500), wallsSample(rng, 300), &inl, &ch);
+  EXPECT_GT(inl, 0.95);
+  // A shift along x keeps the two walls along x (2/3 of the points) and
+  // misses the third; along y the reverse: chance = (2/3 + 2/3 + 1/3 + 1/3) / 4.
+  EXPECT_NEAR(ch, 0.5, 0.05);
+  EXPECT_GT(inl - ch, 0.4) << inl << " " << ch;
+  measure(clutterSample(rng, 6000), clutterSample(rng, 300), &inl, &ch);
+  EXPECT_GT(inl, 0.5);                            // dense clutter: most points find a neighbour ...
+  EXPECT_LT(std::fabs(inl - ch), 0.1) << inl << " " << ch;  // ... as often anywhere
+  // An empty query counts nothing (no division by zero).
+  LineMap ref;
+  ref.add(0, 0);
+  ref.index(0.3f);
+  EXPECT_EQ(radar_slam::slam::inlierFractionAt(ref, {}, at, 0.3), 0.0);
+  EXPECT_EQ(radar_slam::slam::chanceInlierFraction(ref, {}, at, 1.2, 0.3), 0.0);
+}

@@ -10,11 +10,12 @@
   <arg name="bin_length" default="0.5" doc="radial bin length [m]"/>
   <arg name="max_range" default="12.0" doc="max binned range [m]"/>
   <arg name="lnib" default="2" doc="least number of detections in the chosen bin"/>
+  <arg name="min_rcs" default="-64.0" doc="weaker detections are not binned [dBsm]; -64, the ARS408's lowest: all are"/>
   <arg name="nodelet" default="false" doc="load as radar_slam/DdafNodelet"/>
   <arg name="manager" default="radar_manager" doc="nodelet manager"/>
   <arg name="start_manager" default="true" doc="start the nodelet manager here (nodelet:=true)"/>
 
-  <arg name="params" value="{converter: $(arg converter), scan_timing: $(arg scan_timing), buffer_size: $(arg buffer_size), angular_resolution: $(arg angular_resolution), bin_length: $(arg bin_length), max_range: $(arg max_range), lnib: $(arg lnib)}"/>
+  <arg name="params" value="{converter: $(arg converter), scan_timing: $(arg scan_timing), buffer_size: $(arg buffer_size), angular_resolution: $(arg angular_resolution), bin_length: $(arg bin_length), max_range: $(arg max_range), lnib: $(arg lnib), min_rcs: $(arg min_rcs)}"/>
 
   <node unless="$(arg nodelet)" pkg="radar_slam" type="ddaf" name="ddaf" output="screen">
     <rosparam subst_value="true">$(arg params)</rosparam>

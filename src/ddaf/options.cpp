@@ -22,6 +22,8 @@ const OptionTable<ConverterOptions>& ConverterOptions::table() {
            "nearest binned detection, range_min");
     t.integer("lnib", [](O& o) -> int& { return o.lnib; }, 1, 10000, "detections",
               "least number of detections in the chosen bin; dynamic_reconfigure", true);
+    t.real("min_rcs", [](O& o) -> double& { return o.min_rcs; }, -64.0, 64.0, "dBsm",
+           "weaker detections are not binned (-64, the ARS408's lowest RCS: every detection is)");
     t.choice<ScanTiming>("scan_timing", [](O& o) -> ScanTiming& { return o.scan_timing; },
                          {{"sweep", ScanTiming::kSweep}, {"instant", ScanTiming::kInstant}}, "sweep or instant");
     t.real("scan_time", [](O& o) -> double& { return o.scan_time; }, 0.0, 1.0, "s",

@@ -140,11 +140,16 @@ bool ScanConverter::insert(const Cloud& cloud, const PoseLookup& odom, const std
   float cached_dt = std::numeric_limits<float>::quiet_NaN();
   const size_t n_tags = tags ? tags->size() : 0;
   double c = 1, sn = 0, tx = 0, ty = 0;
+  const float min_rcs = static_cast<float>(o_.min_rcs);
   for (size_t k = 0; k < cloud.points.size(); ++k) {
     const RadarPoint& p = cloud.points[k];
     // x * 0 is 0 for finite x and NaN for NaN or Inf: one test for all four.
     if (!(p.x * 0.0f + p.y * 0.0f + p.t * 0.0f + p.rcs * 0.0f == 0.0f)) {
       ++stats_.non_finite;
+      continue;
+    }
+    if (p.rcs < min_rcs) {
+      ++stats_.below_min_rcs;
       continue;
     }
     if (p.t != cached_dt) {  // points come grouped by unit: one lookup per unit time

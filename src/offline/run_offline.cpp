@@ -341,6 +341,7 @@ OfflineReport runOffline(const OfflineOptions& o, ScanSink* sink) {
   rep.dropped_no_odom = conv.primary().stats().dropped_no_odom;
   rep.resets = conv.primary().stats().resets;
   rep.non_finite += conv.primary().stats().non_finite;
+  rep.below_min_rcs = conv.primary().stats().below_min_rcs;
   rep.data_time = t_end - t_begin;
   if (doppler) rep.doppler = doppler->stats();
   if (ghost) rep.ghost = ghost->stats();
@@ -375,7 +376,8 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
                  {"angular_resolution_deg", o.converter.angular_resolution},
                  {"bin_length_m", o.converter.bin_length},
                  {"max_range_m", o.converter.max_range},
-                 {"lnib", o.converter.lnib}};
+                 {"lnib", o.converter.lnib},
+                 {"min_rcs_dbsm", o.converter.min_rcs}};
     j["detections"] = {{"raw", r.raw_detections}, {"standard", r.beams_closest}, {"ddaf", r.beams_ddaf}};
     j["clouds"] = r.clouds;
   }
@@ -383,6 +385,7 @@ void writeSummary(const std::string& path, const OfflineOptions& o, const Offlin
   j["odometry_source"] = r.odometry_source;
   j["dropped"] = {{"no_odometry", r.dropped_no_odom},
                   {"non_finite", r.non_finite},
+                  {"below_min_rcs", r.below_min_rcs},
                   {"t_out_of_range", r.t_out_of_range},
                   {"odometry_non_finite", r.odometry_non_finite},
                   {"odometry_refused", r.odometry_refused},

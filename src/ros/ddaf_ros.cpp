@@ -257,6 +257,7 @@ void DdafRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("clouds dropped: unreadable", bad_clouds_);
   s.add("clouds without t field", no_t_clouds_);
   s.add("non-finite points dropped", non_finite_ + st.non_finite);
+  s.add("detections below min_rcs (not binned)", st.below_min_rcs);
   s.add("points dropped: t out of range", t_out_of_range_);
   s.add("time resets", q.time_resets);
   s.add("scans published", q.scans);

@@ -102,6 +102,8 @@ TEST(Ddaf, OptionsOutOfRangeAreRefusedByName) {
   refused([](ConverterOptions& o) { o.bin_length = 0.0; }, "bin_length");
   refused([](ConverterOptions& o) { o.max_range = -1.0; }, "max_range");
   refused([](ConverterOptions& o) { o.lnib = 0; }, "lnib");
+  refused([](ConverterOptions& o) { o.min_rcs = -70.0; }, "min_rcs");
+  refused([](ConverterOptions& o) { o.min_rcs = std::numeric_limits<double>::quiet_NaN(); }, "min_rcs");
   // The modes are enums: a name that is not one is refused where it is parsed,
   // and a value that names none (a cast) by validate().
   for (const auto& kv : std::vector<std::pair<std::string, std::string>>{{"converter", "median"}, {"scan_timing", "late"}}) {
@@ -312,6 +314,38 @@ TEST(Ddaf, NonFiniteDetectionsAreDroppedAndCounted) {
   ASSERT_EQ(c.addCloud(cl, odom, out), ScanConverter::Status::kScan);
   EXPECT_EQ(c.stats().non_finite, 1u);
   EXPECT_EQ(out.points.size(), 1u);
+}
+
+// min_rcs: a weaker detection is not binned, so the sector's densest bin is
+// chosen among the rest (here the far, strong one), and it is counted; the
+// default (-64 dBsm, the ARS408's lowest) bins every detection it can send.
+TEST(Ddaf, DetectionsBelowMinRcsAreNotBinnedAndCounted) {
+  const PoseHistory odom = trajectory(0.0, 0.0, -1.0, 5.0);
+  const double a = deg2rad(0.5);
+  std::vector<Obs> obs = {{1.1 * std::cos(a), 1.1 * std::sin(a), -15.0f, 0},
+                          {1.3 * std::cos(a), 1.3 * std::sin(a), -14.5f, 0}};
+  for (double r : {10.1, 10.2, 10.3, 10.4}) obs.push_back({r * std::cos(a), r * std::sin(a), 9.0f, 0});
+  obs.push_back({0.0, 4.0, -64.0f, 0});
+  obs.push_back({0.0, 4.1, -64.0f, 0});
+  const size_t s = static_cast<size_t>(sectorOf(a)), up = static_cast<size_t>(sectorOf(kPi / 2));
+  for (double floor : {-64.0, -14.0}) {
+    ConverterOptions o = ddafOptions();
+    o.buffer_size = 1;
+    o.min_rcs = floor;
+    ScanConverter c(o);
+    ScanOutput out;
+    ASSERT_EQ(c.addCloud(cloudOf(1.0, obs, 0, 0), odom, out), ScanConverter::Status::kScan);
+    if (floor < -63.0) {
+      EXPECT_NEAR(out.scan.ranges[s], 1.2, 1e-5);  // the near, weak bin is the densest
+      EXPECT_NEAR(out.scan.ranges[up], 4.05, 1e-5);
+      EXPECT_EQ(c.stats().below_min_rcs, 0u);
+    } else {
+      EXPECT_NEAR(out.scan.ranges[s], 10.25, 1e-5);  // without the weak ones: the strong far bin
+      EXPECT_FLOAT_EQ(out.scan.intensities[s], 9.0f);
+      EXPECT_TRUE(std::isinf(out.scan.ranges[up]));
+      EXPECT_EQ(c.stats().below_min_rcs, 4u);
+    }
+  }
 }
 
 TEST(Ddaf, TimeGoingBackwardsClearsTheBuffer) {

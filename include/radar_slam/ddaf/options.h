@@ -23,6 +23,8 @@ struct ConverterOptions {
   double max_range = 12.0;          // m, detections beyond are not binned; LaserScan range_max
   double min_range = 0.1;           // m, detections closer are not binned; LaserScan range_min
   int lnib = 2;                     // least number of detections in the chosen bin
+  double min_rcs = -64.0;           // dBsm, weaker detections are not binned (-64, the lowest RCS the ARS408
+                                    // reports: every detection is binned)
   ScanTiming scan_timing = ScanTiming::kSweep;  // key "scan_timing": sweep or instant
   double scan_time = 0.072;         // s, the publish period; the nodes and tools set 1 / aggregation.rate of the
                                     // vehicle configuration unless it is given

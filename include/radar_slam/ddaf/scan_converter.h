@@ -46,6 +46,7 @@ struct ConverterStats {
   uint64_t clouds = 0;            // clouds accepted into the buffer
   uint64_t detections = 0;        // finite detections accepted
   uint64_t non_finite = 0;        // NaN/Inf detections dropped
+  uint64_t below_min_rcs = 0;     // detections weaker than min_rcs, not binned
   uint64_t dropped_no_odom = 0;   // clouds dropped: no odometry at their detection times
   uint64_t resets = 0;            // time went backwards: buffer cleared
   uint64_t scans = 0;

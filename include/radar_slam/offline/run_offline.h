@@ -59,6 +59,7 @@ struct OfflineReport {
   uint64_t clouds = 0, raw_detections = 0, scans = 0;
   uint64_t beams_ddaf = 0, beams_closest = 0;  // valid beams of both converters (the thesis counts)
   uint64_t dropped_no_odom = 0, non_finite = 0, resets = 0;
+  uint64_t below_min_rcs = 0;  // detections weaker than ddaf.min_rcs, not binned (the primary converter's)
   uint64_t t_out_of_range = 0;       // points with t outside [0, kMaxPointTime]
   uint64_t odometry_non_finite = 0;  // odometry poses with NaN/Inf, refused
   uint64_t odometry_refused = 0;     // other odometry poses refused (not a unit quaternion, child frame, time back)

@@ -255,12 +255,15 @@ IcpFit matchPointToLine(const LineMap& ref, const std::vector<XY>& query, const 
   return fit;
 }
 
-double inlierFractionAt(const LineMap& ref, const std::vector<XY>& query, const CPose2D& pose, double inlier_distance) {
+double inlierFractionAt(const LineMap& ref, const std::vector<XY>& query, const CPose2D& pose, double inlier_distance,
+                        size_t stride) {
   if (query.empty()) return 0.0;
+  stride = std::max<size_t>(1, stride);
   const double c = std::cos(pose.phi()), s = std::sin(pose.phi()), x = pose.x(), y = pose.y();
   const float lim2 = float(inlier_distance * inlier_distance);
-  size_t inliers = 0;
-  for (const XY& q : query) {
+  size_t inliers = 0, n = 0;
+  for (size_t k = 0; k < query.size(); k += stride, ++n) {
+    const XY& q = query[k];
     const double wx = x + c * q.x - s * q.y, wy = y + s * q.x + c * q.y;
     float dd;
     const long j = ref.nearest(float(wx), float(wy), 4 * lim2, &dd);
@@ -271,14 +274,16 @@ double inlierFractionAt(const LineMap& ref, const std::vector<XY>& query, const 
                          : std::sqrt(double(dd));
     if (r * r <= lim2) ++inliers;
   }
-  return double(inliers) / double(query.size());
+  return double(inliers) / double(n);
 }
 
 double chanceInlierFraction(const LineMap& ref, const std::vector<XY>& query, const CPose2D& pose, double shift,
-                            double inlier_distance) {
+                            double inlier_distance, size_t max_points) {
+  const size_t stride = std::max<size_t>(1, query.size() / std::max<size_t>(1, max_points));
   double sum = 0;
   for (const auto& d : {std::make_pair(shift, 0.0), std::make_pair(-shift, 0.0), std::make_pair(0.0, shift), std::make_pair(0.0, -shift)})
-    sum += inlierFractionAt(ref, query, CPose2D(pose.x() + d.first, pose.y() + d.second, pose.phi()), inlier_distance);
+    sum += inlierFractionAt(ref, query, CPose2D(pose.x() + d.first, pose.y() + d.second, pose.phi()), inlier_distance,
+                            stride);
   return sum / 4.0;
 }
 

@@ -114,15 +114,18 @@ IcpFit matchPointToLine(const LineMap& ref, const std::vector<XY>& query, const 
                         const MatchOptions& options, const PosePrior* prior = nullptr);
 
 // The fraction of `query` points that are inliers (as IcpFit::inlier_fraction
-// counts them) at `pose`, without matching.
+// counts them) at `pose`, without matching; of every `stride`-th point only.
 double inlierFractionAt(const LineMap& ref, const std::vector<XY>& query, const mrpt::poses::CPose2D& pose,
-                        double inlier_distance);
+                        double inlier_distance, size_t stride = 1);
 // What a fit at `pose` would count by chance: the mean inlier fraction with
 // the query moved by +-shift along the reference's x and y axes. Where the
 // inliers are structure the shifted query misses it; where they are clutter
-// (snow, open space) about as many points find a neighbour anywhere.
+// (snow, open space) about as many points find a neighbour anywhere. Taken
+// over at most about `max_points` evenly strided query points per shift (a
+// fraction of ~128 points is good to ~0.02 in the mean of four; all of a
+// closure's ~600 cost as much again as the match's own final count, 4x over).
 double chanceInlierFraction(const LineMap& ref, const std::vector<XY>& query, const mrpt::poses::CPose2D& pose,
-                            double shift, double inlier_distance);
+                            double shift, double inlier_distance, size_t max_points = 128);
 
 mrpt::poses::CPosePDFGaussianInf makeEdge(const mrpt::poses::CPose2D& mean, double sigma_xy, double sigma_yaw);
 // An edge whose covariance is inflation · information⁻¹ plus a floor

@@ -44,6 +44,7 @@ void CRadarERD::loadParams(const std::string& fname) {
   readReal(c, fname, s, "min_inlier_fraction", 0, 1, "(fraction)", &p.min_inlier_fraction);
   readReal(c, fname, s, "min_inlier_excess", 0, 1, "(fraction)", &p.min_inlier_excess);
   readReal(c, fname, s, "inlier_excess_shift", 0, 100, "m", &p.inlier_excess_shift, true);
+  readCount(c, fname, s, "inlier_excess_points", 0, 1000000, &p.inlier_excess_points);
   readReal(c, fname, s, "gate_xy", 0, 1000, "m", &p.gate_xy);
   readDeg(c, fname, s, "gate_yaw_deg", 0, 180, &p.gate_yaw);
   readReal(c, fname, s, "consistency_xy", 0, 100, "m", &p.consistency_xy);
@@ -175,7 +176,9 @@ void CRadarERD::checkLoopClosures(NodeId node) {
     ref.index(float(p.match.min_dist));
     ref.estimateNormals(p.match.normal_neighbours, p.match.normal_radius);
     job.fit = matchPointToLine(ref, query, job.start, p.match);
-    job.chance = p.min_inlier_excess > 0 ? chanceInlierFraction(ref, query, job.fit.pose, p.inlier_excess_shift, p.match.inlier_distance) : 0.0;
+    job.chance = p.min_inlier_excess > 0 ? chanceInlierFraction(ref, query, job.fit.pose, p.inlier_excess_shift, p.match.inlier_distance,
+                                                                    p.inlier_excess_points > 0 ? size_t(p.inlier_excess_points) : query.size())
+                                           : 0.0;
   };
   auto matchAll = [&](std::vector<Job>& jobs) {
     const size_t threads = std::min(refs.size(), jobs.size());

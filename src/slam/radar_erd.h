@@ -55,6 +55,7 @@ class CRadarERD : public mrpt::graphslam::deciders::CEdgeRegistrationDecider<Gra
     // chance (0: off).
     double min_inlier_excess = 0.15;
     double inlier_excess_shift = 1.2;   // m
+    int inlier_excess_points = 128;     // query points the chance is taken over, about (0: all)
     double gate_xy = 2.5;               // m: largest correction of the graph accepted
     double gate_yaw = 10.0 * M_PI / 180.0;      // rad (gate_yaw_deg)
     double consistency_xy = 0.3;        // m between implied poses

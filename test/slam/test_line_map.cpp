@@ -226,6 +226,12 @@ TEST(Matching, InlierExcessTellsStructureFromClutter) {
     ref.estimateNormals(6, 0.8);
     *inliers = radar_slam::slam::inlierFractionAt(ref, query, at, 0.3);
     *chance = radar_slam::slam::chanceInlierFraction(ref, query, at, 1.2, 0.3);
+    // the shipped estimate takes ~128 of the query's points (here every
+    // second one), within a few hundredths of all of them
+    const double all = radar_slam::slam::chanceInlierFraction(ref, query, at, 1.2, 0.3, query.size());
+    EXPECT_NEAR(*chance, all, 0.05);
+    EXPECT_EQ(radar_slam::slam::chanceInlierFraction(ref, query, at, 1.2, 0.3, 0),
+              radar_slam::slam::chanceInlierFraction(ref, query, at, 1.2, 0.3, 1));  // 0 points: as for one
   };
   double inl = 0, ch = 0;
   measure(wallsSample(rng, 1500), wallsSample(rng, 300), &inl, &ch);

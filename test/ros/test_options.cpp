@@ -111,6 +111,8 @@ TEST(Options, SetParsesStrictlyAndNamesTheOption) {
            {"max_range", "1e400"},
            {"max_range", "12m"},
            {"lnib", "-1"},
+           {"min_rcs", "-65"},
+           {"min_rcs", "nan"},
            {"scan_time", "0"},
            {"converter", "median"},
            {"scan_timing", "Sweep"}}) {
@@ -128,7 +130,7 @@ TEST(Options, NodeTableHoldsTheConverterKeysAndItsOwn) {
   std::vector<std::string> names;
   for (const auto& d : docs) names.push_back(d.name);
   const std::vector<std::string> want = {"converter", "buffer_size", "angular_resolution", "bin_length",
-                                         "max_range", "min_range", "lnib", "scan_timing", "scan_time",
+                                         "max_range", "min_range", "lnib", "min_rcs", "scan_timing", "scan_time",
                                          "odom_frame", "base_frame", "tf_tolerance", "lazy", "publish_points",
                                          "doppler_filter", "doppler_max_residual", "config"};
   EXPECT_EQ(names, want);

@@ -206,6 +206,7 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(evaluate test/python/test_evaluate.py)
   radar_slam_add_pytest(floorplan_reach test/python/test_floorplan_reach.py)
   radar_slam_add_pytest(edge_error test/python/test_edge_error.py)
+  radar_slam_add_pytest(plot_trajectories test/python/test_plot_trajectories.py)
   radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
   radar_slam_add_pytest(evaluate_landmarks test/python/test_evaluate_landmarks.py evaluate_landmarks)
   radar_slam_add_pytest(ghost_geometry test/python/test_ghost_geometry.py radar_slam_offline)
@@ -471,7 +472,8 @@ install(PROGRAMS
     ${RADAR_SLAM_REPO}/scripts/radar_slam_batch ${RADAR_SLAM_REPO}/scripts/radar_slam_study
     ${RADAR_SLAM_REPO}/scripts/evaluate_ego_motion
     ${RADAR_SLAM_REPO}/scripts/carmen_to_bag ${RADAR_SLAM_REPO}/scripts/relation_error
-    ${RADAR_SLAM_REPO}/scripts/floorplan_reach ${RADAR_SLAM_REPO}/scripts/edge_error ${RADAR_SLAM_REPO}/scripts/compare_runs
+    ${RADAR_SLAM_REPO}/scripts/floorplan_reach ${RADAR_SLAM_REPO}/scripts/edge_error
+    ${RADAR_SLAM_REPO}/scripts/plot_trajectories ${RADAR_SLAM_REPO}/scripts/compare_runs
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY ${RADAR_SLAM_REPO}/scripts/lib DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   PATTERN "__pycache__" EXCLUDE)

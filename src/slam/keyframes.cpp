@@ -125,6 +125,17 @@ void MatchOptions::load(const mrpt::config::CConfigFileBase& c, const std::strin
   readReal(c, fname, s, "inlier_distance", 0, 10, "m", &inlier_distance, true);
 }
 
+namespace {
+// The residual an inlier is judged by: the distance from (wx, wy) to the line
+// through reference point j, or to the point itself where it lies on no line
+// (dd: the squared distance to it). One definition for the match's own count
+// and for inlierFractionAt.
+inline double inlierResidual(const LineMap& ref, size_t j, double wx, double wy, float dd) {
+  const XY& op = ref.point(j);
+  return ref.hasNormal(j) ? ref.normal(j).x * (wx - op.x) + ref.normal(j).y * (wy - op.y) : std::sqrt(double(dd));
+}
+}  // namespace
+
 IcpFit matchPointToLine(const LineMap& ref, const std::vector<XY>& query, const CPose2D& guess, const MatchOptions& o,
                         const PosePrior* prior) {
   IcpFit fit;
@@ -236,10 +247,7 @@ IcpFit matchPointToLine(const LineMap& ref, const std::vector<XY>& query, const 
     float dd;
     const long j = nearest(i, float(wx), float(wy), lim2x4, lim_x2, &dd);
     if (j < 0) continue;
-    const XY& op = ref.point(size_t(j));
-    const double r = ref.hasNormal(size_t(j))
-                         ? ref.normal(size_t(j)).x * (wx - op.x) + ref.normal(size_t(j)).y * (wy - op.y)
-                         : std::sqrt(double(dd));
+    const double r = inlierResidual(ref, size_t(j), wx, wy, dd);
     if (r * r <= lim2) {
       ++fit.inliers;
       sum2 += r * r;
@@ -268,10 +276,7 @@ double inlierFractionAt(const LineMap& ref, const std::vector<XY>& query, const 
     float dd;
     const long j = ref.nearest(float(wx), float(wy), 4 * lim2, &dd);
     if (j < 0) continue;
-    const XY& op = ref.point(size_t(j));
-    const double r = ref.hasNormal(size_t(j))
-                         ? ref.normal(size_t(j)).x * (wx - op.x) + ref.normal(size_t(j)).y * (wy - op.y)
-                         : std::sqrt(double(dd));
+    const double r = inlierResidual(ref, size_t(j), wx, wy, dd);
     if (r * r <= lim2) ++inliers;
   }
   return double(inliers) / double(n);

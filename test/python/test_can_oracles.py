@@ -147,3 +147,18 @@ def test_can_utils_reprints_our_frames_identically(run, tmp_path):
     for a, b in zip(ours, theirs):
         assert a[2] == b[2]  # the frame text, formatted by can-utils' own lib.c
         assert float(b[0][1:-1]) - t0_theirs == pytest.approx(float(a[0][1:-1]) - t0_ours, abs=2e-6)
+
+
+def test_min_rcs_default_is_the_lowest_rcs_the_ars408_sends(src_dir, run):
+    """ddaf.min_rcs's default (every detection binned) is the lowest value the
+    ARS408's Cluster_RCS signal can carry, as cantools reads the public DBC:
+    raising it, not this default, is what drops detections."""
+    db = cantools.database.load_file(os.path.join(src_dir, "config", "ars408.dbc"), strict=True)
+    sig = db.get_message_by_name("Cluster_1_General").get_signal_by_name("Cluster_RCS")
+    lowest = sig.offset  # raw 0
+    assert lowest == sig.minimum == -64
+    assert sig.scale == 0.5 and sig.length == 8  # up to -64 + 255 * 0.5 = 63.5
+    out = run("ddaf", "--help").stdout
+    m = re.search(r"~min_rcs\s+(\S+)", out)
+    assert m, out
+    assert float(m.group(1)) == lowest

@@ -88,6 +88,13 @@ def test_bad_input_is_named_and_nothing_is_destroyed(src_dir, case):
     for opt, val in (("--xy", "0"), ("--yaw", "nan"), ("--max-diff", "-1"), ("--worst", "-2")):
         r = _run(src_dir, "--graph", g, *args, opt, val)
         assert r.returncode == 1 and opt in r.stderr, (opt, r.stderr)
+    # empty, comments only, and not text at all
+    for name, data, want in (("empty.graph", b"", "no VERTEX_SE2"), ("comments.graph", b"# nothing\n\n", "no VERTEX_SE2"),
+                             ("binary.graph", b"VERTEX_SE2 0 0 0 0\n\xff\xfe\x00garbage\n", "not a text file")):
+        (case / name).write_bytes(data)
+        r = _run(src_dir, "--graph", case / name, *args)
+        assert r.returncode == 1 and name + ":" in r.stderr and want in r.stderr, (name, r.stderr)
+        assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
     r = _run(src_dir, "--graph", case / "missing.graph", *args)
     assert r.returncode == 1 and "missing.graph: cannot open" in r.stderr
     # no node of the graph at any scan of the trajectory: said, not guessed

@@ -47,6 +47,15 @@ def test_bad_input_is_refused_by_name_and_nothing_is_destroyed(src_dir, tmp_path
         (["--gt", tmp_path / "gt.tum", "--est", est, "--floorplan", tmp_path / "nofp.yaml", "--out",
           tmp_path / "f.png"], "nofp.yaml"),
     ]
+    (tmp_path / "nan.tum").write_text("1 0 0 0 0 0 0 1\n2 nan 0 0 0 0 0 1\n")
+    cases.append((["--gt", tmp_path / "gt.tum", "--est", "n=%s" % (tmp_path / "nan.tum"), "--out", tmp_path / "f.png"],
+                  "nan.tum:2: NaN or Inf"))
+    (tmp_path / "short.tum").write_text("1 0 0 0 0 0 0 1\n2 0 0\n")
+    cases.append((["--gt", tmp_path / "gt.tum", "--est", "s=%s" % (tmp_path / "short.tum"), "--out", tmp_path / "f.png"],
+                  "short.tum:2: expected 8 columns"))
+    (tmp_path / "empty.tum").write_text("")
+    cases.append((["--gt", tmp_path / "empty.tum", "--est", est, "--out", tmp_path / "f.png"],
+                  "empty.tum: fewer than 2 poses"))
     (tmp_path / "in.png").write_bytes(b"not a figure")
     cases.append((["--gt", tmp_path / "gt.tum", "--est", est, "--floorplan", tmp_path / "in.png",
                    "--out", tmp_path / "in.png"], "is an input"))

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 
 namespace radar_slam {
@@ -40,6 +41,9 @@ const OptionTable<LandmarkOptions>& LandmarkOptions::table() {
     t.real("ring_outer", [](O& o) -> double& { return o.ring_outer; }, 0.0, 100.0, "m", "... to here ...");
     t.real("max_ring_ratio", [](O& o) -> double& { return o.max_ring_ratio; }, 0.0, 1e6, "",
            "... holds at most this many window points per cluster point");
+    t.integer("ring_skip_candidates", [](O& o) -> int& { return o.ring_skip_candidates; }, 0, 1000, "clusters",
+              "up to this many other clusters in the ring that pass the scan, extent and RCS gates are left out "
+              "of it (a second reflector beside one); more, and it counts them all (a row of strong scatterers)");
     t.real("association_distance", [](O& o) -> double& { return o.association_distance; }, 0.0, 100.0, "m",
            "a cluster this near a landmark updates it, else starts one", false, true);
     t.integer("min_observations", [](O& o) -> int& { return o.min_observations; }, 1, 1000000, "clusters",
@@ -74,23 +78,16 @@ LandmarkDetector::LandmarkDetector(const LandmarkOptions& o) : o_(o) { o_.valida
 
 void LandmarkDetector::addScan(Time stamp, const std::vector<LandmarkInput>& points) {
   ++stats_.scans;
-  std::vector<Pt> kept, all;
-  kept.reserve(points.size());
+  std::vector<Pt> all;
   all.reserve(points.size());
   for (const auto& p : points) {
     ++stats_.points;
     const bool finite = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.rcs);
     if (finite) all.push_back({p.x, p.y, p.rcs, scan_index_});
-    if (!finite || p.rcs < o_.min_point_rcs) {
-      ++stats_.points_weak;
-      continue;
-    }
-    kept.push_back({p.x, p.y, p.rcs, scan_index_});
+    if (!finite || p.rcs < o_.min_point_rcs) ++stats_.points_weak;
   }
   ++scan_index_;
-  window_.push_back(std::move(kept));
   all_.push_back(std::move(all));
-  while (window_.size() > static_cast<size_t>(o_.window)) window_.pop_front();
   while (all_.size() > static_cast<size_t>(o_.window)) all_.pop_front();
   last_stamp_ = stamp;
   dirty_ = true;
@@ -105,8 +102,21 @@ void LandmarkDetector::cluster() {
   dirty_ = false;
   ++stats_.clusterings;
   last_clusters_.clear();
+  // Every finite window point in the plane (the isolation ring), and those at or above min_point_rcs
+  // (clustered), each with its index among the first.
+  pcl::PointCloud<pcl::PointXYZ>::Ptr plane(new pcl::PointCloud<pcl::PointXYZ>);
   std::vector<Pt> pts;
-  for (const auto& s : window_) pts.insert(pts.end(), s.begin(), s.end());
+  std::vector<int> plane_of;
+  std::vector<float> plane_rcs;
+  for (const auto& s : all_)
+    for (const auto& p : s) {
+      if (p.rcs >= o_.min_point_rcs) {
+        pts.push_back(p);
+        plane_of.push_back(static_cast<int>(plane->size()));
+      }
+      plane->push_back(pcl::PointXYZ(p.x, p.y, 0.0f));
+      plane_rcs.push_back(p.rcs);
+    }
   if (pts.empty()) return;
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
   cloud->reserve(pts.size());
@@ -123,26 +133,18 @@ void LandmarkDetector::cluster() {
   ece.setInputCloud(cloud);
   ece.extract(clusters);
 
-  // Every finite window point in the plane, for the isolation ring.
-  pcl::PointCloud<pcl::PointXYZ>::Ptr plane(new pcl::PointCloud<pcl::PointXYZ>);
-  std::vector<float> plane_rcs;
-  for (const auto& s : all_)
-    for (const auto& p : s) {
-      plane->push_back(pcl::PointXYZ(p.x, p.y, 0.0f));
-      plane_rcs.push_back(p.rcs);
-    }
-  pcl::KdTreeFLANN<pcl::PointXYZ> plane_tree;
-  plane_tree.setInputCloud(plane);
-  std::vector<int> idx;
-  std::vector<float> d2;
-
-  for (const auto& c : clusters) {
+  // First the gates that need only the cluster itself.
+  using V = ClusterInfo::Verdict;
+  std::vector<ClusterInfo> infos(clusters.size());
+  std::vector<double> rcs_sums(clusters.size(), 0.0);
+  std::vector<int> owner(plane->size(), -1);  // per plane point: the candidate cluster it belongs to
+  for (size_t ci = 0; ci < clusters.size(); ++ci) {
+    const auto& c = clusters[ci];
     ++stats_.clusters;
     const size_t n = c.indices.size();
-    if (n < static_cast<size_t>(o_.min_points)) {
-      ++stats_.rejected_few_points;
-      continue;
-    }
+    ClusterInfo& info = infos[ci];
+    info.points = n;
+    if (n < static_cast<size_t>(o_.min_points)) continue;
     std::set<uint32_t> scans;
     double sx = 0, sy = 0, sr = 0, srr = 0;
     for (int i : c.indices) {
@@ -153,49 +155,78 @@ void LandmarkDetector::cluster() {
       sr += p.rcs;
       srr += static_cast<double>(p.rcs) * p.rcs;
     }
-    ClusterInfo info;
-    info.points = n;
+    rcs_sums[ci] = sr;
     info.cycles = scans.size();
-    const double cx = sx / n, cy = sy / n, mean_rcs = sr / n;
-    info.x = cx;
-    info.y = cy;
-    info.rcs = mean_rcs;
-    info.rcs_sd = std::sqrt(std::max(srr / n - mean_rcs * mean_rcs, 0.0));
+    info.x = sx / n;
+    info.y = sy / n;
+    info.rcs = sr / n;
+    info.rcs_sd = std::sqrt(std::max(srr / n - info.rcs * info.rcs, 0.0));
     double ss = 0;
     for (int i : c.indices) {
       const Pt& p = pts[static_cast<size_t>(i)];
-      ss += (p.x - cx) * (p.x - cx) + (p.y - cy) * (p.y - cy);
+      ss += (p.x - info.x) * (p.x - info.x) + (p.y - info.y) * (p.y - info.y);
     }
     info.extent = std::sqrt(ss / n);
+    if (info.cycles < static_cast<size_t>(o_.min_cycles))
+      info.verdict = V::kFewCycles;
+    else if (info.extent > o_.max_extent)
+      info.verdict = V::kExtent;
+    else if (info.rcs < o_.min_mean_rcs)
+      info.verdict = V::kWeak;
+    if (info.verdict == V::kAccepted)
+      for (int i : c.indices) owner[static_cast<size_t>(plane_of[static_cast<size_t>(i)])] = static_cast<int>(ci);
+  }
+
+  pcl::KdTreeFLANN<pcl::PointXYZ> plane_tree;
+  plane_tree.setInputCloud(plane);
+  std::vector<int> idx;
+  std::vector<float> d2;
+  const double r_in2 = o_.ring_inner * o_.ring_inner;
+  for (size_t ci = 0; ci < clusters.size(); ++ci) {
+    ClusterInfo info = infos[ci];
+    const size_t n = info.points;
+    if (n < static_cast<size_t>(o_.min_points)) {
+      ++stats_.rejected_few_points;
+      continue;
+    }
+    const double cx = info.x, cy = info.y;
     const size_t within_outer = static_cast<size_t>(
         plane_tree.radiusSearch(pcl::PointXYZ(static_cast<float>(cx), static_cast<float>(cy), 0.0f), o_.ring_outer,
                                 idx, d2));
-    const double r_in2 = o_.ring_inner * o_.ring_inner;
+    // The ring's points; those of other candidate clusters by cluster.
     double ring_rcs = 0;
-    for (size_t k = 0; k < within_outer; ++k)
-      if (d2[k] > r_in2) {
-        ++info.ring;
-        ring_rcs += plane_rcs[static_cast<size_t>(idx[k])];
+    std::map<int, std::pair<size_t, double>> others;  // candidate cluster -> its ring points, their RCS sum
+    for (size_t k = 0; k < within_outer; ++k) {
+      if (d2[k] <= r_in2) continue;
+      const size_t j = static_cast<size_t>(idx[k]);
+      ++info.ring;
+      ring_rcs += plane_rcs[j];
+      if (owner[j] >= 0 && owner[j] != static_cast<int>(ci)) {
+        auto& e = others[owner[j]];
+        ++e.first;
+        e.second += plane_rcs[j];
+      }
+    }
+    if (!others.empty() && others.size() <= static_cast<size_t>(o_.ring_skip_candidates))
+      for (const auto& e : others) {
+        info.ring -= e.second.first;
+        ring_rcs -= e.second.second;
       }
     info.ring_rcs = info.ring ? ring_rcs / info.ring : -100.0;
-    using V = ClusterInfo::Verdict;
-    if (info.cycles < static_cast<size_t>(o_.min_cycles)) {
-      info.verdict = V::kFewCycles;
-      ++stats_.rejected_few_cycles;
-    } else if (info.extent > o_.max_extent) {
-      info.verdict = V::kExtent;
-      ++stats_.rejected_extent;
-    } else if (mean_rcs < o_.min_mean_rcs) {
-      info.verdict = V::kWeak;
-      ++stats_.rejected_weak;
-    } else if (static_cast<double>(info.ring) > o_.max_ring_ratio * static_cast<double>(n)) {
+    if (info.verdict == V::kAccepted && static_cast<double>(info.ring) > o_.max_ring_ratio * static_cast<double>(n))
       info.verdict = V::kCrowded;
-      ++stats_.rejected_crowded;
+    switch (info.verdict) {
+      case V::kFewCycles: ++stats_.rejected_few_cycles; break;
+      case V::kExtent: ++stats_.rejected_extent; break;
+      case V::kWeak: ++stats_.rejected_weak; break;
+      case V::kCrowded: ++stats_.rejected_crowded; break;
+      case V::kAccepted: break;
     }
     if (info.verdict != V::kAccepted) {
       last_clusters_.push_back(info);
       continue;
     }
+    const double sr = rcs_sums[ci];
     ++stats_.accepted;
     // The nearest landmark within association_distance (few landmarks: a linear search).
     int best = -1;

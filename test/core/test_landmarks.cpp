@@ -117,9 +117,9 @@ TEST(LandmarkDetector, ReflectorBesideACarIsCrowdedButRcsAxisKeepsItApart) {
   EXPECT_NEAR(loose.landmarks()[0].y, -2.5, 0.05);
 }
 
-TEST(LandmarkDetector, TwoReflectorsOneMetreApartStayTwo) {
-  LandmarkOptions o;
-  o.max_ring_ratio = 1e6;  // they are each other's ring
+namespace {
+// The garage's north-east pair (0.78 m apart, 0.08 m edges): each is inside the other's ring.
+std::vector<Landmark> runPair(const LandmarkOptions& o, LandmarkStats* st = nullptr) {
   LandmarkDetector det(o);
   std::mt19937 rng(11);
   std::vector<LandmarkInput> s;
@@ -132,12 +132,50 @@ TEST(LandmarkDetector, TwoReflectorsOneMetreApartStayTwo) {
     det.addScan(k * 0.05, s);
   }
   det.flush();
-  const auto lms = det.landmarks();
+  if (st) *st = det.stats();
+  return det.landmarks();
+}
+}  // namespace
+
+TEST(LandmarkDetector, TwoReflectorsOneMetreApartStayTwo) {
+  LandmarkOptions o;  // the defaults: the ring leaves out the other reflector's points
+  ASSERT_EQ(o.ring_skip_candidates, 1);
+  LandmarkStats st;
+  const auto lms = runPair(o, &st);
   ASSERT_EQ(lms.size(), 2u);
+  EXPECT_EQ(st.rejected_crowded, 0u);
   const DetectionScore sc = scoreLandmarks({{lms[0].x, lms[0].y}, {lms[1].x, lms[1].y}}, {{41.2, 19.6}, {42.0, 19.0}}, 0.3);
   EXPECT_EQ(sc.true_positives, 2u);
   EXPECT_DOUBLE_EQ(sc.precision, 1.0);
   EXPECT_DOUBLE_EQ(sc.recall, 1.0);
+  // Counting them in each other's ring, the isolation test refuses both.
+  o.ring_skip_candidates = 0;
+  EXPECT_TRUE(runPair(o, &st).empty());
+  EXPECT_GT(st.rejected_crowded, 0u);
+  // ... unless the ring is not tested at all.
+  o.max_ring_ratio = 1e6;
+  EXPECT_EQ(runPair(o).size(), 2u);
+}
+
+TEST(LandmarkDetector, ACarCornerStaysCrowdedWhenTheRingSkipsCandidates) {
+  // A corner as strong as a reflector where two car sides meet: its ring holds the sides' weaker
+  // points, which are no candidates (below min_mean_rcs), so skipping candidates does not free it.
+  LandmarkOptions o;
+  LandmarkDetector det(o);
+  std::mt19937 rng(13);
+  std::vector<LandmarkInput> s;
+  for (int k = 0; k < 200; ++k) {
+    s.clear();
+    for (int i = 0; i < 3; ++i) addReflector(s, rng, 10.0, -3.0, 15.0, 0.03);
+    addCarSide(s, 10.5, 14.5, -3.0, 6.0);                 // the long side, east of the corner
+    for (double y = -2.5; y <= -1.2 + 1e-9; y += 0.25)    // the short side, north of it
+      s.push_back({10.0f, static_cast<float>(y), 6.0f});
+    det.addScan(k * 0.05, s);
+  }
+  det.flush();
+  EXPECT_TRUE(det.landmarks().empty());
+  EXPECT_GT(det.stats().rejected_crowded, 0u);
+  EXPECT_EQ(det.stats().accepted, 0u);
 }
 
 TEST(LandmarkDetector, NonFinitePointsAreCountedNotClustered) {

@@ -11,7 +11,10 @@
 // (mean RCS >= min_mean_rcs) and isolated: the ring ring_inner..ring_outer
 // around its centroid holds at most max_ring_ratio points (of the whole window,
 // weak ones too) per cluster point, which a car's or a wall's scattering
-// centres do not leave empty. Accepted clusters are associated with the
+// centres do not leave empty. The ring leaves out the points of up to
+// ring_skip_candidates other clusters that pass the scan, extent and RCS
+// gates themselves: a second reflector 0.8 m away is not clutter, a row of
+// strong scatterers (a car side, a corrugated wall) is. Accepted clusters are associated with the
 // nearest landmark within association_distance (its position: the mean of its
 // accepted clusters' centroids) or start a new one. Every cluster is counted
 // by what happened to it.
@@ -40,7 +43,11 @@ struct LandmarkOptions {
   double min_mean_rcs = 12.0;         // dBsm, mean RCS a cluster needs
   double ring_inner = 0.3;             // m: the ring around a cluster's centroid ...
   double ring_outer = 1.0;             // m: ... out to here, over all window points (weak ones too) ...
-  double max_ring_ratio = 0.8;         // ... may hold at most this many points per cluster point (isolation)
+  double max_ring_ratio = 0.4;         // ... may hold at most this many points per cluster point (isolation)
+  int ring_skip_candidates = 1;        // up to this many other clusters in the ring that pass the scan,
+                                       // extent and RCS gates are left out of it (a second reflector
+                                       // beside one); more, and the ring counts them all (a row of
+                                       // strong scatterers is clutter)
   double association_distance = 0.5;   // m, a cluster within this of a landmark updates it
   int min_observations = 7;            // accepted clusters before a landmark is reported (7 clusterings
                                        // 5 scans apart: 2.5 s at the 72 ms cycle)
@@ -111,8 +118,8 @@ class LandmarkDetector {
   void cluster();
 
   LandmarkOptions o_;
-  std::deque<std::vector<Pt>> window_;  // the last `window` scans' points at or above min_point_rcs
-  std::deque<std::vector<Pt>> all_;     // all their finite points (the isolation test)
+  std::deque<std::vector<Pt>> all_;  // the last `window` scans' finite points (those at or above
+                                     // min_point_rcs are clustered; all of them make the isolation ring)
   uint32_t scan_index_ = 0;
   Time last_stamp_ = 0;
   bool dirty_ = false;  // scans since the last clustering

@@ -207,6 +207,7 @@ if(CATKIN_ENABLE_TESTING)
   radar_slam_add_pytest(floorplan_reach test/python/test_floorplan_reach.py)
   radar_slam_add_pytest(edge_error test/python/test_edge_error.py)
   radar_slam_add_pytest(plot_trajectories test/python/test_plot_trajectories.py)
+  radar_slam_add_pytest(plot_landmarks test/python/test_plot_landmarks.py evaluate_landmarks)
   radar_slam_add_pytest(evaluate_ego_motion test/python/test_evaluate_ego_motion.py)
   radar_slam_add_pytest(evaluate_landmarks test/python/test_evaluate_landmarks.py evaluate_landmarks)
   radar_slam_add_pytest(ghost_geometry test/python/test_ghost_geometry.py radar_slam_offline)
@@ -418,6 +419,7 @@ if(CATKIN_ENABLE_TESTING)
     AGGREGATOR_BIN="$<TARGET_FILE:can_aggregator>")
   add_dependencies(test_node_faults can_aggregator ddaf mrpt_graphslam)
   add_rostest(test/launch/node_fault_tf.test DEPENDENCIES test_node_faults)
+  add_rostest(test/launch/node_fault_landmarks_tf.test DEPENDENCIES test_node_faults radar_landmarks)
   add_rostest(test/launch/node_fault_loop.test DEPENDENCIES test_node_faults)
   add_rostest(test/launch/node_fault_can_down.test DEPENDENCIES test_node_faults)
   add_rostest_gtest(test_replay_e2e test/launch/replay_e2e_nodes.test test/ros/test_replay_e2e.cpp)
@@ -474,6 +476,7 @@ install(PROGRAMS
     ${RADAR_SLAM_REPO}/scripts/carmen_to_bag ${RADAR_SLAM_REPO}/scripts/relation_error
     ${RADAR_SLAM_REPO}/scripts/floorplan_reach ${RADAR_SLAM_REPO}/scripts/edge_error
     ${RADAR_SLAM_REPO}/scripts/plot_trajectories ${RADAR_SLAM_REPO}/scripts/compare_runs
+    ${RADAR_SLAM_REPO}/scripts/plot_landmarks
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY ${RADAR_SLAM_REPO}/scripts/lib DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   PATTERN "__pycache__" EXCLUDE)

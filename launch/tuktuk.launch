@@ -15,6 +15,7 @@
   <arg name="output_dir" default="" doc="SLAM: write map, trajectory and graph here on shutdown"/>
   <arg name="rviz" default="false" doc="start rviz with config/radar_slam.rviz"/>
   <arg name="landmarks" default="true" doc="corner-reflector landmarks (radar_landmarks) on ddaf/points"/>
+  <arg name="landmarks_frame" default="" doc="frame the landmarks are clustered in (map: SLAM's; empty: odom, the frame of ddaf/points)"/>
   <arg name="radar_velocity" default="false" doc="Doppler ego-motion (radar_ego_motion) fused in the odometry EKF"/>
 
   <param name="use_sim_time" value="false"/>
@@ -46,6 +47,7 @@
     <arg name="nodelet" value="$(arg nodelet)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="start_manager" value="false"/>
+    <arg name="fixed_frame" value="$(arg landmarks_frame)"/>
   </include>
   <include if="$(arg rviz)" file="$(find radar_slam)/launch/rviz.launch"/>
 </launch>

@@ -56,7 +56,9 @@ const char* kHelp =
     "  --set ddaf.KEY=V         converter option (radar_slam_offline --help)\n"
     "  --set ghost.KEY=V        behind-a-surface ghost rejection before DDAF (radar_slam_offline --help),\n"
     "                           e.g. --set ghost.enabled=true\n"
-    "  --json FILE              also write the figures as JSON\n"
+    "  --json FILE              also write the figures as JSON, with the true reflectors (name, x, y,\n"
+    "                           nearest_landmark) and the landmarks (id, x, y, rcs, observations,\n"
+    "                           within_radius): scripts/plot_landmarks draws them\n"
     "  --landmarks-csv FILE     write the landmarks: id,x,y,var_x,cov_xy,var_y,rcs,observations,points,matched\n"
     "  --clusters-csv FILE      write every clustering's clusters of min_points or more:\n"
     "                           stamp,x,y,points,cycles,extent,rcs,rcs_sd,ring,verdict,truth_distance\n"
@@ -310,6 +312,28 @@ int main(int argc, char** argv) {
       Json by_threshold = Json::object();
       for (size_t i = 0; i < thresholds.size(); ++i) by_threshold[fmt(thresholds[i], 1)] = obj(ts[i]);
       j["rcs_threshold"] = by_threshold;
+      // The true reflectors and the landmarks themselves (scripts/plot_landmarks draws them).
+      Json refl = Json::array();
+      for (size_t k = 0; k < truth.size(); ++k) {
+        double best = -1;
+        for (const auto& l : lm_pts) {
+          const double d = std::hypot(l.x - truth[k].x, l.y - truth[k].y);
+          if (best < 0 || d < best) best = d;
+        }
+        refl.push_back(Json{{"name", truth_names[k]},
+                            {"x", truth[k].x},
+                            {"y", truth[k].y},
+                            {"nearest_landmark", best < 0 ? Json(nullptr) : Json(best)}});
+      }
+      j["reflectors"] = refl;
+      Json lj = Json::array();
+      for (const auto& l : lms) {
+        bool matched = false;
+        for (const auto& t : truth) matched = matched || std::hypot(l.x - t.x, l.y - t.y) <= radius;
+        lj.push_back(Json{{"id", l.id}, {"x", l.x}, {"y", l.y}, {"rcs", l.rcs}, {"observations", l.observations},
+                          {"within_radius", matched}});
+      }
+      j["landmarks"] = lj;
       f << j.dump(2, ' ', false, Json::error_handler_t::replace) << "\n";
       f.close();
       af.commit();

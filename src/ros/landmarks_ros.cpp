@@ -2,6 +2,7 @@
 
 #include <pcl_conversions/pcl_conversions.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "radar_slam/ros/conversions.h"
@@ -17,6 +18,11 @@ const OptionTable<LandmarksRosOptions>& LandmarksRosOptions::table() {
     t.include(LandmarkOptions::table(), [](O& o) -> LandmarkOptions& { return o.landmarks; });
     t.real("marker_scale", [](O& o) -> double& { return o.marker_scale; }, 0.0, 10.0, "m",
            "diameter of a landmark's sphere in rviz", false, true);
+    t.text("fixed_frame", [](O& o) -> std::string& { return o.fixed_frame; },
+           "cluster in this frame (e.g. map: SLAM's corrected frame; tf at each cloud's stamp); empty: the "
+           "frame of ddaf/points (odom)");
+    t.integer("tf_queue", [](O& o) -> int& { return o.tf_queue; }, 1, 10000, "clouds",
+              "clouds that may wait for their transform into fixed_frame");
     return t;
   }();
   return t;
@@ -51,6 +57,20 @@ radar_slam::RadarLandmarkArray toLandmarkArray(const std::vector<Landmark>& lms,
     a.landmarks.push_back(m);
   }
   return a;
+}
+
+std::vector<LandmarkInput> transformInputs(const std::vector<LandmarkInput>& in, const std::vector<float>& z,
+                                           const geometry_msgs::Transform& t) {
+  const Eigen::Quaterniond q(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z);
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+  const Eigen::Vector3d o(t.translation.x, t.translation.y, t.translation.z);
+  std::vector<LandmarkInput> out;
+  out.reserve(in.size());
+  for (size_t i = 0; i < in.size(); ++i) {
+    const Eigen::Vector3d p = R * Eigen::Vector3d(in[i].x, in[i].y, i < z.size() ? z[i] : 0.0f) + o;
+    out.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()), in[i].rcs});
+  }
+  return out;
 }
 
 visualization_msgs::MarkerArray toLandmarkMarkers(const std::vector<Landmark>& lms, const std_msgs::Header& header,
@@ -116,10 +136,38 @@ LandmarksRos::LandmarksRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   det_ = std::make_unique<LandmarkDetector>(options_.landmarks);
   markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("radar/landmarks", 2, true);
   array_pub_ = nh.advertise<radar_slam::RadarLandmarkArray>("radar/landmark_array", 2, true);
-  sub_ = nh.subscribe("ddaf/points", 20, &LandmarksRos::onPoints, this);
+  if (options_.fixed_frame.empty()) {
+    sub_ = nh.subscribe("ddaf/points", 20, &LandmarksRos::onPoints, this);
+  } else {
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+    filtered_sub_.subscribe(nh, "ddaf/points", 20);
+    tf_filter_ = std::make_unique<tf2_ros::MessageFilter<sensor_msgs::PointCloud2>>(
+        filtered_sub_, *tf_buffer_, options_.fixed_frame, static_cast<uint32_t>(options_.tf_queue), nh);
+    tf_filter_->registerCallback(&LandmarksRos::onPoints, this);
+    tf_filter_->registerFailureCallback(
+        [this](const sensor_msgs::PointCloud2::ConstPtr& m, tf2_ros::filter_failure_reasons::FilterFailureReason r) {
+          onTfDropped(m, r);
+        });
+  }
   updater_.setHardwareID("radar_slam landmarks");
   updater_.add("Radar landmarks", this, &LandmarksRos::diagnose);
   diag_timer_ = nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
+}
+
+void LandmarksRos::onTfDropped(const sensor_msgs::PointCloud2::ConstPtr& msg,
+                               tf2_ros::filter_failure_reasons::FilterFailureReason r) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++received_;
+  ++tf_dropped_;
+  const std::string why =
+      r == tf2_ros::filter_failure_reasons::OutTheBack ? std::string("older than the tf buffer")
+      : r == tf2_ros::filter_failure_reasons::EmptyFrameID
+          ? std::string("empty frame_id")
+          : "pushed out of the queue (" + std::to_string(options_.tf_queue) + " clouds waiting, ~tf_queue)";
+  last_problem_ = "ddaf/points at " + std::to_string(msg->header.stamp.toSec()) + " (frame '" + msg->header.frame_id +
+                  "'): no tf into '" + options_.fixed_frame + "': " + why + "; cloud dropped";
+  ROS_WARN_THROTTLE(5.0, "radar_landmarks: %s", last_problem_.c_str());
 }
 
 void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
@@ -133,6 +181,18 @@ void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     ROS_WARN_THROTTLE(5.0, "radar_landmarks: %s", last_problem_.c_str());
     return;
   }
+  geometry_msgs::TransformStamped to_fixed;
+  if (tf_buffer_) {
+    try {
+      to_fixed = tf_buffer_->lookupTransform(options_.fixed_frame, msg->header.frame_id, msg->header.stamp);
+    } catch (const tf2::TransformException& e) {
+      ++tf_failed_;
+      last_problem_ = std::string("ddaf/points: tf lookup into '") + options_.fixed_frame + "' failed: " + e.what() +
+                      "; cloud dropped";
+      ROS_WARN_THROTTLE(5.0, "radar_landmarks: %s", last_problem_.c_str());
+      return;
+    }
+  }
   if (!frame_.empty() && msg->header.frame_id != frame_) {
     // Landmarks of one frame cannot be updated from another: start again.
     ++frame_changes_;
@@ -141,7 +201,12 @@ void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     ROS_WARN("radar_landmarks: %s", last_problem_.c_str());
   }
   frame_ = msg->header.frame_id;
-  if (!last_stamp_.isZero() && msg->header.stamp < last_stamp_) {
+  if (tf_filter_ && !last_stamp_.isZero() && msg->header.stamp < last_stamp_ &&
+      (last_stamp_ - msg->header.stamp).toSec() <= kTfReorderTolerance) {
+    // The tf filter lets waiting clouds go in the order their transforms come, not their stamps': a
+    // cloud a little older than the last is used (the window is a set of scans), not taken for a reset.
+    ++out_of_order_;
+  } else if (!last_stamp_.isZero() && msg->header.stamp < last_stamp_) {
     // A looping replay or a restarted clock: the odometry frame starts again,
     // so the landmarks of the old one are cleared, as the other nodes reset.
     ++time_resets_;
@@ -149,18 +214,26 @@ void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     last_problem_ = "ddaf/points stamp went back " + std::to_string((last_stamp_ - msg->header.stamp).toSec()) +
                     " s: landmarks cleared";
     ROS_WARN("radar_landmarks: %s", last_problem_.c_str());
+    last_stamp_ = msg->header.stamp;  // the new clock
   }
-  last_stamp_ = msg->header.stamp;
+  if (last_stamp_.isZero() || msg->header.stamp > last_stamp_) last_stamp_ = msg->header.stamp;
   pcl::PointCloud<PclBeamPoint> cloud;
   pcl::fromROSMsg(*msg, cloud);
   std::vector<LandmarkInput> in;
+  std::vector<float> z;
   in.reserve(cloud.size());
-  for (const auto& p : cloud.points) in.push_back({p.x, p.y, p.rcs});
+  z.reserve(cloud.size());
+  for (const auto& p : cloud.points) {
+    in.push_back({p.x, p.y, p.rcs});
+    z.push_back(p.z);
+  }
+  if (tf_buffer_) in = ros_conv::transformInputs(in, z, to_fixed.transform);
   const uint64_t before = det_->stats().clusterings;
   det_->addScan(ros_conv::fromRos(msg->header.stamp), in);
   if (det_->stats().clusterings == before) return;  // publish after each clustering only
   const auto lms = det_->landmarks();
   std_msgs::Header h = msg->header;
+  if (tf_buffer_) h.frame_id = options_.fixed_frame;
   markers_pub_.publish(ros_conv::toLandmarkMarkers(lms, h, options_.marker_scale));
   array_pub_.publish(ros_conv::toLandmarkArray(lms, h));
 }
@@ -172,6 +245,10 @@ void LandmarksRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("bad clouds", bad_clouds_);
   s.add("frame changes", frame_changes_);
   s.add("time resets", time_resets_);
+  s.add("fixed frame", options_.fixed_frame.empty() ? frame_ + " (the clouds')" : options_.fixed_frame);
+  s.add("clouds dropped by tf", tf_dropped_);
+  s.add("tf lookups failed", tf_failed_);
+  s.add("clouds out of order after waiting for tf", out_of_order_);
   s.add("points", st.points);
   s.add("points below min_point_rcs or non-finite", st.points_weak);
   s.add("clusterings", st.clusterings);

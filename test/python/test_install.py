@@ -92,7 +92,7 @@ def test_tools_use_installed_config(install_dir):
     assert "--gt" in r.stdout
     # Every report tool the README documents runs from the install space (its
     # scripts/lib installed beside it).
-    for tool in ("relation_error", "floorplan_reach", "edge_error", "plot_trajectories", "compare_runs",
+    for tool in ("relation_error", "floorplan_reach", "edge_error", "plot_trajectories", "plot_landmarks", "compare_runs",
                  "evaluate_ego_motion", "validate_bag"):
         r = _sh(install_dir, f"rosrun radar_slam {tool} --help")
         assert "usage" in r.stdout.lower(), (tool, r.stdout)

@@ -76,3 +76,37 @@ TEST(LandmarksRos, MarkersClearFirstThenSphereEllipseLabelPerLandmark) {
   EXPECT_GT(std::fabs(yaw), 0.1);
   EXPECT_NE(m.markers[3].text.find("L3"), std::string::npos);
 }
+
+TEST(LandmarksRos, PointsMoveIntoTheFixedFrameByTheFullTransform) {
+  // map <- odom: 90 degrees about z and (2, -1, 0.5). A point's z takes no part in x and y under a yaw, but
+  // a tilted transform mixes it in: the full 3-D transform is used.
+  geometry_msgs::Transform t;
+  t.translation.x = 2.0;
+  t.translation.y = -1.0;
+  t.translation.z = 0.5;
+  t.rotation.z = std::sin(M_PI / 4);
+  t.rotation.w = std::cos(M_PI / 4);
+  const std::vector<LandmarkInput> in{{1.0f, 0.0f, 15.0f}, {0.0f, 3.0f, -2.5f}};
+  const auto out = ros_conv::transformInputs(in, {0.0f, 0.64f}, t);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_NEAR(out[0].x, 2.0, 1e-6);
+  EXPECT_NEAR(out[0].y, 0.0, 1e-6);
+  EXPECT_FLOAT_EQ(out[0].rcs, 15.0f);
+  EXPECT_NEAR(out[1].x, -1.0, 1e-6);
+  EXPECT_NEAR(out[1].y, -1.0, 1e-6);
+  EXPECT_FLOAT_EQ(out[1].rcs, -2.5f);
+  geometry_msgs::Transform tilt;
+  tilt.rotation.x = 0.5;
+  tilt.rotation.y = 0.5;
+  tilt.rotation.z = 0.5;
+  tilt.rotation.w = 0.5;  // the rotation taking x to y, y to z and z to x
+  const auto o2 = ros_conv::transformInputs({{1.0f, 2.0f, 0.0f}}, {3.0f}, tilt);
+  EXPECT_NEAR(o2[0].x, 3.0, 1e-6);  // z -> x
+  EXPECT_NEAR(o2[0].y, 1.0, 1e-6);  // x -> y
+  // A missing z is taken as 0, and an identity leaves the points as they are.
+  geometry_msgs::Transform id;
+  id.rotation.w = 1.0;
+  const auto o3 = ros_conv::transformInputs(in, {}, id);
+  EXPECT_FLOAT_EQ(o3[1].x, 0.0f);
+  EXPECT_FLOAT_EQ(o3[1].y, 3.0f);
+}

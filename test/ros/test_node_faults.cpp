@@ -6,6 +6,8 @@
 //    and stops tf for a while.
 //  - node_fault_can_down.test: can_aggregator, started here on a SocketCAN
 //    interface that cannot be opened.
+//  - node_fault_landmarks_tf.test: radar_landmarks in map; this test is its
+//    tf map -> odom and its ddaf/points, and stops tf for a while.
 //  - node_fault_loop.test: rosbag play -l of the bundled bag's first seconds,
 //    looping, through ddaf, radar_landmarks and mrpt_graphslam.
 // Waits have generous limits; nothing here asserts a speed.
@@ -13,6 +15,8 @@
 #include <gtest/gtest.h>
 #include <nav_msgs/Path.h>
 #include <radar_slam/RadarDetectionArray.h>
+#include <radar_slam/RadarLandmarkArray.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/LaserScan.h>
@@ -323,6 +327,127 @@ TEST(NodeFaults, DdafCountsTfFailuresAndResumes) {
   EXPECT_EQ(Diagnostics::count(end, "clouds waiting for tf"), 0u);
   ros::WallDuration(0.3).sleep();
   EXPECT_EQ(scans, size_t(before + after));
+}
+
+// ddaf/points as the ddaf node writes them (x y z rcs t), in odom: three beams on one reflector at (1, 2).
+sensor_msgs::PointCloud2 beamCloud(ros::Time stamp) {
+  sensor_msgs::PointCloud2 c;
+  c.header.stamp = stamp;
+  c.header.frame_id = "odom";
+  sensor_msgs::PointCloud2Modifier m(c);
+  m.setPointCloud2Fields(5, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z", 1,
+                         sensor_msgs::PointField::FLOAT32, "rcs", 1, sensor_msgs::PointField::FLOAT32, "t", 1,
+                         sensor_msgs::PointField::FLOAT32);
+  m.resize(3);
+  sensor_msgs::PointCloud2Iterator<float> x(c, "x"), y(c, "y"), z(c, "z"), rcs(c, "rcs"), t(c, "t");
+  for (int i = 0; i < 3; ++i, ++x, ++y, ++z, ++rcs, ++t) {
+    *x = 1.0f + 0.01f * i;
+    *y = 2.0f - 0.01f * i;
+    *z = 0.5f;
+    *rcs = 20.0f;
+    *t = 0.0f;
+  }
+  return c;
+}
+
+// ~fixed_frame map: the landmarks come out in map, moved by tf map -> odom at each cloud's stamp. Without
+// tf the clouds wait (tf_queue 5); those pushed out of the queue are counted and named; when tf is back the
+// waiting ones are used, so every cloud is either used or counted.
+TEST(NodeFaults, LandmarksInMapWaitForTfAndCountWhatItDrops) {
+  ros::NodeHandle nh;
+  Diagnostics diag(nh);
+  std::mutex mu;
+  radar_slam::RadarLandmarkArray last;
+  std::atomic<size_t> arrays{0};
+  auto sub = nh.subscribe<radar_slam::RadarLandmarkArray>("radar/landmark_array", 100,
+                                                          [&](const radar_slam::RadarLandmarkArray::ConstPtr& m) {
+                                                            std::lock_guard<std::mutex> l(mu);
+                                                            last = *m;
+                                                            ++arrays;
+                                                          });
+  auto cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("ddaf/points", 100);
+  std::atomic<bool> tf_on{true}, stop{false};
+  std::thread tf_thread;
+  struct Join {
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~Join() {
+      stop = true;
+      if (t.joinable()) t.join();
+    }
+  } join{stop, tf_thread};
+  tf_thread = std::thread([&] {
+    tf2_ros::TransformBroadcaster br;
+    while (!stop) {
+      if (tf_on) {
+        geometry_msgs::TransformStamped t;  // map -> odom: 90 degrees and (10, 0)
+        t.header.stamp = ros::Time::now();
+        t.header.frame_id = "map";
+        t.child_frame_id = "odom";
+        t.transform.translation.x = 10.0;
+        t.transform.rotation.z = std::sin(M_PI / 4);
+        t.transform.rotation.w = std::cos(M_PI / 4);
+        br.sendTransform(t);
+      }
+      ros::WallDuration(0.01).sleep();
+    }
+  });
+  ASSERT_TRUE(waitFor([&] { return cloud_pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 20.0));
+  ros::WallDuration(1.0).sleep();  // tf history before the first cloud
+  auto publish = [&](int n, double every) {
+    for (int i = 0; i < n; ++i) {
+      cloud_pub.publish(beamCloud(ros::Time::now() - ros::Duration(0.03)));
+      ros::WallDuration(every).sleep();
+    }
+  };
+  const int before = 8, during = 9, queue = 5;
+  publish(before, 0.1);
+  ASSERT_TRUE(waitFor([&] { return Diagnostics::count(diag.byPrefix("Radar landmarks"), "clouds") == size_t(before); },
+                      10.0));
+  ASSERT_TRUE(waitFor([&] {
+    std::lock_guard<std::mutex> l(mu);
+    return !last.landmarks.empty();
+  }, 10.0));
+  {
+    std::lock_guard<std::mutex> l(mu);
+    EXPECT_EQ(last.header.frame_id, "map");
+    ASSERT_EQ(last.landmarks.size(), 1u);
+    // (1, 2) in odom, turned 90 degrees and moved by (10, 0): (8, 1) in map.
+    EXPECT_NEAR(last.landmarks[0].position.x, 8.0, 0.05);
+    EXPECT_NEAR(last.landmarks[0].position.y, 1.01, 0.05);
+  }
+  EXPECT_EQ(Diagnostics::value(diag.byPrefix("Radar landmarks"), "fixed frame"), "map");
+
+  tf_on = false;
+  ros::WallDuration(0.3).sleep();
+  publish(during, 0.1);
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return Diagnostics::count(diag.byPrefix("Radar landmarks"), "clouds dropped by tf") == size_t(during - queue);
+      },
+      10.0))
+      << Diagnostics::value(diag.byPrefix("Radar landmarks"), "clouds dropped by tf");
+  const auto gap = diag.byPrefix("Radar landmarks");
+  EXPECT_NE(Diagnostics::value(gap, "last problem").find("no tf into 'map'"), std::string::npos)
+      << Diagnostics::value(gap, "last problem");
+  EXPECT_NE(Diagnostics::value(gap, "last problem").find("pushed out of the queue"), std::string::npos)
+      << Diagnostics::value(gap, "last problem");
+
+  tf_on = true;
+  // The 5 that waited are used once tf after their stamps is known: every cloud used or counted.
+  ASSERT_TRUE(waitFor(
+      [&] { return Diagnostics::count(diag.byPrefix("Radar landmarks"), "clouds") == size_t(before + during); }, 10.0))
+      << Diagnostics::value(diag.byPrefix("Radar landmarks"), "clouds");
+  const auto end = diag.byPrefix("Radar landmarks");
+  EXPECT_EQ(Diagnostics::count(end, "clouds dropped by tf"), size_t(during - queue));
+  EXPECT_EQ(Diagnostics::count(end, "tf lookups failed"), 0u);
+  EXPECT_EQ(Diagnostics::count(end, "bad clouds"), 0u);
+  // Released in the order their transforms came, the waiting clouds are not taken for a replay's time reset.
+  EXPECT_EQ(Diagnostics::count(end, "time resets"), 0u);
+  EXPECT_LE(Diagnostics::count(end, "clouds out of order after waiting for tf"), size_t(queue));
+  std::lock_guard<std::mutex> l(mu);
+  ASSERT_EQ(last.landmarks.size(), 1u);  // the landmark of before the gap, still there
+  EXPECT_NEAR(last.landmarks[0].position.x, 8.0, 0.05);
 }
 
 // rosbag play -l: sim time jumps back at every wrap. ddaf and the SLAM each

@@ -21,6 +21,7 @@
   <arg name="player_args" default="" doc="more rosbag play options, after the bag: e.g. '--wait-for-subscribers --topics /tf /tf_static odometry radar/points' plays only those topics and starts once each has a subscriber (the nodes are up however long they took to start)"/>
   <arg name="landmarks" default="true" doc="corner-reflector landmarks (radar_landmarks) on ddaf/points"/>
   <arg name="landmarks_frame" default="" doc="frame the landmarks are clustered in (map: SLAM's; empty: odom, the frame of ddaf/points)"/>
+  <arg name="landmarks_trajectory" default="" doc="nav_msgs/Path by which every landmark observation is placed again (robot_trajectory: SLAM's; empty: off)"/>
 
   <param name="use_sim_time" value="$(arg use_sim_time)"/>
   <node unless="$(arg keep_alive)" pkg="rosbag" type="play" name="player" output="screen" required="true"
@@ -48,6 +49,7 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="start_manager" value="false"/>
     <arg name="fixed_frame" value="$(arg landmarks_frame)"/>
+    <arg name="trajectory_topic" value="$(arg landmarks_trajectory)"/>
   </include>
   <include if="$(arg rviz)" file="$(find radar_slam)/launch/rviz.launch"/>
 </launch>

@@ -16,6 +16,7 @@
   <arg name="rviz" default="false" doc="start rviz with config/radar_slam.rviz"/>
   <arg name="landmarks" default="true" doc="corner-reflector landmarks (radar_landmarks) on ddaf/points"/>
   <arg name="landmarks_frame" default="" doc="frame the landmarks are clustered in (map: SLAM's; empty: odom, the frame of ddaf/points)"/>
+  <arg name="landmarks_trajectory" default="" doc="nav_msgs/Path by which every landmark observation is placed again (robot_trajectory: SLAM's; empty: off)"/>
   <arg name="radar_velocity" default="false" doc="Doppler ego-motion (radar_ego_motion) fused in the odometry EKF"/>
 
   <param name="use_sim_time" value="false"/>
@@ -48,6 +49,7 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="start_manager" value="false"/>
     <arg name="fixed_frame" value="$(arg landmarks_frame)"/>
+    <arg name="trajectory_topic" value="$(arg landmarks_trajectory)"/>
   </include>
   <include if="$(arg rviz)" file="$(find radar_slam)/launch/rviz.launch"/>
 </launch>

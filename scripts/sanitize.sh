@@ -32,7 +32,7 @@ tests=("$@")
 # and the manager would report their own); memory errors and undefined
 # behaviour in our nodelets still end the run. The same code runs as nodes,
 # with leak checking, in the other rostests.
-node_rostests=(node_fault_silent_radar node_fault_tf node_fault_landmarks_tf node_fault_loop node_fault_can_down aggregator_node
+node_rostests=(node_fault_silent_radar node_fault_tf node_fault_landmarks_tf node_fault_landmarks_path node_fault_loop node_fault_can_down aggregator_node
                aggregator_diagnostics)
 nodelet_rostests=()
 if [ "$quick" != 1 ]; then

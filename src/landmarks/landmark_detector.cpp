@@ -246,6 +246,7 @@ void LandmarkDetector::cluster() {
       landmarks_.push_back(l);
       sum_rcs_.push_back(0.0);
       moments_.push_back({{0, 0, 0, 0, 0}});
+      observations_.emplace_back();
       best = l.id;
     } else {
       ++stats_.associated;
@@ -260,6 +261,7 @@ void LandmarkDetector::cluster() {
     m[3] += cx * cy;
     m[4] += cy * cy;
     sum_rcs_[static_cast<size_t>(best)] += sr;
+    observations_[static_cast<size_t>(best)].push_back({last_stamp_, cx, cy, n, sr});
     ++l.observations;
     l.points += n;
     l.last_seen = last_stamp_;
@@ -273,6 +275,74 @@ void LandmarkDetector::cluster() {
     l.cov[1] = m[3] / k - l.x * l.y;
     l.cov[2] = std::max(m[4] / k - l.y * l.y, 0.0) + kFloor;
   }
+}
+
+namespace {
+// A landmark's mean, covariance and RCS from its observations (as cluster() keeps them incrementally).
+void summarise(Landmark& l, const std::vector<LandmarkObservation>& obs) {
+  double m[5] = {0, 0, 0, 0, 0}, rcs = 0;
+  uint64_t points = 0;
+  l.first_seen = obs.empty() ? 0 : obs.front().stamp;
+  l.last_seen = l.first_seen;
+  for (const auto& o : obs) {
+    m[0] += o.x;
+    m[1] += o.y;
+    m[2] += o.x * o.x;
+    m[3] += o.x * o.y;
+    m[4] += o.y * o.y;
+    rcs += o.rcs_sum;
+    points += o.points;
+    l.first_seen = std::min(l.first_seen, o.stamp);
+    l.last_seen = std::max(l.last_seen, o.stamp);
+  }
+  const double k = static_cast<double>(obs.size());
+  l.observations = static_cast<int>(obs.size());
+  l.points = points;
+  if (obs.empty()) return;
+  l.x = m[0] / k;
+  l.y = m[1] / k;
+  l.rcs = points ? rcs / static_cast<double>(points) : 0.0;
+  constexpr double kFloor = 0.02 * 0.02;
+  l.cov[0] = std::max(m[2] / k - l.x * l.x, 0.0) + kFloor;
+  l.cov[1] = m[3] / k - l.x * l.y;
+  l.cov[2] = std::max(m[4] / k - l.y * l.y, 0.0) + kFloor;
+}
+}  // namespace
+
+std::vector<Landmark> LandmarkDetector::placedLandmarks(const ObservationPlacer& place) const {
+  // Each landmark's observations, placed.
+  std::vector<Landmark> placed;
+  std::vector<std::vector<LandmarkObservation>> obs;
+  for (size_t k = 0; k < landmarks_.size(); ++k) {
+    std::vector<LandmarkObservation> o;
+    for (LandmarkObservation ob : observations_[k])
+      if (place(ob.stamp, ob.x, ob.y) && std::isfinite(ob.x) && std::isfinite(ob.y)) o.push_back(ob);
+    if (o.empty()) continue;
+    Landmark l;
+    l.id = landmarks_[k].id;
+    summarise(l, o);
+    placed.push_back(l);
+    obs.push_back(std::move(o));
+  }
+  // Merge landmarks that the placement brought together, lowest id first, until none is within reach.
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (size_t a = 0; a < placed.size() && !merged; ++a)
+      for (size_t b = a + 1; b < placed.size() && !merged; ++b)
+        if (std::hypot(placed[a].x - placed[b].x, placed[a].y - placed[b].y) <= o_.association_distance) {
+          obs[a].insert(obs[a].end(), obs[b].begin(), obs[b].end());
+          std::sort(obs[a].begin(), obs[a].end(),
+                    [](const LandmarkObservation& p, const LandmarkObservation& q) { return p.stamp < q.stamp; });
+          summarise(placed[a], obs[a]);
+          placed.erase(placed.begin() + static_cast<std::ptrdiff_t>(b));
+          obs.erase(obs.begin() + static_cast<std::ptrdiff_t>(b));
+          merged = true;
+        }
+  }
+  std::vector<Landmark> out;
+  for (const auto& l : placed)
+    if (l.observations >= o_.min_observations) out.push_back(l);
+  return out;
 }
 
 std::vector<Landmark> LandmarkDetector::landmarks() const {

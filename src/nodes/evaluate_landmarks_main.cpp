@@ -50,6 +50,9 @@ const char* kHelp =
     "                           (drifting odom frame, what the node sees without SLAM)\n"
     "  --poses-tum FILE         place the points with these poses instead (TUM: t x y z qx qy qz qw,\n"
     "                           e.g. radar_slam_offline's trajectory.tum: SLAM's map frame)\n"
+    "  --relocate-tum FILE      cluster with --poses (e.g. odometry, the live node's odom frame), then place\n"
+    "                           each landmark observation again with these poses at its time (SLAM's final\n"
+    "                           trajectory.tum: what radar_landmarks ~trajectory_topic does live)\n"
     "  --radius M               match radius (default 0.3)\n"
     "  --rcs-thresholds LIST    comma-separated dBsm (default 0,5,10,15,20)\n"
     "  --set landmarks.KEY=V    landmark option (keys below)\n"
@@ -90,7 +93,7 @@ int main(int argc, char** argv) {
   using namespace radar_slam;
   try {
     Cli cli(argc, argv,
-            {"bag", "scenario", "worlds", "config", "poses", "radius", "rcs-thresholds", "json", "landmarks-csv", "clusters-csv", "poses-tum"}, {},
+            {"bag", "scenario", "worlds", "config", "poses", "radius", "rcs-thresholds", "json", "landmarks-csv", "clusters-csv", "poses-tum", "relocate-tum"}, {},
             {"set"});
     if (cli.help()) {
       std::cout << kHelp << "\n--set keys (default, unit):\n";
@@ -124,7 +127,9 @@ int main(int argc, char** argv) {
     co.validate();
     // Outputs are checked before the run (never over an input, never after minutes of work).
     for (const char* opt : {"json", "landmarks-csv", "clusters-csv"})
-      if (cli.has(opt)) refuseOutputOverInput(cli.get(opt), {bag_path, config, cli.get("poses-tum")});
+      if (cli.has(opt)) refuseOutputOverInput(cli.get(opt), {bag_path, config, cli.get("poses-tum"), cli.get("relocate-tum")});
+    if (cli.has("relocate-tum") && cli.has("poses-tum"))
+      throw CliError("--relocate-tum: give the clustering's poses with --poses, not --poses-tum");
     LandmarkDetector det(lo);
 
     // The true reflectors, in the ground-truth frame (origin: the route's start pose).
@@ -147,9 +152,9 @@ int main(int argc, char** argv) {
     const std::string pose_topic = cli.has("poses-tum") ? cli.get("poses-tum")
                                    : poses == "ground_truth" ? "/ground_truth/odom" : "odometry";
     PoseHistory hist(1e12);
-    if (cli.has("poses-tum")) {
-      std::ifstream f(cli.get("poses-tum"));
-      if (!f) throw std::runtime_error(cli.get("poses-tum") + ": cannot open");
+    auto readTum = [](const std::string& path, PoseHistory& h) {
+      std::ifstream f(path);
+      if (!f) throw std::runtime_error(path + ": cannot open");
       std::string line;
       size_t n = 0;
       while (std::getline(f, line)) {
@@ -158,9 +163,15 @@ int main(int argc, char** argv) {
         std::istringstream ls(line);
         double t, x, y, z, qx, qy, qz, qw;
         if (!(ls >> t >> x >> y >> z >> qx >> qy >> qz >> qw) || !std::isfinite(t + x + y + qz + qw))
-          throw std::runtime_error(cli.get("poses-tum") + ":" + std::to_string(n) + ": not a TUM pose line");
-        hist.add(t, {x, y, wrapAngle(2.0 * std::atan2(qz, qw))});
+          throw std::runtime_error(path + ":" + std::to_string(n) + ": not a TUM pose line");
+        h.add(t, {x, y, wrapAngle(2.0 * std::atan2(qz, qw))});
       }
+      if (h.empty()) throw std::runtime_error(path + ": no poses");
+    };
+    PoseHistory relocate(1e12);
+    if (cli.has("relocate-tum")) readTum(cli.get("relocate-tum"), relocate);
+    if (cli.has("poses-tum")) {
+      readTum(cli.get("poses-tum"), hist);
     } else {
       rosbag::View v(bag, rosbag::TopicQuery(pose_topic));
       for (const auto& m : v) {
@@ -236,7 +247,23 @@ int main(int argc, char** argv) {
       clusters_file->commit();
     }
 
-    const std::vector<Landmark> lms = det.landmarks();
+    uint64_t unplaced = 0;
+    const std::vector<Landmark> lms =
+        !cli.has("relocate-tum") ? det.landmarks()
+                                 : det.placedLandmarks([&](Time t, double& x, double& y) {
+                                     Pose2D a, b;
+                                     if (!hist.at(t, a) || !relocate.at(t, b)) {
+                                       ++unplaced;
+                                       return false;
+                                     }
+                                     const Point2D p = transform(compose(b, inverse(a)), x, y);
+                                     x = p.x;
+                                     y = p.y;
+                                     return true;
+                                   });
+    if (cli.has("relocate-tum"))
+      std::printf("relocated with %s: %llu landmark observations without a pose there (left out)\n",
+                  cli.get("relocate-tum").c_str(), (unsigned long long)unplaced);
     std::vector<Point2D> lm_pts;
     for (const auto& l : lms) lm_pts.push_back({l.x, l.y});
     const DetectionScore ls = scoreLandmarks(lm_pts, truth, radius);

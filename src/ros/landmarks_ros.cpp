@@ -22,7 +22,12 @@ const OptionTable<LandmarksRosOptions>& LandmarksRosOptions::table() {
            "cluster in this frame (e.g. map: SLAM's corrected frame; tf at each cloud's stamp); empty: the "
            "frame of ddaf/points (odom)");
     t.integer("tf_queue", [](O& o) -> int& { return o.tf_queue; }, 1, 10000, "clouds",
-              "clouds that may wait for their transform into fixed_frame");
+              "clouds that may wait for their transform into fixed_frame (or base_frame)");
+    t.text("trajectory_topic", [](O& o) -> std::string& { return o.trajectory_topic; },
+           "nav_msgs/Path of base_frame in map (SLAM's robot_trajectory): every landmark observation is placed "
+           "again by the newest one, so the landmarks follow loop closures; empty: off (not with fixed_frame)");
+    t.text("base_frame", [](O& o) -> std::string& { return o.base_frame; },
+           "the vehicle frame of the trajectory and of tf (trajectory_topic)");
     return t;
   }();
   return t;
@@ -33,6 +38,11 @@ LandmarksRosOptions LandmarksRosOptions::fromParams(const ros::NodeHandle& pnh) 
   table().read(o, RosParamReader{pnh});
   table().checkBounds(o);
   o.landmarks.validate();
+  if (!o.trajectory_topic.empty() && !o.fixed_frame.empty())
+    throw OptionError("~trajectory_topic: '" + o.trajectory_topic + "' places the landmarks in the trajectory's frame; "
+                      "~fixed_frame ('" + o.fixed_frame + "') cannot be set with it");
+  if (!o.trajectory_topic.empty() && o.base_frame.empty())
+    throw OptionError("~base_frame: empty (the trajectory_topic's vehicle frame)");
   return o;
 }
 
@@ -136,14 +146,19 @@ LandmarksRos::LandmarksRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   det_ = std::make_unique<LandmarkDetector>(options_.landmarks);
   markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("radar/landmarks", 2, true);
   array_pub_ = nh.advertise<radar_slam::RadarLandmarkArray>("radar/landmark_array", 2, true);
-  if (options_.fixed_frame.empty()) {
+  const std::string target = !options_.fixed_frame.empty() ? options_.fixed_frame
+                             : !options_.trajectory_topic.empty() ? options_.base_frame
+                                                                  : std::string();
+  if (!options_.trajectory_topic.empty())
+    path_sub_ = nh.subscribe(options_.trajectory_topic, 2, &LandmarksRos::onPath, this);
+  if (target.empty()) {
     sub_ = nh.subscribe("ddaf/points", 20, &LandmarksRos::onPoints, this);
   } else {
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
     filtered_sub_.subscribe(nh, "ddaf/points", 20);
     tf_filter_ = std::make_unique<tf2_ros::MessageFilter<sensor_msgs::PointCloud2>>(
-        filtered_sub_, *tf_buffer_, options_.fixed_frame, static_cast<uint32_t>(options_.tf_queue), nh);
+        filtered_sub_, *tf_buffer_, target, static_cast<uint32_t>(options_.tf_queue), nh);
     tf_filter_->registerCallback(&LandmarksRos::onPoints, this);
     tf_filter_->registerFailureCallback(
         [this](const sensor_msgs::PointCloud2::ConstPtr& m, tf2_ros::filter_failure_reasons::FilterFailureReason r) {
@@ -166,7 +181,8 @@ void LandmarksRos::onTfDropped(const sensor_msgs::PointCloud2::ConstPtr& msg,
           ? std::string("empty frame_id")
           : "pushed out of the queue (" + std::to_string(options_.tf_queue) + " clouds waiting, ~tf_queue)";
   last_problem_ = "ddaf/points at " + std::to_string(msg->header.stamp.toSec()) + " (frame '" + msg->header.frame_id +
-                  "'): no tf into '" + options_.fixed_frame + "': " + why + "; cloud dropped";
+                  "'): no tf into '" + (options_.fixed_frame.empty() ? options_.base_frame : options_.fixed_frame) +
+                  "': " + why + "; cloud dropped";
   ROS_WARN_THROTTLE(5.0, "radar_landmarks: %s", last_problem_.c_str());
 }
 
@@ -181,14 +197,16 @@ void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     ROS_WARN_THROTTLE(5.0, "radar_landmarks: %s", last_problem_.c_str());
     return;
   }
-  geometry_msgs::TransformStamped to_fixed;
+  geometry_msgs::TransformStamped to_fixed;  // ~fixed_frame: the cloud into it; ~trajectory_topic: base_link in it
   if (tf_buffer_) {
+    const bool fixed = !options_.fixed_frame.empty();
     try {
-      to_fixed = tf_buffer_->lookupTransform(options_.fixed_frame, msg->header.frame_id, msg->header.stamp);
+      to_fixed = fixed ? tf_buffer_->lookupTransform(options_.fixed_frame, msg->header.frame_id, msg->header.stamp)
+                       : tf_buffer_->lookupTransform(msg->header.frame_id, options_.base_frame, msg->header.stamp);
     } catch (const tf2::TransformException& e) {
       ++tf_failed_;
-      last_problem_ = std::string("ddaf/points: tf lookup into '") + options_.fixed_frame + "' failed: " + e.what() +
-                      "; cloud dropped";
+      last_problem_ = std::string("ddaf/points: tf lookup ") + (fixed ? "into '" + options_.fixed_frame : "of '" +
+                      options_.base_frame) + "' failed: " + e.what() + "; cloud dropped";
       ROS_WARN_THROTTLE(5.0, "radar_landmarks: %s", last_problem_.c_str());
       return;
     }
@@ -197,6 +215,7 @@ void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     // Landmarks of one frame cannot be updated from another: start again.
     ++frame_changes_;
     det_ = std::make_unique<LandmarkDetector>(options_.landmarks);
+    odom_poses_.clear();
     last_problem_ = "ddaf/points frame changed from '" + frame_ + "' to '" + msg->header.frame_id + "': landmarks cleared";
     ROS_WARN("radar_landmarks: %s", last_problem_.c_str());
   }
@@ -211,6 +230,8 @@ void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     // so the landmarks of the old one are cleared, as the other nodes reset.
     ++time_resets_;
     det_ = std::make_unique<LandmarkDetector>(options_.landmarks);
+    odom_poses_.clear();
+    traj_poses_.clear();
     last_problem_ = "ddaf/points stamp went back " + std::to_string((last_stamp_ - msg->header.stamp).toSec()) +
                     " s: landmarks cleared";
     ROS_WARN("radar_landmarks: %s", last_problem_.c_str());
@@ -227,15 +248,77 @@ void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     in.push_back({p.x, p.y, p.rcs});
     z.push_back(p.z);
   }
-  if (tf_buffer_) in = ros_conv::transformInputs(in, z, to_fixed.transform);
+  if (tf_buffer_ && !options_.fixed_frame.empty()) in = ros_conv::transformInputs(in, z, to_fixed.transform);
+  if (!options_.trajectory_topic.empty())
+    odom_poses_.add(ros_conv::fromRos(msg->header.stamp),
+                    {to_fixed.transform.translation.x, to_fixed.transform.translation.y,
+                     ros_conv::yawOf(to_fixed.transform.rotation)});
   const uint64_t before = det_->stats().clusterings;
   det_->addScan(ros_conv::fromRos(msg->header.stamp), in);
   if (det_->stats().clusterings == before) return;  // publish after each clustering only
-  const auto lms = det_->landmarks();
-  std_msgs::Header h = msg->header;
-  if (tf_buffer_) h.frame_id = options_.fixed_frame;
+  publish(msg->header);
+}
+
+bool LandmarksRos::place(Time t, double& x, double& y) {
+  Pose2D odom, traj;
+  if (!odom_poses_.at(t, odom)) return false;
+  if (!traj_poses_.at(t, traj)) {
+    // Newer than the last Path (it comes every few seconds): the newest correction map <- odom.
+    if (traj_poses_.empty() || t < traj_poses_.earliest()) return false;
+    Pose2D last_odom;
+    const Time tl = traj_poses_.latest();
+    if (!traj_poses_.at(tl, traj) || !odom_poses_.at(tl, last_odom)) return false;
+    const Point2D p = transform(compose(traj, inverse(last_odom)), x, y);
+    x = p.x;
+    y = p.y;
+    return true;
+  }
+  const Point2D p = transform(compose(traj, inverse(odom)), x, y);
+  x = p.x;
+  y = p.y;
+  return true;
+}
+
+void LandmarksRos::publish(const std_msgs::Header& cloud_header) {
+  std_msgs::Header h = cloud_header;
+  std::vector<Landmark> lms;
+  if (options_.trajectory_topic.empty() || traj_poses_.empty()) {
+    lms = det_->landmarks();
+    if (tf_buffer_ && !options_.fixed_frame.empty()) h.frame_id = options_.fixed_frame;
+  } else {
+    unplaced_ = 0;
+    lms = det_->placedLandmarks([this](Time t, double& x, double& y) {
+      if (place(t, x, y)) return true;
+      ++unplaced_;
+      return false;
+    });
+    h.frame_id = traj_frame_;
+  }
   markers_pub_.publish(ros_conv::toLandmarkMarkers(lms, h, options_.marker_scale));
   array_pub_.publish(ros_conv::toLandmarkArray(lms, h));
+}
+
+void LandmarksRos::onPath(const nav_msgs::Path::ConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++paths_;
+  PoseHistory h(1e12);
+  for (const auto& p : msg->poses) {
+    const Pose2D q{p.pose.position.x, p.pose.position.y, ros_conv::yawOf(p.pose.orientation)};
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.yaw) || !h.add(ros_conv::fromRos(p.header.stamp), q)) {
+      ++bad_paths_;
+      last_problem_ = options_.trajectory_topic + ": a pose at " + std::to_string(p.header.stamp.toSec()) +
+                      " is not finite or not after the one before: path ignored";
+      ROS_WARN_THROTTLE(5.0, "radar_landmarks: %s", last_problem_.c_str());
+      return;
+    }
+  }
+  if (h.empty()) return;
+  traj_poses_ = std::move(h);
+  traj_frame_ = msg->header.frame_id;
+  std_msgs::Header hd;
+  hd.stamp = msg->header.stamp;
+  hd.frame_id = frame_;
+  if (det_->stats().clusterings > 0) publish(hd);
 }
 
 void LandmarksRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
@@ -249,6 +332,10 @@ void LandmarksRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("clouds dropped by tf", tf_dropped_);
   s.add("tf lookups failed", tf_failed_);
   s.add("clouds out of order after waiting for tf", out_of_order_);
+  s.add("trajectory", options_.trajectory_topic.empty() ? std::string("(off)") : options_.trajectory_topic);
+  s.add("trajectories received", paths_);
+  s.add("trajectories refused", bad_paths_);
+  s.add("observations without a pose (last placement)", unplaced_);
   s.add("points", st.points);
   s.add("points below min_point_rcs or non-finite", st.points_weak);
   s.add("clusterings", st.clusterings);

@@ -178,6 +178,60 @@ TEST(LandmarkDetector, ACarCornerStaysCrowdedWhenTheRingSkipsCandidates) {
   EXPECT_EQ(det.stats().accepted, 0u);
 }
 
+TEST(LandmarkDetector, PlacedAgainTheLandmarksFollowABetterPoseEstimate) {
+  // One reflector at (5, 2), but the input frame drifts 0.6 m along x from scan 200 on (more than
+  // association_distance): in the input frame it is two landmarks.
+  LandmarkOptions o;
+  LandmarkDetector det(o);
+  std::mt19937 rng(17);
+  std::vector<LandmarkInput> s;
+  const double t_jump = 1.0 + 0.05 * 200;
+  for (int k = 0; k < 400; ++k) {
+    s.clear();
+    const double drift = k < 200 ? 0.0 : 0.6;
+    for (int i = 0; i < 3; ++i) addReflector(s, rng, 5.0 + drift, 2.0, 15.0, 0.03);
+    det.addScan(1.0 + 0.05 * k, s);
+  }
+  det.flush();
+  const auto raw = det.landmarks();
+  ASSERT_EQ(raw.size(), 2u);
+  // Placed by the identity, they are landmarks() exactly.
+  const auto same = det.placedLandmarks([](Time, double&, double&) { return true; });
+  ASSERT_EQ(same.size(), raw.size());
+  for (size_t k = 0; k < raw.size(); ++k) {
+    EXPECT_EQ(same[k].id, raw[k].id);
+    EXPECT_EQ(same[k].observations, raw[k].observations);
+    EXPECT_EQ(same[k].points, raw[k].points);
+    EXPECT_NEAR(same[k].x, raw[k].x, 1e-9);
+    EXPECT_NEAR(same[k].y, raw[k].y, 1e-9);
+    EXPECT_NEAR(same[k].rcs, raw[k].rcs, 1e-9);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(same[k].cov[c], raw[k].cov[c], 1e-9);
+  }
+  // Placed by a pose estimate that knows the drift, they are one, at the reflector, with every observation.
+  // (A clustering just after the jump still holds scans of before it: placed by its stamp it is off by
+  // up to 0.6 m, and the 40-scan window makes a few such.)
+  const auto fixed = det.placedLandmarks([&](Time t, double& x, double&) {
+    if (t >= t_jump) x -= 0.6;
+    return true;
+  });
+  ASSERT_EQ(fixed.size(), 1u);
+  EXPECT_EQ(fixed[0].id, raw[0].id);
+  EXPECT_EQ(fixed[0].observations, raw[0].observations + raw[1].observations);
+  EXPECT_NEAR(fixed[0].x, 5.0, 0.1);
+  EXPECT_NEAR(fixed[0].y, 2.0, 0.02);
+  // Observations without a pose are left out; with none, no landmark.
+  const auto first_half = det.placedLandmarks([&](Time t, double&, double&) { return t < t_jump; });
+  ASSERT_EQ(first_half.size(), 1u);
+  EXPECT_NEAR(first_half[0].x, 5.0, 0.02);
+  EXPECT_LT(first_half[0].last_seen, t_jump);
+  EXPECT_TRUE(det.placedLandmarks([](Time, double&, double&) { return false; }).empty());
+  // A placer that returns NaN is as one that cannot place.
+  EXPECT_TRUE(det.placedLandmarks([](Time, double& x, double&) {
+                   x = std::nan("");
+                   return true;
+                 }).empty());
+}
+
 TEST(LandmarkDetector, NonFinitePointsAreCountedNotClustered) {
   LandmarkOptions o;
   LandmarkDetector det(o);

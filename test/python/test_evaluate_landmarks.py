@@ -3,6 +3,8 @@ beats every RCS threshold alone on precision; bad input is one line and exit 1."
 import json
 import os
 
+import pytest
+
 BAG = "bags/garage_cars1_reflectors_low.bag"
 SCEN = "garage_cars1_reflectors_low"
 
@@ -56,6 +58,39 @@ def test_poses_from_a_tum_file(run, src_dir, tmp_path):
     p = run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--poses-tum", bad, check=False)
     assert p.returncode == 1 and "bad.tum:2: not a TUM pose line" in p.stderr, p.stderr
     p = run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--poses-tum", bad, "--json", bad, check=False)
+    assert p.returncode == 1 and "refusing to overwrite" in p.stderr
+    assert bad.read_text().startswith("1700000000.0")
+
+
+def test_relocating_the_observations(run, src_dir, tmp_path):
+    # Clustered in the drifting odom frame, the bundled lap's landmarks miss every reflector; each observation
+    # placed again by the ground truth (map <- odom at its time) brings them back, and placed again by the
+    # poses they were clustered with, nothing moves.
+    bag = os.path.join(src_dir, BAG)
+    gt = os.path.join(src_dir, "bags/garage_cars1_reflectors_low.gt.tum")
+    odo, rel, same, plain = (tmp_path / n for n in ("odo.json", "rel.json", "same.json", "plain.json"))
+    run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--poses", "odometry", "--json", odo)
+    p = run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--poses", "odometry", "--relocate-tum", gt,
+            "--json", rel)
+    assert "relocated with" in p.stdout and "0 landmark observations without a pose" in p.stdout, p.stdout
+    co, cr = json.load(open(odo))["clustering"], json.load(open(rel))["clustering"]
+    assert co["true_positives"] == 0, co
+    assert cr["true_positives"] >= 3 and cr["precision"] >= 0.75, cr
+    run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--json", plain)
+    run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--relocate-tum", gt, "--json", same)
+    jp, js = json.load(open(plain)), json.load(open(same))
+    flat = lambda j: [v for l in j["landmarks"] for v in (l["x"], l["y"])]  # noqa: E731
+    assert len(js["landmarks"]) == len(jp["landmarks"]) > 0
+    assert flat(js) == pytest.approx(flat(jp), abs=1e-3)
+    # Refusals: with --poses-tum, a bad line, the file as an output.
+    p = run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--poses-tum", gt, "--relocate-tum", gt,
+            check=False)
+    assert p.returncode == 1 and "--relocate-tum: give the clustering's poses with --poses" in p.stderr, p.stderr
+    bad = tmp_path / "bad.tum"
+    bad.write_text("1700000000.0 0 0 0 0 0 0 1\n1700000001.0 0 0 0 0 0 nan 1\n")
+    p = run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--relocate-tum", bad, check=False)
+    assert p.returncode == 1 and "bad.tum:2: not a TUM pose line" in p.stderr, p.stderr
+    p = run("evaluate_landmarks", "--bag", bag, "--scenario", SCEN, "--relocate-tum", bad, "--json", bad, check=False)
     assert p.returncode == 1 and "refusing to overwrite" in p.stderr
     assert bad.read_text().startswith("1700000000.0")
 

@@ -8,6 +8,8 @@
 //    interface that cannot be opened.
 //  - node_fault_landmarks_tf.test: radar_landmarks in map; this test is its
 //    tf map -> odom and its ddaf/points, and stops tf for a while.
+//  - node_fault_landmarks_path.test: radar_landmarks placing its landmarks by
+//    a trajectory this test publishes, and moves as a loop closure would.
 //  - node_fault_loop.test: rosbag play -l of the bundled bag's first seconds,
 //    looping, through ddaf, radar_landmarks and mrpt_graphslam.
 // Waits have generous limits; nothing here asserts a speed.
@@ -448,6 +450,97 @@ TEST(NodeFaults, LandmarksInMapWaitForTfAndCountWhatItDrops) {
   std::lock_guard<std::mutex> l(mu);
   ASSERT_EQ(last.landmarks.size(), 1u);  // the landmark of before the gap, still there
   EXPECT_NEAR(last.landmarks[0].position.x, 8.0, 0.05);
+}
+
+// ~trajectory_topic: the landmarks are clustered in odom and each observation placed by the newest trajectory
+// (base_link in map) against base_link in odom at its time; a new trajectory moves them, a bad one is refused.
+TEST(NodeFaults, LandmarksFollowTheTrajectory) {
+  ros::NodeHandle nh;
+  Diagnostics diag(nh);
+  std::mutex mu;
+  radar_slam::RadarLandmarkArray last;
+  auto sub = nh.subscribe<radar_slam::RadarLandmarkArray>("radar/landmark_array", 100,
+                                                          [&](const radar_slam::RadarLandmarkArray::ConstPtr& m) {
+                                                            std::lock_guard<std::mutex> l(mu);
+                                                            last = *m;
+                                                          });
+  auto cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("ddaf/points", 100);
+  auto path_pub = nh.advertise<nav_msgs::Path>("robot_trajectory", 2, true);
+  std::atomic<bool> stop{false};
+  std::thread tf_thread;
+  struct Join {
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~Join() {
+      stop = true;
+      if (t.joinable()) t.join();
+    }
+  } join{stop, tf_thread};
+  tf_thread = std::thread([&] {
+    tf2_ros::TransformBroadcaster br;
+    while (!stop) {
+      geometry_msgs::TransformStamped t;  // the vehicle stands at (1, 0) in odom
+      t.header.stamp = ros::Time::now();
+      t.header.frame_id = "odom";
+      t.child_frame_id = "base_link";
+      t.transform.translation.x = 1.0;
+      t.transform.rotation.w = 1.0;
+      br.sendTransform(t);
+      ros::WallDuration(0.01).sleep();
+    }
+  });
+  ASSERT_TRUE(waitFor([&] { return cloud_pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0 &&
+                                   path_pub.getNumSubscribers() > 0; }, 20.0));
+  ros::WallDuration(1.0).sleep();
+  const ros::Time start = ros::Time::now();
+  for (int i = 0; i < 8; ++i) {
+    cloud_pub.publish(beamCloud(ros::Time::now() - ros::Duration(0.03)));
+    ros::WallDuration(0.1).sleep();
+  }
+  ASSERT_TRUE(waitFor([&] { return Diagnostics::count(diag.byPrefix("Radar landmarks"), "clouds") == 8u; }, 10.0));
+  {  // no trajectory yet: in odom, as without the option
+    std::lock_guard<std::mutex> l(mu);
+    ASSERT_EQ(last.landmarks.size(), 1u);
+    EXPECT_EQ(last.header.frame_id, "odom");
+    EXPECT_NEAR(last.landmarks[0].position.x, 1.01, 0.05);
+  }
+  // base_link in map over the clouds' times: at (x0, 0), turned 90 degrees.
+  auto path = [&](double x0, double bad_at = -1) {
+    nav_msgs::Path p;
+    p.header.frame_id = "map";
+    p.header.stamp = ros::Time::now();
+    for (int k = 0; k < 40; ++k) {
+      geometry_msgs::PoseStamped q;
+      q.header.stamp = start - ros::Duration(0.5) + ros::Duration(0.05 * k);
+      q.header.frame_id = "map";
+      q.pose.position.x = k == bad_at ? std::nan("") : x0;
+      q.pose.orientation.z = std::sin(M_PI / 4);
+      q.pose.orientation.w = std::cos(M_PI / 4);
+      p.poses.push_back(q);
+    }
+    return p;
+  };
+  auto landmark_at = [&](double x, double y) {
+    return waitFor([&] {
+      std::lock_guard<std::mutex> l(mu);
+      return last.header.frame_id == "map" && last.landmarks.size() == 1u &&
+             std::hypot(last.landmarks[0].position.x - x, last.landmarks[0].position.y - y) < 0.05;
+    }, 10.0);
+  };
+  // (1.01, 1.99) in odom is (0.01, 1.99) from base_link; base_link at (10, 0) turned 90 degrees: (8.01, 0.01).
+  path_pub.publish(path(10.0));
+  EXPECT_TRUE(landmark_at(8.01, 0.01)) << last;
+  // A loop closure moves the trajectory by 5 m: the landmark follows.
+  path_pub.publish(path(15.0));
+  EXPECT_TRUE(landmark_at(13.01, 0.01)) << last;
+  // A trajectory with a NaN is refused by name; the landmark stays where the last good one put it.
+  path_pub.publish(path(30.0, 7));
+  ASSERT_TRUE(waitFor([&] { return Diagnostics::count(diag.byPrefix("Radar landmarks"), "trajectories refused") == 1u; },
+                      10.0));
+  EXPECT_NE(Diagnostics::value(diag.byPrefix("Radar landmarks"), "last problem").find("robot_trajectory: a pose at"),
+            std::string::npos);
+  EXPECT_TRUE(landmark_at(13.01, 0.01)) << last;
+  EXPECT_EQ(Diagnostics::count(diag.byPrefix("Radar landmarks"), "trajectories received"), 3u);
 }
 
 // rosbag play -l: sim time jumps back at every wrap. ddaf and the SLAM each

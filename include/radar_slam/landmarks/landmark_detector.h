@@ -23,6 +23,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,18 @@ struct Landmark {
   Time first_seen = 0, last_seen = 0;  // stamps of the scans that closed the first and last cluster
 };
 
+// One accepted cluster of a landmark, in the input frame, kept so that the landmark can be placed again
+// when a better estimate of the poses comes (SLAM's loop closures).
+struct LandmarkObservation {
+  Time stamp = 0;          // the scan that closed the clustering
+  double x = 0, y = 0;     // m, centroid in the input frame
+  uint64_t points = 0;
+  double rcs_sum = 0;      // dBsm, summed over the points
+};
+
+// Moves a point of the input frame at time t into the output frame; false: no pose there.
+using ObservationPlacer = std::function<bool(Time t, double& x, double& y)>;
+
 // What the last clustering found, one entry per cluster of min_points or more.
 struct ClusterInfo {
   enum class Verdict { kFewCycles, kExtent, kWeak, kCrowded, kAccepted };
@@ -105,6 +118,12 @@ class LandmarkDetector {
 
   // Landmarks with at least min_observations, by id.
   std::vector<Landmark> landmarks() const;
+  // The same, each observation placed again by `place` (input frame at its stamp -> output frame;
+  // observations it cannot place are left out). Landmarks whose placed means come within
+  // association_distance of each other are one (odometry drift can have split one in the input
+  // frame): merged into the lower id. Position, covariance and RCS as landmarks() computes them.
+  std::vector<Landmark> placedLandmarks(const ObservationPlacer& place) const;
+  const std::vector<std::vector<LandmarkObservation>>& observations() const { return observations_; }
   const std::vector<Landmark>& all() const { return landmarks_; }
   const LandmarkStats& stats() const { return stats_; }
   const std::vector<ClusterInfo>& lastClusters() const { return last_clusters_; }
@@ -126,6 +145,7 @@ class LandmarkDetector {
   std::vector<Landmark> landmarks_;
   std::vector<double> sum_rcs_;                 // per landmark: sum of point RCS
   std::vector<std::array<double, 5>> moments_;  // per landmark: sums of cx, cy, cx^2, cx*cy, cy^2 of centroids
+  std::vector<std::vector<LandmarkObservation>> observations_;  // per landmark: its accepted clusters
   LandmarkStats stats_;
   std::vector<ClusterInfo> last_clusters_;
 };

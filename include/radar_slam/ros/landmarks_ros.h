@@ -12,6 +12,7 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <ros/ros.h>
 #include <message_filters/subscriber.h>
+#include <nav_msgs/Path.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/message_filter.h>
@@ -22,6 +23,7 @@
 #include <mutex>
 
 #include "radar_slam/RadarLandmarkArray.h"
+#include "radar_slam/geometry.h"
 #include "radar_slam/landmarks/landmark_detector.h"
 #include "radar_slam/param_doc.h"
 
@@ -32,6 +34,9 @@ struct LandmarksRosOptions {
   double marker_scale = 0.4;  // m, sphere diameter in rviz
   std::string fixed_frame;    // cluster in this frame (tf at each cloud's stamp); "": the cloud's own
   int tf_queue = 50;          // clouds that may wait for their transform
+  std::string trajectory_topic;  // nav_msgs/Path of base_link in map (SLAM's robot_trajectory): each landmark
+                                 // observation placed again by it; "": off
+  std::string base_frame = "base_link";  // the Path's and tf's vehicle frame
 
   static const OptionTable<LandmarksRosOptions>& table();
   static LandmarksRosOptions fromParams(const ros::NodeHandle& pnh);  // throws OptionError by name
@@ -54,6 +59,9 @@ class LandmarksRos {
 
  private:
   void onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg);
+  void onPath(const nav_msgs::Path::ConstPtr& msg);
+  void publish(const std_msgs::Header& cloud_header);  // the landmarks, placed by the trajectory when there is one
+  bool place(Time t, double& x, double& y);           // odom at t -> the trajectory's frame
   void onTfDropped(const sensor_msgs::PointCloud2::ConstPtr& msg, tf2_ros::filter_failure_reasons::FilterFailureReason r);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& s);
 
@@ -64,6 +72,11 @@ class LandmarksRos {
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   message_filters::Subscriber<sensor_msgs::PointCloud2> filtered_sub_;
   std::unique_ptr<tf2_ros::MessageFilter<sensor_msgs::PointCloud2>> tf_filter_;
+  ros::Subscriber path_sub_;
+  PoseHistory odom_poses_{1e12};  // base_link in the clouds' frame at each cloud's stamp (~trajectory_topic)
+  PoseHistory traj_poses_{1e12};  // base_link in the trajectory's frame, the last Path
+  std::string traj_frame_;
+  uint64_t paths_ = 0, bad_paths_ = 0, unplaced_ = 0;
   ros::Publisher markers_pub_, array_pub_;
   diagnostic_updater::Updater updater_;
   ros::WallTimer diag_timer_;

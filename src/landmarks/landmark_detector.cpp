@@ -44,6 +44,19 @@ const OptionTable<LandmarkOptions>& LandmarkOptions::table() {
     t.integer("ring_skip_candidates", [](O& o) -> int& { return o.ring_skip_candidates; }, 0, 1000, "clusters",
               "up to this many other clusters in the ring that pass the scan, extent and RCS gates are left out "
               "of it (a second reflector beside one); more, and it counts them all (a row of strong scatterers)");
+    t.real("max_blocked_views", [](O& o) -> double& { return o.max_blocked_views; }, 0.0, 1.0, "",
+           "a cluster with more than this fraction of its judged lines of sight blocked is behind a surface "
+           "(a mirror image); 1: gate off");
+    t.real("sight_tolerance", [](O& o) -> double& { return o.sight_tolerance; }, 0.0, 10.0, "m",
+           "window points this near a line of sight block it", false, true);
+    t.real("sight_margin", [](O& o) -> double& { return o.sight_margin; }, 0.0, 100.0, "m",
+           "a line of sight starts and ends this far from the viewpoint and the centroid");
+    t.integer("sight_min_points", [](O& o) -> int& { return o.sight_min_points; }, 1, 1000000, "points",
+              "window points that block a line of sight");
+    t.real("sight_min_rcs", [](O& o) -> double& { return o.sight_min_rcs; }, -100.0, 100.0, "dBsm",
+           "only window points of at least this RCS block a line of sight (weak clutter such as snow does not)");
+    t.integer("sight_views", [](O& o) -> int& { return o.sight_views; }, 1, 10000, "scans",
+              "at most this many of a cluster's scans (evenly spread) have their line of sight judged");
     t.real("association_distance", [](O& o) -> double& { return o.association_distance; }, 0.0, 100.0, "m",
            "a cluster this near a landmark updates it, else starts one", false, true);
     t.integer("min_observations", [](O& o) -> int& { return o.min_observations; }, 1, 1000000, "clusters",
@@ -69,6 +82,7 @@ const char* clusterVerdictName(ClusterInfo::Verdict v) {
     case ClusterInfo::Verdict::kExtent: return "extent";
     case ClusterInfo::Verdict::kWeak: return "weak";
     case ClusterInfo::Verdict::kCrowded: return "crowded";
+    case ClusterInfo::Verdict::kBehindSurface: return "behind_surface";
     case ClusterInfo::Verdict::kAccepted: return "accepted";
   }
   return "?";
@@ -76,7 +90,8 @@ const char* clusterVerdictName(ClusterInfo::Verdict v) {
 
 LandmarkDetector::LandmarkDetector(const LandmarkOptions& o) : o_(o) { o_.validate(); }
 
-void LandmarkDetector::addScan(Time stamp, const std::vector<LandmarkInput>& points) {
+void LandmarkDetector::addScan(Time stamp, const std::vector<LandmarkInput>& points,
+                               const std::optional<Point2D>& viewpoint) {
   ++stats_.scans;
   std::vector<Pt> all;
   all.reserve(points.size());
@@ -88,7 +103,12 @@ void LandmarkDetector::addScan(Time stamp, const std::vector<LandmarkInput>& poi
   }
   ++scan_index_;
   all_.push_back(std::move(all));
-  while (all_.size() > static_cast<size_t>(o_.window)) all_.pop_front();
+  views_.push_back(viewpoint && std::isfinite(viewpoint->x) && std::isfinite(viewpoint->y) ? viewpoint
+                                                                                          : std::nullopt);
+  while (all_.size() > static_cast<size_t>(o_.window)) {
+    all_.pop_front();
+    views_.pop_front();
+  }
   last_stamp_ = stamp;
   dirty_ = true;
   if (stats_.scans % static_cast<uint64_t>(o_.cluster_every) == 0) cluster();
@@ -97,6 +117,41 @@ void LandmarkDetector::addScan(Time stamp, const std::vector<LandmarkInput>& poi
 void LandmarkDetector::flush() {
   if (dirty_) cluster();
 }
+
+namespace {
+// The sight gate: info.views and info.blocked over up to sight_views of `scans` (scan indices; views holds
+// the viewpoints of the window's scans, the first of which has index `first`).
+void judgeSight(const LandmarkOptions& o, const pcl::KdTreeFLANN<pcl::PointXYZ>& plane_tree,
+                const std::vector<float>& plane_rcs, const std::vector<uint32_t>& scans,
+                const std::deque<std::optional<Point2D>>& views, uint32_t first, ClusterInfo& info) {
+  const size_t n = scans.size();
+  const size_t k = std::min(n, static_cast<size_t>(o.sight_views));
+  std::vector<int> idx;
+  std::vector<float> d2;
+  std::set<int> hit;
+  for (size_t j = 0; j < k; ++j) {
+    const uint32_t s = scans[k == 1 ? n / 2 : j * (n - 1) / (k - 1)];
+    if (s < first || s - first >= views.size()) continue;
+    const std::optional<Point2D>& v = views[s - first];
+    if (!v) continue;
+    const double dx = info.x - v->x, dy = info.y - v->y, d = std::hypot(dx, dy);
+    if (d <= 2.0 * o.sight_margin + o.sight_tolerance) continue;  // too near to judge
+    ++info.views;
+    hit.clear();
+    // Samples one tolerance apart along the segment: a point within 0.87 tolerance of it is always found.
+    const double step = o.sight_tolerance;
+    for (double t = o.sight_margin; t <= d - o.sight_margin; t += step) {
+      const pcl::PointXYZ q(static_cast<float>(v->x + dx * t / d), static_cast<float>(v->y + dy * t / d), 0.0f);
+      const int m = plane_tree.radiusSearch(q, o.sight_tolerance, idx, d2);
+      for (int i = 0; i < m; ++i)
+        if (plane_rcs[static_cast<size_t>(idx[static_cast<size_t>(i)])] >= o.sight_min_rcs)
+          hit.insert(idx[static_cast<size_t>(i)]);
+      if (hit.size() >= static_cast<size_t>(o.sight_min_points)) break;
+    }
+    if (hit.size() >= static_cast<size_t>(o.sight_min_points)) ++info.blocked;
+  }
+}
+}  // namespace
 
 void LandmarkDetector::cluster() {
   dirty_ = false;
@@ -137,6 +192,7 @@ void LandmarkDetector::cluster() {
   using V = ClusterInfo::Verdict;
   std::vector<ClusterInfo> infos(clusters.size());
   std::vector<double> rcs_sums(clusters.size(), 0.0);
+  std::vector<std::vector<uint32_t>> cluster_scans(clusters.size());  // distinct scans, ascending
   std::vector<int> owner(plane->size(), -1);  // per plane point: the candidate cluster it belongs to
   for (size_t ci = 0; ci < clusters.size(); ++ci) {
     const auto& c = clusters[ci];
@@ -156,6 +212,7 @@ void LandmarkDetector::cluster() {
       srr += static_cast<double>(p.rcs) * p.rcs;
     }
     rcs_sums[ci] = sr;
+    cluster_scans[ci].assign(scans.begin(), scans.end());
     info.cycles = scans.size();
     info.x = sx / n;
     info.y = sy / n;
@@ -215,11 +272,19 @@ void LandmarkDetector::cluster() {
     info.ring_rcs = info.ring ? ring_rcs / info.ring : -100.0;
     if (info.verdict == V::kAccepted && static_cast<double>(info.ring) > o_.max_ring_ratio * static_cast<double>(n))
       info.verdict = V::kCrowded;
+    if (info.verdict == V::kAccepted && o_.max_blocked_views < 1.0) {
+      judgeSight(o_, plane_tree, plane_rcs, cluster_scans[ci], views_, scan_index_ - static_cast<uint32_t>(views_.size()), info);
+      if (info.views == 0)
+        ++stats_.unjudged_sight;
+      else if (static_cast<double>(info.blocked) > o_.max_blocked_views * static_cast<double>(info.views))
+        info.verdict = V::kBehindSurface;
+    }
     switch (info.verdict) {
       case V::kFewCycles: ++stats_.rejected_few_cycles; break;
       case V::kExtent: ++stats_.rejected_extent; break;
       case V::kWeak: ++stats_.rejected_weak; break;
       case V::kCrowded: ++stats_.rejected_crowded; break;
+      case V::kBehindSurface: ++stats_.rejected_behind_surface; break;
       case V::kAccepted: break;
     }
     if (info.verdict != V::kAccepted) {
@@ -276,6 +341,7 @@ void LandmarkDetector::cluster() {
     l.cov[2] = std::max(m[4] / k - l.y * l.y, 0.0) + kFloor;
   }
 }
+
 
 namespace {
 // A landmark's mean, covariance and RCS from its observations (as cluster() keeps them incrementally).

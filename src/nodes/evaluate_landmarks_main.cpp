@@ -64,7 +64,9 @@ const char* kHelp =
     "                           within_radius): scripts/plot_landmarks draws them\n"
     "  --landmarks-csv FILE     write the landmarks: id,x,y,var_x,cov_xy,var_y,rcs,observations,points,matched\n"
     "  --clusters-csv FILE      write every clustering's clusters of min_points or more:\n"
-    "                           stamp,x,y,points,cycles,extent,rcs,rcs_sd,ring,verdict,truth_distance\n"
+    "                           stamp,x,y,points,cycles,extent,rcs,rcs_sd,ring,ring_rcs,views,blocked,\n"
+    "                           verdict,truth_distance (views, blocked: the sight gate's lines of sight\n"
+    "                           from the vehicle's --poses position, judged and blocked)\n"
     "  -h, --help               this text\n";
 
 std::vector<double> parseList(const std::string& s) {
@@ -190,7 +192,7 @@ int main(int argc, char** argv) {
       clusters_file = std::make_unique<AtomicOutput>(cli.get("clusters-csv"));
       clusters_out.open(clusters_file->tempPath());
       if (!clusters_out) throw std::runtime_error(cli.get("clusters-csv") + ": cannot write");
-      clusters_out << "stamp,x,y,points,cycles,extent,rcs,rcs_sd,ring,ring_rcs,verdict,truth_distance\n";
+      clusters_out << "stamp,x,y,points,cycles,extent,rcs,rcs_sd,ring,ring_rcs,views,blocked,verdict,truth_distance\n";
     }
     uint64_t clusterings = 0;
     auto dumpClusters = [&](Time stamp) {
@@ -201,7 +203,8 @@ int main(int argc, char** argv) {
         for (const auto& t : truth) best = std::min(best, std::hypot(c.x - t.x, c.y - t.y));
         clusters_out << fmt(stamp, 3) << "," << fmt(c.x, 3) << "," << fmt(c.y, 3) << "," << c.points << "," << c.cycles
                      << "," << fmt(c.extent, 4) << "," << fmt(c.rcs, 2) << "," << fmt(c.rcs_sd, 2) << "," << c.ring
-                     << "," << fmt(c.ring_rcs, 2) << "," << clusterVerdictName(c.verdict) << "," << fmt(best, 3) << "\n";
+                     << "," << fmt(c.ring_rcs, 2) << "," << c.views << "," << c.blocked << ","
+                     << clusterVerdictName(c.verdict) << "," << fmt(best, 3) << "\n";
       }
     };
     std::unique_ptr<BehindSurfaceFilter> ghost;
@@ -237,7 +240,10 @@ int main(int argc, char** argv) {
         all_pts.push_back({p.x, p.y});
         all_rcs.push_back(p.rcs);
       }
-      det.addScan(out.scan.stamp, in);
+      // The vehicle at the scan's stamp, in the points' frame: where the sight gate's lines of sight start.
+      Pose2D at;
+      det.addScan(out.scan.stamp, in,
+                  hist.at(out.scan.stamp, at) ? std::optional<Point2D>(Point2D{at.x, at.y}) : std::nullopt);
       dumpClusters(out.scan.stamp);
     }
     det.flush();
@@ -286,10 +292,12 @@ int main(int argc, char** argv) {
     }
     const LandmarkStats& s = det.stats();
     std::printf("clusters %llu: accepted %llu (landmarks created %llu), rejected: few points %llu, few scans %llu, "
-                "extent %llu, weak %llu, crowded %llu; points below min_point_rcs %llu of %llu; bad clouds %llu\n",
+                "extent %llu, weak %llu, crowded %llu, behind a surface %llu (sight not judged %llu); points below "
+                "min_point_rcs %llu of %llu; bad clouds %llu\n",
                 (unsigned long long)s.clusters, (unsigned long long)s.accepted, (unsigned long long)s.created,
                 (unsigned long long)s.rejected_few_points, (unsigned long long)s.rejected_few_cycles,
                 (unsigned long long)s.rejected_extent, (unsigned long long)s.rejected_weak, (unsigned long long)s.rejected_crowded,
+                (unsigned long long)s.rejected_behind_surface, (unsigned long long)s.unjudged_sight,
                 (unsigned long long)s.points_weak, (unsigned long long)s.points, (unsigned long long)bad_clouds);
     for (size_t j = 0; j < truth.size(); ++j) {
       double best = -1;

@@ -27,7 +27,8 @@ const OptionTable<LandmarksRosOptions>& LandmarksRosOptions::table() {
            "nav_msgs/Path of base_frame in map (SLAM's robot_trajectory): every landmark observation is placed "
            "again by the newest one, so the landmarks follow loop closures; empty: off (not with fixed_frame)");
     t.text("base_frame", [](O& o) -> std::string& { return o.base_frame; },
-           "the vehicle frame of the trajectory and of tf (trajectory_topic)");
+           "the vehicle frame of the trajectory and of tf (trajectory_topic), and the sight gate's viewpoint "
+           "(max_blocked_views < 1)");
     return t;
   }();
   return t;
@@ -41,8 +42,8 @@ LandmarksRosOptions LandmarksRosOptions::fromParams(const ros::NodeHandle& pnh) 
   if (!o.trajectory_topic.empty() && !o.fixed_frame.empty())
     throw OptionError("~trajectory_topic: '" + o.trajectory_topic + "' places the landmarks in the trajectory's frame; "
                       "~fixed_frame ('" + o.fixed_frame + "') cannot be set with it");
-  if (!o.trajectory_topic.empty() && o.base_frame.empty())
-    throw OptionError("~base_frame: empty (the trajectory_topic's vehicle frame)");
+  if ((!o.trajectory_topic.empty() || o.landmarks.max_blocked_views < 1.0) && o.base_frame.empty())
+    throw OptionError("~base_frame: empty (the trajectory_topic's vehicle frame, the sight gate's viewpoint)");
   return o;
 }
 
@@ -152,6 +153,12 @@ LandmarksRos::LandmarksRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   if (!options_.trajectory_topic.empty())
     path_sub_ = nh.subscribe(options_.trajectory_topic, 2, &LandmarksRos::onPath, this);
   if (target.empty()) {
+    // The clouds are used as they come; the sight gate looks up the vehicle's position for each (without it
+    // the cloud is still used, its lines of sight not judged).
+    if (options_.landmarks.max_blocked_views < 1.0) {
+      tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+      tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh);
+    }
     sub_ = nh.subscribe("ddaf/points", 20, &LandmarksRos::onPoints, this);
   } else {
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
@@ -197,8 +204,11 @@ void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
     ROS_WARN_THROTTLE(5.0, "radar_landmarks: %s", last_problem_.c_str());
     return;
   }
-  geometry_msgs::TransformStamped to_fixed;  // ~fixed_frame: the cloud into it; ~trajectory_topic: base_link in it
-  if (tf_buffer_) {
+  geometry_msgs::TransformStamped to_fixed;  // ~fixed_frame: the cloud into it; else base_link in the cloud's frame
+  std::optional<Point2D> viewpoint;          // the vehicle in the frame of the clustering (the sight gate)
+  if (tf_buffer_ && !tf_filter_) {
+    viewpoint = sightViewpoint(msg->header.frame_id, msg->header.stamp);
+  } else if (tf_buffer_) {
     const bool fixed = !options_.fixed_frame.empty();
     try {
       to_fixed = fixed ? tf_buffer_->lookupTransform(options_.fixed_frame, msg->header.frame_id, msg->header.stamp)
@@ -209,6 +219,11 @@ void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
                       options_.base_frame) + "' failed: " + e.what() + "; cloud dropped";
       ROS_WARN_THROTTLE(5.0, "radar_landmarks: %s", last_problem_.c_str());
       return;
+    }
+    if (!fixed) {
+      viewpoint = Point2D{to_fixed.transform.translation.x, to_fixed.transform.translation.y};
+    } else if (options_.landmarks.max_blocked_views < 1.0) {
+      viewpoint = sightViewpoint(options_.fixed_frame, msg->header.stamp);
     }
   }
   if (!frame_.empty() && msg->header.frame_id != frame_) {
@@ -254,9 +269,34 @@ void LandmarksRos::onPoints(const sensor_msgs::PointCloud2::ConstPtr& msg) {
                     {to_fixed.transform.translation.x, to_fixed.transform.translation.y,
                      ros_conv::yawOf(to_fixed.transform.rotation)});
   const uint64_t before = det_->stats().clusterings;
-  det_->addScan(ros_conv::fromRos(msg->header.stamp), in);
+  det_->addScan(ros_conv::fromRos(msg->header.stamp), in, viewpoint);
   if (det_->stats().clusterings == before) return;  // publish after each clustering only
   publish(msg->header);
+}
+
+std::optional<Point2D> LandmarksRos::sightViewpoint(const std::string& frame, const ros::Time& stamp) {
+  // At the cloud's stamp; when tf has not got there yet, its newest transform if at most
+  // kViewpointAge older (the gate's margins are half a metre: a few centimetres of motion do not matter).
+  std::string why;
+  try {
+    const auto b = tf_buffer_->lookupTransform(frame, options_.base_frame, stamp);
+    return Point2D{b.transform.translation.x, b.transform.translation.y};
+  } catch (const tf2::TransformException& e) {
+    why = e.what();
+  }
+  try {
+    const auto b = tf_buffer_->lookupTransform(frame, options_.base_frame, ros::Time(0));
+    if (std::abs((stamp - b.header.stamp).toSec()) <= kViewpointAge)
+      return Point2D{b.transform.translation.x, b.transform.translation.y};
+    why = "newest transform " + std::to_string((stamp - b.header.stamp).toSec()) + " s from the cloud's stamp";
+  } catch (const tf2::TransformException& e) {
+    why = e.what();
+  }
+  ++no_viewpoint_;  // the cloud is used; its lines of sight are not judged
+  last_problem_ = "ddaf/points: no tf of '" + options_.base_frame + "' in '" + frame + "' at " +
+                  std::to_string(stamp.toSec()) + " (" + why + "): no viewpoint for the sight gate";
+  ROS_WARN_THROTTLE(5.0, "radar_landmarks: %s", last_problem_.c_str());
+  return std::nullopt;
 }
 
 bool LandmarksRos::place(Time t, double& x, double& y) {
@@ -345,6 +385,9 @@ void LandmarksRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("refused extent", st.rejected_extent);
   s.add("refused weak", st.rejected_weak);
   s.add("refused crowded", st.rejected_crowded);
+  s.add("refused behind a surface", st.rejected_behind_surface);
+  s.add("sight not judged (no viewpoint, too near)", st.unjudged_sight);
+  s.add("clouds without a viewpoint (sight gate)", no_viewpoint_);
   s.add("accepted", st.accepted);
   s.add("landmarks", det_->landmarks().size());
   s.add("candidates", det_->all().size());

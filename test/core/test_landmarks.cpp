@@ -232,6 +232,65 @@ TEST(LandmarkDetector, PlacedAgainTheLandmarksFollowABetterPoseEstimate) {
                  }).empty());
 }
 
+namespace {
+// A reflector at (5, 2) in front of a wall along y = 8 (jittered points every 0.25 m, 2 dBsm), and its mirror
+// image at (5, 14) behind the wall, seen from a vehicle driving along y = 0; `views`: give the scans'
+// viewpoints.
+LandmarkDetector runMirror(const LandmarkOptions& o, bool views, float wall_rcs = 2.0f) {
+  LandmarkDetector det(o);
+  std::mt19937 rng(17);
+  std::normal_distribution<double> j(0.0, 0.03);
+  std::vector<LandmarkInput> s;
+  for (int k = 0; k < 200; ++k) {
+    s.clear();
+    for (int i = 0; i < 3; ++i) addReflector(s, rng, 5.0, 2.0, 15.0, 0.03);
+    for (int i = 0; i < 3; ++i) addReflector(s, rng, 5.0, 14.0, 15.0, 0.03);
+    for (double x = -10.0; x <= 20.0 + 1e-9; x += 0.25)
+      s.push_back({static_cast<float>(x + j(rng)), static_cast<float>(8.0 + j(rng)), wall_rcs});
+    const Point2D at{-5.0 + 0.05 * k, 0.0};
+    det.addScan(k * 0.05, s, views ? std::optional<Point2D>(at) : std::nullopt);
+  }
+  det.flush();
+  return det;
+}
+}  // namespace
+
+TEST(LandmarkDetector, TheSightGateRefusesAMirrorImageBehindAWall) {
+  LandmarkOptions o;
+  o.max_blocked_views = 1.0;  // the gate off: both are landmarks
+  EXPECT_EQ(runMirror(o, true).landmarks().size(), 2u);
+  o = LandmarkOptions();  // the defaults
+  ASSERT_LT(o.max_blocked_views, 1.0);
+  const LandmarkDetector det = runMirror(o, true);
+  const auto lms = det.landmarks();
+  ASSERT_EQ(lms.size(), 1u);
+  EXPECT_NEAR(lms[0].x, 5.0, 0.05);
+  EXPECT_NEAR(lms[0].y, 2.0, 0.05);  // the one in front of the wall
+  EXPECT_GT(det.stats().rejected_behind_surface, 0u);
+  EXPECT_EQ(det.stats().unjudged_sight, 0u);
+  bool seen = false;
+  for (const auto& c : det.lastClusters())
+    if (c.verdict == ClusterInfo::Verdict::kBehindSurface) {
+      seen = true;
+      EXPECT_NEAR(c.y, 14.0, 0.1);
+      EXPECT_GT(c.blocked, c.views / 2);
+      EXPECT_STREQ(clusterVerdictName(c.verdict), "behind_surface");
+    }
+  EXPECT_TRUE(seen);
+  // Without viewpoints nothing is judged: counted, and both stay.
+  const LandmarkDetector blind = runMirror(o, false);
+  EXPECT_EQ(blind.landmarks().size(), 2u);
+  EXPECT_GT(blind.stats().unjudged_sight, 0u);
+  EXPECT_EQ(blind.stats().rejected_behind_surface, 0u);
+  // A wall of weak clutter (snow, below sight_min_rcs) does not block.
+  EXPECT_EQ(runMirror(o, true, -15.0f).landmarks().size(), 2u);
+  // Margins that leave nothing of the lines of sight (both clusters within 2 x 9 m): not judged either.
+  o.sight_margin = 9.0;
+  const LandmarkDetector near = runMirror(o, true);
+  EXPECT_EQ(near.landmarks().size(), 2u);
+  EXPECT_GT(near.stats().unjudged_sight, 0u);
+}
+
 TEST(LandmarkDetector, NonFinitePointsAreCountedNotClustered) {
   LandmarkOptions o;
   LandmarkDetector det(o);
@@ -262,6 +321,9 @@ TEST(LandmarkOptions, TableRefusesOutOfRangeAndInconsistentValues) {
   LandmarkOptions ring;
   ring.ring_outer = ring.ring_inner / 2;
   EXPECT_THROW(ring.validate(), OptionError);
+  EXPECT_THROW(LandmarkOptions::table().set(o, "max_blocked_views", "1.5", "--set landmarks."), OptionError);
+  EXPECT_THROW(LandmarkOptions::table().set(o, "sight_tolerance", "0", "--set landmarks."), OptionError);
+  EXPECT_THROW(LandmarkOptions::table().set(o, "sight_min_points", "0", "--set landmarks."), OptionError);
   LandmarkOptions set;
   LandmarkOptions::table().set(set, "min_mean_rcs", "7.5", "--set landmarks.");
   EXPECT_DOUBLE_EQ(set.min_mean_rcs, 7.5);

@@ -28,6 +28,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <cstdio>
 #include <fstream>
@@ -542,6 +543,117 @@ TEST(NodeFaults, LandmarksFollowTheTrajectory) {
   EXPECT_TRUE(landmark_at(13.01, 0.01)) << last;
   EXPECT_EQ(Diagnostics::count(diag.byPrefix("Radar landmarks"), "trajectories received"), 3u);
 }
+
+namespace {
+// ddaf/points in odom: a reflector at (5, 2), its mirror image at (5, 14) behind a wall along y = 8
+// (2 dBsm points every 0.25 m).
+sensor_msgs::PointCloud2 mirrorCloud(ros::Time stamp) {
+  std::vector<std::array<float, 3>> pts;
+  for (int i = 0; i < 3; ++i) {
+    pts.push_back({5.0f + 0.01f * i, 2.0f - 0.01f * i, 20.0f});
+    pts.push_back({5.0f + 0.01f * i, 14.0f - 0.01f * i, 20.0f});
+  }
+  for (float x = -10.0f; x <= 20.0f; x += 0.25f) pts.push_back({x, 8.0f, 2.0f});
+  sensor_msgs::PointCloud2 c;
+  c.header.stamp = stamp;
+  c.header.frame_id = "odom";
+  sensor_msgs::PointCloud2Modifier m(c);
+  m.setPointCloud2Fields(5, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z", 1,
+                         sensor_msgs::PointField::FLOAT32, "rcs", 1, sensor_msgs::PointField::FLOAT32, "t", 1,
+                         sensor_msgs::PointField::FLOAT32);
+  m.resize(pts.size());
+  sensor_msgs::PointCloud2Iterator<float> x(c, "x"), y(c, "y"), z(c, "z"), rcs(c, "rcs"), t(c, "t");
+  for (const auto& p : pts) {
+    *x = p[0];
+    *y = p[1];
+    *z = 0.5f;
+    *rcs = p[2];
+    *t = 0.0f;
+    ++x, ++y, ++z, ++rcs, ++t;
+  }
+  return c;
+}
+}  // namespace
+
+// The sight gate (on by default): with tf odom -> base_link (the vehicle at the origin) the mirror image
+// behind the wall is refused as behind a surface and only the reflector is a landmark; with tf stopped
+// the clouds are still clustered, counted as without a viewpoint and named.
+TEST(NodeFaults, LandmarksRefuseAMirrorBehindAWall) {
+  ros::NodeHandle nh;
+  Diagnostics diag(nh);
+  std::mutex mu;
+  radar_slam::RadarLandmarkArray last;
+  auto sub = nh.subscribe<radar_slam::RadarLandmarkArray>("radar/landmark_array", 100,
+                                                          [&](const radar_slam::RadarLandmarkArray::ConstPtr& m) {
+                                                            std::lock_guard<std::mutex> l(mu);
+                                                            last = *m;
+                                                          });
+  auto cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("ddaf/points", 100);
+  std::atomic<bool> tf_on{true}, stop{false};
+  std::thread tf_thread;
+  struct Join {
+    std::atomic<bool>& stop;
+    std::thread& t;
+    ~Join() {
+      stop = true;
+      if (t.joinable()) t.join();
+    }
+  } join{stop, tf_thread};
+  tf_thread = std::thread([&] {
+    tf2_ros::TransformBroadcaster br;
+    while (!stop) {
+      if (tf_on) {
+        geometry_msgs::TransformStamped t;  // odom -> base_link: the identity
+        t.header.stamp = ros::Time::now();
+        t.header.frame_id = "odom";
+        t.child_frame_id = "base_link";
+        t.transform.rotation.w = 1.0;
+        br.sendTransform(t);
+      }
+      ros::WallDuration(0.01).sleep();
+    }
+  });
+  ASSERT_TRUE(waitFor([&] { return cloud_pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 20.0));
+  ros::WallDuration(1.0).sleep();  // tf history before the first cloud
+  auto publish = [&](int n) {
+    for (int i = 0; i < n; ++i) {
+      cloud_pub.publish(mirrorCloud(ros::Time::now() - ros::Duration(0.03)));
+      ros::WallDuration(0.1).sleep();
+    }
+  };
+  publish(8);
+  ASSERT_TRUE(waitFor([&] { return Diagnostics::count(diag.byPrefix("Radar landmarks"), "clouds") == 8u; }, 10.0));
+  ASSERT_TRUE(waitFor([&] {
+    std::lock_guard<std::mutex> l(mu);
+    return !last.landmarks.empty();
+  }, 10.0));
+  ASSERT_TRUE(waitFor(
+      [&] { return Diagnostics::count(diag.byPrefix("Radar landmarks"), "refused behind a surface") > 0u; }, 10.0));
+  {
+    std::lock_guard<std::mutex> l(mu);
+    ASSERT_EQ(last.landmarks.size(), 1u);
+    EXPECT_NEAR(last.landmarks[0].position.x, 5.0, 0.05);
+    EXPECT_NEAR(last.landmarks[0].position.y, 2.0, 0.05);
+  }
+  EXPECT_EQ(Diagnostics::count(diag.byPrefix("Radar landmarks"), "clouds without a viewpoint (sight gate)"), 0u);
+
+  tf_on = false;
+  ros::WallDuration(0.5).sleep();  // the newest transform older than the 0.2 s a viewpoint may be
+  publish(6);
+  ASSERT_TRUE(waitFor([&] { return Diagnostics::count(diag.byPrefix("Radar landmarks"), "clouds") == 14u; }, 10.0));
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return Diagnostics::count(diag.byPrefix("Radar landmarks"), "clouds without a viewpoint (sight gate)") == 6u;
+      },
+      10.0))
+      << Diagnostics::value(diag.byPrefix("Radar landmarks"), "clouds without a viewpoint (sight gate)");
+  const auto end = diag.byPrefix("Radar landmarks");
+  EXPECT_NE(Diagnostics::value(end, "last problem").find("no tf of 'base_link' in 'odom'"), std::string::npos)
+      << Diagnostics::value(end, "last problem");
+  EXPECT_GT(Diagnostics::count(end, "sight not judged (no viewpoint, too near)"), 0u);
+  EXPECT_EQ(Diagnostics::count(end, "tf lookups failed"), 0u);
+}
+
 
 // rosbag play -l: sim time jumps back at every wrap. ddaf and the SLAM each
 // count exactly one reset per wrap this test saw on radar/points, both

@@ -14,7 +14,12 @@
 // centres do not leave empty. The ring leaves out the points of up to
 // ring_skip_candidates other clusters that pass the scan, extent and RCS
 // gates themselves: a second reflector 0.8 m away is not clutter, a row of
-// strong scatterers (a car side, a corrugated wall) is. Accepted clusters are associated with the
+// strong scatterers (a car side, a corrugated wall) is. A cluster can also be refused as behind a
+// surface (a mirror image seen via a wall): for up to sight_views of the scans that saw it, the segment
+// from that scan's viewpoint (the vehicle, when the caller gives it) to the centroid, short by
+// sight_margin at both ends, is blocked when sight_min_points window points of at least sight_min_rcs
+// lie within sight_tolerance of it; more than max_blocked_views of the judged views blocked and the cluster is refused (1: off).
+// Accepted clusters are associated with the
 // nearest landmark within association_distance (its position: the mean of its
 // accepted clusters' centroids) or start a new one. Every cluster is counted
 // by what happened to it.
@@ -24,10 +29,12 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "radar_slam/conventions.h"
+#include "radar_slam/geometry.h"
 #include "radar_slam/options_table.h"
 
 namespace radar_slam {
@@ -49,6 +56,12 @@ struct LandmarkOptions {
                                        // extent and RCS gates are left out of it (a second reflector
                                        // beside one); more, and the ring counts them all (a row of
                                        // strong scatterers is clutter)
+  double max_blocked_views = 0.6;      // fraction of a cluster's judged views that may be blocked (1: gate off)
+  double sight_tolerance = 0.15;       // m: window points this near the line of sight block it ...
+  double sight_margin = 0.5;           // m: ... except within this of the viewpoint and of the centroid
+  int sight_min_points = 3;            // points that block a view ...
+  double sight_min_rcs = 0.0;          // dBsm: ... counting only those of at least this RCS (weak clutter: no)
+  int sight_views = 8;                 // at most this many of a cluster's scans are judged (evenly spread)
   double association_distance = 0.5;   // m, a cluster within this of a landmark updates it
   int min_observations = 7;            // accepted clusters before a landmark is reported (7 clusterings
                                        // 5 scans apart: 2.5 s at the 72 ms cycle)
@@ -89,11 +102,12 @@ using ObservationPlacer = std::function<bool(Time t, double& x, double& y)>;
 
 // What the last clustering found, one entry per cluster of min_points or more.
 struct ClusterInfo {
-  enum class Verdict { kFewCycles, kExtent, kWeak, kCrowded, kAccepted };
+  enum class Verdict { kFewCycles, kExtent, kWeak, kCrowded, kBehindSurface, kAccepted };
   double x = 0, y = 0;    // m, centroid
   size_t points = 0, cycles = 0, ring = 0;
   double extent = 0, rcs = 0, rcs_sd = 0;  // m, dBsm, dB
   double ring_rcs = -100;                  // dBsm, mean RCS of the ring's points (-100: none)
+  size_t views = 0, blocked = 0;           // lines of sight judged, and blocked (gate on, isolated clusters only)
   Verdict verdict = Verdict::kAccepted;
   int landmark = -1;      // the landmark it updated or started (accepted only)
 };
@@ -104,6 +118,8 @@ struct LandmarkStats {
   uint64_t clusterings = 0, clusters = 0;
   uint64_t rejected_few_points = 0;  // below min_points (PCL's extraction drops them; counted as the remainder)
   uint64_t rejected_few_cycles = 0, rejected_extent = 0, rejected_weak = 0, rejected_crowded = 0;
+  uint64_t rejected_behind_surface = 0;
+  uint64_t unjudged_sight = 0;  // clusters the sight gate could not judge (no viewpoint of their scans, or too near)
   uint64_t accepted = 0, associated = 0, created = 0;
 };
 
@@ -111,8 +127,11 @@ class LandmarkDetector {
  public:
   explicit LandmarkDetector(const LandmarkOptions& o);  // throws OptionError
 
-  // One scan's DDAF points at `stamp`. Non-finite points are skipped (counted as weak).
-  void addScan(Time stamp, const std::vector<LandmarkInput>& points);
+  // One scan's DDAF points at `stamp`. Non-finite points are skipped (counted as weak). `viewpoint`: where
+  // the vehicle was, in the points' frame (the sight gate's rays start there; none: this scan's views
+  // are not judged).
+  void addScan(Time stamp, const std::vector<LandmarkInput>& points,
+               const std::optional<Point2D>& viewpoint = std::nullopt);
   // Clusters the current window now (the end of a run).
   void flush();
 
@@ -139,6 +158,7 @@ class LandmarkDetector {
   LandmarkOptions o_;
   std::deque<std::vector<Pt>> all_;  // the last `window` scans' finite points (those at or above
                                      // min_point_rcs are clustered; all of them make the isolation ring)
+  std::deque<std::optional<Point2D>> views_;  // per scan of all_: its viewpoint
   uint32_t scan_index_ = 0;
   Time last_stamp_ = 0;
   bool dirty_ = false;  // scans since the last clustering

@@ -36,7 +36,7 @@ struct LandmarksRosOptions {
   int tf_queue = 50;          // clouds that may wait for their transform
   std::string trajectory_topic;  // nav_msgs/Path of base_link in map (SLAM's robot_trajectory): each landmark
                                  // observation placed again by it; "": off
-  std::string base_frame = "base_link";  // the Path's and tf's vehicle frame
+  std::string base_frame = "base_link";  // the Path's and tf's vehicle frame (and the sight gate's viewpoint)
 
   static const OptionTable<LandmarksRosOptions>& table();
   static LandmarksRosOptions fromParams(const ros::NodeHandle& pnh);  // throws OptionError by name
@@ -83,6 +83,9 @@ class LandmarksRos {
   std::mutex mutex_;
   uint64_t received_ = 0, bad_clouds_ = 0, frame_changes_ = 0, time_resets_ = 0;
   uint64_t tf_dropped_ = 0, tf_failed_ = 0, out_of_order_ = 0;
+  uint64_t no_viewpoint_ = 0;  // sight gate on: clouds without a base_frame position (their sight not judged)
+  static constexpr double kViewpointAge = 0.2;  // s: the newest base_frame tf may be this far from a cloud's stamp
+  std::optional<Point2D> sightViewpoint(const std::string& frame, const ros::Time& stamp);
   // s: with ~fixed_frame, a cloud at most this much older than the last is one the tf filter let go late
   // (used, counted); further back is a time reset (a looping replay)
   static constexpr double kTfReorderTolerance = 1.0;  // clouds tf dropped (no transform in time / queue full), lookups failed

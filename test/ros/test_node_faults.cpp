@@ -32,6 +32,7 @@
 #include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -253,6 +254,58 @@ sensor_msgs::PointCloud2 smallCloud(const ros::Time& stamp) {
 
 }  // namespace
 
+namespace {
+// Broadcasts make(now) on tf every 10 ms while `on`, from construction to destruction (an ASSERT's way
+// out too).
+class TfLoop {
+ public:
+  explicit TfLoop(std::function<geometry_msgs::TransformStamped(const ros::Time&)> make)
+      : make_(std::move(make)), thread_([this] {
+          tf2_ros::TransformBroadcaster br;
+          while (!stop_) {
+            if (on) br.sendTransform(make_(ros::Time::now()));
+            ros::WallDuration(0.01).sleep();
+          }
+        }) {}
+  ~TfLoop() {
+    stop_ = true;
+    thread_.join();
+  }
+  std::atomic<bool> on{true};
+
+ private:
+  std::function<geometry_msgs::TransformStamped(const ros::Time&)> make_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;  // last: starts once the members above are made
+};
+
+// parent -> child at `stamp`: x metres along the parent's x, turned by yaw.
+geometry_msgs::TransformStamped transformAt(const ros::Time& stamp, const std::string& parent, const std::string& child,
+                                            double x, double yaw) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = parent;
+  t.child_frame_id = child;
+  t.transform.translation.x = x;
+  t.transform.rotation.z = std::sin(yaw / 2);
+  t.transform.rotation.w = std::cos(yaw / 2);
+  return t;
+}
+
+// The newest radar/landmark_array, under its mutex.
+struct LandmarkArrays {
+  explicit LandmarkArrays(ros::NodeHandle& nh)
+      : sub(nh.subscribe<radar_slam::RadarLandmarkArray>("radar/landmark_array", 100,
+                                                         [this](const radar_slam::RadarLandmarkArray::ConstPtr& m) {
+                                                           std::lock_guard<std::mutex> l(mu);
+                                                           last = *m;
+                                                         })) {}
+  std::mutex mu;
+  radar_slam::RadarLandmarkArray last;
+  ros::Subscriber sub;  // last: subscribes once the members above are made
+};
+}  // namespace
+
 // tf odom -> base_link stops for a while: the clouds that wait longer than
 // ~tf_tolerance (0.1 s here) are dropped and counted by name ("clouds dropped:
 // no tf"), the node says so at WARN, and scans resume when tf returns.
@@ -263,31 +316,10 @@ TEST(NodeFaults, DdafCountsTfFailuresAndResumes) {
   auto scan_sub = nh.subscribe<sensor_msgs::LaserScan>("scan", 100,
                                                        [&](const sensor_msgs::LaserScan::ConstPtr&) { ++scans; });
   auto cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("radar/points", 100);
-  std::atomic<bool> tf_on{true}, stop{false};
-  std::thread tf_thread;
-  struct Join {  // on every way out, an ASSERT's too
-    std::atomic<bool>& stop;
-    std::thread& t;
-    ~Join() {
-      stop = true;
-      if (t.joinable()) t.join();
-    }
-  } join{stop, tf_thread};
-  tf_thread = std::thread([&] {
-    tf2_ros::TransformBroadcaster br;
-    while (!stop) {
-      if (tf_on) {
-        geometry_msgs::TransformStamped t;
-        t.header.stamp = ros::Time::now();
-        t.header.frame_id = "odom";
-        t.child_frame_id = "base_link";
-        t.transform.translation.x = 0.5 * (t.header.stamp.toSec() - std::floor(t.header.stamp.toSec() / 100) * 100);
-        t.transform.rotation.w = 1.0;
-        br.sendTransform(t);
-      }
-      ros::WallDuration(0.01).sleep();
-    }
+  TfLoop tf([](const ros::Time& now) {
+    return transformAt(now, "odom", "base_link", 0.5 * (now.toSec() - std::floor(now.toSec() / 100) * 100), 0.0);
   });
+  std::atomic<bool>& tf_on = tf.on;
   ASSERT_TRUE(waitFor([&] { return cloud_pub.getNumSubscribers() > 0 && scan_sub.getNumPublishers() > 0; }, 20.0));
   ros::WallDuration(1.0).sleep();  // tf history before the first cloud
   auto publish = [&](int n, double every) {
@@ -359,42 +391,13 @@ sensor_msgs::PointCloud2 beamCloud(ros::Time stamp) {
 TEST(NodeFaults, LandmarksInMapWaitForTfAndCountWhatItDrops) {
   ros::NodeHandle nh;
   Diagnostics diag(nh);
-  std::mutex mu;
-  radar_slam::RadarLandmarkArray last;
-  std::atomic<size_t> arrays{0};
-  auto sub = nh.subscribe<radar_slam::RadarLandmarkArray>("radar/landmark_array", 100,
-                                                          [&](const radar_slam::RadarLandmarkArray::ConstPtr& m) {
-                                                            std::lock_guard<std::mutex> l(mu);
-                                                            last = *m;
-                                                            ++arrays;
-                                                          });
+  LandmarkArrays arrays(nh);
+  std::mutex& mu = arrays.mu;
+  radar_slam::RadarLandmarkArray& last = arrays.last;
+  const ros::Subscriber& sub = arrays.sub;
   auto cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("ddaf/points", 100);
-  std::atomic<bool> tf_on{true}, stop{false};
-  std::thread tf_thread;
-  struct Join {
-    std::atomic<bool>& stop;
-    std::thread& t;
-    ~Join() {
-      stop = true;
-      if (t.joinable()) t.join();
-    }
-  } join{stop, tf_thread};
-  tf_thread = std::thread([&] {
-    tf2_ros::TransformBroadcaster br;
-    while (!stop) {
-      if (tf_on) {
-        geometry_msgs::TransformStamped t;  // map -> odom: 90 degrees and (10, 0)
-        t.header.stamp = ros::Time::now();
-        t.header.frame_id = "map";
-        t.child_frame_id = "odom";
-        t.transform.translation.x = 10.0;
-        t.transform.rotation.z = std::sin(M_PI / 4);
-        t.transform.rotation.w = std::cos(M_PI / 4);
-        br.sendTransform(t);
-      }
-      ros::WallDuration(0.01).sleep();
-    }
-  });
+  TfLoop tf([](const ros::Time& now) { return transformAt(now, "map", "odom", 10.0, M_PI / 2); });  // 90 degrees, (10, 0)
+  std::atomic<bool>& tf_on = tf.on;
   ASSERT_TRUE(waitFor([&] { return cloud_pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 20.0));
   ros::WallDuration(1.0).sleep();  // tf history before the first cloud
   auto publish = [&](int n, double every) {
@@ -458,38 +461,13 @@ TEST(NodeFaults, LandmarksInMapWaitForTfAndCountWhatItDrops) {
 TEST(NodeFaults, LandmarksFollowTheTrajectory) {
   ros::NodeHandle nh;
   Diagnostics diag(nh);
-  std::mutex mu;
-  radar_slam::RadarLandmarkArray last;
-  auto sub = nh.subscribe<radar_slam::RadarLandmarkArray>("radar/landmark_array", 100,
-                                                          [&](const radar_slam::RadarLandmarkArray::ConstPtr& m) {
-                                                            std::lock_guard<std::mutex> l(mu);
-                                                            last = *m;
-                                                          });
+  LandmarkArrays arrays(nh);
+  std::mutex& mu = arrays.mu;
+  radar_slam::RadarLandmarkArray& last = arrays.last;
+  const ros::Subscriber& sub = arrays.sub;
   auto cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("ddaf/points", 100);
   auto path_pub = nh.advertise<nav_msgs::Path>("robot_trajectory", 2, true);
-  std::atomic<bool> stop{false};
-  std::thread tf_thread;
-  struct Join {
-    std::atomic<bool>& stop;
-    std::thread& t;
-    ~Join() {
-      stop = true;
-      if (t.joinable()) t.join();
-    }
-  } join{stop, tf_thread};
-  tf_thread = std::thread([&] {
-    tf2_ros::TransformBroadcaster br;
-    while (!stop) {
-      geometry_msgs::TransformStamped t;  // the vehicle stands at (1, 0) in odom
-      t.header.stamp = ros::Time::now();
-      t.header.frame_id = "odom";
-      t.child_frame_id = "base_link";
-      t.transform.translation.x = 1.0;
-      t.transform.rotation.w = 1.0;
-      br.sendTransform(t);
-      ros::WallDuration(0.01).sleep();
-    }
-  });
+  TfLoop tf([](const ros::Time& now) { return transformAt(now, "odom", "base_link", 1.0, 0.0); });  // the vehicle at (1, 0)
   ASSERT_TRUE(waitFor([&] { return cloud_pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0 &&
                                    path_pub.getNumSubscribers() > 0; }, 20.0));
   ros::WallDuration(1.0).sleep();
@@ -581,38 +559,13 @@ sensor_msgs::PointCloud2 mirrorCloud(ros::Time stamp) {
 TEST(NodeFaults, LandmarksRefuseAMirrorBehindAWall) {
   ros::NodeHandle nh;
   Diagnostics diag(nh);
-  std::mutex mu;
-  radar_slam::RadarLandmarkArray last;
-  auto sub = nh.subscribe<radar_slam::RadarLandmarkArray>("radar/landmark_array", 100,
-                                                          [&](const radar_slam::RadarLandmarkArray::ConstPtr& m) {
-                                                            std::lock_guard<std::mutex> l(mu);
-                                                            last = *m;
-                                                          });
+  LandmarkArrays arrays(nh);
+  std::mutex& mu = arrays.mu;
+  radar_slam::RadarLandmarkArray& last = arrays.last;
+  const ros::Subscriber& sub = arrays.sub;
   auto cloud_pub = nh.advertise<sensor_msgs::PointCloud2>("ddaf/points", 100);
-  std::atomic<bool> tf_on{true}, stop{false};
-  std::thread tf_thread;
-  struct Join {
-    std::atomic<bool>& stop;
-    std::thread& t;
-    ~Join() {
-      stop = true;
-      if (t.joinable()) t.join();
-    }
-  } join{stop, tf_thread};
-  tf_thread = std::thread([&] {
-    tf2_ros::TransformBroadcaster br;
-    while (!stop) {
-      if (tf_on) {
-        geometry_msgs::TransformStamped t;  // odom -> base_link: the identity
-        t.header.stamp = ros::Time::now();
-        t.header.frame_id = "odom";
-        t.child_frame_id = "base_link";
-        t.transform.rotation.w = 1.0;
-        br.sendTransform(t);
-      }
-      ros::WallDuration(0.01).sleep();
-    }
-  });
+  TfLoop tf([](const ros::Time& now) { return transformAt(now, "odom", "base_link", 0.0, 0.0); });  // the identity
+  std::atomic<bool>& tf_on = tf.on;
   ASSERT_TRUE(waitFor([&] { return cloud_pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; }, 20.0));
   ros::WallDuration(1.0).sleep();  // tf history before the first cloud
   auto publish = [&](int n) {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace radar_slam {
@@ -14,6 +15,10 @@ namespace radar_slam {
 // (refusing to overwrite it)" when `output` exists and is one of `inputs`.
 // Inputs that do not exist are ignored here (their readers report them).
 void refuseOutputOverInput(const std::string& output, const std::vector<std::string>& inputs);
+
+// Throws std::runtime_error "--B: PATH is also the --A output" when two of the (option, path) outputs
+// are one file: the same path, or the same existing file. Empty paths (outputs not asked for) are skipped.
+void refuseSharedOutputs(const std::vector<std::pair<std::string, std::string>>& outputs);
 
 // True when both paths name the same existing file.
 bool sameFile(const std::string& a, const std::string& b);

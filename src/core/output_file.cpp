@@ -22,6 +22,15 @@ void refuseOutputOverInput(const std::string& output, const std::vector<std::str
       throw std::runtime_error(output + ": is the same file as the input " + in + " (refusing to overwrite it)");
 }
 
+void refuseSharedOutputs(const std::vector<std::pair<std::string, std::string>>& outputs) {
+  for (size_t b = 0; b < outputs.size(); ++b)
+    for (size_t a = 0; a < b; ++a) {
+      const std::string &pa = outputs[a].second, &pb = outputs[b].second;
+      if (!pa.empty() && !pb.empty() && (pa == pb || sameFile(pa, pb)))
+        throw std::runtime_error("--" + outputs[b].first + ": " + pb + " is also the --" + outputs[a].first + " output");
+    }
+}
+
 AtomicOutput::AtomicOutput(const std::string& final_path) : final_(final_path) {
   const auto slash = final_.find_last_of('/');
   const std::string dir = slash == std::string::npos ? std::string() : final_.substr(0, slash + 1);

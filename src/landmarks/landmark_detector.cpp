@@ -119,6 +119,38 @@ void LandmarkDetector::flush() {
 }
 
 namespace {
+// A landmark's mean, covariance (the spread of its observations' centroids, floored at (2 cm)^2) and RCS.
+void summarise(Landmark& l, const std::vector<LandmarkObservation>& obs) {
+  double m[5] = {0, 0, 0, 0, 0}, rcs = 0;
+  uint64_t points = 0;
+  l.first_seen = obs.empty() ? 0 : obs.front().stamp;
+  l.last_seen = l.first_seen;
+  for (const auto& o : obs) {
+    m[0] += o.x;
+    m[1] += o.y;
+    m[2] += o.x * o.x;
+    m[3] += o.x * o.y;
+    m[4] += o.y * o.y;
+    rcs += o.rcs_sum;
+    points += o.points;
+    l.first_seen = std::min(l.first_seen, o.stamp);
+    l.last_seen = std::max(l.last_seen, o.stamp);
+  }
+  const double k = static_cast<double>(obs.size());
+  l.observations = static_cast<int>(obs.size());
+  l.points = points;
+  if (obs.empty()) return;
+  l.x = m[0] / k;
+  l.y = m[1] / k;
+  l.rcs = points ? rcs / static_cast<double>(points) : 0.0;
+  constexpr double kFloor = 0.02 * 0.02;
+  l.cov[0] = std::max(m[2] / k - l.x * l.x, 0.0) + kFloor;
+  l.cov[1] = m[3] / k - l.x * l.y;
+  l.cov[2] = std::max(m[4] / k - l.y * l.y, 0.0) + kFloor;
+}
+}  // namespace
+
+namespace {
 // The sight gate: info.views and info.blocked over up to sight_views of `scans` (scan indices; views holds
 // the viewpoints of the window's scans, the first of which has index `first`).
 void judgeSight(const LandmarkOptions& o, const pcl::KdTreeFLANN<pcl::PointXYZ>& plane_tree,
@@ -291,7 +323,6 @@ void LandmarkDetector::cluster() {
       last_clusters_.push_back(info);
       continue;
     }
-    const double sr = rcs_sums[ci];
     ++stats_.accepted;
     // The nearest landmark within association_distance (few landmarks: a linear search).
     int best = -1;
@@ -307,10 +338,7 @@ void LandmarkDetector::cluster() {
       ++stats_.created;
       Landmark l;
       l.id = static_cast<int>(landmarks_.size());
-      l.first_seen = last_stamp_;
       landmarks_.push_back(l);
-      sum_rcs_.push_back(0.0);
-      moments_.push_back({{0, 0, 0, 0, 0}});
       observations_.emplace_back();
       best = l.id;
     } else {
@@ -318,62 +346,13 @@ void LandmarkDetector::cluster() {
     }
     info.landmark = best;
     last_clusters_.push_back(info);
-    Landmark& l = landmarks_[static_cast<size_t>(best)];
-    auto& m = moments_[static_cast<size_t>(best)];
-    m[0] += cx;
-    m[1] += cy;
-    m[2] += cx * cx;
-    m[3] += cx * cy;
-    m[4] += cy * cy;
-    sum_rcs_[static_cast<size_t>(best)] += sr;
-    observations_[static_cast<size_t>(best)].push_back({last_stamp_, cx, cy, n, sr});
-    ++l.observations;
-    l.points += n;
-    l.last_seen = last_stamp_;
-    const double k = l.observations;
-    l.x = m[0] / k;
-    l.y = m[1] / k;
-    l.rcs = sum_rcs_[static_cast<size_t>(best)] / static_cast<double>(l.points);
-    // The spread of the centroids (population covariance), floored at (2 cm)^2.
-    constexpr double kFloor = 0.02 * 0.02;
-    l.cov[0] = std::max(m[2] / k - l.x * l.x, 0.0) + kFloor;
-    l.cov[1] = m[3] / k - l.x * l.y;
-    l.cov[2] = std::max(m[4] / k - l.y * l.y, 0.0) + kFloor;
+    // Its position, covariance and RCS from all its observations, as placedLandmarks() computes them.
+    observations_[static_cast<size_t>(best)].push_back({last_stamp_, cx, cy, n, rcs_sums[ci]});
+    summarise(landmarks_[static_cast<size_t>(best)], observations_[static_cast<size_t>(best)]);
   }
 }
 
 
-namespace {
-// A landmark's mean, covariance and RCS from its observations (as cluster() keeps them incrementally).
-void summarise(Landmark& l, const std::vector<LandmarkObservation>& obs) {
-  double m[5] = {0, 0, 0, 0, 0}, rcs = 0;
-  uint64_t points = 0;
-  l.first_seen = obs.empty() ? 0 : obs.front().stamp;
-  l.last_seen = l.first_seen;
-  for (const auto& o : obs) {
-    m[0] += o.x;
-    m[1] += o.y;
-    m[2] += o.x * o.x;
-    m[3] += o.x * o.y;
-    m[4] += o.y * o.y;
-    rcs += o.rcs_sum;
-    points += o.points;
-    l.first_seen = std::min(l.first_seen, o.stamp);
-    l.last_seen = std::max(l.last_seen, o.stamp);
-  }
-  const double k = static_cast<double>(obs.size());
-  l.observations = static_cast<int>(obs.size());
-  l.points = points;
-  if (obs.empty()) return;
-  l.x = m[0] / k;
-  l.y = m[1] / k;
-  l.rcs = points ? rcs / static_cast<double>(points) : 0.0;
-  constexpr double kFloor = 0.02 * 0.02;
-  l.cov[0] = std::max(m[2] / k - l.x * l.x, 0.0) + kFloor;
-  l.cov[1] = m[3] / k - l.x * l.y;
-  l.cov[2] = std::max(m[4] / k - l.y * l.y, 0.0) + kFloor;
-}
-}  // namespace
 
 std::vector<Landmark> LandmarkDetector::placedLandmarks(const ObservationPlacer& place) const {
   // Each landmark's observations, placed.

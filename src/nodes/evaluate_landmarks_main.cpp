@@ -128,8 +128,13 @@ int main(int argc, char** argv) {
     co.kind = ConverterKind::kDdaf;
     co.validate();
     // Outputs are checked before the run (never over an input, never after minutes of work).
+    std::vector<std::pair<std::string, std::string>> outputs;
     for (const char* opt : {"json", "landmarks-csv", "clusters-csv"})
-      if (cli.has(opt)) refuseOutputOverInput(cli.get(opt), {bag_path, config, cli.get("poses-tum"), cli.get("relocate-tum")});
+      if (cli.has(opt)) {
+        refuseOutputOverInput(cli.get(opt), {bag_path, config, cli.get("poses-tum"), cli.get("relocate-tum")});
+        outputs.emplace_back(opt, cli.get(opt));
+      }
+    refuseSharedOutputs(outputs);
     if (cli.has("relocate-tum") && cli.has("poses-tum"))
       throw CliError("--relocate-tum: give the clustering's poses with --poses, not --poses-tum");
     LandmarkDetector det(lo);
@@ -188,7 +193,6 @@ int main(int argc, char** argv) {
     std::unique_ptr<AtomicOutput> clusters_file;
     std::ofstream clusters_out;
     if (cli.has("clusters-csv")) {
-      refuseOutputOverInput(cli.get("clusters-csv"), {bag_path, config});
       clusters_file = std::make_unique<AtomicOutput>(cli.get("clusters-csv"));
       clusters_out.open(clusters_file->tempPath());
       if (!clusters_out) throw std::runtime_error(cli.get("clusters-csv") + ": cannot write");
@@ -311,7 +315,6 @@ int main(int argc, char** argv) {
 
     if (cli.has("landmarks-csv")) {
       const std::string path = cli.get("landmarks-csv");
-      refuseOutputOverInput(path, {bag_path, config});
       AtomicOutput af(path);
       std::ofstream f(af.tempPath());
       if (!f) throw std::runtime_error(path + ": cannot write");
@@ -327,7 +330,6 @@ int main(int argc, char** argv) {
     }
     if (cli.has("json")) {
       const std::string path = cli.get("json");
-      refuseOutputOverInput(path, {bag_path, config});
       AtomicOutput af(path);
       std::ofstream f(af.tempPath());
       if (!f) throw std::runtime_error(path + ": cannot write");

@@ -334,6 +334,7 @@ void LandmarksRos::publish(const std_msgs::Header& cloud_header) {
     });
     h.frame_id = traj_frame_;
   }
+  published_ = lms.size();
   markers_pub_.publish(ros_conv::toLandmarkMarkers(lms, h, options_.marker_scale));
   array_pub_.publish(ros_conv::toLandmarkArray(lms, h));
 }
@@ -389,7 +390,8 @@ void LandmarksRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& s) {
   s.add("sight not judged (no viewpoint, too near)", st.unjudged_sight);
   s.add("clouds without a viewpoint (sight gate)", no_viewpoint_);
   s.add("accepted", st.accepted);
-  s.add("landmarks", det_->landmarks().size());
+  s.add("landmarks", det_->landmarks().size());  // in the clustering's frame, before any placement
+  s.add("landmarks published", published_);
   s.add("candidates", det_->all().size());
   s.add("last problem", last_problem_);
   if (received_ == 0) s.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no ddaf/points yet");

@@ -324,6 +324,9 @@ TEST(LandmarkOptions, TableRefusesOutOfRangeAndInconsistentValues) {
   EXPECT_THROW(LandmarkOptions::table().set(o, "max_blocked_views", "1.5", "--set landmarks."), OptionError);
   EXPECT_THROW(LandmarkOptions::table().set(o, "sight_tolerance", "0", "--set landmarks."), OptionError);
   EXPECT_THROW(LandmarkOptions::table().set(o, "sight_min_points", "0", "--set landmarks."), OptionError);
+  EXPECT_THROW(LandmarkOptions::table().set(o, "sight_margin", "nan", "--set landmarks."), OptionError);
+  EXPECT_THROW(LandmarkOptions::table().set(o, "sight_min_rcs", "inf", "--set landmarks."), OptionError);
+  EXPECT_THROW(LandmarkOptions::table().set(o, "sight_views", "0", "--set landmarks."), OptionError);
   LandmarkOptions set;
   LandmarkOptions::table().set(set, "min_mean_rcs", "7.5", "--set landmarks.");
   EXPECT_DOUBLE_EQ(set.min_mean_rcs, 7.5);

@@ -230,6 +230,26 @@ TEST(Robustness, OutputThatIsAnInputIsRefusedThroughSymlinksAndHardLinks) {
   EXPECT_EQ(readFile(in), "data\n");
 }
 
+TEST(Robustness, TwoOutputsThatAreOneFileAreRefusedByName) {
+  const std::string d = testing::TempDir();
+  const std::string a = d + "/out_a.json", link = d + "/out_a_link.json", b = d + "/out_b.csv";
+  std::remove(a.c_str());
+  std::remove(link.c_str());
+  std::remove(b.c_str());
+  try {  // the same path, not yet written
+    refuseSharedOutputs({{"json", a}, {"landmarks-csv", b}, {"clusters-csv", a}});
+    FAIL() << "two outputs on one path accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "--clusters-csv: " + a + " is also the --json output");
+  }
+  writeFile(a, "x");
+  ASSERT_EQ(::symlink(a.c_str(), link.c_str()), 0);
+  EXPECT_THROW(refuseSharedOutputs({{"json", a}, {"clusters-csv", link}}), std::runtime_error);  // one file
+  EXPECT_NO_THROW(refuseSharedOutputs({{"json", a}, {"landmarks-csv", b}, {"clusters-csv", ""}}));
+  EXPECT_NO_THROW(refuseSharedOutputs({}));
+  EXPECT_EQ(readFile(a), "x");
+}
+
 TEST(Robustness, AtomicOutputLeavesTheOldFileUntilCommitAndNothingOnFailure) {
   const std::string p = testing::TempDir() + "/atomic.txt";
   writeFile(p, "old");

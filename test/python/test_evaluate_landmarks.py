@@ -35,12 +35,17 @@ def test_bad_input_is_one_line(run, src_dir, tmp_path):
         (["--bag", bag, "--scenario", SCEN, "--rcs-thresholds", "1,x"], "'x' is not a number"),
         (["--bag", bag, "--scenario", SCEN, "--poses", "gps"], "--poses"),
         (["--bag", bag, "--scenario", SCEN, "--json", bag], "refusing to overwrite"),
+        (["--bag", bag, "--scenario", SCEN, "--json", str(tmp_path / "o"), "--clusters-csv", str(tmp_path / "o")],
+         "--clusters-csv: %s is also the --json output" % (tmp_path / "o")),
+        (["--bag", bag, "--scenario", SCEN, "--set", "landmarks.max_blocked_views=nan"], "landmarks.max_blocked_views"),
+        (["--bag", bag, "--scenario", SCEN, "--set", "landmarks.sight_tolerance=0"], "landmarks.sight_tolerance"),
     ]:
         p = run("evaluate_landmarks", *args, check=False)
         assert p.returncode == 1, args
         assert needle in p.stderr, (args, p.stderr)
         assert len(p.stderr.strip().splitlines()) == 1, p.stderr
     assert os.path.getsize(bag) > 1000000  # the input is untouched
+    assert not (tmp_path / "o").exists()  # nothing written when two outputs are one file
 
 
 def test_poses_from_a_tum_file(run, src_dir, tmp_path):

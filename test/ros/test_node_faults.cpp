@@ -589,6 +589,9 @@ TEST(NodeFaults, LandmarksRefuseAMirrorBehindAWall) {
     EXPECT_NEAR(last.landmarks[0].position.y, 2.0, 0.05);
   }
   EXPECT_EQ(Diagnostics::count(diag.byPrefix("Radar landmarks"), "clouds without a viewpoint (sight gate)"), 0u);
+  ASSERT_TRUE(waitFor(
+      [&] { return Diagnostics::count(diag.byPrefix("Radar landmarks"), "landmarks published") == 1u; }, 10.0))
+      << Diagnostics::value(diag.byPrefix("Radar landmarks"), "landmarks published");
 
   tf_on = false;
   ros::WallDuration(0.5).sleep();  // the newest transform older than the 0.2 s a viewpoint may be

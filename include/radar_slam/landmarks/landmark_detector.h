@@ -163,8 +163,6 @@ class LandmarkDetector {
   Time last_stamp_ = 0;
   bool dirty_ = false;  // scans since the last clustering
   std::vector<Landmark> landmarks_;
-  std::vector<double> sum_rcs_;                 // per landmark: sum of point RCS
-  std::vector<std::array<double, 5>> moments_;  // per landmark: sums of cx, cy, cx^2, cx*cy, cy^2 of centroids
   std::vector<std::vector<LandmarkObservation>> observations_;  // per landmark: its accepted clusters
   LandmarkStats stats_;
   std::vector<ClusterInfo> last_clusters_;

@@ -77,6 +77,7 @@ class LandmarksRos {
   PoseHistory traj_poses_{1e12};  // base_link in the trajectory's frame, the last Path
   std::string traj_frame_;
   uint64_t paths_ = 0, bad_paths_ = 0, unplaced_ = 0;
+  size_t published_ = 0;  // landmarks in the last radar/landmark_array (placed by the trajectory, if any)
   ros::Publisher markers_pub_, array_pub_;
   diagnostic_updater::Updater updater_;
   ros::WallTimer diag_timer_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <tuple>
 
 namespace radar_slam {
@@ -60,6 +61,39 @@ DetectionScore scorePoints(const std::vector<Point2D>& points, const std::vector
     }
   finish(s);
   return s;
+}
+
+double distanceToOutline(const Point2D& p, const NamedOutline& o) {
+  const auto& v = o.outline;
+  if (v.empty()) return std::numeric_limits<double>::infinity();
+  if (v.size() == 1) return std::hypot(p.x - v[0].x, p.y - v[0].y);
+  double best = std::numeric_limits<double>::infinity();
+  bool inside = false;
+  const size_t n = v.size(), edges = o.closed ? n : n - 1;
+  for (size_t i = 0; i < edges; ++i) {
+    const Point2D& a = v[i];
+    const Point2D& b = v[(i + 1) % n];
+    const double ex = b.x - a.x, ey = b.y - a.y, l2 = ex * ex + ey * ey;
+    const double t = l2 > 0.0 ? std::clamp(((p.x - a.x) * ex + (p.y - a.y) * ey) / l2, 0.0, 1.0) : 0.0;
+    best = std::min(best, std::hypot(p.x - (a.x + t * ex), p.y - (a.y + t * ey)));
+    // Even-odd rule: does the edge cross the horizontal ray from p to +x?
+    if (o.closed && ((a.y > p.y) != (b.y > p.y)) && p.x < a.x + (p.y - a.y) * ex / ey) inside = !inside;
+  }
+  return inside ? 0.0 : best;
+}
+
+int nearestObject(const Point2D& p, const std::vector<NamedOutline>& objects, double* distance) {
+  int best = -1;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < objects.size(); ++k) {
+    const double d = distanceToOutline(p, objects[k]);
+    if (d < best_d) {
+      best_d = d;
+      best = static_cast<int>(k);
+    }
+  }
+  if (distance) *distance = best_d;
+  return best;
 }
 
 }  // namespace radar_slam

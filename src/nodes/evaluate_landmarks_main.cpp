@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -61,7 +62,11 @@ const char* kHelp =
     "                           e.g. --set ghost.enabled=true\n"
     "  --json FILE              also write the figures as JSON, with the true reflectors (name, x, y,\n"
     "                           nearest_landmark) and the landmarks (id, x, y, rcs, observations,\n"
-    "                           within_radius): scripts/plot_landmarks draws them\n"
+    "                           within_radius, nearest_object: name, kind, distance of the nearest\n"
+    "                           mapped object); clustering.false_by_nearest_object counts the false\n"
+    "                           landmarks by that object's kind; with_poles scores the landmarks\n"
+    "                           against the reflectors and the poles (point targets too; the\n"
+    "                           reflector figures stay the goal's): scripts/plot_landmarks draws them\n"
     "  --landmarks-csv FILE     write the landmarks: id,x,y,var_x,cov_xy,var_y,rcs,observations,points,matched\n"
     "  --clusters-csv FILE      write every clustering's clusters of min_points or more:\n"
     "                           stamp,x,y,points,cycles,extent,rcs,rcs_sd,ring,ring_rcs,views,blocked,\n"
@@ -149,6 +154,23 @@ int main(int argc, char** argv) {
         truth.push_back(transform(to_gt, ob.outline[0].x, ob.outline[0].y));
         truth_names.push_back(ob.name);
       }
+    // The other mapped objects (a false landmark is named by the nearest of them), and the poles: point
+    // targets like the reflectors, scored beside them.
+    std::vector<NamedOutline> objects;
+    std::vector<Point2D> poles;
+    for (const auto& ob : setup.world.objects) {
+      if (ob.kind == sim::ObjectKind::kReflector || ob.kind == sim::ObjectKind::kNone || ob.moving ||
+          ob.outline.empty())
+        continue;
+      NamedOutline o{ob.name, sim::objectKindName(ob.kind), {}, ob.closed};
+      for (const auto& q : ob.outline) o.outline.push_back(transform(to_gt, q.x, q.y));
+      if (ob.kind == sim::ObjectKind::kPole) {
+        Point2D c{0, 0};
+        for (const auto& q : o.outline) c = {c.x + q.x / o.outline.size(), c.y + q.y / o.outline.size()};
+        poles.push_back(c);
+      }
+      objects.push_back(std::move(o));
+    }
 
     rosbag::Bag bag;
     try {
@@ -277,6 +299,19 @@ int main(int argc, char** argv) {
     std::vector<Point2D> lm_pts;
     for (const auto& l : lms) lm_pts.push_back({l.x, l.y});
     const DetectionScore ls = scoreLandmarks(lm_pts, truth, radius);
+    std::vector<Point2D> point_targets = truth;
+    point_targets.insert(point_targets.end(), poles.begin(), poles.end());
+    const DetectionScore lps = scoreLandmarks(lm_pts, point_targets, radius);
+    // Each landmark beyond --radius of every reflector, by the object nearest to it.
+    std::vector<int> near_obj(lms.size(), -1);
+    std::vector<double> near_d(lms.size(), 0.0);
+    std::vector<bool> matched(lms.size(), false);
+    std::map<std::string, int> false_by_kind;
+    for (size_t i = 0; i < lms.size(); ++i) {
+      for (const auto& t : truth) matched[i] = matched[i] || std::hypot(lms[i].x - t.x, lms[i].y - t.y) <= radius;
+      near_obj[i] = nearestObject(lm_pts[i], objects, &near_d[i]);
+      if (!matched[i]) ++false_by_kind[near_obj[i] < 0 ? "none" : objects[static_cast<size_t>(near_obj[i])].kind];
+    }
 
     std::cout << "scenario " << scenario << ": " << truth.size() << " reflectors, " << ddaf.stats().scans
               << " DDAF scans, " << all_pts.size() << " DDAF points, poses from " << pose_topic << "\n";
@@ -286,6 +321,7 @@ int main(int argc, char** argv) {
                   s.truths_found, s.truths, s.recall);
     };
     row("clustering", ls);
+    if (!poles.empty()) row("clustering, poles too", lps);
     std::vector<DetectionScore> ts;
     for (double th : thresholds) {
       std::vector<Point2D> sel;
@@ -312,6 +348,20 @@ int main(int argc, char** argv) {
       std::printf("  %-16s (%7.2f, %6.2f)  nearest landmark %s m\n", truth_names[j].c_str(), truth[j].x, truth[j].y,
                   best < 0 ? "none" : fmt(best, 3).c_str());
     }
+    for (size_t i = 0; i < lms.size(); ++i) {
+      if (matched[i]) continue;
+      const std::string what = near_obj[i] < 0 ? "no mapped object"
+                                                : objects[static_cast<size_t>(near_obj[i])].name + " (" +
+                                                      objects[static_cast<size_t>(near_obj[i])].kind + ") " +
+                                                      fmt(near_d[i], 3) + " m";
+      std::printf("  false landmark %-3d (%7.2f, %6.2f)  nearest object %s\n", lms[i].id, lms[i].x, lms[i].y,
+                  what.c_str());
+    }
+    if (!false_by_kind.empty()) {
+      std::string list;
+      for (const auto& e : false_by_kind) list += (list.empty() ? "" : ", ") + e.first + " " + std::to_string(e.second);
+      std::printf("false landmarks by their nearest object: %s\n", list.c_str());
+    }
 
     if (cli.has("landmarks-csv")) {
       const std::string path = cli.get("landmarks-csv");
@@ -319,11 +369,10 @@ int main(int argc, char** argv) {
       std::ofstream f(af.tempPath());
       if (!f) throw std::runtime_error(path + ": cannot write");
       f << "id,x,y,var_x,cov_xy,var_y,rcs,observations,points,matched\n";
-      for (const auto& l : lms) {
-        bool matched = false;
-        for (const auto& t : truth) matched = matched || std::hypot(l.x - t.x, l.y - t.y) <= radius;
+      for (size_t i = 0; i < lms.size(); ++i) {
+        const Landmark& l = lms[i];
         f << l.id << "," << fmt(l.x, 4) << "," << fmt(l.y, 4) << "," << l.cov[0] << "," << l.cov[1] << "," << l.cov[2]
-          << "," << fmt(l.rcs, 2) << "," << l.observations << "," << l.points << "," << (matched ? 1 : 0) << "\n";
+          << "," << fmt(l.rcs, 2) << "," << l.observations << "," << l.points << "," << (matched[i] ? 1 : 0) << "\n";
       }
       f.close();
       af.commit();
@@ -346,6 +395,15 @@ int main(int argc, char** argv) {
       j["poses"] = poses;
       j["radius"] = radius;
       j["clustering"] = obj(ls);
+      Json fk = Json::object();
+      for (const auto& e : false_by_kind) fk[e.first] = e.second;
+      j["clustering"]["false_by_nearest_object"] = fk;
+      if (!poles.empty()) {
+        j["with_poles"] = obj(lps);
+        j["with_poles"].erase("reflectors");
+        j["with_poles"]["reflectors_and_poles"] = lps.truths;
+        j["with_poles"]["poles"] = poles.size();
+      }
       Json by_threshold = Json::object();
       for (size_t i = 0; i < thresholds.size(); ++i) by_threshold[fmt(thresholds[i], 1)] = obj(ts[i]);
       j["rcs_threshold"] = by_threshold;
@@ -364,11 +422,15 @@ int main(int argc, char** argv) {
       }
       j["reflectors"] = refl;
       Json lj = Json::array();
-      for (const auto& l : lms) {
-        bool matched = false;
-        for (const auto& t : truth) matched = matched || std::hypot(l.x - t.x, l.y - t.y) <= radius;
+      for (size_t i = 0; i < lms.size(); ++i) {
+        const Landmark& l = lms[i];
+        Json near = nullptr;
+        if (near_obj[i] >= 0)
+          near = Json{{"name", objects[static_cast<size_t>(near_obj[i])].name},
+                      {"kind", objects[static_cast<size_t>(near_obj[i])].kind},
+                      {"distance", near_d[i]}};
         lj.push_back(Json{{"id", l.id}, {"x", l.x}, {"y", l.y}, {"rcs", l.rcs}, {"observations", l.observations},
-                          {"within_radius", matched}});
+                          {"within_radius", static_cast<bool>(matched[i])}, {"nearest_object", near}});
       }
       j["landmarks"] = lj;
       f << j.dump(2, ' ', false, Json::error_handler_t::replace) << "\n";

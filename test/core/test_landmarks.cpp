@@ -359,3 +359,28 @@ TEST(LandmarkEval, PointScoringIsManyToOne) {
   EXPECT_NEAR(s.precision, 0.75, 1e-12);
   EXPECT_NEAR(s.recall, 1.0, 1e-12);
 }
+
+TEST(LandmarkEval, AFalseLandmarkIsToldByItsNearestObject) {
+  // A car (closed 4.5 m x 1.8 m rectangle), a pole (one point), a wall (an open polyline).
+  const std::vector<NamedOutline> objects{
+      {"car_a", "car", {{0, 0}, {1.8, 0}, {1.8, 4.5}, {0, 4.5}}, true},
+      {"pole_m", "pole", {{10, 10}}, false},
+      {"wall_n", "wall", {{-5, 20}, {5, 20}, {5, 25}}, false}};
+  double d = -1;
+  EXPECT_EQ(nearestObject({-0.1, 2.0}, objects, &d), 0);  // beside the car's west side
+  EXPECT_NEAR(d, 0.1, 1e-12);
+  EXPECT_EQ(nearestObject({0.9, 2.0}, objects, &d), 0);  // inside the car
+  EXPECT_EQ(d, 0.0);
+  EXPECT_EQ(nearestObject({2.0, 5.0}, objects, &d), 0);  // past a corner: to the corner
+  EXPECT_NEAR(d, std::hypot(0.2, 0.5), 1e-12);
+  EXPECT_EQ(nearestObject({10.1, 10.1}, objects, &d), 1);
+  EXPECT_NEAR(d, std::hypot(0.1, 0.1), 1e-12);
+  // The open wall has no inside: between its ends it is the distance to a segment.
+  EXPECT_EQ(nearestObject({4.0, 22.0}, objects, &d), 2);
+  EXPECT_NEAR(d, 1.0, 1e-12);
+  // The wall is not closed: (-5, 20) to (5, 25) is no edge of it.
+  EXPECT_NEAR(distanceToOutline({0.0, 22.5}, objects[2]), 2.5, 1e-12);
+  EXPECT_EQ(nearestObject({0, 0}, {}, &d), -1);
+  EXPECT_TRUE(std::isinf(d));
+  EXPECT_TRUE(std::isinf(distanceToOutline({0, 0}, NamedOutline{})));
+}

@@ -100,6 +100,32 @@ def test_relocating_the_observations(run, src_dir, tmp_path):
     assert bad.read_text().startswith("1700000000.0")
 
 
+def test_false_landmarks_are_named_by_their_nearest_object(run, src_dir, tmp_path):
+    # Loosened gates (no ring, no sight gate, a weaker mean RCS) let car scatterers through: each false
+    # landmark must be named by a mapped object it lies on or beside, and counted by that object's kind.
+    out = tmp_path / "loose.json"
+    p = run("evaluate_landmarks", "--bag", os.path.join(src_dir, BAG), "--scenario", SCEN, "--json", out,
+            "--set", "landmarks.max_ring_ratio=5", "--set", "landmarks.min_mean_rcs=8",
+            "--set", "landmarks.max_blocked_views=1")
+    r = json.load(open(out))
+    c = r["clustering"]
+    false = [l for l in r["landmarks"] if not l["within_radius"]]
+    assert len(false) >= 3, c
+    assert sum(c["false_by_nearest_object"].values()) == len(false)
+    for l in false:
+        near = l["nearest_object"]
+        assert near["distance"] <= 0.3, l
+        assert c["false_by_nearest_object"][near["kind"]] >= 1
+        assert "false landmark %-3d" % l["id"] in p.stdout and near["name"] in p.stdout
+    # The garage has no poles: no poles-too score.
+    assert "with_poles" not in r and "poles too" not in p.stdout
+    # The shipped gates: no false landmark on this lap, an empty count.
+    run("evaluate_landmarks", "--bag", os.path.join(src_dir, BAG), "--scenario", SCEN, "--json", out)
+    r = json.load(open(out))
+    assert r["clustering"]["false_by_nearest_object"] == {} and r["clustering"]["precision"] == 1.0
+    assert all(l["nearest_object"] is not None for l in r["landmarks"])
+
+
 def test_help(run):
     p = run("evaluate_landmarks", "--help")
     assert "landmarks.min_mean_rcs" in p.stdout and "--poses" in p.stdout

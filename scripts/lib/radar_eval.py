@@ -68,6 +68,23 @@ def refuse_input_as_output(path, inputs, option="--out"):
             raise EvalError("%s %s: is an input (%s); write the output to another file" % (option, path, i))
 
 
+def refuse_shared_outputs(outputs):
+    """Raises EvalError "--B PATH: is also the --A output" when two of the (option, path) outputs are one
+    file: the same path however spelt (its directory resolved), or the same existing file. None or empty
+    paths (outputs not asked for) are skipped."""
+    def key(path):
+        d, name = os.path.split(os.path.normpath(path))
+        return os.path.join(os.path.realpath(d or "."), name)
+    seen = []
+    for option, path in outputs:
+        if not path:
+            continue
+        for o, p in seen:
+            if key(p) == key(path) or (os.path.exists(p) and os.path.exists(path) and os.path.samefile(p, path)):
+                raise EvalError("%s %s: is also the %s output" % (option, path, o))
+        seen.append((option, path))
+
+
 def _write_atomically(path, write, inputs, option):
     """Writes through write(f) under a temporary name, renamed into place: an
     unwritable path is one line and a failed write leaves no half file."""

@@ -3,7 +3,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <climits>
 #include <cerrno>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -22,11 +24,34 @@ void refuseOutputOverInput(const std::string& output, const std::vector<std::str
       throw std::runtime_error(output + ": is the same file as the input " + in + " (refusing to overwrite it)");
 }
 
+namespace {
+// A path with "." segments and repeated slashes taken out, and the directory part resolved when it exists
+// (so that "./o/a", "o//a" and "/abs/o/a" are one name before either file exists).
+std::string outputKey(const std::string& path) {
+  std::string lex;
+  size_t i = 0;
+  while (i < path.size()) {
+    const size_t j = path.find('/', i);
+    const std::string seg = path.substr(i, j == std::string::npos ? std::string::npos : j - i);
+    if (!seg.empty() && seg != ".") lex += (lex.empty() && path[0] != '/' ? "" : "/") + seg;
+    if (j == std::string::npos) break;
+    i = j + 1;
+  }
+  if (lex.empty()) lex = path[0] == '/' ? "/" : ".";
+  const size_t slash = lex.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : lex.substr(0, slash));
+  const std::string name = slash == std::string::npos ? lex : lex.substr(slash + 1);
+  char buf[PATH_MAX];
+  if (::realpath(dir.c_str(), buf)) return std::string(buf) + "/" + name;
+  return lex;
+}
+}  // namespace
+
 void refuseSharedOutputs(const std::vector<std::pair<std::string, std::string>>& outputs) {
   for (size_t b = 0; b < outputs.size(); ++b)
     for (size_t a = 0; a < b; ++a) {
       const std::string &pa = outputs[a].second, &pb = outputs[b].second;
-      if (!pa.empty() && !pb.empty() && (pa == pb || sameFile(pa, pb)))
+      if (!pa.empty() && !pb.empty() && (pa == pb || outputKey(pa) == outputKey(pb) || sameFile(pa, pb)))
         throw std::runtime_error("--" + outputs[b].first + ": " + pb + " is also the --" + outputs[a].first + " output");
     }
 }

@@ -111,6 +111,13 @@ int main(int argc, char** argv) {
                              "decisions.log"})
       radar_slam::refuseOutputOverInput(o.out_dir + "/" + name, inputs);
     if (!o.scans_bag.empty()) radar_slam::refuseOutputOverInput(o.scans_bag, inputs);
+    // Nor may two outputs be one file (--scans-bag D/map.pgm would be overwritten by the map, or overwrite it).
+    std::vector<std::pair<std::string, std::string>> outputs;
+    for (const char* name : {"trajectory.tum", "odometry.tum", "map.pgm", "map.yaml", "graph.graph", "summary.json",
+                             "decisions.log"})
+      outputs.emplace_back("out", o.out_dir + "/" + name);
+    outputs.emplace_back("scans-bag", o.scans_bag);
+    radar_slam::refuseSharedOutputs(outputs);
     ::mkdir(o.out_dir.c_str(), 0755);
     struct stat sb;
     if (::stat(o.out_dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode))

@@ -242,6 +242,12 @@ TEST(Robustness, TwoOutputsThatAreOneFileAreRefusedByName) {
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()), "--clusters-csv: " + a + " is also the --json output");
   }
+  // Another spelling of one path, before either file exists (radar_slam_offline --scans-bag ./o/map.pgm --out o).
+  EXPECT_THROW(refuseSharedOutputs({{"json", a}, {"clusters-csv", d + "/./out_a.json"}}), std::runtime_error);
+  EXPECT_THROW(refuseSharedOutputs({{"json", a}, {"clusters-csv", d + "//out_a.json"}}), std::runtime_error);
+  EXPECT_THROW(refuseSharedOutputs({{"out", "no_such_dir/map.pgm"}, {"scans-bag", "./no_such_dir//map.pgm"}}),
+               std::runtime_error);
+  EXPECT_NO_THROW(refuseSharedOutputs({{"out", "no_such_dir/map.pgm"}, {"scans-bag", "no_such_dir/map.yaml"}}));
   writeFile(a, "x");
   ASSERT_EQ(::symlink(a.c_str(), link.c_str()), 0);
   EXPECT_THROW(refuseSharedOutputs({{"json", a}, {"clusters-csv", link}}), std::runtime_error);  // one file

@@ -114,3 +114,19 @@ def test_bad_input(tmp_path, src_dir):
     assert p.returncode == 1 and "empty.bag" in p.stderr and "/ground_truth/odom" in p.stderr
     p = subprocess.run([sys.executable, _script(src_dir), "--help"], capture_output=True, text=True)
     assert p.returncode == 0 and "radar/ego_twist" in p.stdout
+
+
+def test_two_outputs_that_are_one_file_are_refused_before_any_is_written(tmp_path, src_dir):
+    bag, tum = _make(tmp_path, 0.0, 0.0, 0.0)
+    out = tmp_path / "r.json"
+    for other in (str(out), "%s/./r.json" % tmp_path):
+        p = subprocess.run([sys.executable, _script(src_dir), "--bag", bag, "--gt-tum", tum, "--odometry-tum", other,
+                            "--out", str(out)], capture_output=True, text=True)
+        assert p.returncode == 1, p.stdout + p.stderr
+        assert "--odometry-tum %s: is also the --out output" % other in p.stderr, p.stderr
+        assert len(p.stderr.strip().splitlines()) == 1 and not out.exists()
+    # Two files: both written.
+    p = subprocess.run([sys.executable, _script(src_dir), "--bag", bag, "--gt-tum", tum, "--odometry-tum",
+                        str(tmp_path / "o.tum"), "--out", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert out.exists() and (tmp_path / "o.tum").read_text().count("\n") == 501

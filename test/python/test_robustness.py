@@ -88,6 +88,11 @@ def test_offline_refuses_the_bag_as_scans_bag_or_as_an_output(run, small_bag, tm
     r = run("radar_slam_offline", "--bag", bag, "--out", tmp_path / "o2", "--no-slam", check=False)
     one_line_error(r, "summary.json", "same file as the input")
     assert sha(bag) == before
+    # Two outputs that are one file: the scans bag over one of the --out directory's files.
+    r = run("radar_slam_offline", "--bag", bag, "--out", tmp_path / "o3", "--scans-bag", "%s/./o3/map.pgm" % tmp_path,
+            "--no-slam", check=False)
+    one_line_error(r, "--scans-bag:", "is also the --out output")
+    assert not (tmp_path / "o3" / "map.pgm").exists()
 
 
 def test_a_failed_conversion_leaves_no_output_and_keeps_an_old_one(run, small_log, tmp_path):

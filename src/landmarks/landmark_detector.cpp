@@ -34,6 +34,8 @@ const OptionTable<LandmarkOptions>& LandmarkOptions::table() {
               "distinct scans a cluster needs (time consistency)");
     t.real("max_extent", [](O& o) -> double& { return o.max_extent; }, 0.0, 100.0, "m",
            "largest RMS distance of a cluster's points from its centroid", false, true);
+    t.real("extent_per_metre", [](O& o) -> double& { return o.extent_per_metre; }, 0.0, 1.0, "m/m",
+           "or this much per m of the cluster's mean range from the vehicle, when more (0: off)");
     t.real("min_mean_rcs", [](O& o) -> double& { return o.min_mean_rcs; }, -100.0, 100.0, "dBsm",
            "mean RCS a cluster needs");
     t.real("ring_inner", [](O& o) -> double& { return o.ring_inner; }, 0.0, 100.0, "m",
@@ -256,9 +258,21 @@ void LandmarkDetector::cluster() {
       ss += (p.x - info.x) * (p.x - info.x) + (p.y - info.y) * (p.y - info.y);
     }
     info.extent = std::sqrt(ss / n);
+    // The mean range from the vehicle over the cluster's scans with a viewpoint.
+    double range_sum = 0;
+    size_t ranged = 0;
+    const uint32_t first = scan_index_ - static_cast<uint32_t>(views_.size());
+    for (uint32_t sc : cluster_scans[ci])
+      if (sc >= first && sc - first < views_.size() && views_[sc - first]) {
+        range_sum += std::hypot(views_[sc - first]->x - info.x, views_[sc - first]->y - info.y);
+        ++ranged;
+      }
+    if (ranged) info.range = range_sum / static_cast<double>(ranged);
+    const double allowed_extent =
+        std::isfinite(info.range) ? std::max(o_.max_extent, o_.extent_per_metre * info.range) : o_.max_extent;
     if (info.cycles < static_cast<size_t>(o_.min_cycles))
       info.verdict = V::kFewCycles;
-    else if (info.extent > o_.max_extent)
+    else if (info.extent > allowed_extent)
       info.verdict = V::kExtent;
     else if (info.rcs < o_.min_mean_rcs)
       info.verdict = V::kWeak;

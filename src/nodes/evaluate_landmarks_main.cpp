@@ -70,8 +70,9 @@ const char* kHelp =
     "  --landmarks-csv FILE     write the landmarks: id,x,y,var_x,cov_xy,var_y,rcs,observations,points,matched\n"
     "  --clusters-csv FILE      write every clustering's clusters of min_points or more:\n"
     "                           stamp,x,y,points,cycles,extent,rcs,rcs_sd,ring,ring_rcs,views,blocked,\n"
-    "                           verdict,truth_distance (views, blocked: the sight gate's lines of sight\n"
-    "                           from the vehicle's --poses position, judged and blocked)\n"
+    "                           verdict,truth_distance,range (views, blocked: the sight gate's lines of\n"
+    "                           sight from the vehicle's --poses position, judged and blocked; range: m,\n"
+    "                           the mean distance from it over the cluster's scans)\n"
     "  -h, --help               this text\n";
 
 std::vector<double> parseList(const std::string& s) {
@@ -218,7 +219,7 @@ int main(int argc, char** argv) {
       clusters_file = std::make_unique<AtomicOutput>(cli.get("clusters-csv"));
       clusters_out.open(clusters_file->tempPath());
       if (!clusters_out) throw std::runtime_error(cli.get("clusters-csv") + ": cannot write");
-      clusters_out << "stamp,x,y,points,cycles,extent,rcs,rcs_sd,ring,ring_rcs,views,blocked,verdict,truth_distance\n";
+      clusters_out << "stamp,x,y,points,cycles,extent,rcs,rcs_sd,ring,ring_rcs,views,blocked,verdict,truth_distance,range\n";
     }
     uint64_t clusterings = 0;
     auto dumpClusters = [&](Time stamp) {
@@ -230,7 +231,8 @@ int main(int argc, char** argv) {
         clusters_out << fmt(stamp, 3) << "," << fmt(c.x, 3) << "," << fmt(c.y, 3) << "," << c.points << "," << c.cycles
                      << "," << fmt(c.extent, 4) << "," << fmt(c.rcs, 2) << "," << fmt(c.rcs_sd, 2) << "," << c.ring
                      << "," << fmt(c.ring_rcs, 2) << "," << c.views << "," << c.blocked << ","
-                     << clusterVerdictName(c.verdict) << "," << fmt(best, 3) << "\n";
+                     << clusterVerdictName(c.verdict) << "," << fmt(best, 3) << ","
+                     << (std::isfinite(c.range) ? fmt(c.range, 2) : std::string("nan")) << "\n";
       }
     };
     std::unique_ptr<BehindSurfaceFilter> ghost;

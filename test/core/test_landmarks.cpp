@@ -384,3 +384,45 @@ TEST(LandmarkEval, AFalseLandmarkIsToldByItsNearestObject) {
   EXPECT_TRUE(std::isinf(d));
   EXPECT_TRUE(std::isinf(distanceToOutline({0, 0}, NamedOutline{})));
 }
+
+TEST(LandmarkDetector, TheExtentGateCanGrowWithTheRangeFromTheVehicle) {
+  // A reflector 12 m from the vehicle along x, its points spread evenly over +-0.4 m across the line of sight
+  // (cross-range error at range) and 2 cm along it: RMS radius about 0.23 m, over max_extent 0.2 m.
+  auto run = [](double per_metre, bool with_viewpoint) {
+    LandmarkOptions o;
+    o.extent_per_metre = per_metre;
+    LandmarkDetector det(o);
+    std::mt19937 rng(5);
+    std::vector<LandmarkInput> s;
+    for (int k = 0; k < 200; ++k) {
+      s.clear();
+      std::uniform_real_distribution<double> across(-0.4, 0.4);
+      std::normal_distribution<double> along(0.0, 0.02), rcs(15.0, 1.5);
+      for (int i = 0; i < 3; ++i)
+        s.push_back({static_cast<float>(12.0 + along(rng)), static_cast<float>(across(rng)),
+                     static_cast<float>(rcs(rng))});
+      det.addScan(1.0 + 0.05 * k, s, with_viewpoint ? std::optional<Point2D>(Point2D{0.0, 0.0}) : std::nullopt);
+    }
+    det.flush();
+    return std::make_pair(det.landmarks().size(), det);
+  };
+  const auto off = run(0.0, true);
+  EXPECT_EQ(off.first, 0u);
+  EXPECT_GT(off.second.stats().rejected_extent, 0u);
+  ASSERT_FALSE(off.second.lastClusters().empty());
+  EXPECT_NEAR(off.second.lastClusters()[0].range, 12.0, 0.1);  // the mean range is measured either way
+  EXPECT_GT(off.second.lastClusters()[0].extent, 0.2);
+  const auto on = run(0.025, true);  // allowed: 0.025 * 12 = 0.3 m
+  ASSERT_EQ(on.first, 1u);
+  EXPECT_NEAR(on.second.landmarks()[0].x, 12.0, 0.05);
+  EXPECT_EQ(on.second.stats().rejected_extent, 0u);
+  const auto blind = run(0.025, false);  // no viewpoint, no range: max_extent alone
+  EXPECT_EQ(blind.first, 0u);
+  EXPECT_TRUE(std::isnan(blind.second.lastClusters()[0].range));
+  const auto small = run(0.01, true);  // 0.12 m is less than max_extent: max_extent stands
+  EXPECT_EQ(small.first, 0u);
+  // The option is bounded.
+  LandmarkOptions bad;
+  EXPECT_THROW(LandmarkOptions::table().set(bad, "extent_per_metre", "-0.1", "--set landmarks."), OptionError);
+  EXPECT_THROW(LandmarkOptions::table().set(bad, "extent_per_metre", "nan", "--set landmarks."), OptionError);
+}

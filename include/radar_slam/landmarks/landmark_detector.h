@@ -26,6 +26,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -47,7 +48,9 @@ struct LandmarkOptions {
   double min_point_rcs = 0.0;          // dBsm: weaker points are not clustered at all
   int min_points = 40;                 // points a cluster needs
   int min_cycles = 10;                 // distinct scans a cluster needs (time consistency)
-  double max_extent = 0.2;            // m, RMS distance of a cluster's points from its centroid
+  double max_extent = 0.2;            // m, RMS distance of a cluster's points from its centroid ...
+  double extent_per_metre = 0.0;      // ... or this much per m of the cluster's mean range from the vehicle,
+                                      // when more (cross-range error grows with range; 0: off)
   double min_mean_rcs = 12.0;         // dBsm, mean RCS a cluster needs
   double ring_inner = 0.3;             // m: the ring around a cluster's centroid ...
   double ring_outer = 1.0;             // m: ... out to here, over all window points (weak ones too) ...
@@ -108,6 +111,7 @@ struct ClusterInfo {
   double extent = 0, rcs = 0, rcs_sd = 0;  // m, dBsm, dB
   double ring_rcs = -100;                  // dBsm, mean RCS of the ring's points (-100: none)
   size_t views = 0, blocked = 0;           // lines of sight judged, and blocked (gate on, isolated clusters only)
+  double range = std::nan("");             // m, mean distance from the vehicle over its scans (NaN: no viewpoint)
   Verdict verdict = Verdict::kAccepted;
   int landmark = -1;      // the landmark it updated or started (accepted only)
 };

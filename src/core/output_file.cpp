@@ -3,11 +3,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <climits>
 #include <cerrno>
-#include <cstdlib>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <system_error>
 #include <stdexcept>
 
 namespace radar_slam {
@@ -25,25 +25,12 @@ void refuseOutputOverInput(const std::string& output, const std::vector<std::str
 }
 
 namespace {
-// A path with "." segments and repeated slashes taken out, and the directory part resolved when it exists
-// (so that "./o/a", "o//a" and "/abs/o/a" are one name before either file exists).
+// One name per file, before it exists: the existing part of the path resolved (symlinks, "..") and the
+// rest normalised ("./o//a" and "/abs/o/a" alike).
 std::string outputKey(const std::string& path) {
-  std::string lex;
-  size_t i = 0;
-  while (i < path.size()) {
-    const size_t j = path.find('/', i);
-    const std::string seg = path.substr(i, j == std::string::npos ? std::string::npos : j - i);
-    if (!seg.empty() && seg != ".") lex += (lex.empty() && path[0] != '/' ? "" : "/") + seg;
-    if (j == std::string::npos) break;
-    i = j + 1;
-  }
-  if (lex.empty()) lex = path[0] == '/' ? "/" : ".";
-  const size_t slash = lex.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : lex.substr(0, slash));
-  const std::string name = slash == std::string::npos ? lex : lex.substr(slash + 1);
-  char buf[PATH_MAX];
-  if (::realpath(dir.c_str(), buf)) return std::string(buf) + "/" + name;
-  return lex;
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec), ec);
+  return ec ? std::filesystem::path(path).lexically_normal().string() : p.string();
 }
 }  // namespace
 
@@ -51,7 +38,7 @@ void refuseSharedOutputs(const std::vector<std::pair<std::string, std::string>>&
   for (size_t b = 0; b < outputs.size(); ++b)
     for (size_t a = 0; a < b; ++a) {
       const std::string &pa = outputs[a].second, &pb = outputs[b].second;
-      if (!pa.empty() && !pb.empty() && (pa == pb || outputKey(pa) == outputKey(pb) || sameFile(pa, pb)))
+      if (!pa.empty() && !pb.empty() && (outputKey(pa) == outputKey(pb) || sameFile(pa, pb)))
         throw std::runtime_error("--" + outputs[b].first + ": " + pb + " is also the --" + outputs[a].first + " output");
     }
 }

@@ -150,9 +150,7 @@ void summarise(Landmark& l, const std::vector<LandmarkObservation>& obs) {
   l.cov[1] = m[3] / k - l.x * l.y;
   l.cov[2] = std::max(m[4] / k - l.y * l.y, 0.0) + kFloor;
 }
-}  // namespace
 
-namespace {
 // The sight gate: info.views and info.blocked over up to sight_views of `scans` (scan indices; views holds
 // the viewpoints of the window's scans, the first of which has index `first`).
 void judgeSight(const LandmarkOptions& o, const pcl::KdTreeFLANN<pcl::PointXYZ>& plane_tree,
@@ -224,6 +222,7 @@ void LandmarkDetector::cluster() {
 
   // First the gates that need only the cluster itself.
   using V = ClusterInfo::Verdict;
+  const uint32_t first_scan = scan_index_ - static_cast<uint32_t>(views_.size());  // index of views_[0]
   std::vector<ClusterInfo> infos(clusters.size());
   std::vector<double> rcs_sums(clusters.size(), 0.0);
   std::vector<std::vector<uint32_t>> cluster_scans(clusters.size());  // distinct scans, ascending
@@ -261,10 +260,9 @@ void LandmarkDetector::cluster() {
     // The mean range from the vehicle over the cluster's scans with a viewpoint.
     double range_sum = 0;
     size_t ranged = 0;
-    const uint32_t first = scan_index_ - static_cast<uint32_t>(views_.size());
     for (uint32_t sc : cluster_scans[ci])
-      if (sc >= first && sc - first < views_.size() && views_[sc - first]) {
-        range_sum += std::hypot(views_[sc - first]->x - info.x, views_[sc - first]->y - info.y);
+      if (sc >= first_scan && sc - first_scan < views_.size() && views_[sc - first_scan]) {
+        range_sum += std::hypot(views_[sc - first_scan]->x - info.x, views_[sc - first_scan]->y - info.y);
         ++ranged;
       }
     if (ranged) info.range = range_sum / static_cast<double>(ranged);
@@ -319,7 +317,7 @@ void LandmarkDetector::cluster() {
     if (info.verdict == V::kAccepted && static_cast<double>(info.ring) > o_.max_ring_ratio * static_cast<double>(n))
       info.verdict = V::kCrowded;
     if (info.verdict == V::kAccepted && o_.max_blocked_views < 1.0) {
-      judgeSight(o_, plane_tree, plane_rcs, cluster_scans[ci], views_, scan_index_ - static_cast<uint32_t>(views_.size()), info);
+      judgeSight(o_, plane_tree, plane_rcs, cluster_scans[ci], views_, first_scan, info);
       if (info.views == 0)
         ++stats_.unjudged_sight;
       else if (static_cast<double>(info.blocked) > o_.max_blocked_views * static_cast<double>(info.views))
@@ -365,8 +363,6 @@ void LandmarkDetector::cluster() {
     summarise(landmarks_[static_cast<size_t>(best)], observations_[static_cast<size_t>(best)]);
   }
 }
-
-
 
 std::vector<Landmark> LandmarkDetector::placedLandmarks(const ObservationPlacer& place) const {
   // Each landmark's observations, placed.

@@ -341,8 +341,10 @@ int main(int argc, char** argv) {
                 (unsigned long long)s.rejected_extent, (unsigned long long)s.rejected_weak, (unsigned long long)s.rejected_crowded,
                 (unsigned long long)s.rejected_behind_surface, (unsigned long long)s.unjudged_sight,
                 (unsigned long long)s.points_weak, (unsigned long long)s.points, (unsigned long long)bad_clouds);
+    // Per reflector: m to the nearest landmark (-1: no landmark), printed and in the JSON.
+    std::vector<double> nearest_landmark(truth.size(), -1.0);
     for (size_t j = 0; j < truth.size(); ++j) {
-      double best = -1;
+      double& best = nearest_landmark[j];
       for (const auto& l : lm_pts) {
         const double d = std::hypot(l.x - truth[j].x, l.y - truth[j].y);
         if (best < 0 || d < best) best = d;
@@ -412,11 +414,7 @@ int main(int argc, char** argv) {
       // The true reflectors and the landmarks themselves (scripts/plot_landmarks draws them).
       Json refl = Json::array();
       for (size_t k = 0; k < truth.size(); ++k) {
-        double best = -1;
-        for (const auto& l : lm_pts) {
-          const double d = std::hypot(l.x - truth[k].x, l.y - truth[k].y);
-          if (best < 0 || d < best) best = d;
-        }
+        const double best = nearest_landmark[k];
         refl.push_back(Json{{"name", truth_names[k]},
                             {"x", truth[k].x},
                             {"y", truth[k].y},

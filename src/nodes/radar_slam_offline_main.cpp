@@ -106,17 +106,15 @@ int main(int argc, char** argv) {
       throw radar_slam::CliError(std::string("--set slam.") + e.what());
     }
     // No output may replace an input (through a symlink or hard link either).
+    // Nor may two outputs be one file (--scans-bag D/map.pgm and the map would replace each other).
     const std::vector<std::string> inputs{o.bag, o.labels, o.config};
-    for (const char* name : {"trajectory.tum", "odometry.tum", "map.pgm", "map.yaml", "graph.graph", "summary.json",
-                             "decisions.log"})
-      radar_slam::refuseOutputOverInput(o.out_dir + "/" + name, inputs);
-    if (!o.scans_bag.empty()) radar_slam::refuseOutputOverInput(o.scans_bag, inputs);
-    // Nor may two outputs be one file (--scans-bag D/map.pgm would be overwritten by the map, or overwrite it).
     std::vector<std::pair<std::string, std::string>> outputs;
     for (const char* name : {"trajectory.tum", "odometry.tum", "map.pgm", "map.yaml", "graph.graph", "summary.json",
                              "decisions.log"})
       outputs.emplace_back("out", o.out_dir + "/" + name);
     outputs.emplace_back("scans-bag", o.scans_bag);
+    for (const auto& out : outputs)
+      if (!out.second.empty()) radar_slam::refuseOutputOverInput(out.second, inputs);
     radar_slam::refuseSharedOutputs(outputs);
     ::mkdir(o.out_dir.c_str(), 0755);
     struct stat sb;

@@ -247,6 +247,10 @@ TEST(Robustness, TwoOutputsThatAreOneFileAreRefusedByName) {
   EXPECT_THROW(refuseSharedOutputs({{"json", a}, {"clusters-csv", d + "//out_a.json"}}), std::runtime_error);
   EXPECT_THROW(refuseSharedOutputs({{"out", "no_such_dir/map.pgm"}, {"scans-bag", "./no_such_dir//map.pgm"}}),
                std::runtime_error);
+  EXPECT_THROW(refuseSharedOutputs({{"out", "no_such_dir/map.pgm"}, {"scans-bag", "no_such_dir/sub/../map.pgm"}}),
+               std::runtime_error);
+  EXPECT_THROW(refuseSharedOutputs({{"json", a}, {"clusters-csv", d + "/no_such_dir/../out_a.json"}}),
+               std::runtime_error);
   EXPECT_NO_THROW(refuseSharedOutputs({{"out", "no_such_dir/map.pgm"}, {"scans-bag", "no_such_dir/map.yaml"}}));
   writeFile(a, "x");
   ASSERT_EQ(::symlink(a.c_str(), link.c_str()), 0);

@@ -39,6 +39,11 @@ def test_bad_input_is_one_line(run, src_dir, tmp_path):
          "--clusters-csv: %s is also the --json output" % (tmp_path / "o")),
         (["--bag", bag, "--scenario", SCEN, "--set", "landmarks.max_blocked_views=nan"], "landmarks.max_blocked_views"),
         (["--bag", bag, "--scenario", SCEN, "--set", "landmarks.sight_tolerance=0"], "landmarks.sight_tolerance"),
+        (["--bag", bag, "--scenario", SCEN, "--set", "landmarks.extent_per_metre=nan"], "landmarks.extent_per_metre"),
+        (["--bag", bag, "--scenario", SCEN, "--set", "landmarks.extent_per_metre=2"], "landmarks.extent_per_metre"),
+        (["--bag", bag, "--scenario", SCEN, "--set", "landmarks.extent_per_metre="], "landmarks.extent_per_metre"),
+        (["--bag", bag, "--scenario", SCEN, "--json", str(tmp_path / "o"), "--landmarks-csv",
+          "%s/./o" % tmp_path], "is also the --json output"),
     ]:
         p = run("evaluate_landmarks", *args, check=False)
         assert p.returncode == 1, args
@@ -117,6 +122,36 @@ def test_false_landmarks_are_named_by_their_nearest_object(run, src_dir, tmp_pat
         assert near["distance"] <= 0.3, l
         assert c["false_by_nearest_object"][near["kind"]] >= 1
         assert "false landmark %-3d" % l["id"] in p.stdout and near["name"] in p.stdout
+    # Against an oracle this project did not write (matplotlib's point-in-polygon, numpy's segment distance),
+    # on the cars of the scenario's world file: every false landmark here is named by its nearest car.
+    import numpy as np
+    import yaml
+    from matplotlib.path import Path
+    world = yaml.safe_load(open(os.path.join(src_dir, "config", "worlds", "garage.yaml")))
+    start = world["route"]["start"]
+    assert start["yaw_deg"] == 0  # the ground-truth frame is the start pose: a shift only
+    cars = {}
+    for c in world["cars"]["config1"]:
+        yaw = np.radians(c["yaw_deg"])
+        u, v = np.array([np.cos(yaw), np.sin(yaw)]), np.array([-np.sin(yaw), np.cos(yaw)])
+        ctr = np.array(c["center"], float) - [start["x"], start["y"]]
+        cars[c["name"]] = np.array([ctr + sa * c["size"][0] / 2 * u + sb * c["size"][1] / 2 * v
+                                    for sa, sb in ((1, 1), (-1, 1), (-1, -1), (1, -1))])
+
+    def car_distance(q, corners):
+        if Path(corners).contains_point(q):
+            return 0.0
+        d = []
+        for a, b in zip(corners, np.roll(corners, -1, axis=0)):
+            t = np.clip(np.dot(q - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+            d.append(np.linalg.norm(q - (a + t * (b - a))))
+        return min(d)
+    for l in false:
+        q = np.array([l["x"], l["y"]])
+        dist = {n: car_distance(q, c) for n, c in cars.items()}
+        best = min(dist, key=dist.get)
+        assert l["nearest_object"]["kind"] == "car" and l["nearest_object"]["name"] == best, (l, best)
+        assert abs(l["nearest_object"]["distance"] - dist[best]) < 1e-6, (l, dist[best])
     # The garage has no poles: no poles-too score.
     assert "with_poles" not in r and "poles too" not in p.stdout
     # The shipped gates: no false landmark on this lap, an empty count.

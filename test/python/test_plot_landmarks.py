@@ -63,6 +63,8 @@ def test_bad_input_is_refused_by_name_and_nothing_is_destroyed(src_dir, tmp_path
         "norefl.json": json.dumps(_minimal(reflectors=[])),
         "other.json": json.dumps(_minimal(scenario="t")),
         "badscore.json": json.dumps(_minimal(clustering={"detections": 1, "precision": None, "recall": 1.0})),
+        "nearstr.json": json.dumps(_minimal(landmarks=[{"x": 1.0, "y": 2.0, "nearest_object": "car_a"}])),
+        "nearname.json": json.dumps(_minimal(landmarks=[{"x": 1.0, "y": 2.0, "nearest_object": {"name": 5}}])),
     }
     for name, text in files.items():
         (tmp_path / name).write_text(text)
@@ -84,6 +86,8 @@ def test_bad_input_is_refused_by_name_and_nothing_is_destroyed(src_dir, tmp_path
         (["--run", run("str.json"), "--out", png], "str.json: reflectors[0].x: not a finite number"),
         (["--run", run("norefl.json"), "--out", png], "norefl.json: reflectors: empty"),
         (["--run", run("badscore.json"), "--out", png], "badscore.json: clustering.precision"),
+        (["--run", run("nearstr.json"), "--out", png], "nearstr.json: landmarks[0].nearest_object: not an object"),
+        (["--run", run("nearname.json"), "--out", png], "nearname.json: landmarks[0].nearest_object"),
         (["--run", run("good.json"), "--run", run("other.json"), "--out", png], "one scenario per figure"),
         (["--run", run("good.json"), "--out", png, "--floorplan", tmp_path / "nofp.yaml"], "nofp.yaml"),
     ]
